@@ -1,0 +1,209 @@
+//! Menu bar, side panel and status bar.
+
+use std::sync::{Arc, Mutex, OnceLock};
+
+use super::{loader::SceneSource, SceneWalkApp};
+use crate::{
+    render::OrbitCamera,
+    scene::{
+        affordance::ObjectInfo,
+        analysis::FloorSource,
+        procedural::Layout,
+        units::{FrameFix, UpAxis},
+    },
+};
+
+/// A picked or dropped file arrives here from the dialog's thread (natively) or task (web).
+type Picked = Arc<Mutex<Option<(String, Result<Vec<u8>, String>)>>>;
+
+fn picked() -> &'static Picked {
+    static PICKED: OnceLock<Picked> = OnceLock::new();
+    PICKED.get_or_init(Default::default)
+}
+
+fn open_file_dialog(ctx: &egui::Context) {
+    let ctx = ctx.clone();
+    let task = async move {
+        let file = rfd::AsyncFileDialog::new().add_filter("glTF scene", &["glb", "gltf"]).pick_file().await;
+        if let Some(file) = file {
+            let bytes = file.read().await;
+            deliver_file(file.file_name(), Ok(bytes), &ctx);
+        }
+    };
+    #[cfg(not(target_arch = "wasm32"))]
+    std::thread::spawn(move || pollster::block_on(task));
+    #[cfg(target_arch = "wasm32")]
+    wasm_bindgen_futures::spawn_local(task);
+}
+
+pub fn deliver_file(name: String, bytes: Result<Vec<u8>, String>, ctx: &egui::Context) {
+    if let Ok(mut slot) = picked().lock() {
+        *slot = Some((name, bytes));
+    }
+    ctx.request_repaint();
+}
+
+pub fn poll_file_dialog(app: &mut SceneWalkApp, ctx: &egui::Context) {
+    match picked().lock().ok().and_then(|mut s| s.take()) {
+        Some((name, Ok(bytes))) => app.load_bytes(name, bytes.into(), ctx),
+        Some((name, Err(e))) => app.error = Some(format!("could not read {name}: {e}")),
+        None => {}
+    }
+}
+
+pub fn menu_bar(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
+    egui::Panel::top("menu").show(ui, |ui| {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                if ui.button("Open glTF / GLB…").clicked() {
+                    open_file_dialog(ui.ctx());
+                    ui.close();
+                }
+                ui.separator();
+                for (label, layout) in
+                    [("Apartment", Layout::Apartment), ("Living room", Layout::LivingRoom), ("Bedroom", Layout::Bedroom)]
+                {
+                    if ui.button(format!("New room: {label}")).clicked() {
+                        let seed = match &app.source {
+                            SceneSource::Generated { seed, .. } => seed + 1,
+                            SceneSource::File { .. } => 0,
+                        };
+                        let ctx = ui.ctx().clone();
+                        app.fix_override = None;
+                        app.load(SceneSource::Generated { layout, seed }, None, &ctx);
+                        ui.close();
+                    }
+                }
+            });
+            ui.menu_button("View", |ui| {
+                if ui.button("Reset view").clicked() {
+                    app.camera = OrbitCamera::framing(app.scene.bounds());
+                    ui.close();
+                }
+                ui.checkbox(&mut app.show_grid, "Floor grid");
+            });
+        });
+    });
+}
+
+pub fn status_bar(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
+    egui::Panel::bottom("status").show(ui, |ui| {
+        ui.horizontal(|ui| {
+            ui.label(&app.adapter);
+            ui.separator();
+            ui.label(format!("{:.1} ms/frame", app.frame_ms));
+            ui.separator();
+            ui.label(format!("{} · {} triangles", app.scene.name, app.scene.triangle_count()));
+            if let Some(task) = &app.loading {
+                ui.separator();
+                ui.label(format!("loading {}: {}", task.label, task.progress.stage));
+                ui.add(egui::ProgressBar::new(task.progress.fraction).desired_width(160.0).show_percentage());
+                if ui.button("Cancel").clicked() {
+                    task.cancel();
+                }
+            }
+        });
+    });
+}
+
+pub fn side_panel(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
+    egui::Panel::left("side").default_size(310.0).resizable(true).show(ui, |ui| {
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            if let Some(err) = app.error.clone() {
+                ui.colored_label(egui::Color32::from_rgb(200, 40, 40), format!("⚠ {err}"));
+                ui.label("The previous scene is still loaded.");
+                if ui.button("Dismiss").clicked() {
+                    app.error = None;
+                }
+                ui.separator();
+            }
+            if !app.has_renderer {
+                ui.colored_label(egui::Color32::from_rgb(200, 40, 40), "No wgpu renderer: the 3D view is unavailable.");
+            }
+            scene_section(app, ui);
+            ui.separator();
+            selection_section(app, ui);
+        });
+    });
+}
+
+fn scene_section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
+    ui.heading("Scene");
+    ui.label(app.source.label());
+    ui.label(format!("{} objects, {} triangles", app.scene.objects.len(), app.scene.triangle_count()));
+    if let Some(a) = &app.analysis {
+        let floor = match a.floor.source {
+            FloorSource::Detected => format!("floor at {:.2} m ({:.1} m²)", a.floor.height, a.floor.area),
+            FloorSource::AssumedGroundPlane => format!("no floor found: ground plane assumed at {:.2} m", a.floor.height),
+        };
+        ui.label(floor);
+        ui.label(format!(
+            "walkable {:.0}% of the floor ({:.0} cm cells) · SDF {}×{}×{} at {:.0} mm",
+            a.walkable.walkable_fraction() * 100.0,
+            a.walkable.cell * 100.0,
+            a.sdf.dims.x,
+            a.sdf.dims.y,
+            a.sdf.dims.z,
+            a.sdf.voxel * 1000.0
+        ));
+        for w in &a.warnings {
+            ui.colored_label(egui::Color32::from_rgb(190, 120, 0), w);
+        }
+    }
+    ui.collapsing("Units and up axis", |ui| {
+        ui.label(format!("Assumed: {}", app.scene.frame.reason));
+        if let SceneSource::File { .. } = app.source {
+            let current = app.fix_override.clone().unwrap_or_else(|| app.scene.frame.clone());
+            let (mut up, mut scale) = (current.up, current.scale);
+            ui.horizontal(|ui| {
+                ui.label("Up");
+                ui.radio_value(&mut up, UpAxis::Y, "Y");
+                ui.radio_value(&mut up, UpAxis::Z, "Z");
+            });
+            ui.horizontal(|ui| {
+                ui.label("Metres per unit");
+                ui.add(egui::DragValue::new(&mut scale).range(0.0001..=100.0).speed(0.01));
+                for (label, s) in [("m", 1.0), ("cm", 0.01), ("½", 0.5)] {
+                    if ui.small_button(label).clicked() {
+                        scale = s;
+                    }
+                }
+            });
+            if up != current.up || scale != current.scale {
+                app.fix_override = Some(FrameFix::user(up, scale));
+            }
+            if app.fix_override.is_some() && ui.button("Re-import with these").clicked() {
+                let ctx = ui.ctx().clone();
+                let source = app.source.clone();
+                app.load(source, app.fix_override.clone(), &ctx);
+            }
+        } else {
+            ui.label("Generated scenes are in metres, Y up.");
+        }
+    });
+}
+
+fn selection_section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
+    ui.heading("Selection");
+    let info = app.selected.and_then(|i| app.analysis.as_ref().and_then(|a| a.objects.get(i)));
+    match info {
+        Some(info) => object_details(ui, info),
+        None => {
+            ui.label("Click an object in the view. F frames it, double-click resets the view.");
+        }
+    }
+}
+
+fn object_details(ui: &mut egui::Ui, o: &ObjectInfo) {
+    ui.strong(&o.name);
+    ui.label(format!("category: {:?} (from {})", o.category, o.category_source));
+    ui.label(format!("size: {:.2} × {:.2} × {:.2} m (x × y × z)", o.size.x, o.size.y, o.size.z));
+    let affords: Vec<&str> = o.affordances.iter().map(|a| a.label()).collect();
+    ui.label(format!("affords: {}", if affords.is_empty() { "nothing".to_string() } else { affords.join(", ") }));
+    for s in &o.surfaces {
+        ui.label(format!(
+            "· {:?} surface at {:.2} m, {:.2} × {:.2} m, {:.2} m free above",
+            s.kind, s.height_above_floor, s.extent.x, s.extent.y, s.free_above
+        ));
+    }
+}

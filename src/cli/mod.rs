@@ -1,0 +1,203 @@
+//! The command line: the desktop app by default, subcommands for headless work.
+
+use std::{path::PathBuf, sync::Arc};
+
+use anyhow::{bail, Context as _};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+use crate::scene::{
+    self,
+    procedural::{Layout, RoomSpec},
+    units::{FrameFix, UpAxis},
+    AnalysisOptions, Scene,
+};
+
+#[derive(Parser)]
+#[command(name = "scenewalk", version, about = "Scene-aware human motion synthesis: the app and its tools")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Open the desktop app (the default when no command is given).
+    App,
+    /// Scene tools: generate, export, analyse.
+    Scene {
+        #[command(subcommand)]
+        command: SceneCommand,
+    },
+    /// Render a scene headless to a PNG (software Vulkan works).
+    Render {
+        #[command(flatten)]
+        input: SceneInput,
+        #[arg(long, default_value = "scene.png")]
+        out: PathBuf,
+        #[arg(long, default_value_t = 960)]
+        width: u32,
+        #[arg(long, default_value_t = 640)]
+        height: u32,
+    },
+}
+
+#[derive(Subcommand)]
+enum SceneCommand {
+    /// Write a generated room as GLB.
+    Export {
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        #[arg(long, value_enum, default_value_t = LayoutArg::Apartment)]
+        layout: LayoutArg,
+        out: PathBuf,
+    },
+    /// Analyse a scene: units and up axis, floor, walkable area, objects and their affordances.
+    Analyse {
+        #[command(flatten)]
+        input: SceneInput,
+        /// Print the full report as JSON.
+        #[arg(long)]
+        json: bool,
+        /// SDF voxel size in metres.
+        #[arg(long, default_value_t = 0.05)]
+        voxel: f32,
+    },
+}
+
+#[derive(Args)]
+struct SceneInput {
+    /// A .glb / .gltf file; without it, a generated room (--layout, --seed).
+    file: Option<PathBuf>,
+    #[arg(long, value_enum, default_value_t = LayoutArg::Apartment)]
+    layout: LayoutArg,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Override the detected up axis of a file.
+    #[arg(long, value_enum)]
+    up: Option<UpArg>,
+    /// Override the detected scale of a file (metres per file unit).
+    #[arg(long)]
+    scale: Option<f32>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum LayoutArg {
+    Apartment,
+    LivingRoom,
+    Bedroom,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum UpArg {
+    Y,
+    Z,
+}
+
+impl From<LayoutArg> for Layout {
+    fn from(l: LayoutArg) -> Layout {
+        match l {
+            LayoutArg::Apartment => Layout::Apartment,
+            LayoutArg::LivingRoom => Layout::LivingRoom,
+            LayoutArg::Bedroom => Layout::Bedroom,
+        }
+    }
+}
+
+impl SceneInput {
+    fn load(&self) -> anyhow::Result<Scene> {
+        match &self.file {
+            Some(path) => {
+                let fix = match (self.up, self.scale) {
+                    (None, None) => None,
+                    (up, scale) => Some(FrameFix::user(
+                        match up {
+                            Some(UpArg::Z) => UpAxis::Z,
+                            _ => UpAxis::Y,
+                        },
+                        scale.unwrap_or(1.0),
+                    )),
+                };
+                if let Some(s) = self.scale.filter(|s| !(s.is_finite() && *s > 0.0)) {
+                    bail!("--scale must be a positive number of metres per unit, got {s}");
+                }
+                Ok(scene::import::from_path(path, fix)?)
+            }
+            None => Ok(scene::procedural::generate(&RoomSpec { layout: self.layout.into(), seed: self.seed })),
+        }
+    }
+}
+
+pub fn main() -> anyhow::Result<()> {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info,wgpu_core=warn,wgpu_hal=warn,naga=warn"))
+        .init();
+    let cli = Cli::parse();
+    match cli.command.unwrap_or(Command::App) {
+        Command::App => run_app(),
+        Command::Scene { command: SceneCommand::Export { seed, layout, out } } => {
+            let scene = scene::procedural::generate(&RoomSpec { layout: layout.into(), seed });
+            let bytes = scene::export::to_glb(&scene)?;
+            std::fs::write(&out, bytes).with_context(|| format!("writing {}", out.display()))?;
+            println!("wrote {} ({} objects, {} triangles)", out.display(), scene.objects.len(), scene.triangle_count());
+            Ok(())
+        }
+        Command::Scene { command: SceneCommand::Analyse { input, json, voxel } } => {
+            if !(voxel.is_finite() && voxel >= 0.005) {
+                bail!("--voxel must be at least 0.005 m, got {voxel}");
+            }
+            let scene = Arc::new(input.load()?);
+            let opts = AnalysisOptions { voxel, ..Default::default() };
+            let analysis = scene::analyse(scene.clone(), opts, |p| log::debug!("{}: {:.0}%", p.stage, p.fraction * 100.0), || false)?;
+            let report = analysis.report(&scene);
+            if json {
+                println!("{}", serde_json::to_string_pretty(&report)?);
+            } else {
+                print_summary(&report);
+            }
+            Ok(())
+        }
+        Command::Render { input, out, width, height } => render_png(&input.load()?, &out, [width, height]),
+    }
+}
+
+fn print_summary(r: &scene::analysis::AnalysisReport) {
+    println!("scene {}: {} triangles", r.scene, r.triangles);
+    println!("frame: {}", r.frame.reason);
+    println!("floor: {:.3} m ({:?}), walkable {:.1}%", r.floor.height, r.floor.source, r.walkable_fraction * 100.0);
+    println!("sdf: {:?} voxels at {:.3} m", r.sdf_dims, r.sdf_voxel);
+    for o in r.objects {
+        let affords: Vec<&str> = o.affordances.iter().map(|a| a.label()).collect();
+        println!("  {:<20} {:<9?} {:.2}x{:.2}x{:.2} m  {}", o.name, o.category, o.size.x, o.size.y, o.size.z, affords.join(", "));
+    }
+    for w in r.warnings {
+        println!("warning: {w}");
+    }
+    for (stage, s) in &r.timings_s {
+        println!("  {stage}: {:.3} s", s);
+    }
+}
+
+fn render_png(scene: &Scene, out: &std::path::Path, size: [u32; 2]) -> anyhow::Result<()> {
+    let ctx = crate::gpu::GpuContext::headless_blocking()?;
+    let mut renderer = crate::render::SceneRenderer::new(&ctx.device, 4);
+    renderer.set_scene(&ctx.device, scene, scene.bounds().min.y);
+    let params = crate::render::FrameParams {
+        camera: crate::render::OrbitCamera::framing(scene.bounds()),
+        selected: None,
+        hovered: None,
+        show_grid: true,
+    };
+    let pixels = pollster::block_on(crate::render::offscreen::render_to_rgba(&ctx.device, &ctx.queue, &renderer, &params, size))?;
+    image::save_buffer(out, &pixels, size[0], size[1], image::ColorType::Rgba8)?;
+    println!("wrote {} on {}", out.display(), ctx.describe());
+    Ok(())
+}
+
+fn run_app() -> anyhow::Result<()> {
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default().with_title("scenewalk").with_inner_size([1400.0, 900.0]).with_drag_and_drop(true),
+        renderer: eframe::Renderer::Wgpu,
+        ..Default::default()
+    };
+    eframe::run_native("scenewalk", options, Box::new(|cc| Ok(Box::new(crate::app::SceneWalkApp::new(cc)))))
+        .map_err(|e| anyhow::anyhow!("the app failed to start: {e}"))
+}

@@ -1,0 +1,26 @@
+//! GPU compute: one device context and three kernels, each with a CPU twin that gives the same
+//! results (within stated tolerances) from the same inputs.
+//!
+//! - [`kernels::sdf_sample`]: SDF value and gradient at a batch of points.
+//! - [`kernels::bps`]: basis point set scene features around query centres.
+//! - [`kernels::pose_scoring`]: penetration and contact of body point sets under many placements.
+//!
+//! Most code goes through [`Compute`], which falls back to the twins whenever there is no usable
+//! GPU (WebGL2, no adapter, a lost device). The WGSL lives in `shaders/`, embedded at build time.
+
+pub mod compute;
+pub mod context;
+mod dispatch;
+pub mod error;
+pub mod kernels;
+
+pub use compute::{Compute, PreparedBasis, PreparedSdf};
+pub use context::{DEFAULT_MAX_CHUNK_BYTES, GpuContext};
+pub use error::GpuError;
+pub use kernels::bps::{BPS_CUBE_HALF_EXTENT, BPS_SCALE, BasisPoints};
+pub use kernels::pose_scoring::{BodyPointSets, Candidate, MAX_PARTS, NO_CONTACT, PoseScore};
+pub use kernels::sdf_sample::{GpuSdf, SdfSample};
+
+/// Runs a kernel future to completion on this thread (native only; on the web, `.await` it).
+#[cfg(not(target_arch = "wasm32"))]
+pub use pollster::block_on;

@@ -1,0 +1,449 @@
+//! wgpu renderer for scenes: a shadow pass from one directional light, a lit pass, a floor grid.
+//!
+//! It draws into its own offscreen target ([`ViewportTarget`]) so the same code serves the egui
+//! viewport (blitted by [`viewport`]) and headless golden-image tests ([`offscreen`]). It knows
+//! `wgpu`, `scene` and `glam`, never egui.
+
+pub mod camera;
+pub mod offscreen;
+pub mod viewport;
+
+use bytemuck::{Pod, Zeroable};
+use glam::{
+    camera::rh::{proj::directx::orthographic, view::look_at_mat4},
+    Mat4, Vec3,
+};
+use wgpu::util::DeviceExt;
+
+use crate::scene::{Aabb, Scene};
+pub use camera::OrbitCamera;
+
+/// Colour format of the offscreen target: holds sRGB-encoded bytes (the lit shader encodes).
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+const SHADOW_SIZE: u32 = 2048;
+/// Object id meaning "none" in the selection uniforms.
+pub const NO_OBJECT: u32 = u32::MAX;
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct Vertex {
+    position: [f32; 3],
+    normal: [f32; 3],
+    color: [f32; 4],
+    object: u32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct FrameUniform {
+    view_proj: [[f32; 4]; 4],
+    light_view_proj: [[f32; 4]; 4],
+    light_dir: [f32; 4],
+    camera_pos: [f32; 4],
+    selected: u32,
+    hovered: u32,
+    shadow_texel: f32,
+    _pad: u32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct GridUniform {
+    view_proj: [[f32; 4]; 4],
+    center: [f32; 4],
+}
+
+/// What one frame shows.
+#[derive(Clone, Copy, Debug)]
+pub struct FrameParams {
+    pub camera: OrbitCamera,
+    pub selected: Option<usize>,
+    pub hovered: Option<usize>,
+    pub show_grid: bool,
+}
+
+struct SceneBuffers {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    index_count: u32,
+    bounds: Aabb,
+    floor: f32,
+}
+
+/// A colour + depth target the renderer draws into.
+pub struct ViewportTarget {
+    pub size: [u32; 2],
+    pub color: wgpu::Texture,
+    pub color_view: wgpu::TextureView,
+    msaa_view: Option<wgpu::TextureView>,
+    depth_view: wgpu::TextureView,
+}
+
+impl ViewportTarget {
+    pub fn new(device: &wgpu::Device, size: [u32; 2], msaa: u32) -> ViewportTarget {
+        let size = [size[0].max(1), size[1].max(1)];
+        let extent = wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 };
+        let tex = |label, format, samples, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: extent,
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let color = tex(
+            "viewport colour",
+            COLOR_FORMAT,
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+        );
+        let msaa_view = (msaa > 1).then(|| {
+            tex("viewport msaa", COLOR_FORMAT, msaa, wgpu::TextureUsages::RENDER_ATTACHMENT).create_view(&Default::default())
+        });
+        let depth = tex("viewport depth", DEPTH_FORMAT, msaa.max(1), wgpu::TextureUsages::RENDER_ATTACHMENT);
+        ViewportTarget {
+            size,
+            color_view: color.create_view(&Default::default()),
+            color,
+            msaa_view,
+            depth_view: depth.create_view(&Default::default()),
+        }
+    }
+}
+
+pub struct SceneRenderer {
+    msaa: u32,
+    lit: wgpu::RenderPipeline,
+    shadow: wgpu::RenderPipeline,
+    grid: wgpu::RenderPipeline,
+    frame_buffer: wgpu::Buffer,
+    light_buffer: wgpu::Buffer,
+    grid_buffer: wgpu::Buffer,
+    frame_group: wgpu::BindGroup,
+    light_group: wgpu::BindGroup,
+    grid_group: wgpu::BindGroup,
+    shadow_view: wgpu::TextureView,
+    scene: Option<SceneBuffers>,
+}
+
+impl SceneRenderer {
+    /// `msaa` samples for the offscreen target (1 for golden images).
+    pub fn new(device: &wgpu::Device, msaa: u32) -> SceneRenderer {
+        let shader = |label, src: &str| {
+            device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some(label), source: wgpu::ShaderSource::Wgsl(src.into()) })
+        };
+        let lit_module = shader("scene.wgsl", include_str!("../../shaders/scene.wgsl"));
+        let shadow_module = shader("shadow.wgsl", include_str!("../../shaders/shadow.wgsl"));
+        let grid_module = shader("grid.wgsl", include_str!("../../shaders/grid.wgsl"));
+
+        let uniform = |label, size: usize| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let frame_buffer = uniform("frame uniform", size_of::<FrameUniform>());
+        let light_buffer = uniform("light uniform", 64);
+        let grid_buffer = uniform("grid uniform", size_of::<GridUniform>());
+
+        let shadow_tex = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("shadow map"),
+            size: wgpu::Extent3d { width: SHADOW_SIZE, height: SHADOW_SIZE, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let shadow_view = shadow_tex.create_view(&Default::default());
+        let shadow_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow sampler"),
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+
+        let uniform_entry = |binding, visibility| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility,
+            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+            count: None,
+        };
+        let vf = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
+        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("frame layout"),
+            entries: &[
+                uniform_entry(0, vf),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                    count: None,
+                },
+            ],
+        });
+        let single_layout = |label| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(label), entries: &[uniform_entry(0, vf)] })
+        };
+        let light_layout = single_layout("light layout");
+        let grid_layout = single_layout("grid layout");
+        let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("frame group"),
+            layout: &frame_layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: frame_buffer.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&shadow_view) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&shadow_sampler) },
+            ],
+        });
+        let single_group = |layout: &wgpu::BindGroupLayout, buffer: &wgpu::Buffer| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: None,
+                layout,
+                entries: &[wgpu::BindGroupEntry { binding: 0, resource: buffer.as_entire_binding() }],
+            })
+        };
+        let light_group = single_group(&light_layout, &light_buffer);
+        let grid_group = single_group(&grid_layout, &grid_buffer);
+
+        let layout = |groups: &[Option<&wgpu::BindGroupLayout>]| {
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: None, bind_group_layouts: groups, immediate_size: 0 })
+        };
+        let vertex_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 3 => Uint32];
+        let vertex_layout = wgpu::VertexBufferLayout {
+            array_stride: size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &vertex_attrs,
+        };
+        let depth = |write: bool, bias: wgpu::DepthBiasState| wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(write),
+            depth_compare: Some(wgpu::CompareFunction::LessEqual),
+            stencil: Default::default(),
+            bias,
+        };
+        let multisample = wgpu::MultisampleState { count: msaa.max(1), ..Default::default() };
+
+        let lit = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("lit"),
+            layout: Some(&layout(&[Some(&frame_layout)])),
+            vertex: wgpu::VertexState {
+                module: &lit_module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(vertex_layout.clone())],
+            },
+            // Imported scenes mix windings and open meshes: draw both sides.
+            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+            depth_stencil: Some(depth(true, Default::default())),
+            multisample,
+            fragment: Some(wgpu::FragmentState {
+                module: &lit_module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(COLOR_FORMAT.into())],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let shadow = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("shadow"),
+            layout: Some(&layout(&[Some(&light_layout)])),
+            vertex: wgpu::VertexState {
+                module: &shadow_module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(vertex_layout)],
+            },
+            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+            depth_stencil: Some(depth(true, wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 })),
+            multisample: Default::default(),
+            fragment: None,
+            multiview_mask: None,
+            cache: None,
+        });
+        let grid = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("grid"),
+            layout: Some(&layout(&[Some(&grid_layout)])),
+            vertex: wgpu::VertexState {
+                module: &grid_module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: Some(depth(false, Default::default())),
+            multisample,
+            fragment: Some(wgpu::FragmentState {
+                module: &grid_module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: COLOR_FORMAT,
+                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+
+        SceneRenderer {
+            msaa: msaa.max(1),
+            lit,
+            shadow,
+            grid,
+            frame_buffer,
+            light_buffer,
+            grid_buffer,
+            frame_group,
+            light_group,
+            grid_group,
+            shadow_view,
+            scene: None,
+        }
+    }
+
+    pub fn msaa(&self) -> u32 {
+        self.msaa
+    }
+
+    /// Upload a scene's meshes (replacing the previous one); object ids are indices into `scene.objects`.
+    pub fn set_scene(&mut self, device: &wgpu::Device, scene: &Scene, floor: f32) {
+        let mut vertices = Vec::new();
+        let mut indices = Vec::new();
+        for (id, object) in scene.objects.iter().enumerate() {
+            for mesh in &object.meshes {
+                let base = vertices.len() as u32;
+                vertices.extend(mesh.positions.iter().zip(&mesh.normals).map(|(p, n)| Vertex {
+                    position: p.to_array(),
+                    normal: n.to_array(),
+                    color: mesh.color,
+                    object: id as u32,
+                }));
+                indices.extend(mesh.indices.iter().map(|i| base + i));
+            }
+        }
+        let buffer = |label, contents: &[u8], usage| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
+        };
+        self.scene = Some(SceneBuffers {
+            vertices: buffer("scene vertices", bytemuck::cast_slice(&vertices), wgpu::BufferUsages::VERTEX),
+            indices: buffer("scene indices", bytemuck::cast_slice(&indices), wgpu::BufferUsages::INDEX),
+            index_count: indices.len() as u32,
+            bounds: scene.bounds(),
+            floor,
+        });
+    }
+
+    /// Light looking down at the scene from the upper left, fitted to the scene box.
+    fn light_view_proj(bounds: Aabb) -> (Mat4, Vec3) {
+        let dir = Vec3::new(-0.45, 1.0, 0.35).normalize();
+        let c = bounds.center();
+        let r = (bounds.size().length() * 0.5).max(1.0);
+        let view = look_at_mat4(c + dir * r * 2.0, c, Vec3::Y);
+        (orthographic(-r, r, -r, r, 0.1, r * 4.0) * view, dir)
+    }
+
+    /// Encode the shadow and lit passes for one frame into `encoder`.
+    pub fn render(&self, queue: &wgpu::Queue, encoder: &mut wgpu::CommandEncoder, target: &ViewportTarget, params: &FrameParams) {
+        let aspect = target.size[0] as f32 / target.size[1] as f32;
+        let view_proj = params.camera.view_proj(aspect);
+        let (light_vp, light_dir) = self.scene.as_ref().map_or((Mat4::IDENTITY, Vec3::Y), |s| Self::light_view_proj(s.bounds));
+        let id = |o: Option<usize>| o.map_or(NO_OBJECT, |i| i as u32);
+        let frame = FrameUniform {
+            view_proj: view_proj.to_cols_array_2d(),
+            light_view_proj: light_vp.to_cols_array_2d(),
+            light_dir: light_dir.extend(0.0).to_array(),
+            camera_pos: params.camera.eye().extend(1.0).to_array(),
+            selected: id(params.selected),
+            hovered: id(params.hovered),
+            shadow_texel: 1.0 / SHADOW_SIZE as f32,
+            _pad: 0,
+        };
+        queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+        queue.write_buffer(&self.light_buffer, 0, bytemuck::bytes_of(&light_vp.to_cols_array_2d()));
+
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("shadow pass"),
+                color_attachments: &[],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.shadow_view,
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            if let Some(s) = &self.scene {
+                pass.set_pipeline(&self.shadow);
+                pass.set_bind_group(0, &self.light_group, &[]);
+                pass.set_vertex_buffer(0, s.vertices.slice(..));
+                pass.set_index_buffer(s.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..s.index_count, 0, 0..1);
+            }
+        }
+
+        let (view, resolve) = match &target.msaa_view {
+            Some(m) => (m, Some(&target.color_view)),
+            None => (&target.color_view, None),
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("lit pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: resolve,
+                // Background: a light warm grey, in sRGB-encoded bytes like the rest of the target.
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color { r: 0.80, g: 0.82, b: 0.85, a: 1.0 }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &target.depth_view,
+                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        let Some(s) = &self.scene else { return };
+        pass.set_pipeline(&self.lit);
+        pass.set_bind_group(0, &self.frame_group, &[]);
+        pass.set_vertex_buffer(0, s.vertices.slice(..));
+        pass.set_index_buffer(s.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..s.index_count, 0, 0..1);
+        if params.show_grid {
+            let c = s.bounds.center();
+            let half = (s.bounds.size().x.max(s.bounds.size().z) * 0.5 + 2.0).max(5.0);
+            let grid = GridUniform { view_proj: view_proj.to_cols_array_2d(), center: [c.x, s.floor, c.z, half] };
+            queue.write_buffer(&self.grid_buffer, 0, bytemuck::bytes_of(&grid));
+            pass.set_pipeline(&self.grid);
+            pass.set_bind_group(0, &self.grid_group, &[]);
+            pass.draw(0..6, 0..1);
+        }
+    }
+}

@@ -1,0 +1,189 @@
+//! Scenes: triangle meshes in a Y-up metre frame, grouped into named objects.
+//!
+//! Everything in a [`Scene`] is already in world space (node transforms and the unit / up-axis fix
+//! applied), so analysis, rendering and the GPU kernels never see glTF conventions.
+
+pub mod affordance;
+pub mod analysis;
+pub mod bvh;
+pub mod error;
+pub mod export;
+pub mod import;
+pub mod procedural;
+pub mod sdf;
+pub mod sdf_bake;
+pub mod units;
+pub mod walkable;
+
+pub use analysis::{analyse, AnalysisOptions, SceneAnalysis};
+pub use error::SceneError;
+pub use sdf::SdfGrid;
+
+use glam::Vec3;
+use serde::Serialize;
+
+/// One triangle mesh with one base colour, in world space (Y up, metres).
+#[derive(Clone, Debug, Default)]
+pub struct Mesh {
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    /// Triangle list; always indexed (non-indexed input gets 0..n).
+    pub indices: Vec<u32>,
+    /// Linear RGBA base colour.
+    pub color: [f32; 4],
+}
+
+impl Mesh {
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+
+    pub fn triangles(&self) -> impl Iterator<Item = [Vec3; 3]> + '_ {
+        self.indices.chunks_exact(3).map(|t| {
+            [self.positions[t[0] as usize], self.positions[t[1] as usize], self.positions[t[2] as usize]]
+        })
+    }
+
+    pub fn bounds(&self) -> Aabb {
+        Aabb::from_points(self.positions.iter().copied())
+    }
+
+    /// Flat per-vertex normals from the faces, area weighted; used when a file carries none.
+    pub fn compute_normals(&mut self) {
+        let mut n = vec![Vec3::ZERO; self.positions.len()];
+        for t in self.indices.chunks_exact(3) {
+            let [a, b, c] = [t[0] as usize, t[1] as usize, t[2] as usize];
+            let face = (self.positions[b] - self.positions[a]).cross(self.positions[c] - self.positions[a]);
+            for i in [a, b, c] {
+                n[i] += face;
+            }
+        }
+        self.normals = n.into_iter().map(|v| v.normalize_or(Vec3::Y)).collect();
+    }
+}
+
+/// Axis-aligned box in the scene frame.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Aabb {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+impl Aabb {
+    pub const EMPTY: Aabb = Aabb { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
+
+    pub fn from_points(points: impl IntoIterator<Item = Vec3>) -> Aabb {
+        points.into_iter().fold(Aabb::EMPTY, |b, p| Aabb { min: b.min.min(p), max: b.max.max(p) })
+    }
+
+    pub fn union(self, o: Aabb) -> Aabb {
+        Aabb { min: self.min.min(o.min), max: self.max.max(o.max) }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.min.cmpgt(self.max).any()
+    }
+
+    pub fn size(&self) -> Vec3 {
+        if self.is_empty() { Vec3::ZERO } else { self.max - self.min }
+    }
+
+    pub fn center(&self) -> Vec3 {
+        (self.min + self.max) * 0.5
+    }
+}
+
+/// What an object is, by name or by shape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Category {
+    Floor,
+    Wall,
+    Door,
+    Sofa,
+    Armchair,
+    Chair,
+    Stool,
+    Bed,
+    Table,
+    Desk,
+    Shelf,
+    Lamp,
+    Other,
+}
+
+impl Category {
+    /// Category from a node name's tokens (`Couch_L.002` -> Sofa); `None` for names that say nothing.
+    pub fn from_name(name: &str) -> Option<Category> {
+        let lower = name.to_ascii_lowercase();
+        const TABLE: &[(&[&str], Category)] = &[
+            (&["floor", "ground"], Category::Floor),
+            (&["wall"], Category::Wall),
+            (&["door"], Category::Door),
+            (&["sofa", "couch"], Category::Sofa),
+            (&["armchair"], Category::Armchair),
+            (&["stool"], Category::Stool),
+            (&["chair", "seat"], Category::Chair),
+            (&["bed"], Category::Bed),
+            (&["desk"], Category::Desk),
+            (&["table"], Category::Table),
+            (&["shelf", "shelves", "bookcase", "cabinet", "drawer", "wardrobe"], Category::Shelf),
+            (&["lamp", "light"], Category::Lamp),
+        ];
+        TABLE
+            .iter()
+            .find(|(words, _)| words.iter().any(|w| lower.contains(w)))
+            .map(|&(_, c)| c)
+    }
+}
+
+/// A named group of meshes: one piece of furniture, a wall, the floor.
+#[derive(Clone, Debug)]
+pub struct SceneObject {
+    /// Unique within the scene (`sofa_1`, `bed`); programs refer to objects by it.
+    pub name: String,
+    /// Category from the node name; analysis may refine it from shape when the name says nothing.
+    pub name_category: Option<Category>,
+    pub meshes: Vec<Mesh>,
+}
+
+impl SceneObject {
+    pub fn bounds(&self) -> Aabb {
+        self.meshes.iter().fold(Aabb::EMPTY, |b, m| b.union(m.bounds()))
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.meshes.iter().map(Mesh::triangle_count).sum()
+    }
+}
+
+/// A whole scene in the Y-up metre frame, with how it got there.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub name: String,
+    pub objects: Vec<SceneObject>,
+    /// The unit and up-axis assumption applied at import (identity for generated rooms).
+    pub frame: units::FrameFix,
+}
+
+impl Scene {
+    pub fn bounds(&self) -> Aabb {
+        self.objects.iter().fold(Aabb::EMPTY, |b, o| b.union(o.bounds()))
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.objects.iter().map(SceneObject::triangle_count).sum()
+    }
+
+    pub fn object(&self, name: &str) -> Option<&SceneObject> {
+        self.objects.iter().find(|o| o.name == name)
+    }
+
+    /// All triangles with the index of the object they belong to.
+    pub fn triangles(&self) -> impl Iterator<Item = ([Vec3; 3], usize)> + '_ {
+        self.objects
+            .iter()
+            .enumerate()
+            .flat_map(|(i, o)| o.meshes.iter().flat_map(move |m| m.triangles().map(move |t| (t, i))))
+    }
+}

@@ -1,0 +1,214 @@
+//! Unit and up-axis assumption of an imported file, detected by a stated heuristic, overridable.
+//!
+//! glTF says Y up and metres, but real files are often Z up, in centimetres, or at 2-5x scale (the CC0
+//! Quaternius furniture is about 2x). The heuristic, in order:
+//! 1. **Up axis**: Y (the glTF convention) unless the faces lying at the bottom of the scene and facing
+//!    +Z have more area (x1.2) than those at the bottom facing +Y: a floor shows which way is up. Loose
+//!    furniture without a floor keeps Y.
+//! 2. **Scale**: a reference height in the file is compared with the real-world value: the tallest
+//!    door-named object should be 2.05 m; else a scene with a floor and walls should be ~2.6 m tall;
+//!    else (loose furniture) the median object height should be ~0.8 m. The ratio snaps to the nearest
+//!    common unit (1, 1/2 .. 1/5, 0.01 cm, 0.001 mm, 0.0254 in, 0.3048 ft) and is left at 1 when the file
+//!    is already plausible (ratio within 0.6-1.6).
+
+use glam::{Mat4, Vec3};
+use serde::Serialize;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UpAxis {
+    Y,
+    Z,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Source {
+    /// No fix needed (generated scenes).
+    Native,
+    /// Chosen by the heuristic.
+    Detected,
+    /// Chosen by the user (UI or `--up` / `--scale`).
+    User,
+}
+
+/// How raw file coordinates become the Y-up metre frame.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FrameFix {
+    pub up: UpAxis,
+    /// Metres per file unit.
+    pub scale: f32,
+    pub source: Source,
+    /// One sentence saying why (shown in the UI and the CLI).
+    pub reason: String,
+}
+
+impl FrameFix {
+    pub fn identity() -> FrameFix {
+        FrameFix { up: UpAxis::Y, scale: 1.0, source: Source::Native, reason: "generated in metres, Y up".into() }
+    }
+
+    pub fn user(up: UpAxis, scale: f32) -> FrameFix {
+        FrameFix { up, scale, source: Source::User, reason: "set by the user".into() }
+    }
+
+    /// Raw file coordinates -> scene frame.
+    pub fn matrix(&self) -> Mat4 {
+        let rot = match self.up {
+            UpAxis::Y => Mat4::IDENTITY,
+            // Z up -> Y up: (x, y, z) -> (x, z, -y), a right-handed rotation of -90 degrees about X.
+            UpAxis::Z => Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2),
+        };
+        Mat4::from_scale(Vec3::splat(self.scale)) * rot
+    }
+}
+
+/// Raw geometry the heuristic looks at: per object its name and triangles in file units.
+pub struct RawObject<'a> {
+    pub name: &'a str,
+    pub triangles: &'a [[Vec3; 3]],
+}
+
+const UNITS: &[(f32, &str)] = &[
+    (1.0, "metres"),
+    (0.5, "2x scale"),
+    (1.0 / 3.0, "3x scale"),
+    (0.25, "4x scale"),
+    (0.2, "5x scale"),
+    (0.01, "centimetres"),
+    (0.001, "millimetres"),
+    (0.0254, "inches"),
+    (0.3048, "feet"),
+];
+
+/// Detect the up axis, then the scale, of raw geometry.
+pub fn detect(objects: &[RawObject]) -> FrameFix {
+    let up = detect_up(objects);
+    let fix = FrameFix { up, scale: 1.0, source: Source::Detected, reason: String::new() };
+    let to_y_up = fix.matrix();
+    let heights: Vec<(&str, f32, f32)> = objects
+        .iter()
+        .filter(|o| !o.triangles.is_empty())
+        .map(|o| {
+            let (lo, hi) = o.triangles.iter().flatten().fold((f32::MAX, f32::MIN), |(lo, hi), p| {
+                let y = to_y_up.transform_point3(*p).y;
+                (lo.min(y), hi.max(y))
+            });
+            (o.name, lo, hi)
+        })
+        .collect();
+    let (measured, target, what) = reference_height(&heights);
+    let ratio = if measured > 1e-6 { target / measured } else { 1.0 };
+    let (scale, unit) = if (0.6..=1.6).contains(&ratio) {
+        (1.0, "metres")
+    } else {
+        UNITS
+            .iter()
+            .copied()
+            .min_by(|a, b| (a.0 / ratio).ln().abs().total_cmp(&(b.0 / ratio).ln().abs()))
+            .unwrap_or((1.0, "metres"))
+    };
+    let up_text = match up {
+        UpAxis::Y => "Y up (glTF convention)",
+        UpAxis::Z => "Z up (a large floor faces +Z)",
+    };
+    FrameFix {
+        up,
+        scale,
+        source: Source::Detected,
+        reason: format!(
+            "{up_text}; {what} measures {measured:.2} file units, expected ~{target:.2} m: assuming {unit} (x{scale:.4})"
+        ),
+    }
+}
+
+fn detect_up(objects: &[RawObject]) -> UpAxis {
+    let bottom_facing_area = |axis: usize| {
+        let lo = objects.iter().flat_map(|o| o.triangles.iter().flatten()).map(|p| p[axis]).fold(f32::MAX, f32::min);
+        let hi = objects.iter().flat_map(|o| o.triangles.iter().flatten()).map(|p| p[axis]).fold(f32::MIN, f32::max);
+        let band = 0.02 * (hi - lo).max(1e-6);
+        objects
+            .iter()
+            .flat_map(|o| o.triangles.iter())
+            .filter_map(|t| {
+                let n = (t[1] - t[0]).cross(t[2] - t[0]);
+                let area = 0.5 * n.length();
+                let facing = n[axis] / n.length().max(1e-12);
+                let low = t.iter().all(|p| p[axis] - lo <= band);
+                (facing > 0.9 && low).then_some(area)
+            })
+            .sum::<f32>()
+    };
+    // Rooms are wider than tall, so the floor out-areas a wall standing at the bottom of another axis.
+    let (y_area, z_area) = (bottom_facing_area(1), bottom_facing_area(2));
+    if z_area > 1.2 * y_area { UpAxis::Z } else { UpAxis::Y }
+}
+
+/// (measured height in file units, expected metres, what was measured).
+fn reference_height(heights: &[(&str, f32, f32)]) -> (f32, f32, &'static str) {
+    use super::Category;
+    let door = heights
+        .iter()
+        .filter(|(n, _, _)| Category::from_name(n) == Some(Category::Door))
+        .map(|(_, lo, hi)| hi - lo)
+        .fold(0.0f32, f32::max);
+    if door > 0.0 {
+        return (door, 2.05, "the tallest door");
+    }
+    let has_room = heights
+        .iter()
+        .any(|(n, _, _)| matches!(Category::from_name(n), Some(Category::Wall | Category::Floor)));
+    if has_room {
+        let lo = heights.iter().map(|h| h.1).fold(f32::MAX, f32::min);
+        let hi = heights.iter().map(|h| h.2).fold(f32::MIN, f32::max);
+        return (hi - lo, 2.6, "the room height");
+    }
+    let mut h: Vec<f32> = heights.iter().map(|(_, lo, hi)| hi - lo).collect();
+    h.sort_by(f32::total_cmp);
+    (h.get(h.len() / 2).copied().unwrap_or(0.0), 0.8, "the median object height")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn boxed(size: Vec3) -> Vec<[Vec3; 3]> {
+        // Two triangles per face are enough for heights; a floor-sized bottom face for up detection.
+        let (x, y, z) = (size.x, size.y, size.z);
+        vec![
+            [Vec3::ZERO, Vec3::new(0.0, 0.0, z), Vec3::new(x, 0.0, z)],
+            [Vec3::ZERO, Vec3::new(x, 0.0, z), Vec3::new(x, 0.0, 0.0)],
+            [Vec3::new(0.0, y, 0.0), Vec3::new(x, y, 0.0), Vec3::new(x, y, z)],
+        ]
+    }
+
+    #[test]
+    fn metres_stay_metres() {
+        let t = boxed(Vec3::new(0.5, 0.8, 0.5));
+        let fix = detect(&[RawObject { name: "chair", triangles: &t }]);
+        assert_eq!(fix.scale, 1.0);
+        assert_eq!(fix.up, UpAxis::Y);
+    }
+
+    #[test]
+    fn twice_scale_furniture_and_centimetre_doors() {
+        let t = boxed(Vec3::new(1.0, 1.7, 1.0));
+        assert_eq!(detect(&[RawObject { name: "Couch", triangles: &t }]).scale, 0.5);
+        let d = boxed(Vec3::new(90.0, 205.0, 4.0));
+        assert_eq!(detect(&[RawObject { name: "Door_1", triangles: &d }]).scale, 0.01);
+    }
+
+    #[test]
+    fn z_up_floor_is_detected() {
+        // A 5 x 4 floor facing +Z at z = 0 plus a wall going up in z.
+        let floor = vec![
+            [Vec3::ZERO, Vec3::new(5.0, 0.0, 0.0), Vec3::new(5.0, 4.0, 0.0)],
+            [Vec3::ZERO, Vec3::new(5.0, 4.0, 0.0), Vec3::new(0.0, 4.0, 0.0)],
+            [Vec3::ZERO, Vec3::new(0.0, 0.0, 2.6), Vec3::new(5.0, 0.0, 2.6)],
+        ];
+        let fix = detect(&[RawObject { name: "floor", triangles: &floor }]);
+        assert_eq!(fix.up, UpAxis::Z);
+        let up = fix.matrix().transform_vector3(Vec3::Z);
+        assert!((up - Vec3::Y).length() < 1e-6);
+    }
+}

@@ -1,0 +1,60 @@
+//! Every shader in `shaders/` parses and validates with naga, with no GPU involved; and the SDF
+//! sampling block that several shaders carry is the same text in all of them.
+
+use std::path::PathBuf;
+
+fn shaders() -> Vec<(PathBuf, String)> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    let mut found: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("reading {}: {e}", dir.display()))
+        .map(|entry| entry.expect("directory entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "wgsl"))
+        .map(|p| {
+            let source = std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("reading {}: {e}", p.display()));
+            (p, source)
+        })
+        .collect();
+    found.sort();
+    assert!(!found.is_empty(), "no .wgsl files in {}", dir.display());
+    found
+}
+
+#[test]
+fn every_shader_validates() {
+    let mut failures = Vec::new();
+    for (path, source) in shaders() {
+        let name = path.display().to_string();
+        let module = match naga::front::wgsl::parse_str(&source) {
+            Ok(module) => module,
+            Err(e) => {
+                failures.push(e.emit_to_string_with_path(&source, &name));
+                continue;
+            }
+        };
+        let mut validator =
+            naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all());
+        if let Err(e) = validator.validate(&module) {
+            failures.push(e.emit_to_string_with_path(&source, &name));
+        }
+        assert!(
+            module.entry_points.iter().any(|e| e.name == "main" && e.stage == naga::ShaderStage::Compute),
+            "{name} has no `main` compute entry point (the pipelines look for one)"
+        );
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn sdf_sampling_is_the_same_everywhere() {
+    let block = |source: &str| {
+        let start = source.find("// BEGIN sdf_common")?;
+        let end = source.find("// END sdf_common")?;
+        Some(source[start..end].to_owned())
+    };
+    let blocks: Vec<_> = shaders().into_iter().filter_map(|(p, s)| Some((p, block(&s)?))).collect();
+    assert!(blocks.len() >= 3, "sdf_sample, bps and pose_scoring should all carry the sdf_common block");
+    let (first_path, first) = &blocks[0];
+    for (path, b) in &blocks[1..] {
+        assert_eq!(b, first, "{} and {} differ in the sdf_common block", path.display(), first_path.display());
+    }
+}
