@@ -120,7 +120,7 @@ impl<A: eframe::App> eframe::App for FrameReporter<A> {
         self.inner.ui(ui, frame);
         self.frames += 1;
         report_frame(self.frames);
-        if self.frames < 5 {
+        if self.frames < 10 {
             // A test waits for several frames: make sure they come even if the app idles.
             ui.ctx().request_repaint();
         }

@@ -1,8 +1,8 @@
 //! Horizontal support surfaces of each object and the actions they afford, from geometry first.
 //!
-//! Each object is seen from above on a 5 cm raster: a ray down through its own triangles finds the
-//! topmost upward-facing face per column; neighbouring columns within 3 cm of height join into one
-//! surface. A surface's height above the floor, its extent and the free space above it (a ray up
+//! Each object is seen from above on a 5 cm raster: rays down through its own triangles find every
+//! upward-facing face per column (up to four layers: a bunk bed has two); neighbouring faces within
+//! 3 cm of height join into one surface. A surface's height above the floor, its extent and the free space above it (a ray up
 //! through the whole scene) decide what it is: a seat, a lying surface, a table top, a standing
 //! surface. The node name only names the category when the geometry leaves it open.
 
@@ -138,39 +138,55 @@ fn support_surfaces(own: &SceneBvh, scene: &SceneBvh, b: Aabb, floor: f32) -> Ve
     let nz = ((b.size().z / RASTER).ceil() as usize).max(1);
     let top = b.max.y + 0.01;
     let column = |i: usize, j: usize| Vec3::new(b.min.x + (i as f32 + 0.5) * RASTER, top, b.min.z + (j as f32 + 0.5) * RASTER);
-    // Topmost upward face per column; None where the column sees nothing or a slanted face.
-    let heights: Vec<Option<f32>> = crate::par::map_range(nx * nz, |k| {
-        let o = column(k % nx, k / nx);
-        own.ray_cast(o, -Vec3::Y, top - b.min.y + 0.02).filter(|h| h.normal.y > 0.9).map(|h| h.point.y)
+    // Every upward face per column, top down (a bunk bed has two lying surfaces in one column).
+    let layers: Vec<Vec<f32>> = crate::par::map_range(nx * nz, |k| {
+        let mut o = column(k % nx, k / nx);
+        let mut found = Vec::new();
+        while let Some(h) = own.ray_cast(o, -Vec3::Y, o.y - b.min.y + 0.02) {
+            if h.normal.y > 0.9 && found.last().is_none_or(|&last: &f32| last - h.point.y > JOIN_HEIGHT) {
+                found.push(h.point.y);
+            }
+            o = h.point - Vec3::Y * 0.005;
+            if found.len() == 4 {
+                break;
+            }
+        }
+        found
     });
 
-    let mut label = vec![usize::MAX; nx * nz];
-    let mut out = Vec::new();
-    for start in 0..nx * nz {
-        if heights[start].is_none() || label[start] != usize::MAX {
-            continue;
-        }
-        let id = out.len();
-        let mut stack = vec![start];
-        label[start] = id;
-        let mut cells = Vec::new();
-        while let Some(k) = stack.pop() {
-            cells.push(k);
-            let (i, j) = (k % nx, k / nx);
-            let h = heights[k].unwrap_or(0.0);
-            let mut visit = |ni: usize, nj: usize| {
-                let n = ni + nx * nj;
-                if label[n] == usize::MAX && heights[n].is_some_and(|hn| (hn - h).abs() < JOIN_HEIGHT) {
-                    label[n] = id;
-                    stack.push(n);
+    // Flood fill over (column, layer) nodes whose heights are within JOIN_HEIGHT of a neighbour's.
+    let node_base: Vec<usize> = layers.iter().scan(0, |acc, l| { let b = *acc; *acc += l.len(); Some(b) }).collect();
+    let total = layers.iter().map(Vec::len).sum();
+    let mut label = vec![usize::MAX; total];
+    let mut out: Vec<Vec<(usize, f32)>> = Vec::new();
+    for start_col in 0..nx * nz {
+        for start_layer in 0..layers[start_col].len() {
+            if label[node_base[start_col] + start_layer] != usize::MAX {
+                continue;
+            }
+            let id = out.len();
+            label[node_base[start_col] + start_layer] = id;
+            let mut stack = vec![(start_col, layers[start_col][start_layer])];
+            let mut cells = Vec::new();
+            while let Some((k, h)) = stack.pop() {
+                cells.push((k, h));
+                let (i, j) = (k % nx, k / nx);
+                let mut neighbours = Vec::with_capacity(4);
+                if i > 0 { neighbours.push(k - 1); }
+                if i + 1 < nx { neighbours.push(k + 1); }
+                if j > 0 { neighbours.push(k - nx); }
+                if j + 1 < nz { neighbours.push(k + nx); }
+                for n in neighbours {
+                    for (l, &hn) in layers[n].iter().enumerate() {
+                        if label[node_base[n] + l] == usize::MAX && (hn - h).abs() < JOIN_HEIGHT {
+                            label[node_base[n] + l] = id;
+                            stack.push((n, hn));
+                        }
+                    }
                 }
-            };
-            if i > 0 { visit(i - 1, j); }
-            if i + 1 < nx { visit(i + 1, j); }
-            if j > 0 { visit(i, j - 1); }
-            if j + 1 < nz { visit(i, j + 1); }
+            }
+            out.push(cells);
         }
-        out.push(cells);
     }
 
     out.into_iter()
@@ -179,11 +195,11 @@ fn support_surfaces(own: &SceneBvh, scene: &SceneBvh, b: Aabb, floor: f32) -> Ve
             if area < MIN_AREA {
                 return None;
             }
-            let mut hs: Vec<f32> = cells.iter().filter_map(|&k| heights[k]).collect();
+            let mut hs: Vec<f32> = cells.iter().map(|&(_, h)| h).collect();
             hs.sort_by(f32::total_cmp);
             let height = hs[hs.len() / 2];
             let (mut lo, mut hi) = (Vec2::splat(f32::MAX), Vec2::splat(f32::MIN));
-            for &k in &cells {
+            for &(k, _) in &cells {
                 let c = column(k % nx, k / nx);
                 lo = lo.min(Vec2::new(c.x, c.z) - RASTER * 0.5);
                 hi = hi.max(Vec2::new(c.x, c.z) + RASTER * 0.5);
@@ -193,9 +209,9 @@ fn support_surfaces(own: &SceneBvh, scene: &SceneBvh, b: Aabb, floor: f32) -> Ve
             let mut free: Vec<f32> = cells
                 .iter()
                 .step_by(step)
-                .map(|&k| {
+                .map(|&(k, h)| {
                     let c = column(k % nx, k / nx);
-                    let o = Vec3::new(c.x, height + 0.01, c.z);
+                    let o = Vec3::new(c.x, h + 0.01, c.z);
                     scene.ray_cast(o, Vec3::Y, 2.5).map_or(2.5, |h| h.t)
                 })
                 .collect();

@@ -7,7 +7,8 @@
 //!    furniture without a floor keeps Y.
 //! 2. **Scale**: a reference height in the file is compared with the real-world value: the tallest
 //!    door-named object should be 2.05 m; else a scene with a floor and walls should be ~2.6 m tall;
-//!    else (loose furniture) the median object height should be ~0.8 m. The ratio snaps to the nearest
+//!    else named furniture should have its typical height (chair 0.9 m, sofa 0.85 m, bed 0.9 m, table
+//!    0.75 m, ...; the median ratio counts); else the median object height should be ~0.8 m. The ratio snaps to the nearest
 //!    common unit (1, 1/2 .. 1/5, 0.01 cm, 0.001 mm, 0.0254 in, 0.3048 ft) and is left at 1 when the file
 //!    is already plausible (ratio within 0.6-1.6).
 
@@ -144,24 +145,46 @@ fn detect_up(objects: &[RawObject]) -> UpAxis {
     if z_area > 1.2 * y_area { UpAxis::Z } else { UpAxis::Y }
 }
 
+/// Typical real height of a named piece of furniture, metres.
+fn typical_height(c: super::Category) -> Option<f32> {
+    use super::Category::*;
+    match c {
+        Door => Some(2.05),
+        Chair | Armchair => Some(0.9),
+        Sofa => Some(0.85),
+        Bed => Some(0.9),
+        Table | Desk => Some(0.75),
+        Stool => Some(0.65),
+        Shelf => Some(1.8),
+        Lamp => Some(1.5),
+        Floor | Wall | Other => None,
+    }
+}
+
 /// (measured height in file units, expected metres, what was measured).
 fn reference_height(heights: &[(&str, f32, f32)]) -> (f32, f32, &'static str) {
     use super::Category;
-    let door = heights
-        .iter()
-        .filter(|(n, _, _)| Category::from_name(n) == Some(Category::Door))
-        .map(|(_, lo, hi)| hi - lo)
-        .fold(0.0f32, f32::max);
+    let named = |c: Category| heights.iter().filter(move |(n, _, _)| Category::from_name(n) == Some(c));
+    let door = named(Category::Door).map(|(_, lo, hi)| hi - lo).fold(0.0f32, f32::max);
     if door > 0.0 {
         return (door, 2.05, "the tallest door");
     }
-    let has_room = heights
-        .iter()
-        .any(|(n, _, _)| matches!(Category::from_name(n), Some(Category::Wall | Category::Floor)));
-    if has_room {
+    if heights.iter().any(|(n, _, _)| matches!(Category::from_name(n), Some(Category::Wall | Category::Floor))) {
         let lo = heights.iter().map(|h| h.1).fold(f32::MAX, f32::min);
         let hi = heights.iter().map(|h| h.2).fold(f32::MIN, f32::max);
         return (hi - lo, 2.6, "the room height");
+    }
+    // Named furniture: the median ratio of typical to measured heights, expressed as one height.
+    let mut ratios: Vec<f32> = heights
+        .iter()
+        .filter_map(|(n, lo, hi)| {
+            let t = Category::from_name(n).and_then(typical_height)?;
+            (hi - lo > 1e-6).then(|| t / (hi - lo))
+        })
+        .collect();
+    if !ratios.is_empty() {
+        ratios.sort_by(f32::total_cmp);
+        return (1.0, ratios[ratios.len() / 2], "named furniture (typical heights) per file unit");
     }
     let mut h: Vec<f32> = heights.iter().map(|(_, lo, hi)| hi - lo).collect();
     h.sort_by(f32::total_cmp);

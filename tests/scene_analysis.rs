@@ -1,0 +1,121 @@
+//! Analysis of the default scene: floor, walkable area, affordances, SDF against the exact BVH
+//! distance, and the BPS feature against exact nearest-surface distances.
+
+use std::sync::{Arc, OnceLock};
+
+use glam::Vec3;
+use scenewalk::{
+    gpu::kernels::bps::{self, BasisPoints},
+    scene::{self, affordance::Affordance, analysis::FloorSource, Category, Scene, SceneAnalysis},
+};
+
+fn default_analysis() -> &'static (Arc<Scene>, SceneAnalysis) {
+    static A: OnceLock<(Arc<Scene>, SceneAnalysis)> = OnceLock::new();
+    A.get_or_init(|| {
+        let s = Arc::new(scene::procedural::default_scene());
+        let a = scene::analyse(s.clone(), Default::default(), |_| {}, || false).expect("analysis");
+        (s, a)
+    })
+}
+
+#[test]
+fn floor_and_walkable_area() {
+    let (_, a) = default_analysis();
+    assert_eq!(a.floor.source, FloorSource::Detected);
+    assert!(a.floor.height.abs() < 0.01, "floor at {}", a.floor.height);
+    let f = a.walkable.walkable_fraction();
+    assert!((0.3..0.95).contains(&f), "walkable fraction {f}");
+    // Nobody walks through the middle of a bed or a sofa.
+    for o in a.objects.iter().filter(|o| matches!(o.category, Category::Bed | Category::Sofa)) {
+        assert!(!a.walkable.is_walkable(o.bounds.center()), "{} centre is walkable", o.name);
+    }
+}
+
+#[test]
+fn furniture_affordances_from_geometry() {
+    let (_, a) = default_analysis();
+    let has = |c: Category, aff: Affordance| a.objects.iter().filter(|o| o.category == c).all(|o| o.affordances.contains(&aff));
+    assert!(has(Category::Sofa, Affordance::Sit));
+    assert!(has(Category::Chair, Affordance::Sit));
+    assert!(has(Category::Bed, Affordance::Lie));
+    assert!(has(Category::Table, Affordance::Touch));
+    assert!(has(Category::Floor, Affordance::StandOn));
+    assert!(a.objects.iter().any(|o| o.category == Category::Bed), "default scene has a bed");
+}
+
+#[test]
+fn affordances_do_not_need_names() {
+    let (s, _) = default_analysis();
+    let mut anonymous = (**s).clone();
+    for (i, o) in anonymous.objects.iter_mut().enumerate() {
+        o.name = format!("mesh_{i}");
+        o.name_category = None;
+    }
+    let anon = Arc::new(anonymous);
+    let a = scene::analyse(anon, Default::default(), |_| {}, || false).expect("analysis");
+    let (_, named) = default_analysis();
+    for (o, n) in a.objects.iter().zip(&named.objects) {
+        if matches!(n.category, Category::Bed | Category::Sofa | Category::Chair) {
+            assert_eq!(o.affordances, n.affordances, "{} lost affordances without its name", n.name);
+            assert!(
+                matches!(o.category, Category::Bed | Category::Sofa | Category::Chair),
+                "{} classified as {:?} from shape",
+                n.name,
+                o.category
+            );
+        }
+    }
+}
+
+#[test]
+fn sdf_matches_exact_distance_and_sign() {
+    let (s, a) = default_analysis();
+    let b = s.bounds();
+    let mut worst = 0.0f32;
+    let mut rng = 12345u64;
+    let mut next = || {
+        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (rng >> 40) as f32 / (1u64 << 24) as f32
+    };
+    for _ in 0..2000 {
+        let p = Vec3::new(
+            b.min.x + next() * b.size().x,
+            0.05 + next() * 2.4,
+            b.min.z + next() * b.size().z,
+        );
+        let exact = a.bvh.closest(p, 2.0).map_or(2.0, |c| c.distance).min(p.y - a.floor.height);
+        let got = a.sdf.sample(p).abs();
+        worst = worst.max((got - exact).abs());
+    }
+    // Trilinear interpolation of an exact field errs by at most ~half a voxel diagonal near ridges.
+    assert!(worst <= a.sdf.voxel * 0.9, "worst |sdf| error {worst} m at voxel {}", a.sdf.voxel);
+    // Inside the mattress and the sofa's seat cushion the field is negative.
+    for o in a.objects.iter().filter(|o| matches!(o.category, Category::Bed)) {
+        let seat = o.surfaces.iter().max_by(|x, y| x.area.total_cmp(&y.area)).expect("bed surface");
+        assert!(a.sdf.sample(seat.center - Vec3::Y * 0.1) < 0.0, "inside {} is not negative", o.name);
+    }
+}
+
+/// BPS from the SDF grid vs exact nearest-surface distances through the BVH: they agree within about
+/// one voxel (the grid's trilinear error), which is what the Neural Mapper sees.
+#[test]
+fn bps_from_sdf_is_close_to_exact_nearest_distance() {
+    let (_, a) = default_analysis();
+    let basis = BasisPoints::new(7, 2000);
+    let centres = [Vec3::new(1.0, 1.0, 1.0), Vec3::new(-1.5, 1.0, 0.5), a.walkable.cell_center(a.walkable.width / 2, a.walkable.depth / 2) + Vec3::Y];
+    let feats = bps::cpu(&a.sdf, &basis, &centres);
+    let mut sum = 0.0;
+    let mut worst = 0.0f32;
+    for (c, centre) in centres.iter().enumerate() {
+        for (k, b) in basis.points().iter().enumerate() {
+            let w = bps::world_point(*centre, *b);
+            let exact = a.bvh.closest(w, 2.0).map_or(2.0, |h| h.distance).min((w.y - a.floor.height).abs());
+            let err = (feats[c * basis.len() + k] * bps::BPS_SCALE - exact).abs();
+            sum += err;
+            worst = worst.max(err);
+        }
+    }
+    let mean = sum / (centres.len() * basis.len()) as f32;
+    assert!(mean < a.sdf.voxel * 0.25, "mean BPS error {mean} m");
+    assert!(worst < a.sdf.voxel * 1.5, "worst BPS error {worst} m");
+}
