@@ -15,7 +15,8 @@ scripts/install-deps.sh --runtime
 command -v cargo >/dev/null || { echo "run-app.sh: cargo not found: install Rust (https://rustup.rs)" >&2; exit 1; }
 
 if [ -z "${XDG_RUNTIME_DIR:-}" ] || [ ! -w "${XDG_RUNTIME_DIR}" ]; then
-  export XDG_RUNTIME_DIR="/tmp/scenewalk-xdg-$(id -u)"
+  XDG_RUNTIME_DIR="/tmp/scenewalk-xdg-$(id -u)"
+  export XDG_RUNTIME_DIR
   mkdir -p "$XDG_RUNTIME_DIR" && chmod 700 "$XDG_RUNTIME_DIR"
 fi
 

@@ -31,7 +31,8 @@ export RUST_BACKTRACE="${RUST_BACKTRACE:-1}"
 # Headless GPU: lavapipe through Vulkan, a private runtime dir (silences Mesa's XDG_RUNTIME_DIR warnings).
 export WGPU_BACKEND="${WGPU_BACKEND:-vulkan}"
 if [ -z "${XDG_RUNTIME_DIR:-}" ] || [ ! -w "${XDG_RUNTIME_DIR}" ]; then
-  export XDG_RUNTIME_DIR="/tmp/scenewalk-xdg-$(id -u)"
+  XDG_RUNTIME_DIR="/tmp/scenewalk-xdg-$(id -u)"
+  export XDG_RUNTIME_DIR
 fi
 mkdir -p "$XDG_RUNTIME_DIR" && chmod 700 "$XDG_RUNTIME_DIR"
 
@@ -39,6 +40,7 @@ t_start=$SECONDS
 results=()
 failed=0
 xvfb_pid=""
+# shellcheck disable=SC2317  # called by the EXIT trap
 cleanup() {
   if [ -n "$xvfb_pid" ]; then kill "$xvfb_pid" 2>/dev/null || true; fi
 }
@@ -67,10 +69,11 @@ run_step() {
 }
 
 summary() {
-  local verdict=PASS
+  local verdict=PASS joined
+  joined="$(printf '%s; ' "${results[@]}")"
   [ "$failed" -eq 0 ] || verdict=FAIL
   printf '\n' >&2
-  printf 'scripts/test.sh: %s in %d s: %s\n' "$verdict" "$((SECONDS - t_start))" "$(IFS=';'; echo "${results[*]}" | sed 's/;/; /g')"
+  printf 'scripts/test.sh: %s in %d s: %s\n' "$verdict" "$((SECONDS - t_start))" "${joined%; }"
 }
 
 banner "install-deps"
@@ -91,7 +94,7 @@ if [ -z "${DISPLAY:-}" ] && [ -z "${WAYLAND_DISPLAY:-}" ] && command -v Xvfb >/d
   export DISPLAY=":$n"
 fi
 
-run_step cargo cargo test "${cargo_flags[@]}" || true
+run_step cargo cargo test --no-fail-fast "${cargo_flags[@]}" || true
 
 web_ok=0
 run_step web web/build.sh && web_ok=1

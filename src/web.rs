@@ -171,9 +171,21 @@ pub fn report_frame(n: u64) {
 #[wasm_bindgen]
 pub async fn scenewalk_selftest() -> String {
     log::info!("scenewalk: selftest starting");
-    let report = crate::gpu::selftest::run().await;
+    let report = gpu_selftest_report().await;
     log::info!("scenewalk: selftest finished: {report}");
     report
+}
+
+/// PLACEHOLDER until the GPU module provides `crate::gpu::selftest::run() -> String` (async, the JSON
+/// report above): then the whole body becomes `crate::gpu::selftest::run().await`. Until then the
+/// browser test's WebGPU run fails with this message, on purpose.
+async fn gpu_selftest_report() -> String {
+    serde_json::json!({
+        "error": "crate::gpu::selftest::run() is not wired into src/web.rs yet (gpu_selftest_report placeholder)",
+        "kernels": [],
+        "all_pass": false,
+    })
+    .to_string()
 }
 
 fn install_panic_hook() {

@@ -21,7 +21,7 @@ use rand_chacha::ChaCha8Rng;
 use scenewalk::gpu::kernels::{bps, pose_scoring, sdf_sample};
 use scenewalk::gpu::{
     BasisPoints, BodyPointSets, Candidate, Compute, GpuContext, GpuError, GpuSdf, MAX_PARTS, NO_CONTACT, PoseScore,
-    SdfSample, block_on,
+    SdfSample, block_on, selftest,
 };
 use scenewalk::scene::SdfGrid;
 
@@ -279,6 +279,14 @@ fn context_describes_itself() {
     assert!(text.contains(" / ") && text.starts_with(&ctx.adapter_info.name), "{text}");
 }
 
+#[test]
+fn selftest_report_passes() {
+    let report: serde_json::Value = serde_json::from_str(&block_on(selftest::run())).expect("JSON report");
+    assert_eq!(report["all_pass"], true, "{report:#}");
+    assert_eq!(report["kernels"].as_array().map(Vec::len), Some(6), "{report:#}");
+    assert!(report["backend"].as_str().is_some_and(|b| b.contains(" / ")), "{report:#}");
+}
+
 // ---- Compute, the front door ----
 
 #[test]
@@ -314,8 +322,10 @@ fn compute_with_gpu_matches_the_twins() {
     let prepared_basis = block_on(compute.prepare_basis(&basis));
     assert!(sdf.on_gpu() && prepared_basis.on_gpu());
 
-    // Natively the futures are Send, so callers may drive them on a worker thread.
+    // Natively Compute and its futures are Send, so callers may drive them on a worker thread.
     fn assert_send<T: Send>(_: &T) {}
+    fn assert_send_sync<T: Send + Sync>() {}
+    assert_send_sync::<Compute>();
     let samples = compute.sdf_sample(&sdf, &points);
     assert_send(&samples);
     assert_samples_close(&block_on(samples), &sdf_sample::cpu(&grid, &points), &points);

@@ -102,14 +102,22 @@ fn sdf_matches_exact_distance_and_sign() {
 fn bps_from_sdf_is_close_to_exact_nearest_distance() {
     let (_, a) = default_analysis();
     let basis = BasisPoints::new(7, 2000);
-    let centres = [Vec3::new(1.0, 1.0, 1.0), Vec3::new(-1.5, 1.0, 0.5), a.walkable.cell_center(a.walkable.width / 2, a.walkable.depth / 2) + Vec3::Y];
+    // Query centres 1 m above walkable cells, as the Neural Mapper uses them.
+    let walkable: Vec<usize> = (0..a.walkable.walkable.len()).filter(|&k| a.walkable.walkable[k]).collect();
+    let centres: Vec<Vec3> = [1, 2, 3]
+        .iter()
+        .map(|q| walkable[walkable.len() * q / 4])
+        .map(|k| a.walkable.cell_center(k % a.walkable.width, k / a.walkable.width) + Vec3::Y)
+        .collect();
     let feats = bps::cpu(&a.sdf, &basis, &centres);
     let mut sum = 0.0;
     let mut worst = 0.0f32;
     for (c, centre) in centres.iter().enumerate() {
         for (k, b) in basis.points().iter().enumerate() {
             let w = bps::world_point(*centre, *b);
-            let exact = a.bvh.closest(w, 2.0).map_or(2.0, |h| h.distance).min((w.y - a.floor.height).abs());
+            // Below the floor everything is solid ground (see sdf_bake): the distance is the depth.
+            let h = a.floor.height;
+            let exact = if w.y < h { h - w.y } else { a.bvh.closest(w, 2.0).map_or(2.0, |c| c.distance).min(w.y - h) };
             let err = (feats[c * basis.len() + k] * bps::BPS_SCALE - exact).abs();
             sum += err;
             worst = worst.max(err);

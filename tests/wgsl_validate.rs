@@ -36,9 +36,11 @@ fn every_shader_validates() {
         if let Err(e) = validator.validate(&module) {
             failures.push(e.emit_to_string_with_path(&source, &name));
         }
+        // Kernels are dispatched through `main`; render passes through `vs_main` (and `fs_main`).
+        let has = |n: &str, stage| module.entry_points.iter().any(|e| e.name == n && e.stage == stage);
         assert!(
-            module.entry_points.iter().any(|e| e.name == "main" && e.stage == naga::ShaderStage::Compute),
-            "{name} has no `main` compute entry point (the pipelines look for one)"
+            has("main", naga::ShaderStage::Compute) || has("vs_main", naga::ShaderStage::Vertex),
+            "{name} has neither a `main` compute entry point nor a `vs_main` vertex entry point"
         );
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));

@@ -84,7 +84,8 @@ impl GpuContext {
     }
 
     /// Caps the bytes of any one storage binding or readback (default
-    /// [`DEFAULT_MAX_CHUNK_BYTES`]); smaller caps trade dispatches for memory.
+    /// [`DEFAULT_MAX_CHUNK_BYTES`], at least 256 so a chunk holds a few items); smaller caps trade
+    /// dispatches for memory. The clone shares the device and the compiled pipelines.
     pub fn with_max_chunk_bytes(mut self, bytes: u64) -> GpuContext {
         self.max_chunk_bytes = bytes.max(256);
         self

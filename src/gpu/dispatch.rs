@@ -54,13 +54,16 @@ pub(crate) fn check_fits(ctx: &GpuContext, what: &'static str, bytes: u64) -> Re
     if bytes > limit { Err(GpuError::TooLarge { what, bytes, limit }) } else { Ok(()) }
 }
 
-/// How many items of `bytes_per_item` one chunk may hold: one storage binding's worth, and no more
-/// workgroups than a two-dimensional dispatch allows.
+/// How many items of `bytes_per_item` one chunk may hold: one storage binding's worth, no more
+/// workgroups than a two-dimensional dispatch allows, and indices that fit the shaders' `u32`.
+/// At least one, so chunking always progresses (an item too big for a binding then fails
+/// validation, and the caller falls back to the CPU).
 pub(crate) fn chunk_items(ctx: &GpuContext, bytes_per_item: u64, items_per_workgroup: u32) -> usize {
     let by_bytes = ctx.max_binding_bytes() / bytes_per_item;
     let max_dim = u64::from(ctx.max_workgroups_per_dimension());
     let by_groups = max_dim * max_dim * u64::from(items_per_workgroup);
-    usize::try_from(by_bytes.min(by_groups)).unwrap_or(usize::MAX)
+    let items = by_bytes.min(by_groups).min(u64::from(u32::MAX)).max(1);
+    usize::try_from(items).unwrap_or(usize::MAX)
 }
 
 /// A storage buffer holding `contents` (padded: bindings may not be empty).
@@ -77,7 +80,7 @@ pub(crate) fn uniform_init(ctx: &GpuContext, label: &str, contents: &[u8]) -> wg
 /// instead of reporting when the device is lost.
 fn init(ctx: &GpuContext, label: &str, contents: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
     let buffer = buffer(ctx, label, contents.len() as u64, usage | wgpu::BufferUsages::COPY_DST);
-    if contents.len() % 4 == 0 {
+    if contents.len().is_multiple_of(4) {
         ctx.queue.write_buffer(&buffer, 0, contents);
     } else {
         let mut padded = contents.to_vec();
@@ -160,7 +163,7 @@ pub(crate) async fn read_back<T: Pod>(
         .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })
         .map_err(|e| GpuError::Poll { kernel: what, message: e.to_string() })?;
     #[cfg(target_arch = "wasm32")]
-    drop(submission);
+    let _ = (ctx, submission);
     match receiver.await {
         Ok(Ok(())) => {}
         Ok(Err(e)) => return Err(GpuError::Map { kernel: what, message: e.to_string() }),

@@ -7,12 +7,14 @@
 //!
 //! Most code goes through [`Compute`], which falls back to the twins whenever there is no usable
 //! GPU (WebGL2, no adapter, a lost device). The WGSL lives in `shaders/`, embedded at build time.
+//! [`selftest`] runs the parity checks without a test harness (the browser build uses it).
 
 pub mod compute;
 pub mod context;
 mod dispatch;
 pub mod error;
 pub mod kernels;
+pub mod selftest;
 
 pub use compute::{Compute, PreparedBasis, PreparedSdf};
 pub use context::{DEFAULT_MAX_CHUNK_BYTES, GpuContext};

@@ -46,7 +46,7 @@ pub enum SurfaceKind {
     Seat,
     /// 0.25-0.9 m high, at least 1.6 x 0.5 m, room above.
     Lying,
-    /// 0.6-1.3 m high: hands rest or reach there.
+    /// 0.6-1.3 m high, at least 0.25 m across: hands rest or reach there.
     Table,
     Other,
 }
@@ -143,7 +143,8 @@ fn support_surfaces(own: &SceneBvh, scene: &SceneBvh, b: Aabb, floor: f32) -> Ve
         let mut o = column(k % nx, k / nx);
         let mut found = Vec::new();
         while let Some(h) = own.ray_cast(o, -Vec3::Y, o.y - b.min.y + 0.02) {
-            if h.normal.y > 0.9 && found.last().is_none_or(|&last: &f32| last - h.point.y > JOIN_HEIGHT) {
+            // The winding normal: a ray inside a slab also meets its bottom face, which faces down.
+            if h.winding_normal.y > 0.9 && found.last().is_none_or(|&last: &f32| last - h.point.y > JOIN_HEIGHT) {
                 found.push(h.point.y);
             }
             o = h.point - Vec3::Y * 0.005;
@@ -226,7 +227,7 @@ fn support_surfaces(own: &SceneBvh, scene: &SceneBvh, b: Aabb, floor: f32) -> Ve
                 SurfaceKind::Lying
             } else if (0.3..=0.7).contains(&above) && short >= 0.3 && free_above >= 0.6 {
                 SurfaceKind::Seat
-            } else if (0.6..=1.3).contains(&above) && area >= 0.1 {
+            } else if (0.6..=1.3).contains(&above) && area >= 0.1 && short >= 0.25 {
                 SurfaceKind::Table
             } else {
                 SurfaceKind::Other

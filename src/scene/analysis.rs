@@ -184,8 +184,10 @@ impl AnalysisJob {
                 }
                 self.floor = Some(floor);
                 let b = self.scene.bounds();
+                // BPS cubes around centres 1 m above the floor reach 0.73 m below it: keep them in the grid.
                 let margin = Vec3::splat(0.3);
-                let (min, max) = (b.min - margin, b.max + margin + Vec3::Y * 0.5);
+                let min = (b.min - margin).min(Vec3::new(f32::MAX, floor.height - 0.8, f32::MAX));
+                let max = b.max + margin + Vec3::Y * 0.5;
                 let mut voxel = self.opts.voxel;
                 let count = |v: f32| ((max - min) / v).ceil().as_uvec3().element_product() as usize;
                 while count(voxel) > self.opts.max_voxels {
@@ -300,7 +302,10 @@ pub fn analyse(
 }
 
 /// The floor is the lowest height bin (2 cm) of upward-facing area holding at least a third of the
-/// largest bin's area and at least 1 m²; without one, a ground plane at the lowest point.
+/// largest bin's area and at least 1 m², within [`FLOOR_BAND`] of the scene's lowest point (a sofa's
+/// seat base is large and flat but stands on legs); without one, a ground plane at the lowest point.
+const FLOOR_BAND: f32 = 0.12;
+
 fn detect_floor(triangles: &[[Vec3; 3]], lowest: f32) -> Floor {
     const BIN: f32 = 0.02;
     let mut bins: std::collections::BTreeMap<i64, f32> = Default::default();
@@ -315,6 +320,7 @@ fn detect_floor(triangles: &[[Vec3; 3]], lowest: f32) -> Floor {
     }
     let largest = bins.values().copied().fold(0.0, f32::max);
     bins.iter()
+        .take_while(|(k, _)| **k as f32 * BIN <= FLOOR_BAND)
         .find(|(_, a)| **a >= (largest / 3.0).max(1.0))
         .map(|(&k, &area)| {
             // Height of the bin's largest face cluster: recompute the area-weighted mean height in it.

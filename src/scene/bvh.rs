@@ -30,6 +30,8 @@ pub struct Hit {
     pub point: Vec3,
     /// Unit geometric normal, facing the ray origin.
     pub normal: Vec3,
+    /// Unit normal by the triangle's winding (glTF: counter-clockwise is the front), unflipped.
+    pub winding_normal: Vec3,
     pub object: usize,
 }
 
@@ -88,11 +90,9 @@ impl SceneBvh {
             return None;
         }
         let i = hit.primitive_id as usize;
-        let mut n: Vec3 = self.tris[i].compute_normal().into();
-        if n.dot(d) > 0.0 {
-            n = -n;
-        }
-        Some(Hit { t: hit.t, point: origin + d * hit.t, normal: n, object: self.object_of[i] as usize })
+        let winding_normal: Vec3 = self.tris[i].compute_normal().into();
+        let normal = if winding_normal.dot(d) > 0.0 { -winding_normal } else { winding_normal };
+        Some(Hit { t: hit.t, point: origin + d * hit.t, normal, winding_normal, object: self.object_of[i] as usize })
     }
 
     /// Closest point on any triangle within `max_dist` of `p`.

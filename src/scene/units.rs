@@ -178,7 +178,9 @@ fn reference_height(heights: &[(&str, f32, f32)]) -> (f32, f32, &'static str) {
     let mut ratios: Vec<f32> = heights
         .iter()
         .filter_map(|(n, lo, hi)| {
-            let t = Category::from_name(n).and_then(typical_height)?;
+            // A bunk bed is a bed twice over.
+            let bunk = n.to_ascii_lowercase().contains("bunk");
+            let t = if bunk { 1.7 } else { Category::from_name(n).and_then(typical_height)? };
             (hi - lo > 1e-6).then(|| t / (hi - lo))
         })
         .collect();

@@ -161,7 +161,7 @@ test('WebGL2: the app starts, draws frames and a picture that is not blank', { t
     // Let a few more frames land (fonts, layout) before the screenshot.
     // (src/web.rs requests repaints for the first 10 frames, so an idle app still gets there.)
     const settle = Math.min(state.frames + 2, 10);
-    await page.waitForFunction((n) => window.__scenewalk_frames >= n, settle, { timeout: 20_000 }).catch(() => {});
+    await page.waitForFunction((n) => window.__scenewalk_frames >= n, settle, { timeout: 5_000 }).catch(() => {});
     const shot = await page.screenshot({ type: 'png' });
     writeFileSync(path.join(outDir, 'webgl2.png'), shot);
     writeFileSync(path.join(outDir, 'webgl2.console.log'), log.join('\n') + '\n');

@@ -130,6 +130,7 @@ pub async fn gpu(ctx: &GpuContext, sdf: &GpuSdf, basis: &GpuBasis, centres: &[Ve
         return Ok(Vec::new());
     }
     let centres_per_chunk = (dispatch::chunk_items(ctx, 4, WORKGROUP_SIZE) / per_centre).min(centres.len());
+    // Chunks hold whole centres, so one centre's features must fit a binding.
     if centres_per_chunk == 0 {
         let limit = ctx.max_binding_bytes();
         return Err(GpuError::TooLarge { what: "one centre's BPS features", bytes: per_centre as u64 * 4, limit });
