@@ -225,7 +225,6 @@ fn export_reimports_to_the_same_triangles() {
 }
 
 #[test]
-#[ignore = "units::detect_up takes the generated 0.1 m floor slab for Z up (it looks for up-facing area within 2% of the lowest vertex, and the slab's top is 0.1 m above its bottom); un-ignore once fixed"]
 fn reimport_with_a_detected_frame_keeps_y_up_metres() {
     for scene in [default_scene(), generate(&RoomSpec { layout: Layout::Bedroom, seed: 9 })] {
         let glb = to_glb(&scene).expect("export");

@@ -161,7 +161,7 @@ pub fn to_glb(scene: &Scene) -> Result<Vec<u8>, SceneError> {
 
 /// Indices in range, a whole number of triangles, finite positions.
 fn check_mesh(mesh: &Mesh) -> Result<(), String> {
-    if mesh.indices.len() % 3 != 0 {
+    if !mesh.indices.len().is_multiple_of(3) {
         return Err(format!("{} indices is not a whole number of triangles", mesh.indices.len()));
     }
     if let Some(&i) = mesh.indices.iter().find(|&&i| i as usize >= mesh.positions.len()) {

@@ -24,9 +24,11 @@
 //!   of every door, so no two objects intersect;
 //! - every seat (the front of sofas and armchairs, any side of a bed but its head, any side of a chair or
 //!   stool) and the front of every shelf must be reachable from the exterior door by a disc of radius
-//!   [`CORRIDOR_WIDTH`]` / 2` plus a 6 cm margin for the 5 cm grid that checks it: walking corridors are
-//!   at least 0.8 m wide between furniture and walls wherever people walk. Only the 0.9 m door openings
-//!   themselves are narrower.
+//!   0.46 m (half of [`CORRIDOR_WIDTH`] plus a 6 cm margin for the 5 cm grid that checks it): walking
+//!   corridors are at least 0.8 m wide between furniture and walls wherever people walk. Only the 0.9 m
+//!   door openings themselves are narrower;
+//! - colours come from small palettes of interior colours, one per category, never repeated between
+//!   the sofa, armchair and chair seats, nor between the table, bed frame and shelves.
 //!
 //! A candidate position that breaks a rule is redrawn; after 80 candidates for one piece the room is
 //! redrawn, after 24 rooms the last one keeps the pieces that fit (never seen in practice, but the
@@ -432,7 +434,7 @@ fn against_wall(size: Vec2, room: &Rect, rng: &mut ChaCha8Rng) -> Option<(Turn, 
 
 /// Beside `anchor` (facing `facing`), with its back on the anchor's back line, `gap` to the left or right.
 fn beside(anchor: &Rect, facing: Turn, foot: Vec2, gap: f32, right: bool) -> Vec2 {
-    if facing.0 % 2 == 0 {
+    if facing.0.is_multiple_of(2) {
         let z = if facing == Turn::SOUTH { anchor.min.y } else { anchor.max.y - foot.y };
         Vec2::new(if right { anchor.max.x + gap } else { anchor.min.x - gap - foot.x }, z)
     } else {
@@ -849,7 +851,7 @@ impl Turn {
 
     /// A local footprint of `size` (x, z) once turned.
     fn footprint(self, size: Vec2) -> Vec2 {
-        if self.0 % 2 == 0 { size } else { Vec2::new(size.y, size.x) }
+        if self.0.is_multiple_of(2) { size } else { Vec2::new(size.y, size.x) }
     }
 }
 
@@ -1049,17 +1051,11 @@ impl Style {
         let floor = pick(rng, FLOORS);
         let wall = pick(rng, WALLS);
         let sofa = pick(rng, FABRICS);
-        // The armchair in another fabric than the sofa.
-        let armchair = loop {
-            let c = pick(rng, FABRICS);
-            if c != sofa {
-                break c;
-            }
-        };
+        let armchair = pick_except(rng, FABRICS, &[sofa]);
         let wood = pick(rng, WOODS);
-        let chair_seat = pick(rng, FABRICS);
-        let furniture = if rng.random_bool(0.5) { pick(rng, PAINTS) } else { pick(rng, WOODS) };
-        let bed_frame = pick(rng, WOODS);
+        let chair_seat = pick_except(rng, FABRICS, &[sofa, armchair]);
+        let furniture = if rng.random_bool(0.5) { pick(rng, PAINTS) } else { pick_except(rng, WOODS, &[wood]) };
+        let bed_frame = pick_except(rng, WOODS, &[wood, furniture]);
         let bedding = pick(rng, BEDDING);
         let shade = pick(rng, SHADES);
         let metal = pick(rng, METALS);
@@ -1086,6 +1082,12 @@ impl Style {
 
 fn pick(rng: &mut ChaCha8Rng, palette: &[u32]) -> u32 {
     palette[rng.random_range(0..palette.len())]
+}
+
+/// A colour of `palette` other than those in `avoid` (which must leave one).
+fn pick_except(rng: &mut ChaCha8Rng, palette: &[u32], avoid: &[u32]) -> u32 {
+    let left: Vec<u32> = palette.iter().copied().filter(|c| !avoid.contains(c)).collect();
+    if left.is_empty() { pick(rng, palette) } else { pick(rng, &left) }
 }
 
 /// sRGB `0xRRGGBB` to linear RGBA.

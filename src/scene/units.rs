@@ -124,21 +124,25 @@ pub fn detect(objects: &[RawObject]) -> FrameFix {
 }
 
 fn detect_up(objects: &[RawObject]) -> UpAxis {
+    let facing = |t: &[Vec3; 3], axis: usize| {
+        let n = (t[1] - t[0]).cross(t[2] - t[0]);
+        (n[axis] / n.length().max(1e-12), 0.5 * n.length())
+    };
+    // Area of the lowest faces facing +axis: measured from the lowest such face, not the lowest vertex,
+    // so a thick floor slab (its underside further down) still shows its top.
     let bottom_facing_area = |axis: usize| {
-        let lo = objects.iter().flat_map(|o| o.triangles.iter().flatten()).map(|p| p[axis]).fold(f32::MAX, f32::min);
-        let hi = objects.iter().flat_map(|o| o.triangles.iter().flatten()).map(|p| p[axis]).fold(f32::MIN, f32::max);
-        let band = 0.02 * (hi - lo).max(1e-6);
-        objects
+        let up: Vec<(&[Vec3; 3], f32)> = objects
             .iter()
             .flat_map(|o| o.triangles.iter())
             .filter_map(|t| {
-                let n = (t[1] - t[0]).cross(t[2] - t[0]);
-                let area = 0.5 * n.length();
-                let facing = n[axis] / n.length().max(1e-12);
-                let low = t.iter().all(|p| p[axis] - lo <= band);
-                (facing > 0.9 && low).then_some(area)
+                let (f, area) = facing(t, axis);
+                (f > 0.9).then_some((t, area))
             })
-            .sum::<f32>()
+            .collect();
+        let lo = up.iter().flat_map(|(t, _)| t.iter()).map(|p| p[axis]).fold(f32::MAX, f32::min);
+        let hi = objects.iter().flat_map(|o| o.triangles.iter().flatten()).map(|p| p[axis]).fold(f32::MIN, f32::max);
+        let band = 0.02 * (hi - lo).max(1e-6);
+        up.iter().filter(|(t, _)| t.iter().all(|p| p[axis] - lo <= band)).map(|(_, a)| a).sum::<f32>()
     };
     // Rooms are wider than tall, so the floor out-areas a wall standing at the bottom of another axis.
     let (y_area, z_area) = (bottom_facing_area(1), bottom_facing_area(2));
