@@ -40,7 +40,8 @@ pub struct Loaded {
     pub analysis: Arc<SceneAnalysis>,
 }
 
-pub enum LoadEvent {
+#[cfg(not(target_arch = "wasm32"))]
+enum LoadEvent {
     Progress(Progress),
     Done(Result<Loaded, SceneError>),
 }
