@@ -77,7 +77,10 @@ async fn start_app() -> Result<(), String> {
                     set_global("__scenewalk_backend", &JsValue::from_str(&desc));
                 }
                 let app = crate::app::SceneWalkApp::new(cc);
-                Ok(Box::new(FrameReporter { inner: app, frames: 0 }))
+                Ok(Box::new(FrameReporter {
+                    inner: app,
+                    frames: 0,
+                }))
             }),
         )
         .await
@@ -99,7 +102,8 @@ fn web_options() -> eframe::WebOptions {
             log::info!("scenewalk: backend forced to {backends:?}");
             create_new.instance_descriptor.backends = backends;
         } else {
-            create_new.instance_descriptor.backends = wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL;
+            create_new.instance_descriptor.backends =
+                wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL;
         }
     }
     options
@@ -159,7 +163,7 @@ impl<A: eframe::App> eframe::App for FrameReporter<A> {
 /// and logs `scenewalk: frame N` for the first few frames and every 600th.
 pub fn report_frame(n: u64) {
     set_global("__scenewalk_frames", &JsValue::from_f64(n as f64));
-    if n <= 3 || n % 600 == 0 {
+    if n <= 3 || n.is_multiple_of(600) {
         log::info!("scenewalk: frame {n}");
     }
 }
@@ -171,21 +175,9 @@ pub fn report_frame(n: u64) {
 #[wasm_bindgen]
 pub async fn scenewalk_selftest() -> String {
     log::info!("scenewalk: selftest starting");
-    let report = gpu_selftest_report().await;
+    let report = crate::gpu::selftest::run().await;
     log::info!("scenewalk: selftest finished: {report}");
     report
-}
-
-/// PLACEHOLDER until the GPU module provides `crate::gpu::selftest::run() -> String` (async, the JSON
-/// report above): then the whole body becomes `crate::gpu::selftest::run().await`. Until then the
-/// browser test's WebGPU run fails with this message, on purpose.
-async fn gpu_selftest_report() -> String {
-    serde_json::json!({
-        "error": "crate::gpu::selftest::run() is not wired into src/web.rs yet (gpu_selftest_report placeholder)",
-        "kernels": [],
-        "all_pass": false,
-    })
-    .to_string()
 }
 
 fn install_panic_hook() {
@@ -228,7 +220,9 @@ fn get_global(name: &str) -> Option<JsValue> {
 /// The value of `name` in the page's query string (`?a=1&b=x`); no percent-decoding.
 fn query_param(name: &str) -> Option<String> {
     let location = get_global("location")?;
-    let search = js_sys::Reflect::get(&location, &"search".into()).ok()?.as_string()?;
+    let search = js_sys::Reflect::get(&location, &"search".into())
+        .ok()?
+        .as_string()?;
     search.trim_start_matches('?').split('&').find_map(|pair| {
         let (k, v) = pair.split_once('=').unwrap_or((pair, ""));
         (k == name).then(|| v.to_owned())
