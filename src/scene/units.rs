@@ -2,13 +2,14 @@
 //!
 //! glTF says Y up and metres, but real files are often Z up, in centimetres, or at 2-5x scale (the CC0
 //! Quaternius furniture is about 2x). The heuristic, in order:
-//! 1. **Up axis**: Y (the glTF convention) unless the faces lying at the bottom of the scene and facing
-//!    +Z have more area (x1.2) than those at the bottom facing +Y: a floor shows which way is up. Loose
-//!    furniture without a floor keeps Y.
+//! 1. **Up axis**: Y (the glTF convention) unless the faces at the bottom of the scene (within 5% of
+//!    its extent) facing +Z have more area (x1.2) than those at the bottom facing +Y: a floor shows
+//!    which way is up. Loose furniture without a floor keeps Y.
 //! 2. **Scale**: a reference height in the file is compared with the real-world value: the tallest
 //!    door-named object should be 2.05 m; else a scene with a floor and walls should be ~2.6 m tall;
 //!    else named furniture should have its typical height (chair 0.9 m, sofa 0.85 m, bed 0.9 m, table
-//!    0.75 m, ...; the median ratio counts); else the median object height should be ~0.8 m. The ratio snaps to the nearest
+//!    0.75 m, ...; the median ratio counts); else the median object height should be ~0.8 m. The ratio
+//!    snaps to the nearest
 //!    common unit (1, 1/2 .. 1/5, 0.01 cm, 0.001 mm, 0.0254 in, 0.3048 ft) and is left at 1 when the file
 //!    is already plausible (ratio within 0.6-1.6).
 
@@ -128,21 +129,21 @@ fn detect_up(objects: &[RawObject]) -> UpAxis {
         let n = (t[1] - t[0]).cross(t[2] - t[0]);
         (n[axis] / n.length().max(1e-12), 0.5 * n.length())
     };
-    // Area of the lowest faces facing +axis: measured from the lowest such face, not the lowest vertex,
-    // so a thick floor slab (its underside further down) still shows its top.
+    // Area of faces facing +axis within 5% of the extent above the lowest vertex: wide enough that a
+    // 0.1 m floor slab under a 2.7 m room still shows its top.
     let bottom_facing_area = |axis: usize| {
-        let up: Vec<(&[Vec3; 3], f32)> = objects
+        let all = || objects.iter().flat_map(|o| o.triangles.iter().flatten()).map(|p| p[axis]);
+        let (lo, hi) = (all().fold(f32::MAX, f32::min), all().fold(f32::MIN, f32::max));
+        let band = 0.05 * (hi - lo).max(1e-6);
+        objects
             .iter()
             .flat_map(|o| o.triangles.iter())
+            .filter(|t| t.iter().all(|p| p[axis] - lo <= band))
             .filter_map(|t| {
                 let (f, area) = facing(t, axis);
-                (f > 0.9).then_some((t, area))
+                (f > 0.9).then_some(area)
             })
-            .collect();
-        let lo = up.iter().flat_map(|(t, _)| t.iter()).map(|p| p[axis]).fold(f32::MAX, f32::min);
-        let hi = objects.iter().flat_map(|o| o.triangles.iter().flatten()).map(|p| p[axis]).fold(f32::MIN, f32::max);
-        let band = 0.02 * (hi - lo).max(1e-6);
-        up.iter().filter(|(t, _)| t.iter().all(|p| p[axis] - lo <= band)).map(|(_, a)| a).sum::<f32>()
+            .sum::<f32>()
     };
     // Rooms are wider than tall, so the floor out-areas a wall standing at the bottom of another axis.
     let (y_area, z_area) = (bottom_facing_area(1), bottom_facing_area(2));
