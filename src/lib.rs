@@ -1,7 +1,7 @@
 //! scenewalk: scene-aware human motion synthesis (Wang et al., CVPR 2022) in a wgpu/egui engine.
 //!
-//! The core (`scene`, `gpu`) knows nothing of egui or winit; `render` draws with wgpu alone and
-//! `app` is the only module that knows egui.
+//! The core (`scene`, `gpu`, `par`) knows nothing of egui or winit; `render` draws with wgpu (only its
+//! `viewport` module hands frames to egui_wgpu as a paint callback); `app` is the egui application.
 
 pub mod gpu;
 pub mod par;

@@ -1,8 +1,8 @@
 //! wgpu renderer for scenes: a shadow pass from one directional light, a lit pass, a floor grid.
 //!
 //! It draws into its own offscreen target ([`ViewportTarget`]) so the same code serves the egui
-//! viewport (blitted by [`viewport`]) and headless golden-image tests ([`offscreen`]). It knows
-//! `wgpu`, `scene` and `glam`, never egui.
+//! viewport (blitted by [`viewport`], the one file that touches egui_wgpu) and headless golden-image
+//! tests ([`offscreen`]).
 
 pub mod camera;
 pub mod offscreen;
