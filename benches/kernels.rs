@@ -4,9 +4,7 @@
 //! GPU timings include uploading the per-call inputs and reading the results back; the scene SDF
 //! and the BPS basis are uploaded once, as the app does. Without a GPU only the twins run.
 
-use std::time::Duration;
-
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
 use glam::{UVec3, Vec3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -85,7 +83,8 @@ fn kernels(c: &mut Criterion) {
         .collect();
     let features = (centres.len() * basis.len()) as u64;
     let mut group = c.benchmark_group("bps/1k_centres_x_10k_basis (full 10x10m floor = 10x)");
-    group.sample_size(10).measurement_time(Duration::from_secs(10)).throughput(Throughput::Elements(features));
+    // Seconds per iteration: flat sampling runs the minimum 10 samples of one iteration each.
+    group.sample_size(10).sampling_mode(SamplingMode::Flat).throughput(Throughput::Elements(features));
     if let (Some(ctx), Some(sdf)) = (&ctx, &gpu_sdf) {
         let gpu_basis = block_on(bps::GpuBasis::new(ctx, &basis)).expect("basis upload");
         group.bench_function("gpu", |b| b.iter(|| block_on(bps::gpu(ctx, sdf, &gpu_basis, &centres)).expect("bps")));
