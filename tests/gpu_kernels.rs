@@ -115,10 +115,8 @@ fn assert_scores_close(
 ) {
     assert_eq!(gpu.len(), cpu.len());
     for ((c, g), t) in candidates.iter().zip(gpu).zip(cpu) {
-        let ambiguous = sets
-            .range(c.set)
-            .filter(|&i| grid.sample(c.world_point(sets.points[i])).abs() < AMBIGUOUS)
-            .count() as u32;
+        let ambiguous =
+            sets.range(c.set).filter(|&i| grid.sample(c.world_point(sets.points[i])).abs() < AMBIGUOUS).count() as u32;
         assert!(
             g.penetration_count.abs_diff(t.penetration_count) <= ambiguous,
             "{c:?}: count gpu {} cpu {} ({ambiguous} ambiguous)",
@@ -132,7 +130,12 @@ fn assert_scores_close(
             g.penetration_depth,
             t.penetration_depth
         );
-        assert!((g.max_depth - t.max_depth).abs() <= CONTACT_TOL, "{c:?}: max depth gpu {} cpu {}", g.max_depth, t.max_depth);
+        assert!(
+            (g.max_depth - t.max_depth).abs() <= CONTACT_TOL,
+            "{c:?}: max depth gpu {} cpu {}",
+            g.max_depth,
+            t.max_depth
+        );
         for k in 0..MAX_PARTS {
             let (gc, tc) = (g.contact[k], t.contact[k]);
             if tc == NO_CONTACT {
@@ -303,10 +306,7 @@ fn compute_cpu_only_is_the_twins() {
     assert!(!sdf.on_gpu() && !prepared_basis.on_gpu());
     assert_eq!(block_on(compute.sdf_sample(&sdf, &points)), sdf_sample::cpu(&grid, &points));
     assert_eq!(block_on(compute.bps(&sdf, &prepared_basis, &points)), bps::cpu(&grid, &basis, &points));
-    assert_eq!(
-        block_on(compute.pose_scores(&sdf, &sets, &candidates)),
-        pose_scoring::cpu(&grid, &sets, &candidates)
-    );
+    assert_eq!(block_on(compute.pose_scores(&sdf, &sets, &candidates)), pose_scoring::cpu(&grid, &sets, &candidates));
 }
 
 #[test]
@@ -391,9 +391,8 @@ fn gradient_of_a_linear_field_is_its_slope() {
     let slope = Vec3::new(0.3, -1.2, 0.7);
     let grid = grid_from(Vec3::new(0.5, -0.5, 1.0), 0.05, UVec3::new(21, 15, 18), |p| slope.dot(p) + 0.25);
     let mut rng = rng(28);
-    let points: Vec<Vec3> = (0..2000)
-        .map(|_| random_vec(&mut rng, grid.origin + grid.voxel, grid.max_corner() - grid.voxel))
-        .collect();
+    let points: Vec<Vec3> =
+        (0..2000).map(|_| random_vec(&mut rng, grid.origin + grid.voxel, grid.max_corner() - grid.voxel)).collect();
     for (s, p) in sdf_sample::cpu(&grid, &points).iter().zip(&points) {
         assert!((Vec3::from(s.gradient) - slope).abs().max_element() < 1e-4, "at {p}: {:?}", s.gradient);
         assert!((s.value - (slope.dot(*p) + 0.25)).abs() < 2e-6);

@@ -60,17 +60,15 @@ pub async fn check(ctx: &GpuContext) -> Result<Vec<KernelCheck>, GpuError> {
     let mut rng = ChaCha8Rng::seed_from_u64(0x5eed);
     let grid = noisy_sphere(&mut rng);
     let (lo, hi) = (grid.origin - 0.5, grid.max_corner() + 0.5);
-    let mut random_point = move || {
-        Vec3::new(rng.random_range(lo.x..hi.x), rng.random_range(lo.y..hi.y), rng.random_range(lo.z..hi.z))
-    };
+    let mut random_point =
+        move || Vec3::new(rng.random_range(lo.x..hi.x), rng.random_range(lo.y..hi.y), rng.random_range(lo.z..hi.z));
     let points: Vec<Vec3> = (0..4096).map(|_| random_point()).collect();
     let sdf = GpuSdf::new(ctx, &grid).await?;
 
     let gpu = sdf_sample::gpu(ctx, &sdf, &points).await?;
     let cpu = sdf_sample::cpu(&grid, &points);
     let values = max_err(gpu.iter().zip(&cpu).map(|(g, c)| (g.value, c.value)));
-    let gradients =
-        max_err(gpu.iter().zip(&cpu).flat_map(|(g, c)| g.gradient.into_iter().zip(c.gradient)));
+    let gradients = max_err(gpu.iter().zip(&cpu).flat_map(|(g, c)| g.gradient.into_iter().zip(c.gradient)));
 
     let basis = BasisPoints::new(1, 1000);
     let centres = &points[..64];
@@ -93,10 +91,8 @@ pub async fn check(ctx: &GpuContext) -> Result<Vec<KernelCheck>, GpuError> {
         .iter()
         .zip(gpu_scores.iter().zip(&cpu_scores))
         .map(|(c, (g, t))| {
-            let ambiguous = sets
-                .range(c.set)
-                .filter(|&i| grid.sample(c.world_point(sets.points[i])).abs() < 1e-5)
-                .count() as u32;
+            let ambiguous =
+                sets.range(c.set).filter(|&i| grid.sample(c.world_point(sets.points[i])).abs() < 1e-5).count() as u32;
             g.penetration_count.abs_diff(t.penetration_count).saturating_sub(ambiguous) as f32
         })
         .fold(0.0, f32::max);

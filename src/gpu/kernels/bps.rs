@@ -97,7 +97,8 @@ impl GpuBasis {
             .map_err(|_| GpuError::InvalidInput(format!("{} basis points is too many", basis.len())))?;
         let bytes: &[u8] = bytemuck::cast_slice(basis.points());
         dispatch::check_fits(ctx, "the BPS basis", bytes.len() as u64)?;
-        let (points, errors) = dispatch::scoped(ctx, "BPS basis upload", || dispatch::storage_init(ctx, "bps basis", bytes));
+        let (points, errors) =
+            dispatch::scoped(ctx, "BPS basis upload", || dispatch::storage_init(ctx, "bps basis", bytes));
         errors.await?;
         Ok(GpuBasis { points, count })
     }
