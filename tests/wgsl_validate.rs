@@ -1,5 +1,5 @@
-//! Every shader in `shaders/` parses and validates with naga, with no GPU involved; and the SDF
-//! sampling block that several shaders carry is the same text in all of them.
+//! Every shader in `shaders/` parses and validates with naga (imports expanded as the pipelines
+//! expand them), with no GPU involved; and the kernels share the one SDF sampler by import.
 
 use std::path::PathBuf;
 
@@ -22,8 +22,9 @@ fn shaders() -> Vec<(PathBuf, String)> {
 #[test]
 fn every_shader_validates() {
     let mut failures = Vec::new();
-    for (path, source) in shaders() {
+    for (path, raw) in shaders() {
         let name = path.display().to_string();
+        let source = scenewalk::gpu::shader::resolve(&raw);
         let module = match naga::front::wgsl::parse_str(&source) {
             Ok(module) => module,
             Err(e) => {
@@ -47,16 +48,11 @@ fn every_shader_validates() {
 }
 
 #[test]
-fn sdf_sampling_is_the_same_everywhere() {
-    let block = |source: &str| {
-        let start = source.find("// BEGIN sdf_common")?;
-        let end = source.find("// END sdf_common")?;
-        Some(source[start..end].to_owned())
-    };
-    let blocks: Vec<_> = shaders().into_iter().filter_map(|(p, s)| Some((p, block(&s)?))).collect();
-    assert!(blocks.len() >= 3, "sdf_sample, bps and pose_scoring should all carry the sdf_common block");
-    let (first_path, first) = &blocks[0];
-    for (path, b) in &blocks[1..] {
-        assert_eq!(b, first, "{} and {} differ in the sdf_common block", path.display(), first_path.display());
+fn kernels_share_one_sdf_sampler() {
+    let users: Vec<_> = shaders().into_iter().filter(|(_, s)| s.contains("sdf_sample(")).collect();
+    assert!(users.len() >= 3, "sdf_sample, bps and pose_scoring should all sample the SDF");
+    for (path, source) in &users {
+        assert!(source.contains("#import common/sdf.wgsl"), "{} does not import common/sdf.wgsl", path.display());
+        assert!(!source.contains("fn sdf_sample("), "{} defines its own copy of sdf_sample", path.display());
     }
 }

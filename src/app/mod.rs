@@ -113,7 +113,10 @@ impl SceneWalkApp {
             return;
         }
         if let Some(rs) = frame.wgpu_render_state() {
-            let floor = self.analysis.as_ref().map_or(self.scene.bounds().min.y, |a| a.floor.height);
+            let floor = match &self.analysis {
+                Some(a) => a.floor.height,
+                None => crate::scene::analysis::detect_floor(&self.scene).height,
+            };
             if let Some(r) = rs.renderer.write().callback_resources.get_mut::<ViewportResources>() {
                 r.renderer.set_scene(&rs.device, &self.scene, floor);
             }

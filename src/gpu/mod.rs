@@ -15,6 +15,7 @@ mod dispatch;
 pub mod error;
 pub mod kernels;
 pub mod selftest;
+pub mod shader;
 
 pub use compute::{Compute, PreparedBasis, PreparedSdf};
 pub use context::{DEFAULT_MAX_CHUNK_BYTES, GpuContext};

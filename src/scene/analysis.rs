@@ -175,7 +175,7 @@ impl AnalysisJob {
                 Step::Running(Progress { stage: "finding the floor", fraction: 0.05 })
             }
             Stage::Floor => {
-                let floor = detect_floor(&self.triangles, self.scene.bounds().min.y);
+                let floor = floor_of(&self.triangles, self.scene.bounds().min.y);
                 if floor.source == FloorSource::AssumedGroundPlane {
                     self.warnings.push(format!(
                         "no floor surface found: assuming a ground plane at the lowest point (y = {:.2} m)",
@@ -304,11 +304,18 @@ pub fn analyse(
 /// The floor is the lowest height bin (2 cm) of upward-facing area holding at least a third of the
 /// largest bin's area and at least 1 m², within [`FLOOR_BAND`] of the scene's lowest point (a sofa's
 /// seat base is large and flat but stands on legs); without one, a ground plane at the lowest point.
+/// Cheap (one pass over the triangles): the renderer uses it before the analysis is done.
+pub fn detect_floor(scene: &Scene) -> Floor {
+    let triangles: Vec<[Vec3; 3]> = scene.triangles().map(|(t, _)| t).collect();
+    floor_of(&triangles, scene.bounds().min.y)
+}
+
 const FLOOR_BAND: f32 = 0.12;
 
-fn detect_floor(triangles: &[[Vec3; 3]], lowest: f32) -> Floor {
+fn floor_of(triangles: &[[Vec3; 3]], lowest: f32) -> Floor {
     const BIN: f32 = 0.02;
-    let mut bins: std::collections::BTreeMap<i64, f32> = Default::default();
+    // Per bin: (area, area-weighted height sum).
+    let mut bins: std::collections::BTreeMap<i64, (f32, f32)> = Default::default();
     for t in triangles {
         let n = (t[1] - t[0]).cross(t[2] - t[0]);
         let len = n.length();
@@ -316,25 +323,14 @@ fn detect_floor(triangles: &[[Vec3; 3]], lowest: f32) -> Floor {
             continue;
         }
         let y = (t[0].y + t[1].y + t[2].y) / 3.0;
-        *bins.entry(((y - lowest) / BIN).floor() as i64).or_default() += 0.5 * len;
+        let bin = bins.entry(((y - lowest) / BIN).floor() as i64).or_default();
+        bin.0 += 0.5 * len;
+        bin.1 += 0.5 * len * y;
     }
-    let largest = bins.values().copied().fold(0.0, f32::max);
+    let largest = bins.values().map(|b| b.0).fold(0.0, f32::max);
     bins.iter()
         .take_while(|(k, _)| **k as f32 * BIN <= FLOOR_BAND)
-        .find(|(_, a)| **a >= (largest / 3.0).max(1.0))
-        .map(|(&k, &area)| {
-            // Height of the bin's largest face cluster: recompute the area-weighted mean height in it.
-            let (sum, w) = triangles.iter().fold((0.0, 0.0), |(s, w), t| {
-                let n = (t[1] - t[0]).cross(t[2] - t[0]);
-                let y = (t[0].y + t[1].y + t[2].y) / 3.0;
-                let len = n.length();
-                if len > 1e-12 && n.y / len >= 0.95 && ((y - lowest) / BIN).floor() as i64 == k {
-                    (s + y * 0.5 * len, w + 0.5 * len)
-                } else {
-                    (s, w)
-                }
-            });
-            Floor { height: sum / w, source: FloorSource::Detected, area }
-        })
+        .find(|(_, b)| b.0 >= (largest / 3.0).max(1.0))
+        .map(|(_, &(area, weighted))| Floor { height: weighted / area, source: FloorSource::Detected, area })
         .unwrap_or(Floor { height: lowest, source: FloorSource::AssumedGroundPlane, area: 0.0 })
 }

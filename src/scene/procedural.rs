@@ -726,27 +726,33 @@ fn upholstered(
 fn chair(rng: &mut ChaCha8Rng, s: &Style) -> Piece {
     let (w, d) = (uniform(rng, 0.42, 0.46), uniform(rng, 0.42, 0.46));
     let (seat, back) = (uniform(rng, 0.44, 0.47), uniform(rng, 0.84, 0.9));
-    const SEAT: f32 = 0.04;
-    const LEG: f32 = 0.035;
-    let mut parts: Vec<Part> = corners(w - LEG, d - LEG, 0.0)
-        .iter()
-        .map(|&(x, z)| (Shape::cuboid(Vec3::new(x, 0.0, z), Vec3::new(x + LEG, seat - SEAT, z + LEG)), s.wood))
-        .collect();
-    parts.push((Shape::cuboid(Vec3::new(0.0, seat - SEAT, 0.0), Vec3::new(w, seat, d)), s.chair_seat));
+    let legs = Legs { size: 0.035, inset: 0.0, color: s.wood };
+    let mut parts = legs_and_top(w, d, seat, 0.04, s.chair_seat, legs);
     parts.push((Shape::cuboid(Vec3::new(0.0, seat, 0.0), Vec3::new(w, back, 0.03)), s.wood));
     Piece::new(Category::Chair, parts)
 }
 
 /// Table or desk: a 4 cm top on four square legs; `l` along x, `d` along z.
 fn legged_top(category: Category, l: f32, d: f32, top: f32, top_color: Rgba, leg_color: Rgba) -> Piece {
-    const TOP: f32 = 0.04;
-    const LEG: f32 = 0.06;
-    let mut parts: Vec<Part> = corners(l - LEG, d - LEG, 0.04)
+    Piece::new(category, legs_and_top(l, d, top, 0.04, top_color, Legs { size: 0.06, inset: 0.04, color: leg_color }))
+}
+
+/// Square legs at the corners of an `l` x `d` footprint, inset from its edges.
+struct Legs {
+    size: f32,
+    inset: f32,
+    color: Rgba,
+}
+
+/// A slab `thickness` thick whose top is at `top`, on four legs reaching the floor.
+fn legs_and_top(l: f32, d: f32, top: f32, thickness: f32, top_color: Rgba, legs: Legs) -> Vec<Part> {
+    let leg = legs.size;
+    let mut parts: Vec<Part> = corners(l - leg, d - leg, legs.inset)
         .iter()
-        .map(|&(x, z)| (Shape::cuboid(Vec3::new(x, 0.0, z), Vec3::new(x + LEG, top - TOP, z + LEG)), leg_color))
+        .map(|&(x, z)| (Shape::cuboid(Vec3::new(x, 0.0, z), Vec3::new(x + leg, top - thickness, z + leg)), legs.color))
         .collect();
-    parts.push((Shape::cuboid(Vec3::new(0.0, top - TOP, 0.0), Vec3::new(l, top, d)), top_color));
-    Piece::new(category, parts)
+    parts.push((Shape::cuboid(Vec3::new(0.0, top - thickness, 0.0), Vec3::new(l, top, d)), top_color));
+    parts
 }
 
 fn bed(rng: &mut ChaCha8Rng, s: &Style) -> Piece {

@@ -1,4 +1,4 @@
-//! The compute kernels. Each is one WGSL file in `shaders/`, a GPU dispatch and a CPU twin that
+//! The compute kernels. Each is one WGSL file in `shaders/` (sharing `shaders/common/` by import), a GPU dispatch and a CPU twin that
 //! takes the same inputs and gives the same outputs (within the tolerances in `tests/gpu_kernels.rs`).
 
 pub mod bps;
@@ -43,7 +43,7 @@ impl KernelPipeline {
     pub(crate) fn new(device: &wgpu::Device, kernel: Kernel) -> KernelPipeline {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(kernel.name()),
-            source: wgpu::ShaderSource::Wgsl(kernel.source().into()),
+            source: wgpu::ShaderSource::Wgsl(super::shader::resolve(kernel.source()).into()),
         });
         // Layout derived from the shader: the WGSL bindings are the single source of truth.
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
