@@ -5,7 +5,7 @@
 #import common/sdf.wgsl
 
 const LANES: u32 = 64u;
-const PARTS: u32 = 8u;
+const PARTS: u32 = 12u;
 // f32::MAX, the twin's NO_CONTACT.
 const NO_CONTACT: f32 = 0x1.fffffep+127f;
 
@@ -24,12 +24,12 @@ struct Candidate {
     _pad: u32,
 }
 
-// 44 bytes, the layout of the Rust PoseScore.
+// 60 bytes, the layout of the Rust PoseScore (PARTS = MAX_PARTS).
 struct PoseScore {
     penetration_count: u32,
     penetration_depth: f32,
     max_depth: f32,
-    contact: array<f32, 8>,
+    contact: array<f32, 12>,
 }
 
 struct Params {
@@ -47,7 +47,7 @@ struct Params {
 var<workgroup> w_count: array<u32, LANES>;
 var<workgroup> w_depth: array<f32, LANES>;
 var<workgroup> w_max: array<f32, LANES>;
-var<workgroup> w_contact: array<f32, 512>; // LANES * PARTS, lane-major
+var<workgroup> w_contact: array<f32, 768>; // LANES * PARTS, lane-major
 
 @compute @workgroup_size(64)
 fn main(
@@ -62,7 +62,7 @@ fn main(
     var count = 0u;
     var depth = 0.0;
     var max_depth = 0.0;
-    var contact: array<f32, 8>;
+    var contact: array<f32, 12>;
     for (var k = 0u; k < PARTS; k++) {
         contact[k] = NO_CONTACT;
     }

@@ -3,9 +3,13 @@
 //! The core (`scene`, `gpu`, `par`) knows nothing of egui or winit; `render` draws with wgpu (only its
 //! `viewport` module hands frames to egui_wgpu as a paint callback); `app` is the egui application.
 
+pub mod body;
+pub mod dataset;
 pub mod gpu;
+pub mod motion;
 pub mod par;
 pub mod scene;
+pub mod synth;
 
 pub mod app;
 pub mod render;

@@ -12,12 +12,17 @@
 //!   sign may legitimately differ; the test counts those with the twin and allows that many.
 //! - Penetration depth: relative 1e-4 (the GPU sums in another order) plus the ambiguous points.
 //! - Max depth and per-part contact: 1e-5 m; `NO_CONTACT` exactly.
+//! - Skinned positions and normals 1e-4 (m, and unit vectors): four matrix-vector products summed,
+//!   which the GPU may fuse differently (~1e-7 on a 2 m body); the margin is for drivers' looser maths.
 
 use std::sync::OnceLock;
 
+use glam::Mat4;
 use glam::{Quat, UVec3, Vec3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use scenewalk::body::{BodyModel, Pose, Skeleton};
+use scenewalk::gpu::kernels::skinning::{self, GpuSkinning, SkinnedVertex};
 use scenewalk::gpu::kernels::{bps, pose_scoring, sdf_sample};
 use scenewalk::gpu::{
     BasisPoints, BodyPointSets, Candidate, Compute, GpuContext, GpuError, GpuSdf, MAX_PARTS, NO_CONTACT, PoseScore,
@@ -30,6 +35,7 @@ const GRADIENT_TOL: f32 = 1e-3;
 const BPS_TOL: f32 = 1e-5;
 const DEPTH_REL_TOL: f32 = 1e-4;
 const CONTACT_TOL: f32 = 1e-5;
+const SKIN_TOL: f32 = 1e-4;
 /// SDF values this close to zero may take either sign on the GPU.
 const AMBIGUOUS: f32 = 1e-5;
 
@@ -274,6 +280,65 @@ fn pose_scoring_gpu_rejects_bad_labels() {
     assert!(matches!(result, Err(GpuError::InvalidInput(_))), "{:?}", result.map(|v| v.len()));
 }
 
+/// A pose with every joint turned up to 1.5 rad about a random axis, the root anywhere in a room.
+fn random_pose(rng: &mut ChaCha8Rng, skel: &Skeleton) -> Pose {
+    let mut pose = Pose::rest(skel);
+    pose.root = random_vec(rng, Vec3::new(-3.0, 0.2, -3.0), Vec3::new(3.0, 1.2, 3.0));
+    for r in &mut pose.rotations {
+        let axis = random_vec(rng, Vec3::splat(-1.0), Vec3::ONE).try_normalize().unwrap_or(Vec3::Y);
+        *r = Quat::from_axis_angle(axis, rng.random_range(-1.5..1.5));
+    }
+    pose
+}
+
+fn assert_skinned_close(gpu: &[SkinnedVertex], cpu: &[SkinnedVertex]) {
+    assert_eq!(gpu.len(), cpu.len());
+    for (i, (g, c)) in gpu.iter().zip(cpu).enumerate() {
+        let dp = (Vec3::from(g.position) - Vec3::from(c.position)).abs().max_element();
+        let dn = (Vec3::from(g.normal) - Vec3::from(c.normal)).abs().max_element();
+        assert!(dp <= SKIN_TOL && dn <= SKIN_TOL, "vertex {i}: gpu {g:?} cpu {c:?}");
+    }
+}
+
+#[test]
+fn skinning_gpu_matches_twin() {
+    let ctx = gpu();
+    let model = BodyModel::canonical();
+    let skel = &model.skeleton;
+    let mut rng = rng(30);
+    let mut skins = skel.skin_matrices(&Pose::rest(skel));
+    for _ in 0..4 {
+        skins.extend(skel.skin_matrices(&random_pose(&mut rng, skel)));
+    }
+    let cpu = skinning::cpu(model, &skins);
+    assert_eq!(cpu.len(), 5 * model.vertex_count());
+    let (rest, posed) = cpu.split_at(model.vertex_count());
+    assert!(rest.iter().zip(&model.positions).all(|(s, p)| Vec3::from(s.position).distance(Vec3::from(*p)) < 1e-6));
+    let moved = posed
+        .iter()
+        .zip(model.positions.iter().cycle())
+        .filter(|(s, p)| Vec3::from(s.position).distance(Vec3::from(**p)) > 0.1);
+    assert!(moved.count() > posed.len() / 2, "the random poses should move the body");
+    let gpu = block_on(skinning::gpu(ctx, model, &skins)).expect("skinning on the GPU");
+    assert_skinned_close(&gpu, &cpu);
+
+    // A reusable skinning with spare capacity: fewer characters, then a different pose set.
+    let skinning = block_on(GpuSkinning::new(ctx, model, 8)).expect("skinning upload");
+    assert!(skinning.output().usage().contains(wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE));
+    assert_eq!(skinning.character_offset(2), 2 * model.vertex_count() as u64 * 24);
+    let two = &skins[skel.len() * 3..];
+    assert_skinned_close(
+        &block_on(skinning.skin_and_read(ctx, two)).expect("two characters"),
+        &skinning::cpu(model, two),
+    );
+    block_on(skinning.skin(ctx, &skins)).expect("skin without reading back");
+    assert!(block_on(skinning.skin_and_read(ctx, &[])).expect("no characters").is_empty());
+    for bad in [&skins[..skel.len() + 1], &[Mat4::IDENTITY; 31 * 9][..]] {
+        let result = block_on(skinning.skin_and_read(ctx, bad));
+        assert!(matches!(result, Err(GpuError::InvalidInput(_))), "{} matrices", bad.len());
+    }
+}
+
 #[test]
 fn context_describes_itself() {
     let ctx = gpu();
@@ -286,7 +351,7 @@ fn context_describes_itself() {
 fn selftest_report_passes() {
     let report: serde_json::Value = serde_json::from_str(&block_on(selftest::run())).expect("JSON report");
     assert_eq!(report["all_pass"], true, "{report:#}");
-    assert_eq!(report["kernels"].as_array().map(Vec::len), Some(6), "{report:#}");
+    assert_eq!(report["kernels"].as_array().map(Vec::len), Some(7), "{report:#}");
     assert!(report["backend"].as_str().is_some_and(|b| b.contains(" / ")), "{report:#}");
 }
 

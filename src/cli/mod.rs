@@ -5,6 +5,9 @@ use std::{path::PathBuf, sync::Arc};
 use anyhow::{bail, Context as _};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
+mod dataset;
+mod motion;
+
 use crate::scene::{
     self,
     procedural::{Layout, RoomSpec},
@@ -27,6 +30,16 @@ enum Command {
     Scene {
         #[command(subcommand)]
         command: SceneCommand,
+    },
+    /// The training dataset.
+        Dataset {
+        #[command(subcommand)]
+        command: dataset::DatasetCommand,
+    },
+    /// Motion tools: inspect imported clips (BVH, ASF/AMC, DeepMimic), forward kinematics.
+    Motion {
+        #[command(subcommand)]
+        command: motion::MotionCommand,
     },
     /// Render a scene headless to a PNG (software Vulkan works).
     Render {
@@ -155,6 +168,8 @@ pub fn main() -> anyhow::Result<()> {
             }
             Ok(())
         }
+                Command::Dataset { command } => dataset::run(command),
+        Command::Motion { command } => motion::run(command),
         Command::Render { input, out, width, height } => render_png(&input.load()?, &out, [width, height]),
     }
 }

@@ -126,18 +126,28 @@ pub(crate) fn dispatch(
     staging: &wgpu::Buffer,
     bytes: u64,
 ) -> wgpu::SubmissionIndex {
-    let x = groups.clamp(1, ctx.max_workgroups_per_dimension());
-    let y = groups.div_ceil(x);
     let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(kernel.name()) });
-    {
-        let mut pass = encoder
-            .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(kernel.name()), timestamp_writes: None });
-        pass.set_pipeline(&ctx.pipeline(kernel).pipeline);
-        pass.set_bind_group(0, bind_group, &[]);
-        pass.dispatch_workgroups(x, y, 1);
-    }
+    encode_pass(ctx, &mut encoder, kernel, bind_group, groups);
     encoder.copy_buffer_to_buffer(output, 0, staging, 0, bytes);
     ctx.queue.submit([encoder.finish()])
+}
+
+/// Records one compute pass of `groups` workgroups of `kernel` into `encoder`, spilling groups beyond
+/// the per-dimension limit into `y` (the shaders flatten `(x, y)` back into one index).
+pub(crate) fn encode_pass(
+    ctx: &GpuContext,
+    encoder: &mut wgpu::CommandEncoder,
+    kernel: Kernel,
+    bind_group: &wgpu::BindGroup,
+    groups: u32,
+) {
+    let x = groups.clamp(1, ctx.max_workgroups_per_dimension());
+    let y = groups.div_ceil(x);
+    let mut pass =
+        encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(kernel.name()), timestamp_writes: None });
+    pass.set_pipeline(&ctx.pipeline(kernel).pipeline);
+    pass.set_bind_group(0, bind_group, &[]);
+    pass.dispatch_workgroups(x, y, 1);
 }
 
 /// Waits for `submission` and copies the first `bytes` of the mappable `staging` buffer out.

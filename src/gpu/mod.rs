@@ -1,9 +1,10 @@
-//! GPU compute: one device context and three kernels, each with a CPU twin that gives the same
+//! GPU compute: one device context and four kernels, each with a CPU twin that gives the same
 //! results (within stated tolerances) from the same inputs.
 //!
 //! - [`kernels::sdf_sample`]: SDF value and gradient at a batch of points.
 //! - [`kernels::bps`]: basis point set scene features around query centres.
 //! - [`kernels::pose_scoring`]: penetration and contact of body point sets under many placements.
+//! - [`kernels::skinning`]: the body mesh skinned for many characters, into a vertex buffer.
 //!
 //! Most code goes through [`Compute`], which falls back to the twins whenever there is no usable
 //! GPU (WebGL2, no adapter, a lost device). The WGSL lives in `shaders/`, embedded at build time.

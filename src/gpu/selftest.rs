@@ -14,6 +14,8 @@ use super::error::GpuError;
 use super::kernels::bps::{self, BasisPoints, GpuBasis};
 use super::kernels::pose_scoring::{self, BodyPointSets, Candidate, NO_CONTACT};
 use super::kernels::sdf_sample::{self, GpuSdf};
+use super::kernels::skinning;
+use crate::body::{BodyModel, Pose};
 use crate::scene::SdfGrid;
 
 /// One kernel output's verdict.
@@ -111,6 +113,23 @@ pub async fn check(ctx: &GpuContext) -> Result<Vec<KernelCheck>, GpuError> {
             .map(|(g, t)| if g == NO_CONTACT && t == NO_CONTACT { (0.0, 0.0) } else { (g, t) }),
     );
 
+    // Two characters: the rest pose and every joint turned a little.
+    let model = BodyModel::canonical();
+    let skel = &model.skeleton;
+    let mut bent = Pose::rest(skel);
+    for (j, r) in bent.rotations.iter_mut().enumerate() {
+        *r = glam::Quat::from_rotation_x(0.05 * j as f32) * glam::Quat::from_rotation_z(-0.03 * j as f32);
+    }
+    let mut skins = skel.skin_matrices(&Pose::rest(skel));
+    skins.extend(skel.skin_matrices(&bent));
+    let gpu_skinned = skinning::gpu(ctx, model, &skins).await?;
+    let skinned = max_err(
+        gpu_skinned
+            .iter()
+            .zip(skinning::cpu(model, &skins))
+            .flat_map(|(g, c)| g.position.into_iter().chain(g.normal).zip(c.position.into_iter().chain(c.normal))),
+    );
+
     Ok(vec![
         verdict("sdf_sample.value", values, 1e-5),
         verdict("sdf_sample.gradient", gradients, 1e-3),
@@ -118,6 +137,7 @@ pub async fn check(ctx: &GpuContext) -> Result<Vec<KernelCheck>, GpuError> {
         verdict("pose_scoring.penetration_count", counts, 0.0),
         verdict("pose_scoring.penetration_depth_rel", depth, 1e-4),
         verdict("pose_scoring.contact", contact, 1e-5),
+        verdict("skinning", skinned, 1e-4),
     ])
 }
 

@@ -18,6 +18,7 @@ pub mod walkable;
 pub use analysis::{analyse, AnalysisOptions, SceneAnalysis};
 pub use error::SceneError;
 pub use sdf::SdfGrid;
+pub use walkable::WalkableGrid;
 
 use glam::Vec3;
 use serde::Serialize;

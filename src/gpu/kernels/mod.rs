@@ -4,6 +4,7 @@
 pub mod bps;
 pub mod pose_scoring;
 pub mod sdf_sample;
+pub mod skinning;
 
 /// Kernels by name, for the pipeline cache and error messages.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -11,16 +12,18 @@ pub(crate) enum Kernel {
     SdfSample,
     Bps,
     PoseScoring,
+    Skinning,
 }
 
 impl Kernel {
-    pub(crate) const COUNT: usize = 3;
+    pub(crate) const COUNT: usize = 4;
 
     pub(crate) fn name(self) -> &'static str {
         match self {
             Kernel::SdfSample => "sdf_sample",
             Kernel::Bps => "bps",
             Kernel::PoseScoring => "pose_scoring",
+            Kernel::Skinning => "skinning",
         }
     }
 
@@ -29,6 +32,7 @@ impl Kernel {
             Kernel::SdfSample => sdf_sample::SHADER,
             Kernel::Bps => bps::SHADER,
             Kernel::PoseScoring => pose_scoring::SHADER,
+            Kernel::Skinning => skinning::SHADER,
         }
     }
 }

@@ -20,7 +20,7 @@ use crate::scene::SdfGrid;
 pub(crate) const SHADER: &str = include_str!("../../../shaders/pose_scoring.wgsl");
 
 /// Body part labels are `0..MAX_PARTS`.
-pub const MAX_PARTS: usize = 8;
+pub const MAX_PARTS: usize = 12;
 
 /// [`PoseScore::contact`] of a part that has no points in the set.
 pub const NO_CONTACT: f32 = f32::MAX;
@@ -253,4 +253,17 @@ pub async fn gpu(
         scores.extend(dispatch::read_back::<PoseScore>(ctx, K, &staging, bytes, submission).await?);
     }
     Ok(scores)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shader_holds_max_parts() {
+        assert!(SHADER.contains(&format!("const PARTS: u32 = {MAX_PARTS}u;")));
+        assert!(SHADER.contains(&format!("array<f32, {MAX_PARTS}>")));
+        assert!(SHADER.contains(&format!("array<f32, {}>", 64 * MAX_PARTS)));
+        assert_eq!(SCORE_BYTES as usize, 12 + 4 * MAX_PARTS);
+    }
 }

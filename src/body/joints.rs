@@ -1,0 +1,151 @@
+//! The 31 joints of the canonical body (the MakeHuman `cmu_mb` rig, CMU MotionBuilder naming) in the
+//! order every array indexed by joint uses: parents before children.
+
+/// Joints in the canonical skeleton.
+pub const JOINT_COUNT: usize = 31;
+
+/// Joint names, index = joint.
+pub const JOINT_NAMES: [&str; JOINT_COUNT] = [
+    "Hips",
+    "LHipJoint",
+    "LeftUpLeg",
+    "LeftLeg",
+    "LeftFoot",
+    "LeftToeBase",
+    "RHipJoint",
+    "RightUpLeg",
+    "RightLeg",
+    "RightFoot",
+    "RightToeBase",
+    "LowerBack",
+    "Spine",
+    "Spine1",
+    "Neck",
+    "Neck1",
+    "Head",
+    "LeftShoulder",
+    "LeftArm",
+    "LeftForeArm",
+    "LeftHand",
+    "LeftFingerBase",
+    "LeftHandFinger1",
+    "LThumb",
+    "RightShoulder",
+    "RightArm",
+    "RightForeArm",
+    "RightHand",
+    "RightFingerBase",
+    "RightHandFinger1",
+    "RThumb",
+];
+
+/// Parent of each joint (`None` for the root), as the rig defines them; a body GLB must match.
+pub const JOINT_PARENTS: [Option<usize>; JOINT_COUNT] = {
+    use Joint as J;
+    const fn p(j: Joint) -> Option<usize> {
+        Some(j as usize)
+    }
+    [
+        None,
+        p(J::Hips),
+        p(J::LHipJoint),
+        p(J::LeftUpLeg),
+        p(J::LeftLeg),
+        p(J::LeftFoot),
+        p(J::Hips),
+        p(J::RHipJoint),
+        p(J::RightUpLeg),
+        p(J::RightLeg),
+        p(J::RightFoot),
+        p(J::Hips),
+        p(J::LowerBack),
+        p(J::Spine),
+        p(J::Spine1),
+        p(J::Neck),
+        p(J::Neck1),
+        p(J::Spine1),
+        p(J::LeftShoulder),
+        p(J::LeftArm),
+        p(J::LeftForeArm),
+        p(J::LeftHand),
+        p(J::LeftFingerBase),
+        p(J::LeftHand),
+        p(J::Spine1),
+        p(J::RightShoulder),
+        p(J::RightArm),
+        p(J::RightForeArm),
+        p(J::RightHand),
+        p(J::RightFingerBase),
+        p(J::RightHand),
+    ]
+};
+
+/// The joints the networks see: all but the fingers and thumbs, which keep their rest pose.
+pub const NET_JOINTS: [usize; 25] =
+    [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 24, 25, 26, 27];
+
+/// A canonical joint; `as usize` (or [`Joint::index`]) is its index into every per-joint array.
+#[repr(usize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Joint {
+    Hips = 0,
+    LHipJoint,
+    LeftUpLeg,
+    LeftLeg,
+    LeftFoot,
+    LeftToeBase,
+    RHipJoint,
+    RightUpLeg,
+    RightLeg,
+    RightFoot,
+    RightToeBase,
+    LowerBack,
+    Spine,
+    Spine1,
+    Neck,
+    Neck1,
+    Head,
+    LeftShoulder,
+    LeftArm,
+    LeftForeArm,
+    LeftHand,
+    LeftFingerBase,
+    LeftHandFinger1,
+    LThumb,
+    RightShoulder,
+    RightArm,
+    RightForeArm,
+    RightHand,
+    RightFingerBase,
+    RightHandFinger1,
+    RThumb,
+}
+
+impl Joint {
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
+    pub const fn name(self) -> &'static str {
+        JOINT_NAMES[self as usize]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tables_agree() {
+        assert_eq!(Joint::RThumb.index(), JOINT_COUNT - 1);
+        assert_eq!(Joint::LeftHandFinger1.name(), "LeftHandFinger1");
+        assert_eq!(Joint::RightHand.name(), "RightHand");
+        for (j, p) in JOINT_PARENTS.iter().enumerate() {
+            assert!(p.is_none_or(|p| p < j), "joint {j} comes before its parent");
+        }
+        let fingers = ["LeftFingerBase", "LeftHandFinger1", "LThumb", "RightFingerBase", "RightHandFinger1", "RThumb"];
+        let net: Vec<&str> = NET_JOINTS.iter().map(|&j| JOINT_NAMES[j]).collect();
+        assert!(NET_JOINTS.windows(2).all(|w| w[0] < w[1]));
+        assert!(fingers.iter().all(|f| !net.contains(f)) && net.len() + fingers.len() == JOINT_COUNT);
+    }
+}

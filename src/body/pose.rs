@@ -1,0 +1,94 @@
+//! A pose: root position plus one local rotation per joint.
+
+use glam::{Quat, Vec3};
+
+use super::skeleton::Skeleton;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pose {
+    /// World position of the root (Hips).
+    pub root: Vec3,
+    /// Local rotation per joint (relative to the world-aligned rest frame), `JOINT_COUNT` of them.
+    pub rotations: Vec<Quat>,
+}
+
+impl Pose {
+    /// The rest pose: root at its rest position (hips height above feet on y = 0), identity rotations.
+    pub fn rest(skel: &Skeleton) -> Pose {
+        Pose { root: skel.offsets.first().copied().unwrap_or(Vec3::ZERO), rotations: vec![Quat::IDENTITY; skel.len()] }
+    }
+
+    fn root_rotation(&self) -> Quat {
+        self.rotations.first().copied().unwrap_or(Quat::IDENTITY)
+    }
+
+    /// Yaw of the Hips' +Z axis projected on the floor, `atan2(x, z)`: 0 faces +Z, +pi/2 faces +X
+    /// (the `pose_scoring` Candidate convention). Ill-defined (0) when the Hips' +Z is vertical.
+    pub fn heading(&self) -> f32 {
+        let f = self.root_rotation() * Vec3::Z;
+        f.x.atan2(f.z)
+    }
+
+    /// The whole pose turned by `angle` about the world +Y axis through the origin (root position and
+    /// root rotation): apply to every frame of a clip to rotate the clip.
+    pub fn rotate_about_y(&self, angle: f32) -> Pose {
+        let q = Quat::from_rotation_y(angle);
+        let mut pose = self.clone();
+        pose.root = q * self.root;
+        if let Some(r) = pose.rotations.first_mut() {
+            *r = (q * *r).normalize();
+        }
+        pose
+    }
+
+    /// The pose turned in place (about the vertical through its root) so that `heading()` is `heading`.
+    pub fn with_heading(&self, heading: f32) -> Pose {
+        let mut pose = self.rotate_about_y(heading - self.heading());
+        pose.root = self.root;
+        pose
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::f32::consts::PI;
+
+    use super::*;
+
+    fn wrap(a: f32) -> f32 {
+        (a + PI).rem_euclid(2.0 * PI) - PI
+    }
+
+    #[test]
+    fn heading_follows_rotate_about_y() {
+        let rest = Pose::rest(Skeleton::canonical());
+        assert_eq!(rest.heading(), 0.0);
+        for k in -12..=12 {
+            let a = k as f32 * 0.5;
+            let turned = rest.rotate_about_y(a);
+            let d = wrap(turned.heading() - a);
+            assert!(d.abs() < 1e-5, "angle {a}: heading {}", turned.heading());
+            // About the world origin: the root circles it at the same height.
+            assert!((turned.root.length() - rest.root.length()).abs() < 1e-6);
+            assert!((turned.root.y - rest.root.y).abs() < 1e-6);
+        }
+        let quarter = rest.rotate_about_y(PI / 2.0);
+        let facing = quarter.rotations[0] * Vec3::Z;
+        assert!(facing.abs_diff_eq(Vec3::X, 1e-6), "+pi/2 faces +X, got {facing}");
+    }
+
+    #[test]
+    fn with_heading_turns_in_place() {
+        let mut pose = Pose::rest(Skeleton::canonical());
+        pose.root = Vec3::new(2.0, 0.9, -1.0);
+        pose.rotations[0] = Quat::from_rotation_x(0.3) * Quat::from_rotation_y(1.0);
+        for h in [-3.0, -1.0, 0.0, 0.5, 2.5] {
+            let turned = pose.with_heading(h);
+            assert_eq!(turned.root, pose.root);
+            assert!(wrap(turned.heading() - h).abs() < 1e-5, "{h} -> {}", turned.heading());
+            assert_eq!(turned.rotations[1..], pose.rotations[1..]);
+        }
+        let empty = Pose { root: Vec3::ONE, rotations: Vec::new() };
+        assert_eq!((empty.heading(), empty.with_heading(1.0)), (0.0, empty.clone()));
+    }
+}

@@ -1,0 +1,41 @@
+//! `scenewalk dataset build`: the training dataset from ../shared/data.
+
+use std::path::PathBuf;
+
+use clap::Subcommand;
+
+use crate::dataset::{self, BuildOptions};
+
+#[derive(Subcommand)]
+pub enum DatasetCommand {
+    /// Retarget, label and derive every used mocap clip, write the arrays, splits, statistics and summary.
+    Build {
+        /// The shared data folder (read in place, never copied).
+        #[arg(long, default_value = "../shared/data")]
+        data: PathBuf,
+        #[arg(long, default_value = "dataset")]
+        out: PathBuf,
+        /// Use at most N files of each kind (a quick subset).
+        #[arg(long)]
+        subset: Option<usize>,
+    },
+}
+
+pub fn run(command: DatasetCommand) -> anyhow::Result<()> {
+    match command {
+        DatasetCommand::Build { data, out, subset } => {
+            let opts = BuildOptions { data, out: out.clone(), per_kind: subset };
+            let summary = dataset::build(&opts, |stage| eprintln!("dataset: {stage}"))?;
+            println!("{}", summary.markdown);
+            println!(
+                "wrote {} ({} clips, {} frames, {} files not used) in {:.1} s",
+                out.display(),
+                summary.clips,
+                summary.frames,
+                summary.failures,
+                summary.seconds
+            );
+            Ok(())
+        }
+    }
+}

@@ -1,0 +1,387 @@
+//! Derived clips: motion the data does not have, made from real clips and labelled as derived.
+//!
+//! - **Sit on a seat** from an HDM05 squat: the feet stay planted, the pelvis is moved back until the
+//!   thighs are level and down onto a seat of the given height (the lowest buttock point touches the seat
+//!   top), the torso settles from the squat's forward lean to a slight backward lean, the bottom is held
+//!   2-4 s with breathing, then the squat's own ascent stands the body up. Every change is weighted by how
+//!   far down the squat is, so standing frames stay real.
+//! - **Lie on a bed or sofa** from an HDM05 floor lie-down: the descent is lifted onto a surface of the
+//!   given height with a sit-on-the-edge entry (the pelvis lands 0.4 m behind the edge, which is behind
+//!   the heels); from then on the lower legs hang over the edge to the floor while the torso lies back on
+//!   the surface as it lay on the floor.
+//! - **Get up from a bed or sofa**: a lie-down above played backwards (said so in the metadata).
+//!
+//! Each derivation also builds the support it assumes (a box of the seat or bed) so the result can be
+//! measured: penetration of the body points into it, by the `pose_scoring` CPU twin.
+
+use glam::{Quat, UVec3, Vec3};
+
+use super::clip::{Action, Clip, ClipMeta};
+use super::feet::NEAR_FLOOR;
+use super::ik;
+use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton};
+use crate::gpu::kernels::pose_scoring::{self, BodyPointSets, Candidate};
+use crate::scene::SdfGrid;
+
+/// An axis-aligned box the derived motion rests on (seat or lying surface), in the clip's frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Support {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+impl Support {
+    fn distance(&self, p: Vec3) -> f32 {
+        let c = (self.min + self.max) * 0.5;
+        let h = (self.max - self.min) * 0.5;
+        let q = (p - c).abs() - h;
+        q.max(Vec3::ZERO).length() + q.max_element().min(0.0)
+    }
+
+    /// The box as an exact SDF on a 2 cm grid around it, for `pose_scoring`.
+    pub fn sdf(&self) -> SdfGrid {
+        let voxel = 0.02;
+        let origin = self.min - Vec3::splat(0.4);
+        let dims = (((self.max + Vec3::splat(0.4)) - origin) / voxel).ceil().as_uvec3() + UVec3::ONE;
+        let mut values = Vec::with_capacity((dims.x * dims.y * dims.z) as usize);
+        for z in 0..dims.z {
+            for y in 0..dims.y {
+                for x in 0..dims.x {
+                    values.push(self.distance(origin + Vec3::new(x as f32, y as f32, z as f32) * voxel));
+                }
+            }
+        }
+        SdfGrid { origin, voxel, dims, values }
+    }
+}
+
+/// What a derivation made, with its support and how well the body rests on it.
+pub struct Derived {
+    pub clip: Clip,
+    pub support: Support,
+    /// Over the frames on the support: mean fraction of body points inside it and the deepest one (m).
+    pub penetration_fraction: f32,
+    pub max_penetration: f32,
+}
+
+fn smoothstep(x: f32) -> f32 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
+fn forward(pose: &Pose) -> Vec3 {
+    let h = pose.heading();
+    Vec3::new(h.sin(), 0.0, h.cos())
+}
+
+/// Pre-multiplies joint `j`'s world rotation by `r` (its children follow).
+fn rotate_world(skel: &Skeleton, pose: &mut Pose, j: usize, r: Quat) {
+    let world = skel.world_transforms(pose);
+    let parent = skel.parents[j].map(|p| Quat::from_mat3a(&world[p].matrix3)).unwrap_or(Quat::IDENTITY);
+    let own = Quat::from_mat3a(&world[j].matrix3);
+    pose.rotations[j] = (parent.inverse() * r * own).normalize();
+}
+
+/// Lowest point of the body's pelvis and thigh points (the buttocks on a seat).
+fn lowest_seat_point(model: &BodyModel, pose: &Pose) -> f32 {
+    let seat_parts = [BodyPart::Pelvis, BodyPart::LeftThigh, BodyPart::RightThigh].map(|p| p as u32);
+    model
+        .point_set(pose)
+        .into_iter()
+        .filter(|(_, part)| seat_parts.contains(part))
+        .map(|(p, _)| p.y)
+        .fold(f32::INFINITY, f32::min)
+}
+
+fn ankles(skel: &Skeleton, pose: &Pose) -> [Vec3; 2] {
+    let p = skel.joint_positions(pose);
+    [p[Joint::LeftFoot as usize], p[Joint::RightFoot as usize]]
+}
+
+/// Body points inside `support` per frame of `range`: mean fraction and deepest point.
+fn penetration(model: &BodyModel, support: &Support, poses: &[Pose]) -> (f32, f32) {
+    if poses.is_empty() {
+        return (0.0, 0.0);
+    }
+    let grid = support.sdf();
+    let mut sets = BodyPointSets::default();
+    let mut candidates = Vec::with_capacity(poses.len());
+    for pose in poses {
+        let set = sets.push_set(model.point_set(pose));
+        candidates.push(Candidate { set, heading: pose.heading(), translation: [pose.root.x, 0.0, pose.root.z] });
+    }
+    let scores = pose_scoring::cpu(&grid, &sets, &candidates);
+    let n = model.points.len().max(1) as f32;
+    let fraction = scores.iter().map(|s| s.penetration_count as f32 / n).sum::<f32>() / scores.len() as f32;
+    let deepest = scores.iter().map(|s| s.max_depth).fold(0.0, f32::max);
+    (fraction, deepest)
+}
+
+/// Lifts frames whose body points go below the floor (y = 0): a real floor lie-down retargeted onto a
+/// thicker body sinks into the floor by the difference. The lift is the deepest point over a window of
+/// +-5 frames, so it never jerks.
+pub fn keep_above_floor(model: &BodyModel, poses: &mut [Pose]) {
+    let depth: Vec<f32> = poses
+        .iter()
+        .map(|p| (-model.point_set(p).iter().map(|(q, _)| q.y).fold(f32::INFINITY, f32::min)).max(0.0))
+        .collect();
+    for (t, pose) in poses.iter_mut().enumerate() {
+        let window = &depth[t.saturating_sub(5)..(t + 6).min(depth.len())];
+        pose.root.y += window.iter().copied().fold(0.0, f32::max);
+    }
+}
+
+fn breathing(skel: &Skeleton, pose: &mut Pose, t: usize, amplitude_deg: f32) {
+    let phase = t as f32 / crate::motion::clip::FPS * std::f32::consts::TAU * 0.25;
+    let lateral = Quat::from_rotation_y(pose.heading()) * Vec3::X;
+    rotate_world(
+        skel,
+        pose,
+        Joint::Spine1 as usize,
+        Quat::from_axis_angle(lateral, (amplitude_deg * phase.sin()).to_radians()),
+    );
+}
+
+/// The clip's poses turned and moved so its first frame stands at the origin facing +Z: supports are
+/// then axis-aligned boxes in the body's own frame.
+fn normalised(clip: &Clip) -> Vec<Pose> {
+    let Some(first) = clip.poses.first() else { return Vec::new() };
+    let turn = -first.heading();
+    let start = glam::Quat::from_rotation_y(turn) * first.root;
+    clip.poses
+        .iter()
+        .map(|p| {
+            let mut q = p.rotate_about_y(turn);
+            q.root -= Vec3::new(start.x, 0.0, start.z);
+            q
+        })
+        .collect()
+}
+
+fn derived_meta(source: &Clip, how: String) -> ClipMeta {
+    ClipMeta { derived: Some(how), ..source.meta.clone() }
+}
+
+/// A sit-down onto a seat of `seat_height` (m), held `hold_frames`, from a squat clip.
+pub fn sit_from_squat(model: &BodyModel, squat: &Clip, seat_height: f32, hold_frames: usize) -> Option<Derived> {
+    let skel = &model.skeleton;
+    let poses = &normalised(squat);
+    let bottom = (0..poses.len()).min_by(|&a, &b| poses[a].root.y.total_cmp(&poses[b].root.y))?;
+    let upright = poses[..=bottom].iter().map(|p| p.root.y).fold(0.0, f32::max);
+    let low = poses[bottom].root.y;
+    if upright - low < 0.25 {
+        return None;
+    }
+    let depth = |p: &Pose| smoothstep((upright - p.root.y) / (upright - low));
+
+    // The seated target at the bottom: thighs level (pelvis a thigh length behind the knees, knees above
+    // the ankles), torso from its squat lean to 10 degrees back.
+    let fwd = forward(&poses[bottom]);
+    let base = ankles(skel, &poses[bottom]);
+    let feet_mid = (base[0] + base[1]) * 0.5;
+    let thigh = skel.offsets[Joint::LeftLeg as usize].length();
+    let joints = skel.joint_positions(&poses[bottom]);
+    let spine = joints[Joint::Neck as usize] - joints[Joint::Hips as usize];
+    let lateral = fwd.cross(Vec3::Y).normalize();
+    let lean = spine.dot(fwd).atan2(spine.y) + 10f32.to_radians();
+    let back = Vec3::new(feet_mid.x, 0.0, feet_mid.z)
+        - fwd * thigh * 0.95
+        - Vec3::new(poses[bottom].root.x, 0.0, poses[bottom].root.z);
+
+    let shape = |pose: &Pose, w: f32| -> Pose {
+        let mut p = pose.clone();
+        let pins = ankles(skel, pose);
+        p.root += back * w;
+        // Distributed over pelvis and spine so the back curves rather than bends at one joint.
+        for (joint, share) in [(Joint::Hips, 0.5), (Joint::LowerBack, 0.3), (Joint::Spine, 0.2)] {
+            rotate_world(skel, &mut p, joint as usize, Quat::from_axis_angle(lateral, lean * share * w));
+        }
+        for (side, pin) in pins.into_iter().enumerate() {
+            ik::reach_ankle(skel, &mut p, side == 0, pin);
+        }
+        p
+    };
+    // Height: the buttocks touch the seat top at the bottom; other frames move in proportion.
+    let seated = shape(&poses[bottom], 1.0);
+    let lift = seat_height - lowest_seat_point(model, &seated);
+    let place = |pose: &Pose, w: f32| {
+        let mut p = pose.clone();
+        p.root.y += lift * w;
+        shape(&p, w)
+    };
+
+    let mut out = Vec::new();
+    let mut labels = Vec::new();
+    let descent_start = (0..bottom).rev().find(|&t| depth(&poses[t]) < 0.02).unwrap_or(0);
+    let ascent_end = (bottom..poses.len()).find(|&t| depth(&poses[t]) < 0.02).unwrap_or(poses.len() - 1);
+    for (t, pose) in poses.iter().enumerate().take(bottom + 1) {
+        out.push(place(pose, depth(pose)));
+        labels.push(if t <= descent_start {
+            Action::Stand
+        } else if t == bottom {
+            Action::Sit
+        } else {
+            Action::StandToSit
+        });
+    }
+    let held = out.last()?.clone();
+    for k in 0..hold_frames {
+        let mut p = held.clone();
+        breathing(skel, &mut p, k, 1.5);
+        out.push(p);
+        labels.push(Action::Sit);
+    }
+    for (t, pose) in poses.iter().enumerate().skip(bottom + 1) {
+        out.push(place(pose, depth(pose)));
+        labels.push(if t >= ascent_end { Action::Stand } else { Action::SitToStand });
+    }
+
+    let half_width = 0.25;
+    let support = {
+        let root = held.root;
+        let centre = Vec3::new(root.x, 0.0, root.z) - fwd * 0.05;
+        let ext = lateral.abs() * half_width + fwd.abs() * 0.22;
+        Support {
+            min: Vec3::new(centre.x - ext.x, 0.0, centre.z - ext.z),
+            max: Vec3::new(centre.x + ext.x, seat_height, centre.z + ext.z),
+        }
+    };
+    let on_seat: Vec<Pose> =
+        out.iter().zip(&labels).filter(|(_, l)| **l == Action::Sit).map(|(p, _)| p.clone()).collect();
+    let (penetration_fraction, max_penetration) = penetration(model, &support, &on_seat);
+    let contacts = contacts_of(skel, &out);
+    let how = format!(
+        "derived: sit-down onto a {seat_height:.2} m seat from the real squat {} (feet kept planted, pelvis moved back \
+         {:.2} m and lifted {lift:+.2} m at the bottom onto the seat, torso leaned back {:.0} deg, bottom held {:.1} s \
+         with breathing); not a performed sit-down",
+        squat.name,
+        back.length(),
+        lean.to_degrees(),
+        hold_frames as f32 / crate::motion::clip::FPS
+    );
+    let clip = Clip {
+        name: format!("{}_sit{:02}", squat.name, (seat_height * 100.0).round() as u32),
+        meta: derived_meta(squat, how),
+        poses: out,
+        labels,
+        contacts,
+    };
+    Some(Derived { clip, support, penetration_fraction, max_penetration })
+}
+
+/// Contacts of a derived clip: a foot whose ankle is on the floor (within [`NEAR_FLOOR`] of its rest
+/// height) and still.
+fn contacts_of(skel: &Skeleton, poses: &[Pose]) -> Vec<[bool; 2]> {
+    let rest = skel.rest_positions();
+    let rest_h = [rest[Joint::LeftFoot as usize].y, rest[Joint::RightFoot as usize].y];
+    let a: Vec<[Vec3; 2]> = poses.iter().map(|p| ankles(skel, p)).collect();
+    (0..a.len())
+        .map(|t| {
+            let n = (t + 1).min(a.len() - 1);
+            std::array::from_fn(|s| {
+                let step = a[n][s] - a[t][s];
+                a[t][s].y - rest_h[s] < NEAR_FLOOR && (step.x * step.x + step.z * step.z).sqrt() * 30.0 < 0.35
+            })
+        })
+        .collect()
+}
+
+/// A lie-down onto a surface `height` high (bed or sofa), from a floor lie-down clip.
+pub fn lie_from_floor(model: &BodyModel, lie: &Clip, height: f32) -> Option<Derived> {
+    let skel = &model.skeleton;
+    let poses = &normalised(lie);
+    let upright = poses.iter().take(15).map(|p| p.root.y).fold(0.0, f32::max);
+    let low = poses.iter().map(|p| p.root.y).fold(f32::INFINITY, f32::min);
+    if upright - low < 0.4 {
+        return None;
+    }
+    // "Seated" when the floor pelvis is within 12 cm of its lowest height.
+    let down = |p: &Pose| smoothstep((upright - p.root.y) / (upright - low - 0.12));
+    let sit_moment = poses.iter().position(|p| down(p) >= 1.0)?;
+    let fwd = forward(&poses[0]);
+    let lateral = fwd.cross(Vec3::Y).normalize();
+    let start_ankles = ankles(skel, &poses[0]);
+    let heel_line = start_ankles[0].dot(fwd).min(start_ankles[1].dot(fwd)) - 0.08;
+    // The edge runs across the body just behind the heels; the seated pelvis must land 0.4 m behind it.
+    let seated_back = heel_line - 0.4 - poses[sit_moment].root.dot(fwd);
+    let back = fwd * seated_back.min(0.0);
+    let shin = skel.offsets[Joint::LeftFoot as usize].length();
+    let knee_height = height + 0.06;
+
+    let mut out = Vec::with_capacity(poses.len());
+    let mut labels = Vec::with_capacity(poses.len());
+    for (t, pose) in poses.iter().enumerate() {
+        let w = down(pose);
+        let mut p = pose.clone();
+        p.root += Vec3::Y * (height * w) + back * w;
+        // Standing, the feet stay where they stood; as the pelvis comes over the surface the shins
+        // move to hang from the edge, so the knees never sink into it.
+        let hang = smoothstep((w - 0.4) / 0.5);
+        let floor_pins = ankles(skel, pose);
+        for (side, pin) in floor_pins.into_iter().enumerate() {
+            let across = pin.dot(lateral);
+            let knee = fwd * (heel_line + 0.05) + lateral * across + Vec3::Y * knee_height;
+            let hanging = knee + (Vec3::NEG_Y + fwd * 0.15).normalize() * shin;
+            let hanging = Vec3::new(hanging.x, hanging.y.max(pin.y), hanging.z);
+            ik::reach_ankle(skel, &mut p, side == 0, pin.lerp(hanging, hang));
+        }
+        labels.push(lie.labels[t]);
+        out.push(p);
+    }
+
+    let length = 2.0;
+    let width = 1.6;
+    let support = {
+        let mid = fwd * (heel_line - length * 0.5) + lateral * poses[0].root.dot(lateral);
+        let ext = lateral.abs() * width * 0.5 + fwd.abs() * length * 0.5;
+        Support {
+            min: Vec3::new(mid.x - ext.x, 0.0, mid.z - ext.z),
+            max: Vec3::new(mid.x + ext.x, height, mid.z + ext.z),
+        }
+    };
+    let lying: Vec<Pose> =
+        out.iter().zip(&labels).filter(|(_, l)| **l == Action::Lie).map(|(p, _)| p.clone()).collect();
+    let (penetration_fraction, max_penetration) = penetration(model, &support, &lying);
+    let contacts = contacts_of(skel, &out);
+    let how = format!(
+        "derived: lie-down onto a {height:.2} m surface (bed or sofa) from the real floor lie-down {} (descent lifted \
+         onto the surface with a sit-on-the-edge entry, pelvis moved {:.2} m back, lower legs hanging over the edge \
+         after the sit); not a performed lie-down on furniture",
+        lie.name,
+        back.length()
+    );
+    let clip = Clip {
+        name: format!("{}_onto{:02}", lie.name, (height * 100.0).round() as u32),
+        meta: derived_meta(lie, how),
+        poses: out,
+        labels,
+        contacts,
+    };
+    Some(Derived { clip, support, penetration_fraction, max_penetration })
+}
+
+/// `derived` played backwards: getting up from the surface it lay down on.
+pub fn reversed(derived: &Derived) -> Derived {
+    let c = &derived.clip;
+    let labels = c
+        .labels
+        .iter()
+        .rev()
+        .map(|l| match l {
+            Action::StandToLie => Action::LieToStand,
+            Action::StandToSit => Action::SitToStand,
+            Action::SitToStand => Action::StandToSit,
+            Action::LieToStand => Action::StandToLie,
+            other => *other,
+        })
+        .collect();
+    let how = format!("{}; then time-reversed into a get-up", c.meta.derived.as_deref().unwrap_or("derived"));
+    let clip = Clip {
+        name: format!("{}_reversed", c.name),
+        meta: ClipMeta { derived: Some(how), ..c.meta.clone() },
+        poses: c.poses.iter().rev().cloned().collect(),
+        labels,
+        contacts: c.contacts.iter().rev().copied().collect(),
+    };
+    Derived { clip, ..*derived }
+}

@@ -1,0 +1,125 @@
+//! Feet: contact detection and foot skating, the same measure for a source clip and a canonical one.
+//!
+//! A foot point (ankle or ball of the foot) is "near the floor" when its height above its own planted
+//! height is under [`NEAR_FLOOR`] (the DIMOS / TRUMANS foot-skating convention: foot speed while
+//! within 5 cm of the floor). Skating is its horizontal travel per frame at 30 fps over those frames.
+
+use glam::Vec3;
+
+use crate::body::{Joint, Pose, Skeleton};
+
+/// Height above the planted height under which a foot point counts as on the floor (metres).
+pub const NEAR_FLOOR: f32 = 0.05;
+/// Horizontal speed under which a near-floor foot point is planted (m/s); above it the foot is
+/// swinging low (shuffling), which is not contact.
+pub const PLANTED_SPEED: f32 = 0.35;
+
+/// Per-frame positions of the four foot points: left ankle, left ball, right ankle, right ball, and
+/// the height of each when planted.
+#[derive(Clone, Debug)]
+pub struct FootTracks {
+    pub points: Vec<[Vec3; 4]>,
+    pub planted_height: [f32; 4],
+    pub fps: f32,
+}
+
+impl FootTracks {
+    fn height(&self, t: usize, k: usize) -> f32 {
+        self.points[t][k].y - self.planted_height[k]
+    }
+
+    fn horizontal_step(&self, t: usize, k: usize) -> f32 {
+        let d = self.points[t + 1][k] - self.points[t][k];
+        (d.x * d.x + d.z * d.z).sqrt()
+    }
+
+    /// Mean horizontal travel (cm per 30 fps frame) of foot points while within [`NEAR_FLOOR`] of the
+    /// floor in two consecutive frames, and the number of point-frames it averages.
+    pub fn skating_cm_per_frame(&self) -> (f32, usize) {
+        let mut sum = 0.0;
+        let mut count = 0;
+        for t in 0..self.points.len().saturating_sub(1) {
+            for k in 0..4 {
+                if self.height(t, k) < NEAR_FLOOR && self.height(t + 1, k) < NEAR_FLOOR {
+                    sum += self.horizontal_step(t, k) * self.fps / 30.0;
+                    count += 1;
+                }
+            }
+        }
+        (if count > 0 { 100.0 * sum / count as f32 } else { 0.0 }, count)
+    }
+
+    /// Whether foot point `k` is planted at frame `t`: near the floor and slow.
+    pub fn planted(&self, t: usize, k: usize) -> bool {
+        let n = self.points.len();
+        let (a, b) = if t + 1 < n { (t, t + 1) } else { (t.saturating_sub(1), t) };
+        let speed = if a == b { 0.0 } else { self.horizontal_step(a, k) * self.fps };
+        self.height(t, k) < NEAR_FLOOR && speed < PLANTED_SPEED
+    }
+
+    /// Per frame, whether the left and right foot is planted (its ankle or its ball).
+    pub fn contacts(&self) -> Vec<[bool; 2]> {
+        (0..self.points.len())
+            .map(|t| [self.planted(t, 0) || self.planted(t, 1), self.planted(t, 2) || self.planted(t, 3)])
+            .collect()
+    }
+}
+
+/// The lowest height each track reaches: the planted height of a foot point that touches the floor
+/// somewhere in the clip (used for source clips, whose sole geometry we do not know).
+pub fn lowest_heights(points: &[[Vec3; 4]]) -> [f32; 4] {
+    let mut low = [f32::INFINITY; 4];
+    for frame in points {
+        for (l, p) in low.iter_mut().zip(frame) {
+            *l = l.min(p.y);
+        }
+    }
+    low.map(|l| if l.is_finite() { l } else { 0.0 })
+}
+
+const FOOT_JOINTS: [Joint; 4] = [Joint::LeftFoot, Joint::LeftToeBase, Joint::RightFoot, Joint::RightToeBase];
+
+/// The four foot points of a canonical pose, in [`FootTracks`] order.
+pub fn foot_points(skel: &Skeleton, pose: &Pose) -> [Vec3; 4] {
+    let p = skel.joint_positions(pose);
+    FOOT_JOINTS.map(|j| p[j as usize])
+}
+
+/// Foot tracks of canonical poses at 30 fps; planted heights are the rest heights (feet on y = 0).
+pub fn canonical(skel: &Skeleton, poses: &[Pose]) -> FootTracks {
+    let rest = skel.rest_positions();
+    FootTracks {
+        points: poses.iter().map(|p| foot_points(skel, p)).collect(),
+        planted_height: FOOT_JOINTS.map(|j| rest[j as usize].y),
+        fps: crate::motion::clip::FPS,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tracks(xs: &[f32], y: f32) -> FootTracks {
+        let points = xs.iter().map(|&x| [Vec3::new(x, y, 0.0); 4]).collect();
+        FootTracks { points, planted_height: [0.0; 4], fps: 30.0 }
+    }
+
+    #[test]
+    fn sliding_foot_on_the_floor_skates_and_a_lifted_one_does_not() {
+        let sliding = tracks(&[0.0, 0.01, 0.02, 0.03], 0.01);
+        let (cm, n) = sliding.skating_cm_per_frame();
+        assert!((cm - 1.0).abs() < 1e-4, "{cm}");
+        assert_eq!(n, 12);
+        let lifted = tracks(&[0.0, 0.01, 0.02, 0.03], 0.2);
+        assert_eq!(lifted.skating_cm_per_frame(), (0.0, 0));
+        assert!(lifted.contacts().iter().all(|c| !c[0] && !c[1]));
+    }
+
+    #[test]
+    fn planted_foot_is_in_contact_and_a_fast_low_one_is_not() {
+        let planted = tracks(&[0.0, 0.001, 0.002], 0.0);
+        assert!(planted.contacts().iter().all(|c| c[0] && c[1]));
+        let shuffling = tracks(&[0.0, 0.05, 0.10], 0.0);
+        assert!(shuffling.contacts().iter().all(|c| !c[0]));
+    }
+}

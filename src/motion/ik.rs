@@ -1,0 +1,108 @@
+//! Analytic two-bone IK on the canonical legs, and the foot lock that pins planted feet.
+
+use glam::{Quat, Vec3};
+
+use super::feet::FootTracks;
+use crate::body::{Joint, Pose, Skeleton};
+
+/// Moves `ankle` of one leg (UpLeg, Leg, Foot joints) to `target`, keeping the knee in the plane it
+/// bends in and the foot's world orientation. The target is clamped to what the leg can reach.
+pub fn reach_ankle(skel: &Skeleton, pose: &mut Pose, left: bool, target: Vec3) {
+    let (up, leg, foot) = if left {
+        (Joint::LeftUpLeg, Joint::LeftLeg, Joint::LeftFoot)
+    } else {
+        (Joint::RightUpLeg, Joint::RightLeg, Joint::RightFoot)
+    };
+    let (up, leg, foot) = (up as usize, leg as usize, foot as usize);
+    let world = skel.world_transforms(pose);
+    let rot = |j: usize| Quat::from_mat3a(&world[j].matrix3);
+    let (hip, knee, ankle) =
+        (world[up].translation.into(), world[leg].translation.into(), world[foot].translation.into());
+    let new_knee = knee_position(hip, knee, ankle, target);
+    let Some(new_knee) = new_knee else { return };
+
+    let foot_world = rot(foot);
+    let up_world = Quat::from_rotation_arc((knee - hip).normalize(), (new_knee - hip).normalize()) * rot(up);
+    let parent_world = skel.parents[up].map(rot).unwrap_or(Quat::IDENTITY);
+    pose.rotations[up] = (parent_world.inverse() * up_world).normalize();
+
+    let leg_world_before = up_world * pose.rotations[leg];
+    let shin_now = leg_world_before * skel.offsets[foot];
+    let leg_world = Quat::from_rotation_arc(shin_now.normalize(), (target - new_knee).normalize()) * leg_world_before;
+    pose.rotations[leg] = (up_world.inverse() * leg_world).normalize();
+    pose.rotations[foot] = (leg_world.inverse() * foot_world).normalize();
+}
+
+/// Where the knee goes so the ankle reaches `target` (hip fixed, bone lengths kept, bend plane kept).
+fn knee_position(hip: Vec3, knee: Vec3, ankle: Vec3, target: Vec3) -> Option<Vec3> {
+    let (a, b) = ((knee - hip).length(), (ankle - knee).length());
+    let to_target = target - hip;
+    let d = to_target.length().clamp((a - b).abs() + 1e-4, a + b - 1e-4);
+    let e = to_target.try_normalize()?;
+    // The knee keeps the side of the hip-target line it was on.
+    let side = (knee - hip) - e * (knee - hip).dot(e);
+    let m = side.try_normalize().or_else(|| e.any_orthonormal_vector().try_normalize())?;
+    let cos = ((a * a + d * d - b * b) / (2.0 * a * d)).clamp(-1.0, 1.0);
+    let sin = (1.0 - cos * cos).sqrt();
+    Some(hip + a * (cos * e + sin * m))
+}
+
+/// Runs of consecutive `true`, as index ranges.
+fn runs(flags: impl Iterator<Item = bool>) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let mut start = None;
+    let mut n = 0;
+    for (t, f) in flags.enumerate() {
+        match (f, start) {
+            (true, None) => start = Some(t),
+            (false, Some(s)) => {
+                out.push(s..t);
+                start = None;
+            }
+            _ => {}
+        }
+        n = t + 1;
+    }
+    if let Some(s) = start {
+        out.push(s..n);
+    }
+    out
+}
+
+/// Pins planted feet: within every run of frames where a foot point (ankle, else ball of the foot)
+/// is planted, it stays at the run's mean position; the ankle goal follows it (moved by the ankle-ball
+/// offset of the frame when the ball is the pinned point), easing in and out over `blend` frames.
+pub fn lock_feet(skel: &Skeleton, poses: &mut [Pose], tracks: &FootTracks, blend: usize) {
+    let n = poses.len();
+    for (side, left) in [(0usize, true), (1, false)] {
+        let (ankle_k, ball_k) = (2 * side, 2 * side + 1);
+        // Per frame: the ankle goal and its weight.
+        let mut goals: Vec<Option<(Vec3, f32)>> = vec![None; n];
+        for k in [ball_k, ankle_k] {
+            for run in runs((0..n).map(|t| tracks.planted(t, k))) {
+                let pin = tracks.points[run.clone()].iter().map(|p| p[k]).sum::<Vec3>() / run.len() as f32;
+                let (from, to) = (run.start.saturating_sub(blend), (run.end + blend).min(n));
+                for t in from..to {
+                    let w = if t < run.start {
+                        (t + 1 - from) as f32 / (blend + 1) as f32
+                    } else if t >= run.end {
+                        (to - t) as f32 / (blend + 1) as f32
+                    } else {
+                        1.0
+                    };
+                    let ankle = tracks.points[t][ankle_k];
+                    let goal = ankle + (pin - tracks.points[t][k]) * w;
+                    // The ankle's own pin (written last) wins where both are planted.
+                    if goals[t].is_none_or(|(_, old)| k == ankle_k && w >= old || w > old) {
+                        goals[t] = Some((goal, w));
+                    }
+                }
+            }
+        }
+        for (t, goal) in goals.into_iter().enumerate() {
+            if let Some((goal, _)) = goal {
+                reach_ankle(skel, &mut poses[t], left, goal);
+            }
+        }
+    }
+}

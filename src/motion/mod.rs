@@ -1,0 +1,35 @@
+//! Motion: source clips imported from mocap files, in one common form.
+//!
+//! Every importer converts at import to METRES, Y UP, right-handed, and yields a [`SourceClip`]: the
+//! file's own skeleton ([`SourceSkeleton`]: joints, parents first, rest offsets, end sites) and per-frame
+//! local translations and rotations, with world_j = world_parent * T(translation_j) * R(rotation_j).
+//!
+//! - [`bvh`]: any BVH (Bandai-Namco: centimetres, detected).
+//! - [`amc`]: Acclaim ASF + AMC (HDM05, CMU): one joint per bone, at the bone's start.
+//! - [`deepmimic`]: DeepMimic motion JSON for its humanoid3d character.
+//! - [`bvh_export`]: any clip back to BVH (centimetres).
+//! - [`load`]: any of them by extension, the ASF found beside an AMC.
+
+pub mod amc;
+pub mod bvh;
+pub mod bvh_export;
+pub mod clip;
+pub mod deepmimic;
+pub mod derive;
+pub mod error;
+pub mod feet;
+pub mod ik;
+pub mod label;
+pub mod load;
+pub mod resample;
+pub mod retarget;
+pub mod rigs;
+pub mod source;
+
+pub use amc::{load_amc, load_amc_with_fps, parse_amc, parse_asf};
+pub use bvh::{load_bvh, load_bvh_with_scale, parse_bvh};
+pub use bvh_export::write_bvh;
+pub use deepmimic::{load_deepmimic, parse_deepmimic};
+pub use error::MotionError;
+pub use load::{LoadOptions, load_source};
+pub use source::{SourceClip, SourceFormat, SourceJoint, SourceSkeleton};

@@ -1,0 +1,214 @@
+//! Paths over the walkable grid: A* with a per-step cost, shortcutting by line of sight, and
+//! resampling by arc length.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use glam::{Vec2, Vec3};
+
+use crate::scene::WalkableGrid;
+
+pub type Cell = (usize, usize);
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PathError {
+    #[error("the start ({0:.2}, {1:.2}) is not on walkable floor")]
+    StartBlocked(f32, f32),
+    #[error("the goal ({0:.2}, {1:.2}) is not on walkable floor")]
+    GoalBlocked(f32, f32),
+    #[error("no walkable route from ({0:.2}, {1:.2}) to ({2:.2}, {3:.2}): they are in areas the floor does not connect")]
+    Unreachable(f32, f32, f32, f32),
+}
+
+#[derive(PartialEq)]
+struct Open {
+    f: f32,
+    g: f32,
+    cell: usize,
+}
+
+impl Eq for Open {}
+impl PartialOrd for Open {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Open {
+    // Smallest f first; ties by larger g (deeper) so the search runs straight.
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.f.total_cmp(&self.f).then(self.g.total_cmp(&other.g))
+    }
+}
+
+const STEPS: [(i32, i32); 8] = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)];
+
+/// The nearest walkable cell to `p` within `radius` cells (people start next to furniture).
+pub fn nearest_walkable(grid: &WalkableGrid, p: Vec3, radius: usize) -> Option<Cell> {
+    let (ci, cj) = grid.cell_of(p)?;
+    let mut best: Option<(f32, Cell)> = None;
+    let r = radius as i64;
+    for dj in -r..=r {
+        for di in -r..=r {
+            let (i, j) = (ci as i64 + di, cj as i64 + dj);
+            if i < 0 || j < 0 || i as usize >= grid.width || j as usize >= grid.depth {
+                continue;
+            }
+            let (i, j) = (i as usize, j as usize);
+            if grid.walkable[grid.index(i, j)] {
+                let d = (di * di + dj * dj) as f32;
+                if best.is_none_or(|(b, _)| d < b) {
+                    best = Some((d, (i, j)));
+                }
+            }
+        }
+    }
+    best.map(|(_, c)| c)
+}
+
+/// A* from `start` to `goal` over walkable cells, 8-connected (no corner cutting), where a step from
+/// cell `a` in direction `dir` (unit, x/z) costs its length times `cost(a, dir)` (>= 1 keeps the
+/// Euclidean heuristic admissible).
+pub fn astar(
+    grid: &WalkableGrid,
+    start: Vec3,
+    goal: Vec3,
+    cost: impl Fn(Cell, Vec2) -> f32,
+) -> Result<Vec<Vec3>, PathError> {
+    let s = nearest_walkable(grid, start, 3).ok_or(PathError::StartBlocked(start.x, start.z))?;
+    let g = nearest_walkable(grid, goal, 3).ok_or(PathError::GoalBlocked(goal.x, goal.z))?;
+    let n = grid.width * grid.depth;
+    let idx = |c: Cell| grid.index(c.0, c.1);
+    let cell_of = |k: usize| (k % grid.width, k / grid.width);
+    let h = |k: usize| {
+        let (i, j) = cell_of(k);
+        Vec2::new(i as f32 - g.0 as f32, j as f32 - g.1 as f32).length()
+    };
+    let mut best = vec![f32::INFINITY; n];
+    let mut came = vec![usize::MAX; n];
+    let mut heap = BinaryHeap::new();
+    best[idx(s)] = 0.0;
+    heap.push(Open { f: h(idx(s)), g: 0.0, cell: idx(s) });
+    while let Some(Open { g: gk, cell, .. }) = heap.pop() {
+        if cell == idx(g) {
+            break;
+        }
+        if gk > best[cell] {
+            continue;
+        }
+        let (i, j) = cell_of(cell);
+        for (di, dj) in STEPS {
+            let (ni, nj) = (i as i32 + di, j as i32 + dj);
+            if ni < 0 || nj < 0 || ni as usize >= grid.width || nj as usize >= grid.depth {
+                continue;
+            }
+            let (ni, nj) = (ni as usize, nj as usize);
+            let walk = |a: usize, b: usize| grid.walkable[grid.index(a, b)];
+            if !walk(ni, nj) || (di != 0 && dj != 0 && !(walk(ni, j) && walk(i, nj))) {
+                continue;
+            }
+            let dir = Vec2::new(di as f32, dj as f32);
+            let step = dir.length() * cost((i, j), dir.normalize()).max(1.0);
+            let k = grid.index(ni, nj);
+            let ng = gk + step;
+            if ng < best[k] {
+                best[k] = ng;
+                came[k] = cell;
+                heap.push(Open { f: ng + h(k), g: ng, cell: k });
+            }
+        }
+    }
+    if !best[idx(g)].is_finite() {
+        return Err(PathError::Unreachable(start.x, start.z, goal.x, goal.z));
+    }
+    let mut cells = vec![idx(g)];
+    while let Some(&k) = cells.last() {
+        if came[k] == usize::MAX {
+            break;
+        }
+        cells.push(came[k]);
+    }
+    cells.reverse();
+    Ok(cells.into_iter().map(|k| grid.cell_center(k % grid.width, k / grid.width)).collect())
+}
+
+/// Whether the straight segment a-b stays on walkable cells (sampled at a quarter cell).
+pub fn line_of_sight(grid: &WalkableGrid, a: Vec3, b: Vec3) -> bool {
+    let steps = ((b - a).length() / (grid.cell * 0.25)).ceil().max(1.0) as usize;
+    (0..=steps).all(|s| grid.is_walkable(a.lerp(b, s as f32 / steps as f32)))
+}
+
+/// Drops waypoints that a straight walkable segment can skip (string pulling).
+pub fn shortcut(grid: &WalkableGrid, path: &[Vec3]) -> Vec<Vec3> {
+    let Some(&first) = path.first() else { return Vec::new() };
+    let mut out = vec![first];
+    let mut k = 0;
+    while k + 1 < path.len() {
+        let mut next = k + 1;
+        for j in (k + 2..path.len()).rev() {
+            if line_of_sight(grid, path[k], path[j]) {
+                next = j;
+                break;
+            }
+        }
+        out.push(path[next]);
+        k = next;
+    }
+    out
+}
+
+pub fn length(path: &[Vec3]) -> f32 {
+    path.windows(2).map(|w| w[0].distance(w[1])).sum()
+}
+
+/// The point at arc length `s` along `path` and the unit direction there.
+pub fn at_length(path: &[Vec3], s: f32) -> (Vec3, Vec3) {
+    let mut left = s.max(0.0);
+    for w in path.windows(2) {
+        let len = w[0].distance(w[1]);
+        if left <= len && len > 1e-6 {
+            return (w[0].lerp(w[1], left / len), (w[1] - w[0]) / len);
+        }
+        left -= len;
+    }
+    let n = path.len();
+    let dir = if n >= 2 { (path[n - 1] - path[n - 2]).normalize_or_zero() } else { Vec3::Z };
+    (path.last().copied().unwrap_or(Vec3::ZERO), dir)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid(walls: &[(usize, usize)]) -> WalkableGrid {
+        let (w, d) = (20, 10);
+        let mut walkable = vec![true; w * d];
+        for &(i, j) in walls {
+            walkable[i + w * j] = false;
+        }
+        WalkableGrid { origin: Vec2::ZERO, cell: 0.1, width: w, depth: d, floor_height: 0.0, supported: vec![true; w * d], walkable }
+    }
+
+    #[test]
+    fn goes_around_a_wall_and_reports_unreachable_goals() {
+        let wall: Vec<(usize, usize)> = (0..8).map(|j| (10, j)).collect();
+        let g = grid(&wall);
+        let path = astar(&g, Vec3::new(0.2, 0.0, 0.2), Vec3::new(1.8, 0.0, 0.2), |_, _| 1.0).unwrap();
+        assert!(path.iter().all(|p| g.is_walkable(*p)));
+        assert!(path.iter().any(|p| p.z >= 0.8), "the path must go round the wall's end");
+        let short = shortcut(&g, &path);
+        assert!(short.len() < path.len() && short.windows(2).all(|w| line_of_sight(&g, w[0], w[1])));
+
+        let closed: Vec<(usize, usize)> = (0..10).map(|j| (10, j)).collect();
+        let g = grid(&closed);
+        let err = astar(&g, Vec3::new(0.2, 0.0, 0.2), Vec3::new(1.8, 0.0, 0.2), |_, _| 1.0).unwrap_err();
+        assert!(matches!(err, PathError::Unreachable(..)), "{err}");
+    }
+
+    #[test]
+    fn arc_length_sampling_walks_the_polyline() {
+        let path = [Vec3::ZERO, Vec3::new(1.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 1.0)];
+        assert!((length(&path) - 2.0).abs() < 1e-6);
+        let (p, d) = at_length(&path, 1.5);
+        assert!(p.distance(Vec3::new(1.0, 0.0, 0.5)) < 1e-6 && d.distance(Vec3::Z) < 1e-6);
+    }
+}
