@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::Subcommand;
 
-use crate::dataset::{self, BuildOptions};
+use crate::dataset::{self, BuildOptions, interaction::InteractionOptions};
 
 #[derive(Subcommand)]
 pub enum DatasetCommand {
@@ -18,13 +18,23 @@ pub enum DatasetCommand {
         /// Use at most N files of each kind (a quick subset).
         #[arg(long)]
         subset: Option<usize>,
+        /// Procedural rooms to populate with scene-interaction samples.
+        #[arg(long, default_value_t = 60)]
+        rooms: usize,
+        /// Walking trajectories per room.
+        #[arg(long, default_value_t = 8)]
+        trajectories: usize,
+        /// Placements kept per object and action.
+        #[arg(long, default_value_t = 3)]
+        per_surface: usize,
     },
 }
 
 pub fn run(command: DatasetCommand) -> anyhow::Result<()> {
     match command {
-        DatasetCommand::Build { data, out, subset } => {
-            let opts = BuildOptions { data, out: out.clone(), per_kind: subset };
+        DatasetCommand::Build { data, out, subset, rooms, trajectories, per_surface } => {
+            let interaction = InteractionOptions { rooms, per_surface, trajectories_per_room: trajectories, seed: 1000 };
+            let opts = BuildOptions { data, out: out.clone(), per_kind: subset, interaction };
             let summary = dataset::build(&opts, |stage| eprintln!("dataset: {stage}"))?;
             println!("{}", summary.markdown);
             println!(

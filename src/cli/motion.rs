@@ -135,14 +135,14 @@ pub fn run(command: MotionCommand) -> anyhow::Result<()> {
             } else {
                 writeln!(
                     out,
-                    "{} ({:?}): {} joints, {} frames at {} fps, {:.2} s",
+                    "{} ({:?}): {} joints, {} frames at {:.3} fps, {:.2} s",
                     clip.name,
                     clip.format,
                     clip.skeleton.joints.len(),
                     clip.frame_count(),
                     clip.fps,
                     clip.duration_s()
-                );
+                )?;
                 let mut depth = vec![0usize; clip.skeleton.joints.len()];
                 for (j, joint) in clip.skeleton.joints.iter().enumerate() {
                     depth[j] = joint.parent.map_or(0, |p| depth[p] + 1);

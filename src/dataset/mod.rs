@@ -25,6 +25,7 @@ pub struct BuildOptions {
     pub out: PathBuf,
     /// At most this many files per (dataset, content), for quick builds and tests.
     pub per_kind: Option<usize>,
+    pub interaction: interaction::InteractionOptions,
 }
 
 /// What a build wrote.
@@ -35,6 +36,7 @@ pub struct BuildSummary {
     pub failures: usize,
     pub seconds: f32,
     pub markdown: String,
+    pub interaction: interaction::InteractionSummary,
 }
 
 /// Builds the motion part of the dataset into `opts.out`; `progress` hears each stage.
@@ -51,9 +53,24 @@ pub fn build(opts: &BuildOptions, mut progress: impl FnMut(&str)) -> Result<Buil
     let (entries, failures) = library::build(model, &files);
     progress(&format!("writing {} clips", entries.len()));
     let frames = write::write_motion(&opts.out, &model.skeleton, &entries).map_err(write_err)?;
+    progress(&format!("populating {} rooms", opts.interaction.rooms));
+    let inter = interaction::build(&opts.out.join("interaction"), model, &entries, &opts.interaction, &mut progress)
+        .map_err(write_err)?;
     let seconds = started.elapsed().as_secs_f32();
-    let (json, markdown) = write::summary(&entries, &failures, seconds);
+    let (json, mut markdown) = write::summary(&entries, &failures, seconds);
+    markdown.push_str(&format!(
+        "\n## Scene-interaction samples\n\n{} procedural rooms; placed poses {:?}; {} walking trajectories ({} frames, \
+         {:.1}% of frames with a body point deeper than 3 cm in the scene); {} 60-frame pieces with BPS features; {:.1} s.\n",
+        inter.rooms,
+        inter.placements,
+        inter.trajectories,
+        inter.trajectory_frames,
+        inter.mean_colliding_fraction * 100.0,
+        inter.pieces,
+        inter.seconds
+    ));
     write::write_json(&opts.out.join("summary.json"), &json).map_err(write_err)?;
     std::fs::write(opts.out.join("summary.md"), &markdown).map_err(write_err)?;
-    Ok(BuildSummary { clips: entries.len(), frames, failures: failures.len(), seconds, markdown })
+    Ok(BuildSummary { clips: entries.len(), frames, failures: failures.len(), seconds, markdown, interaction: inter })
 }
+pub mod interaction;

@@ -1,8 +1,11 @@
 //! WGSL composition: a line `#import <path>` in a shader is replaced by that file of `shaders/`,
-//! so code several kernels share (the SDF sampler) lives in one place.
+//! so code several shaders share (the SDF sampler, the lit passes' shading) lives in one place.
 
 /// Importable shader files, embedded at build time.
-const MODULES: &[(&str, &str)] = &[("common/sdf.wgsl", include_str!("../../shaders/common/sdf.wgsl"))];
+const MODULES: &[(&str, &str)] = &[
+    ("common/sdf.wgsl", include_str!("../../shaders/common/sdf.wgsl")),
+    ("common/lighting.wgsl", include_str!("../../shaders/common/lighting.wgsl")),
+];
 
 /// `source` with its imports expanded. An unknown import is left in place, so the WGSL parser
 /// reports it at its line rather than this function failing silently.

@@ -142,13 +142,11 @@ fn breathing(skel: &Skeleton, pose: &mut Pose, t: usize, amplitude_deg: f32) {
     );
 }
 
-/// The clip's poses turned and moved so its first frame stands at the origin facing +Z: supports are
-/// then axis-aligned boxes in the body's own frame.
-fn normalised(clip: &Clip) -> Vec<Pose> {
-    let Some(first) = clip.poses.first() else { return Vec::new() };
-    let turn = -first.heading();
+/// `poses` turned by `turn` about the vertical and moved so the first frame's root is over the origin.
+fn turned(poses: &[Pose], turn: f32) -> Vec<Pose> {
+    let Some(first) = poses.first() else { return Vec::new() };
     let start = glam::Quat::from_rotation_y(turn) * first.root;
-    clip.poses
+    poses
         .iter()
         .map(|p| {
             let mut q = p.rotate_about_y(turn);
@@ -156,6 +154,12 @@ fn normalised(clip: &Clip) -> Vec<Pose> {
             q
         })
         .collect()
+}
+
+/// The clip's poses turned and moved so its first frame stands at the origin facing +Z: supports are
+/// then axis-aligned boxes in the body's own frame.
+fn normalised(clip: &Clip) -> Vec<Pose> {
+    turned(&clip.poses, -clip.poses.first().map_or(0.0, |p| p.heading()))
 }
 
 fn derived_meta(source: &Clip, how: String) -> ClipMeta {
@@ -289,22 +293,33 @@ fn contacts_of(skel: &Skeleton, poses: &[Pose]) -> Vec<[bool; 2]> {
 /// A lie-down onto a surface `height` high (bed or sofa), from a floor lie-down clip.
 pub fn lie_from_floor(model: &BodyModel, lie: &Clip, height: f32) -> Option<Derived> {
     let skel = &model.skeleton;
-    let poses = &normalised(lie);
-    let upright = poses.iter().take(15).map(|p| p.root.y).fold(0.0, f32::max);
-    let low = poses.iter().map(|p| p.root.y).fold(f32::INFINITY, f32::min);
+    let upright = lie.poses.iter().take(15).map(|p| p.root.y).fold(0.0, f32::max);
+    let low = lie.poses.iter().map(|p| p.root.y).fold(f32::INFINITY, f32::min);
     if upright - low < 0.4 {
         return None;
     }
     // "Seated" when the floor pelvis is within 12 cm of its lowest height.
     let down = |p: &Pose| smoothstep((upright - p.root.y) / (upright - low - 0.12));
-    let sit_moment = poses.iter().position(|p| down(p) >= 1.0)?;
-    let fwd = forward(&poses[0]);
+    let sit_moment = lie.poses.iter().position(|p| down(p) >= 1.0)?;
+    // The clip is turned so the legs, stretched out on the floor when seated, point along +Z: the
+    // surface's edge then runs along x, whichever way the performer turned while sitting down.
+    let legs = {
+        let a = ankles(skel, &lie.poses[sit_moment]);
+        let d = (a[0] + a[1]) * 0.5 - lie.poses[sit_moment].root;
+        Vec3::new(d.x, 0.0, d.z).try_normalize().unwrap_or(forward(&lie.poses[0]))
+    };
+    let poses = &turned(&lie.poses, -legs.x.atan2(legs.z));
+    let fwd = Vec3::Z;
     let lateral = fwd.cross(Vec3::Y).normalize();
     let start_ankles = ankles(skel, &poses[0]);
-    let heel_line = start_ankles[0].dot(fwd).min(start_ankles[1].dot(fwd)) - 0.08;
-    // The edge runs across the body just behind the heels; the seated pelvis must land 0.4 m behind it.
-    let seated_back = heel_line - 0.4 - poses[sit_moment].root.dot(fwd);
-    let back = fwd * seated_back.min(0.0);
+    let heel_line = start_ankles[0].dot(fwd).min(start_ankles[1].dot(fwd)) - 0.05;
+    // The seated thighs lie on the surface with the knees at its edge, so the edge is a thigh length in
+    // front of the seated pelvis; it must stay behind the standing heels, so the pelvis lands further
+    // back where needed, and once seated it does not slide back (that would drag the knees in).
+    let thigh = skel.offsets[Joint::LeftLeg as usize].length();
+    let seated = poses[sit_moment].root.dot(fwd);
+    let shift = (heel_line - (seated + 0.95 * thigh)).min(0.0);
+    let edge = seated + shift + 0.95 * thigh;
     let shin = skel.offsets[Joint::LeftFoot as usize].length();
     let knee_height = height + 0.06;
 
@@ -313,17 +328,23 @@ pub fn lie_from_floor(model: &BodyModel, lie: &Clip, height: f32) -> Option<Deri
     for (t, pose) in poses.iter().enumerate() {
         let w = down(pose);
         let mut p = pose.clone();
-        p.root += Vec3::Y * (height * w) + back * w;
+        p.root += Vec3::Y * (height * w) + fwd * (shift * w);
+        if t >= sit_moment {
+            let slide = (seated + shift - 0.03) - p.root.dot(fwd);
+            p.root += fwd * slide.max(0.0);
+        }
         // Standing, the feet stay where they stood; as the pelvis comes over the surface the shins
         // move to hang from the edge, so the knees never sink into it.
         let hang = smoothstep((w - 0.4) / 0.5);
         let floor_pins = ankles(skel, pose);
         for (side, pin) in floor_pins.into_iter().enumerate() {
             let across = pin.dot(lateral);
-            let knee = fwd * (heel_line + 0.05) + lateral * across + Vec3::Y * knee_height;
+            let knee = fwd * (edge + 0.03) + lateral * across + Vec3::Y * knee_height;
             let hanging = knee + (Vec3::NEG_Y + fwd * 0.15).normalize() * shin;
             let hanging = Vec3::new(hanging.x, hanging.y.max(pin.y), hanging.z);
-            ik::reach_ankle(skel, &mut p, side == 0, pin.lerp(hanging, hang));
+            // Once hanging, the knee bends up and forward over the edge, never down into the surface.
+            let pole = (hang > 0.0).then_some(Vec3::Y + fwd);
+            ik::reach_ankle_towards(skel, &mut p, side == 0, pin.lerp(hanging, hang), pole);
         }
         labels.push(lie.labels[t]);
         out.push(p);
@@ -332,7 +353,7 @@ pub fn lie_from_floor(model: &BodyModel, lie: &Clip, height: f32) -> Option<Deri
     let length = 2.0;
     let width = 1.6;
     let support = {
-        let mid = fwd * (heel_line - length * 0.5) + lateral * poses[0].root.dot(lateral);
+        let mid = fwd * (edge - length * 0.5) + lateral * poses[0].root.dot(lateral);
         let ext = lateral.abs() * width * 0.5 + fwd.abs() * length * 0.5;
         Support {
             min: Vec3::new(mid.x - ext.x, 0.0, mid.z - ext.z),
@@ -348,7 +369,7 @@ pub fn lie_from_floor(model: &BodyModel, lie: &Clip, height: f32) -> Option<Deri
          onto the surface with a sit-on-the-edge entry, pelvis moved {:.2} m back, lower legs hanging over the edge \
          after the sit); not a performed lie-down on furniture",
         lie.name,
-        back.length()
+        -shift
     );
     let clip = Clip {
         name: format!("{}_onto{:02}", lie.name, (height * 100.0).round() as u32),

@@ -8,6 +8,12 @@ use crate::body::{Joint, Pose, Skeleton};
 /// Moves `ankle` of one leg (UpLeg, Leg, Foot joints) to `target`, keeping the knee in the plane it
 /// bends in and the foot's world orientation. The target is clamped to what the leg can reach.
 pub fn reach_ankle(skel: &Skeleton, pose: &mut Pose, left: bool, target: Vec3) {
+    reach_ankle_towards(skel, pose, left, target, None);
+}
+
+/// [`reach_ankle`], with the knee put on the side of the hip-ankle line that `pole` points to (when the
+/// leg is nearly straight its current bend says nothing reliable).
+pub fn reach_ankle_towards(skel: &Skeleton, pose: &mut Pose, left: bool, target: Vec3, pole: Option<Vec3>) {
     let (up, leg, foot) = if left {
         (Joint::LeftUpLeg, Joint::LeftLeg, Joint::LeftFoot)
     } else {
@@ -18,7 +24,8 @@ pub fn reach_ankle(skel: &Skeleton, pose: &mut Pose, left: bool, target: Vec3) {
     let rot = |j: usize| Quat::from_mat3a(&world[j].matrix3);
     let (hip, knee, ankle) =
         (world[up].translation.into(), world[leg].translation.into(), world[foot].translation.into());
-    let new_knee = knee_position(hip, knee, ankle, target);
+    let side = pole.map_or(knee, |d| hip + d);
+    let new_knee = knee_position(hip, side, target, hip.distance(knee), knee.distance(ankle));
     let Some(new_knee) = new_knee else { return };
 
     let foot_world = rot(foot);
@@ -34,13 +41,13 @@ pub fn reach_ankle(skel: &Skeleton, pose: &mut Pose, left: bool, target: Vec3) {
 }
 
 /// Where the knee goes so the ankle reaches `target` (hip fixed, bone lengths kept, bend plane kept).
-fn knee_position(hip: Vec3, knee: Vec3, ankle: Vec3, target: Vec3) -> Option<Vec3> {
-    let (a, b) = ((knee - hip).length(), (ankle - knee).length());
+/// `side`: a point on the side of the hip-target line the knee goes to; `a`, `b`: thigh and shin.
+fn knee_position(hip: Vec3, side: Vec3, target: Vec3, a: f32, b: f32) -> Option<Vec3> {
     let to_target = target - hip;
     let d = to_target.length().clamp((a - b).abs() + 1e-4, a + b - 1e-4);
     let e = to_target.try_normalize()?;
     // The knee keeps the side of the hip-target line it was on.
-    let side = (knee - hip) - e * (knee - hip).dot(e);
+    let side = (side - hip) - e * (side - hip).dot(e);
     let m = side.try_normalize().or_else(|| e.any_orthonormal_vector().try_normalize())?;
     let cos = ((a * a + d * d - b * b) / (2.0 * a * d)).clamp(-1.0, 1.0);
     let sin = (1.0 - cos * cos).sqrt();

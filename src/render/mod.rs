@@ -1,10 +1,12 @@
-//! wgpu renderer for scenes: a shadow pass from one directional light, a lit pass, a floor grid.
+//! wgpu renderer for scenes: a shadow pass from one directional light, a lit pass, a floor grid, and
+//! skinned characters ([`characters`]) lit and shadowed like the room.
 //!
 //! It draws into its own offscreen target ([`ViewportTarget`]) so the same code serves the egui
 //! viewport (blitted by [`viewport`], the one file that touches egui_wgpu) and headless golden-image
 //! tests ([`offscreen`]).
 
 pub mod camera;
+pub mod characters;
 pub mod offscreen;
 pub mod viewport;
 
@@ -17,6 +19,8 @@ use wgpu::util::DeviceExt;
 
 use crate::scene::{Aabb, Scene};
 pub use camera::OrbitCamera;
+pub use characters::{CharacterDraw, MAX_CHARACTERS};
+use characters::CharacterRenderer;
 
 /// Colour format of the offscreen target: holds sRGB-encoded bytes (the lit shader encodes).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -129,6 +133,7 @@ pub struct SceneRenderer {
     grid_group: wgpu::BindGroup,
     shadow_view: wgpu::TextureView,
     scene: Option<SceneBuffers>,
+    characters: CharacterRenderer,
 }
 
 impl SceneRenderer {
@@ -137,7 +142,7 @@ impl SceneRenderer {
         let shader = |label, src: &str| {
             device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some(label), source: wgpu::ShaderSource::Wgsl(src.into()) })
         };
-        let lit_module = shader("scene.wgsl", include_str!("../../shaders/scene.wgsl"));
+        let lit_module = shader("scene.wgsl", &crate::gpu::shader::resolve(include_str!("../../shaders/scene.wgsl")));
         let shadow_module = shader("shadow.wgsl", include_str!("../../shaders/shadow.wgsl"));
         let grid_module = shader("grid.wgsl", include_str!("../../shaders/grid.wgsl"));
 
@@ -307,6 +312,7 @@ impl SceneRenderer {
             cache: None,
         });
 
+        let characters = CharacterRenderer::new(device, &frame_layout, &light_layout, &shadow_module, msaa);
         SceneRenderer {
             msaa: msaa.max(1),
             lit,
@@ -320,11 +326,23 @@ impl SceneRenderer {
             grid_group,
             shadow_view,
             scene: None,
+            characters,
         }
     }
 
     pub fn msaa(&self) -> u32 {
         self.msaa
+    }
+
+    /// Skin the characters with the GPU compute kernel from now on. `ctx` must wrap the device this
+    /// renderer was made on; without compute (WebGL2) or when the upload fails the CPU keeps skinning.
+    pub async fn enable_gpu_skinning(&self, ctx: &crate::gpu::GpuContext) -> Result<(), crate::gpu::GpuError> {
+        self.characters.enable_gpu_skinning(ctx).await
+    }
+
+    /// `"GPU compute"` or `"CPU"`: where the characters are skinned.
+    pub fn skinning_backend(&self) -> &'static str {
+        self.characters.skinning_backend()
     }
 
     /// Upload a scene's meshes (replacing the previous one); object ids are indices into `scene.objects`.
@@ -364,8 +382,16 @@ impl SceneRenderer {
         (orthographic(-r, r, -r, r, 0.1, r * 4.0) * view, dir)
     }
 
-    /// Encode the shadow and lit passes for one frame into `encoder`.
-    pub fn render(&self, queue: &wgpu::Queue, encoder: &mut wgpu::CommandEncoder, target: &ViewportTarget, params: &FrameParams) {
+    /// Encode the shadow and lit passes for one frame into `encoder`, with `characters` (at most
+    /// [`MAX_CHARACTERS`]) standing in the scene. Nothing but the background without a scene.
+    pub fn render(
+        &self,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &ViewportTarget,
+        params: &FrameParams,
+        characters: &[CharacterDraw],
+    ) {
         let aspect = target.size[0] as f32 / target.size[1] as f32;
         let view_proj = params.camera.view_proj(aspect);
         let (light_vp, light_dir) = self.scene.as_ref().map_or((Mat4::IDENTITY, Vec3::Y), |s| Self::light_view_proj(s.bounds));
@@ -382,6 +408,10 @@ impl SceneRenderer {
         };
         queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
         queue.write_buffer(&self.light_buffer, 0, bytemuck::bytes_of(&light_vp.to_cols_array_2d()));
+        let drawn = match &self.scene {
+            Some(s) => self.characters.prepare(queue, characters, s.floor),
+            None => Default::default(),
+        };
 
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -403,6 +433,7 @@ impl SceneRenderer {
                 pass.set_index_buffer(s.indices.slice(..), wgpu::IndexFormat::Uint32);
                 pass.draw_indexed(0..s.index_count, 0, 0..1);
             }
+            self.characters.draw_shadows(&mut pass, &self.light_group, drawn);
         }
 
         let (view, resolve) = match &target.msaa_view {
@@ -436,6 +467,7 @@ impl SceneRenderer {
         pass.set_vertex_buffer(0, s.vertices.slice(..));
         pass.set_index_buffer(s.indices.slice(..), wgpu::IndexFormat::Uint32);
         pass.draw_indexed(0..s.index_count, 0, 0..1);
+        self.characters.draw_lit(&mut pass, &self.frame_group, &self.lit, drawn);
         if params.show_grid {
             let c = s.bounds.center();
             let half = (s.bounds.size().x.max(s.bounds.size().z) * 0.5 + 2.0).max(5.0);

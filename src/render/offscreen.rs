@@ -1,7 +1,7 @@
 //! Headless rendering: draw a frame into an offscreen target and read it back as RGBA8 pixels.
 //! Used by the golden-image test and `scenewalk render`.
 
-use super::{FrameParams, SceneRenderer, ViewportTarget};
+use super::{CharacterDraw, FrameParams, SceneRenderer, ViewportTarget};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ReadbackError {
@@ -9,7 +9,8 @@ pub enum ReadbackError {
     Map(String),
 }
 
-/// Render one frame at `size` and return tightly packed RGBA8 rows (sRGB-encoded), top row first.
+/// Render one frame of the scene alone at `size` and return tightly packed RGBA8 rows (sRGB-encoded),
+/// top row first.
 pub async fn render_to_rgba(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
@@ -17,9 +18,21 @@ pub async fn render_to_rgba(
     params: &FrameParams,
     size: [u32; 2],
 ) -> Result<Vec<u8>, ReadbackError> {
+    render_frame_to_rgba(device, queue, renderer, params, &[], size).await
+}
+
+/// [`render_to_rgba`] with `characters` in the scene.
+pub async fn render_frame_to_rgba(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    renderer: &SceneRenderer,
+    params: &FrameParams,
+    characters: &[CharacterDraw],
+    size: [u32; 2],
+) -> Result<Vec<u8>, ReadbackError> {
     let target = ViewportTarget::new(device, size, renderer.msaa());
     let mut encoder = device.create_command_encoder(&Default::default());
-    renderer.render(queue, &mut encoder, &target, params);
+    renderer.render(queue, &mut encoder, &target, params, characters);
     // Rows of a texture copy must be 256-byte aligned.
     let row = size[0] * 4;
     let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;

@@ -3,7 +3,7 @@
 
 use egui_wgpu::wgpu;
 
-use super::{FrameParams, SceneRenderer, ViewportTarget};
+use super::{CharacterDraw, FrameParams, SceneRenderer, ViewportTarget};
 
 /// Lives in egui_wgpu's callback resources for the whole session.
 pub struct ViewportResources {
@@ -112,6 +112,7 @@ impl ViewportResources {
 /// One frame's viewport draw, handed to egui as a paint callback.
 pub struct ViewportCallback {
     pub params: FrameParams,
+    pub characters: Vec<CharacterDraw>,
     /// Viewport size in physical pixels.
     pub size: [u32; 2],
 }
@@ -128,7 +129,7 @@ impl egui_wgpu::CallbackTrait for ViewportCallback {
         if let Some(r) = resources.get_mut::<ViewportResources>() {
             r.ensure_target(device, self.size);
             if let Some(target) = &r.target {
-                r.renderer.render(queue, encoder, target, &self.params);
+                r.renderer.render(queue, encoder, target, &self.params, &self.characters);
             }
         }
         Vec::new()

@@ -59,6 +59,32 @@ impl WalkableGrid {
         self.cell_of(p).is_some_and(|(i, j)| self.walkable[self.index(i, j)])
     }
 
+    /// Centre of the walkable cell nearest to `p` (in x, z) whose neighbours up to `margin` cells away
+    /// are walkable too, so a body placed there has room to move; failing that the nearest walkable
+    /// cell; `None` when no cell is walkable.
+    pub fn nearest_walkable(&self, p: Vec3, margin: usize) -> Option<Vec3> {
+        let open = |i: usize, j: usize, m: usize| {
+            let (i0, j0) = (i.checked_sub(m), j.checked_sub(m));
+            let (Some(i0), Some(j0)) = (i0, j0) else { return false };
+            if i + m >= self.width || j + m >= self.depth {
+                return false;
+            }
+            (j0..=j + m).all(|b| (i0..=i + m).all(|a| self.walkable.get(self.index(a, b)).copied().unwrap_or(false)))
+        };
+        let target = Vec2::new(p.x, p.z);
+        let nearest = |m: usize| {
+            (0..self.depth)
+                .flat_map(|j| (0..self.width).map(move |i| (i, j)))
+                .filter(|&(i, j)| open(i, j, m))
+                .map(|(i, j)| self.cell_center(i, j))
+                .min_by(|a, b| {
+                    let d = |c: &Vec3| Vec2::new(c.x, c.z).distance_squared(target);
+                    d(a).total_cmp(&d(b))
+                })
+        };
+        nearest(margin).or_else(|| nearest(0))
+    }
+
     /// Walkable cells over cells with floor under them.
     pub fn walkable_fraction(&self) -> f32 {
         let floor = self.supported.iter().filter(|&&s| s).count();
@@ -109,4 +135,34 @@ pub fn build(
         grid.walkable[k] = w;
     }
     grid
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid(walkable: &[&str]) -> WalkableGrid {
+        let (width, depth) = (walkable[0].len(), walkable.len());
+        let cells: Vec<bool> = walkable.iter().flat_map(|row| row.chars().map(|c| c == '.')).collect();
+        WalkableGrid {
+            origin: Vec2::ZERO,
+            cell: 1.0,
+            width,
+            depth,
+            floor_height: 0.5,
+            supported: vec![true; cells.len()],
+            walkable: cells,
+        }
+    }
+
+    #[test]
+    fn nearest_walkable_prefers_cells_with_room_around_them() {
+        let g = grid(&["#####", "#...#", "#...#", "#...#", "##.##"]);
+        // (2, 4) is walkable and nearest, but only (2, 2) has a walkable ring around it.
+        assert_eq!(g.nearest_walkable(Vec3::new(2.0, 0.0, 5.0), 1), Some(Vec3::new(2.0, 0.5, 2.0)));
+        assert_eq!(g.nearest_walkable(Vec3::new(2.0, 0.0, 5.0), 0), Some(Vec3::new(2.0, 0.5, 4.0)));
+        // No cell has a two-cell margin: fall back to the nearest walkable one.
+        assert_eq!(g.nearest_walkable(Vec3::new(0.0, 0.0, 0.0), 2), Some(Vec3::new(1.0, 0.5, 1.0)));
+        assert_eq!(grid(&["##", "##"]).nearest_walkable(Vec3::ZERO, 0), None);
+    }
 }
