@@ -77,7 +77,7 @@ fn runs(flags: impl Iterator<Item = bool>) -> Vec<std::ops::Range<usize>> {
 }
 
 /// Pins planted feet: within every run of frames where a foot point (ankle, else ball of the foot)
-/// is planted, it stays at the run's mean position; the ankle goal follows it (moved by the ankle-ball
+/// is planted, it stays at the run's mean floor position while the lower of ankle and ball touches the floor; the ankle goal follows it (moved by the ankle-ball
 /// offset of the frame when the ball is the pinned point), easing in and out over `blend` frames.
 pub fn lock_feet(skel: &Skeleton, poses: &mut [Pose], tracks: &FootTracks, blend: usize) {
     let n = poses.len();
@@ -98,7 +98,12 @@ pub fn lock_feet(skel: &Skeleton, poses: &mut [Pose], tracks: &FootTracks, blend
                         1.0
                     };
                     let ankle = tracks.points[t][ankle_k];
-                    let goal = ankle + (pin - tracks.points[t][k]) * w;
+                    // Horizontally the pinned point stays put; vertically the lower of ankle and ball
+                    // touches the floor (the foot's orientation is kept, so a rolling foot rolls).
+                    let height = |q: usize| tracks.points[t][q].y - tracks.planted_height[q];
+                    let mut shift = pin - tracks.points[t][k];
+                    shift.y = -height(ankle_k).min(height(ball_k));
+                    let goal = ankle + shift * w;
                     // The ankle's own pin (written last) wins where both are planted.
                     if goals[t].is_none_or(|(_, old)| k == ankle_k && w >= old || w > old) {
                         goals[t] = Some((goal, w));
