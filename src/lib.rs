@@ -5,6 +5,7 @@
 
 pub mod body;
 pub mod dataset;
+pub mod eval;
 pub mod gpu;
 pub mod motion;
 pub mod par;

@@ -1,3 +1,8 @@
-//! The paper's pipeline, one stage per file (grows with the pipeline issue).
+//! The paper's pipeline, one stage per file: steps (the action program), anchor, path, and the
+//! optimiser they share.
 
+pub mod anchor;
+pub mod lbfgs;
 pub mod path;
+pub mod refine;
+pub mod steps;

@@ -1,0 +1,3 @@
+//! Metrics and reports (DESIGN.md, "Metrics").
+
+pub mod metrics;

@@ -1,0 +1,297 @@
+//! Human-centric anchor placing (main paper 3.2, supplement 1.3): a pose is sampled first, then the
+//! scene is searched for where that pose fits.
+//!
+//! 1. Candidates: positions near the step's target (cells of the target's support surfaces for sit
+//!    and lie, walkable floor beside it for stand / squat / reach, around a floor point, or anywhere
+//!    walkable) x 8 headings, all scored in ONE `pose_scoring` batch: penetration of the body points
+//!    and, per part, the distance of the action's contact parts to the nearest surface.
+//! 2. Sampling strategy S: each candidate is weighted by how well the pose's contact geometry matches
+//!    the scene there, `exp(-contact / 3 cm) * exp(-penetration / 1 cm)` (zero when deeper than 10 cm
+//!    or no contact part within 15 cm), and one is drawn by weight: plausible and diverse.
+//! 3. The Place Refiner's offsets (delta translation, delta heading), when a refiner is given.
+//! 4. Optimisation of supplement 1.3 over (x, y, z, heading): contact of the action's parts + SDF
+//!    penetration + staying near the initial placement; L-BFGS, 10 iterations, learning rate 1e-3.
+
+use glam::{Quat, Vec3};
+use rand::Rng;
+use serde::Serialize;
+
+use super::lbfgs;
+use super::steps::{Step, StepAction};
+use crate::body::{BodyModel, BodyPart, Pose};
+use crate::gpu::kernels::pose_scoring::{BodyPointSets, Candidate, PoseScore};
+use crate::scene::SceneAnalysis;
+use crate::scene::affordance::SurfaceKind;
+
+pub const HEADINGS: usize = 8;
+/// Cap on candidate positions (x 8 headings) so one dispatch stays small.
+const MAX_POSITIONS: usize = 400;
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Scored {
+    pub translation: [f32; 3],
+    pub heading: f32,
+    pub penetration_count: u32,
+    pub penetration_depth: f32,
+    pub contact: f32,
+    pub weight: f32,
+}
+
+#[derive(Clone, Debug)]
+pub struct Anchor {
+    /// The placed pose (world).
+    pub pose: Pose,
+    pub candidates: Vec<Scored>,
+    pub chosen: usize,
+    /// Refiner offset applied (dx, dz, dheading).
+    pub refined: [f32; 3],
+    /// Objective before and after each L-BFGS iteration.
+    pub optimisation: Vec<f32>,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AnchorError {
+    #[error("no free floor near the target to stand on")]
+    NoCandidates,
+    #[error("the pose fits nowhere near the target: every candidate collides or misses contact (best: {best})")]
+    NothingFits { best: String },
+}
+
+/// The parts that must touch for an action.
+pub fn contact_parts(action: StepAction) -> &'static [BodyPart] {
+    match action {
+        StepAction::Sit => &[BodyPart::Pelvis],
+        StepAction::Lie => &[BodyPart::Back],
+        StepAction::Reach => &[BodyPart::LeftHand, BodyPart::RightHand],
+        StepAction::Stand | StepAction::Squat | StepAction::WalkTo => &[BodyPart::LeftFoot, BodyPart::RightFoot],
+    }
+}
+
+/// Contact distance of a score for an action: the worst foot for standing (both must touch), the
+/// best hand for reaching (one suffices), the part itself otherwise.
+fn contact_of(action: StepAction, score: &PoseScore) -> f32 {
+    let parts = contact_parts(action);
+    let d = parts.iter().map(|p| score.contact[*p as usize]);
+    match action {
+        StepAction::Reach => d.fold(f32::INFINITY, f32::min),
+        _ => d.fold(0.0, f32::max),
+    }
+}
+
+/// Where the contact parts' lowest points are in the pose's own frame (its support height).
+fn support_height(action: StepAction, local: &[(Vec3, u32)]) -> f32 {
+    let parts: Vec<u32> = match action {
+        // A reaching body stands: its feet carry it.
+        StepAction::Reach => contact_parts(StepAction::Stand).iter().map(|p| *p as u32).collect(),
+        a => contact_parts(a).iter().map(|p| *p as u32).collect(),
+    };
+    local.iter().filter(|(_, l)| parts.contains(l)).map(|(p, _)| p.y).fold(f32::INFINITY, f32::min)
+}
+
+/// Candidate floor points (x, floor, z) and support heights for a step.
+fn positions(analysis: &SceneAnalysis, step: &Step, rng: &mut impl Rng) -> Vec<Vec3> {
+    let grid = &analysis.walkable;
+    let floor = analysis.floor.height;
+    let mut out = Vec::new();
+    let on_surfaces = matches!(step.spec.action, StepAction::Sit | StepAction::Lie);
+    for &i in &step.objects {
+        let o = &analysis.objects[i];
+        if on_surfaces {
+            let kinds: &[SurfaceKind] = match step.spec.action {
+                StepAction::Sit => &[SurfaceKind::Seat, SurfaceKind::Lying],
+                _ => &[SurfaceKind::Lying],
+            };
+            for s in o.surfaces.iter().filter(|s| kinds.contains(&s.kind)) {
+                let (nx, nz) = ((s.extent.x / 0.1).ceil() as usize, (s.extent.y / 0.1).ceil() as usize);
+                for a in 0..=nx {
+                    for b in 0..=nz {
+                        let x = s.center.x - s.extent.x * 0.5 + s.extent.x * a as f32 / nx.max(1) as f32;
+                        let z = s.center.z - s.extent.y * 0.5 + s.extent.y * b as f32 / nz.max(1) as f32;
+                        out.push(Vec3::new(x, s.height, z));
+                    }
+                }
+            }
+        } else {
+            // Floor beside the object, within arm's reach of its bounds.
+            let (min, max) = (o.bounds.min, o.bounds.max);
+            for j in 0..grid.depth {
+                for k in 0..grid.width {
+                    let c = grid.cell_center(k, j);
+                    let dx = (min.x - c.x).max(c.x - max.x).max(0.0);
+                    let dz = (min.z - c.z).max(c.z - max.z).max(0.0);
+                    let d = (dx * dx + dz * dz).sqrt();
+                    if grid.walkable[grid.index(k, j)] && (0.15..0.7).contains(&d) {
+                        out.push(Vec3::new(c.x, floor, c.z));
+                    }
+                }
+            }
+        }
+    }
+    if let Some(p) = step.point {
+        for j in 0..grid.depth {
+            for k in 0..grid.width {
+                let c = grid.cell_center(k, j);
+                if grid.walkable[grid.index(k, j)] && Vec3::new(c.x - p.x, 0.0, c.z - p.z).length() < 0.35 {
+                    out.push(Vec3::new(c.x, floor, c.z));
+                }
+            }
+        }
+    }
+    if step.objects.is_empty() && step.point.is_none() {
+        let cells: Vec<usize> = (0..grid.walkable.len()).filter(|&k| grid.walkable[k]).collect();
+        for _ in 0..MAX_POSITIONS.min(cells.len()) {
+            let k = cells[rng.random_range(0..cells.len())];
+            let c = grid.cell_center(k % grid.width, k / grid.width);
+            out.push(Vec3::new(c.x, floor, c.z));
+        }
+    }
+    // Keep a random subset when there are too many (large beds, big rooms).
+    while out.len() > MAX_POSITIONS {
+        let k = rng.random_range(0..out.len());
+        out.swap_remove(k);
+    }
+    out
+}
+
+/// The candidates of `pose` for `step`: positions x 8 headings, the translation's y set so the
+/// pose's support height rests on the position's height.
+pub fn candidates(model: &BodyModel, analysis: &SceneAnalysis, step: &Step, pose: &Pose, rng: &mut impl Rng) -> (BodyPointSets, Vec<Candidate>) {
+    let local = model.point_set(pose);
+    let support = support_height(step.spec.action, &local);
+    let mut sets = BodyPointSets::default();
+    sets.push_set(local);
+    let mut out = Vec::new();
+    for p in positions(analysis, step, rng) {
+        let base = rng.random_range(0.0..std::f32::consts::TAU / HEADINGS as f32);
+        for h in 0..HEADINGS {
+            let heading = base + h as f32 * std::f32::consts::TAU / HEADINGS as f32;
+            out.push(Candidate { set: 0, heading, translation: [p.x, p.y - support, p.z] });
+        }
+    }
+    (sets, out)
+}
+
+/// Strategy S's weight of a scored candidate.
+pub fn weight(action: StepAction, score: &PoseScore, points: usize) -> f32 {
+    let contact = contact_of(action, score);
+    let mean_pen = score.penetration_depth / points.max(1) as f32;
+    if score.max_depth > 0.10 || contact > 0.15 {
+        return 0.0;
+    }
+    (-contact / 0.03).exp() * (-mean_pen / 0.01).exp() * (-(score.penetration_count as f32) / (0.02 * points as f32)).exp()
+}
+
+/// Draws one candidate by weight.
+pub fn draw(weights: &[f32], rng: &mut impl Rng) -> Option<usize> {
+    let total: f32 = weights.iter().sum();
+    if total <= 0.0 {
+        return None;
+    }
+    let mut r = rng.random::<f32>() * total;
+    weights.iter().position(|w| {
+        r -= w;
+        r <= 0.0
+    }).or(Some(weights.len() - 1))
+}
+
+/// The objective of supplement 1.3 at placement `x` = (tx, ty, tz, heading) and its gradient.
+fn objective(analysis: &SceneAnalysis, local: &[(Vec3, u32)], parts: &[u32], x0: &[f32; 4], x: &[f32]) -> (f32, Vec<f32>) {
+    let (t, h) = (Vec3::new(x[0], x[1], x[2]), x[3]);
+    let r = Quat::from_rotation_y(h);
+    let (s, c) = h.sin_cos();
+    let mut value = 0.0;
+    let mut grad = [0.0f32; 4];
+    // Penetration: mean squared depth over all points.
+    let n = local.len().max(1) as f32;
+    let mut best: Vec<(f32, Vec3, Vec3)> = vec![(f32::INFINITY, Vec3::ZERO, Vec3::ZERO); parts.len()];
+    for (q, label) in local {
+        let p = r * *q + t;
+        let d = analysis.sdf.sample(p);
+        // d p / d heading for R_y(h) q = (q.x c + q.z s, q.y, -q.x s + q.z c).
+        let dp_dh = Vec3::new(-q.x * s + q.z * c, 0.0, -q.x * c - q.z * s);
+        if d < 0.0 {
+            let g = analysis.sdf.gradient(p);
+            value += 10.0 * d * d / n;
+            let k = 10.0 * 2.0 * d / n;
+            grad[0] += k * g.x;
+            grad[1] += k * g.y;
+            grad[2] += k * g.z;
+            grad[3] += k * g.dot(dp_dh);
+        }
+        if let Some(i) = parts.iter().position(|l| l == label)
+            && d.abs() < best[i].0.abs()
+        {
+            best[i] = (d, p, dp_dh);
+        }
+    }
+    // Contact: each part's closest point onto the surface.
+    for (d, p, dp_dh) in best.into_iter().filter(|b| b.0.is_finite()) {
+        let g = analysis.sdf.gradient(p);
+        value += d * d;
+        grad[0] += 2.0 * d * g.x;
+        grad[1] += 2.0 * d * g.y;
+        grad[2] += 2.0 * d * g.z;
+        grad[3] += 2.0 * d * g.dot(dp_dh);
+    }
+    // Stay near the initial placement.
+    for k in 0..4 {
+        let w = if k == 3 { 0.01 } else { 0.1 };
+        value += w * (x[k] - x0[k]).powi(2);
+        grad[k] += 2.0 * w * (x[k] - x0[k]);
+    }
+    (value, grad.to_vec())
+}
+
+/// Places `pose` for `step`: scores candidates (`scores` from one pose_scoring dispatch of
+/// [`candidates`]), draws one by strategy S, applies `refine`'s offset, optimises.
+#[allow(clippy::too_many_arguments)]
+pub fn choose(
+    model: &BodyModel,
+    analysis: &SceneAnalysis,
+    step: &Step,
+    pose: &Pose,
+    candidates: &[Candidate],
+    scores: &[PoseScore],
+    refine: Option<&dyn Fn(&Candidate) -> [f32; 3]>,
+    rng: &mut impl Rng,
+) -> Result<Anchor, AnchorError> {
+    if candidates.is_empty() {
+        return Err(AnchorError::NoCandidates);
+    }
+    let action = step.spec.action;
+    let n = model.points.len();
+    let weights: Vec<f32> = scores.iter().map(|s| weight(action, s, n)).collect();
+    let scored: Vec<Scored> = candidates
+        .iter()
+        .zip(scores)
+        .zip(&weights)
+        .map(|((c, s), w)| Scored {
+            translation: c.translation,
+            heading: c.heading,
+            penetration_count: s.penetration_count,
+            penetration_depth: s.penetration_depth,
+            contact: contact_of(action, s),
+            weight: *w,
+        })
+        .collect();
+    let Some(chosen) = draw(&weights, rng) else {
+        let best = scored
+            .iter()
+            .min_by(|a, b| (a.penetration_depth + a.contact).total_cmp(&(b.penetration_depth + b.contact)))
+            .map(|s| format!("{} points inside, contact {:.2} m", s.penetration_count, s.contact))
+            .unwrap_or_default();
+        return Err(AnchorError::NothingFits { best });
+    };
+    let c = candidates[chosen];
+    let refined = refine.map(|f| f(&c)).unwrap_or([0.0; 3]);
+    let x0 = [c.translation[0] + refined[0], c.translation[1], c.translation[2] + refined[1], c.heading + refined[2]];
+    let local = model.point_set(pose);
+    let parts: Vec<u32> = contact_parts(action).iter().map(|p| *p as u32).collect();
+    let mut x = x0.to_vec();
+    let optimisation = lbfgs::minimise(&mut x, 10, 1e-3, |x| objective(analysis, &local, &parts, &x0, x));
+    // The body frame of `point_set` has the root over its origin, so the root lands on the
+    // placement's translation, raised by its own height.
+    let mut placed = pose.with_heading(x[3]);
+    placed.root = Vec3::new(x[0], x[1] + pose.root.y, x[2]);
+    Ok(Anchor { pose: placed, candidates: scored, chosen, refined, optimisation })
+}

@@ -1,0 +1,254 @@
+//! Action programs: steps such as `sit@sofa_1; lie@bed; stand@(1.2,0.4)` (a bare `sit` means anywhere
+//! that affords it), parsed, and resolved against a scene's objects and affordances.
+
+use glam::Vec3;
+use serde::Serialize;
+
+use crate::motion::clip::Action;
+use crate::scene::SceneAnalysis;
+use crate::scene::affordance::{Affordance, ObjectInfo};
+
+/// What a step asks the character to do.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StepAction {
+    Sit,
+    Lie,
+    Stand,
+    Squat,
+    Reach,
+    WalkTo,
+}
+
+impl StepAction {
+    pub const ALL: [StepAction; 6] =
+        [StepAction::Sit, StepAction::Lie, StepAction::Stand, StepAction::Squat, StepAction::Reach, StepAction::WalkTo];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            StepAction::Sit => "sit",
+            StepAction::Lie => "lie",
+            StepAction::Stand => "stand",
+            StepAction::Squat => "squat",
+            StepAction::Reach => "reach",
+            StepAction::WalkTo => "walk",
+        }
+    }
+
+    fn parse(word: &str) -> Option<StepAction> {
+        match word.to_ascii_lowercase().as_str() {
+            "sit" => Some(StepAction::Sit),
+            "lie" | "lay" => Some(StepAction::Lie),
+            "stand" => Some(StepAction::Stand),
+            "squat" => Some(StepAction::Squat),
+            "reach" | "touch" => Some(StepAction::Reach),
+            "walk" | "walk-to" | "walkto" | "go" => Some(StepAction::WalkTo),
+            _ => None,
+        }
+    }
+
+    /// The motion label its anchor pose is drawn from.
+    pub fn pose_action(self) -> Action {
+        match self {
+            StepAction::Sit => Action::Sit,
+            StepAction::Lie => Action::Lie,
+            StepAction::Squat => Action::Squat,
+            StepAction::Reach => Action::Reach,
+            StepAction::Stand | StepAction::WalkTo => Action::Stand,
+        }
+    }
+
+    /// What an object must afford to be this step's target.
+    pub fn needs(self) -> Affordance {
+        match self {
+            StepAction::Sit => Affordance::Sit,
+            StepAction::Lie => Affordance::Lie,
+            StepAction::Reach => Affordance::Touch,
+            StepAction::Stand | StepAction::Squat | StepAction::WalkTo => Affordance::StandOn,
+        }
+    }
+}
+
+/// Where, as written.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TargetSpec {
+    Object(String),
+    /// A floor point (x, z).
+    Point(f32, f32),
+    Anywhere,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StepSpec {
+    pub action: StepAction,
+    pub target: TargetSpec,
+}
+
+impl std::fmt::Display for StepSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.target {
+            TargetSpec::Object(o) => write!(f, "{}@{o}", self.action.name()),
+            TargetSpec::Point(x, z) => write!(f, "{}@({x:.2},{z:.2})", self.action.name()),
+            TargetSpec::Anywhere => write!(f, "{}", self.action.name()),
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ProgramError {
+    #[error("the program is empty: write steps such as `sit@sofa_1; lie@bed; stand@(1.2,0.4)`")]
+    Empty,
+    #[error("step {step} (`{text}`): unknown action `{word}`; known: sit, lie, stand, squat, reach (touch), walk")]
+    UnknownAction { step: usize, text: String, word: String },
+    #[error("step {step} (`{text}`): `{target}` is not a target: name an object, a floor point `(x,z)`, or leave it out")]
+    BadTarget { step: usize, text: String, target: String },
+    #[error("step {step} (`{text}`): no object `{name}` in the scene; objects: {known}")]
+    UnknownObject { step: usize, text: String, name: String, known: String },
+    #[error("step {step} (`{text}`): `{object}` does not afford {action} (it affords: {affords})")]
+    DoesNotAfford { step: usize, text: String, object: String, action: &'static str, affords: String },
+    #[error("step {step} (`{text}`): nothing in the scene affords {action}")]
+    NothingAffords { step: usize, text: String, action: &'static str },
+    #[error("step {step} (`{text}`): the point ({x:.2}, {z:.2}) is not on walkable floor")]
+    PointNotWalkable { step: usize, text: String, x: f32, z: f32 },
+}
+
+/// Parses `action[@target]` steps separated by `;` or new lines.
+pub fn parse(text: &str) -> Result<Vec<StepSpec>, ProgramError> {
+    let mut steps = Vec::new();
+    for raw in text.split([';', '\n']).map(str::trim).filter(|s| !s.is_empty()) {
+        let step = steps.len() + 1;
+        let (word, target) = match raw.split_once('@') {
+            Some((w, t)) => (w.trim(), Some(t.trim())),
+            None => (raw, None),
+        };
+        let action = StepAction::parse(word).ok_or_else(|| ProgramError::UnknownAction {
+            step,
+            text: raw.into(),
+            word: word.into(),
+        })?;
+        let target = match target {
+            None => TargetSpec::Anywhere,
+            Some(t) if t.starts_with('(') => {
+                let inner = t.trim_start_matches('(').trim_end_matches(')');
+                let nums: Vec<Option<f32>> = inner.split(',').map(|n| n.trim().parse::<f32>().ok()).collect();
+                match nums[..] {
+                    [Some(x), Some(z)] if x.is_finite() && z.is_finite() && t.ends_with(')') => TargetSpec::Point(x, z),
+                    _ => return Err(ProgramError::BadTarget { step, text: raw.into(), target: t.into() }),
+                }
+            }
+            Some(t) if !t.is_empty() && t.chars().all(|c| c.is_alphanumeric() || "_-. ".contains(c)) => {
+                TargetSpec::Object(t.into())
+            }
+            Some(t) => return Err(ProgramError::BadTarget { step, text: raw.into(), target: t.into() }),
+        };
+        steps.push(StepSpec { action, target });
+    }
+    if steps.is_empty() {
+        return Err(ProgramError::Empty);
+    }
+    Ok(steps)
+}
+
+/// A step resolved to the scene: the objects it may use (one for a named object, all that afford it
+/// for "anywhere") or a floor point.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Step {
+    pub spec: StepSpec,
+    /// Indices into `SceneAnalysis::objects`.
+    pub objects: Vec<usize>,
+    pub point: Option<Vec3>,
+}
+
+fn affords(o: &ObjectInfo) -> String {
+    let a: Vec<&str> = o.affordances.iter().map(|a| a.label()).collect();
+    if a.is_empty() { "nothing".into() } else { a.join(", ") }
+}
+
+/// An object by its exact name, else the only one whose name starts with it (`bed` finds `bed_1`).
+fn find_object(analysis: &SceneAnalysis, name: &str) -> Option<usize> {
+    let objects = &analysis.objects;
+    objects.iter().position(|o| o.name.eq_ignore_ascii_case(name)).or_else(|| {
+        let lower = name.to_ascii_lowercase();
+        let matches: Vec<usize> =
+            (0..objects.len()).filter(|&i| objects[i].name.to_ascii_lowercase().starts_with(&lower)).collect();
+        matches.first().copied()
+    })
+}
+
+/// Resolves every step or returns the first step's error (which names the step).
+pub fn resolve(specs: &[StepSpec], analysis: &SceneAnalysis) -> Result<Vec<Step>, ProgramError> {
+    specs.iter().enumerate().map(|(i, spec)| resolve_one(i + 1, spec, analysis)).collect()
+}
+
+pub fn resolve_one(step: usize, spec: &StepSpec, analysis: &SceneAnalysis) -> Result<Step, ProgramError> {
+    let text = spec.to_string();
+    let need = spec.action.needs();
+    match &spec.target {
+        TargetSpec::Object(name) => {
+            let i = find_object(analysis, name).ok_or_else(|| ProgramError::UnknownObject {
+                step,
+                text: text.clone(),
+                name: name.clone(),
+                known: analysis.objects.iter().map(|o| o.name.as_str()).collect::<Vec<_>>().join(", "),
+            })?;
+            let o = &analysis.objects[i];
+            // Standing, squatting or walking "at" an object means on the floor beside it.
+            let floor_step = need == Affordance::StandOn;
+            if !floor_step && !o.affordances.contains(&need) {
+                return Err(ProgramError::DoesNotAfford {
+                    step,
+                    text,
+                    object: o.name.clone(),
+                    action: spec.action.name(),
+                    affords: affords(o),
+                });
+            }
+            Ok(Step { spec: spec.clone(), objects: vec![i], point: None })
+        }
+        TargetSpec::Point(x, z) => {
+            let p = Vec3::new(*x, analysis.floor.height, *z);
+            if !analysis.walkable.is_walkable(p) && need == Affordance::StandOn {
+                return Err(ProgramError::PointNotWalkable { step, text, x: *x, z: *z });
+            }
+            Ok(Step { spec: spec.clone(), objects: Vec::new(), point: Some(p) })
+        }
+        TargetSpec::Anywhere => {
+            let objects: Vec<usize> = if need == Affordance::StandOn {
+                Vec::new()
+            } else {
+                (0..analysis.objects.len()).filter(|&i| analysis.objects[i].affordances.contains(&need)).collect()
+            };
+            if need != Affordance::StandOn && objects.is_empty() {
+                return Err(ProgramError::NothingAffords { step, text, action: spec.action.name() });
+            }
+            Ok(Step { spec: spec.clone(), objects, point: None })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_objects_points_and_bare_actions() {
+        let steps = parse("sit@sofa_1; lie @ bed;stand@(1.2, -0.4)\nreach").unwrap();
+        assert_eq!(steps[0], StepSpec { action: StepAction::Sit, target: TargetSpec::Object("sofa_1".into()) });
+        assert_eq!(steps[1].target, TargetSpec::Object("bed".into()));
+        assert_eq!(steps[2].target, TargetSpec::Point(1.2, -0.4));
+        assert_eq!(steps[3], StepSpec { action: StepAction::Reach, target: TargetSpec::Anywhere });
+        assert_eq!(steps[2].to_string(), "stand@(1.20,-0.40)");
+    }
+
+    #[test]
+    fn bad_programs_name_the_step_and_the_problem() {
+        assert_eq!(parse(" ; "), Err(ProgramError::Empty));
+        let e = parse("sit@sofa; fly@bed").unwrap_err();
+        assert!(matches!(&e, ProgramError::UnknownAction { step: 2, word, .. } if word == "fly"), "{e}");
+        assert!(e.to_string().contains("step 2"));
+        assert!(matches!(parse("stand@(1,)"), Err(ProgramError::BadTarget { step: 1, .. })));
+        assert!(matches!(parse("stand@(1,2"), Err(ProgramError::BadTarget { .. })));
+        assert!(matches!(parse("sit@{x}"), Err(ProgramError::BadTarget { .. })));
+    }
+}
