@@ -36,7 +36,7 @@ enum Command {
         #[command(subcommand)]
         command: dataset::DatasetCommand,
     },
-    /// Motion tools: inspect imported clips (BVH, ASF/AMC, DeepMimic), forward kinematics.
+    /// Motion tools: inspect imported clips (BVH, ASF/AMC, DeepMimic), forward kinematics, retargeting.
     Motion {
         #[command(subcommand)]
         command: motion::MotionCommand,

@@ -1,5 +1,6 @@
 //! `scenewalk motion ...`: look at imported clips from the command line, e.g. to check forward
-//! kinematics against an independent implementation (training/tests/test_fk.py).
+//! kinematics against an independent implementation (training/tests/test_fk.py), and retarget them
+//! onto the canonical body (`retarget.rs`).
 
 use std::{collections::BTreeMap, fmt::Write as _, io::Write as _, path::PathBuf};
 
@@ -8,6 +9,8 @@ use clap::{Args, Subcommand};
 use serde::Serialize;
 
 use crate::motion::{LoadOptions, SourceClip, load_source};
+
+mod retarget;
 
 #[derive(Subcommand)]
 pub enum MotionCommand {
@@ -29,6 +32,9 @@ pub enum MotionCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Retarget a clip onto the canonical body, label it and export it: .glb (the animated skinned
+    /// body), .bvh (the canonical skeleton) or .json (per-frame labels, contacts and the report).
+    Retarget(retarget::RetargetArgs),
 }
 
 #[derive(Args)]
@@ -76,6 +82,7 @@ struct FkReport {
 pub fn run(command: MotionCommand) -> anyhow::Result<()> {
     let mut out = String::new();
     match command {
+        MotionCommand::Retarget(args) => retarget::run(&args, &mut out)?,
         MotionCommand::Fk { input, frames, json } => {
             let clip = input.load()?;
             if let Some(f) = frames.iter().find(|&&f| f >= clip.frame_count()) {

@@ -7,17 +7,22 @@
 //! - [`bvh`]: any BVH (Bandai-Namco: centimetres, detected).
 //! - [`amc`]: Acclaim ASF + AMC (HDM05, CMU): one joint per bone, at the bone's start.
 //! - [`deepmimic`]: DeepMimic motion JSON for its humanoid3d character.
-//! - [`bvh_export`]: any clip back to BVH (centimetres).
+//! - [`bvh_export`]: any clip back to BVH (centimetres); [`canonical::to_source`] makes a canonical
+//!   clip one.
+//! - [`gltf_export`] / [`gltf_import`]: a canonical clip as an animated skinned GLB, and its poses back.
 //! - [`load`]: any of them by extension, the ASF found beside an AMC.
 
 pub mod amc;
 pub mod bvh;
 pub mod bvh_export;
+pub mod canonical;
 pub mod clip;
 pub mod deepmimic;
 pub mod derive;
 pub mod error;
 pub mod feet;
+pub mod gltf_export;
+pub mod gltf_import;
 pub mod ik;
 pub mod label;
 pub mod load;
@@ -29,7 +34,10 @@ pub mod source;
 pub use amc::{load_amc, load_amc_with_fps, parse_amc, parse_asf};
 pub use bvh::{load_bvh, load_bvh_with_scale, parse_bvh};
 pub use bvh_export::write_bvh;
+pub use canonical::to_source;
 pub use deepmimic::{load_deepmimic, parse_deepmimic};
 pub use error::MotionError;
+pub use gltf_export::{GlbExportError, clip_to_glb};
+pub use gltf_import::{GlbImportError, glb_to_poses};
 pub use load::{LoadOptions, load_source};
 pub use source::{SourceClip, SourceFormat, SourceJoint, SourceSkeleton};

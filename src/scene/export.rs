@@ -5,22 +5,25 @@
 //! material per distinct base colour (metallic 0, roughness 0.8), a single buffer in the GLB BIN chunk.
 //! Scene coordinates are already Y up and metres, as glTF expects, so nodes carry no transform.
 
-use std::borrow::Cow;
 use std::collections::BTreeMap;
 
 use glam::Vec3;
 use gltf_json as json;
-use json::validation::{Checked::Valid, USize64};
+use json::validation::Checked::Valid;
 
+use super::glb_write::{AccessorSpec, ExtrasOf, GlbWriter, bounds, le_f32s};
 use super::{Mesh, Scene, SceneError};
 
 /// Encode `scene` as a GLB file.
 pub fn to_glb(scene: &Scene) -> Result<Vec<u8>, SceneError> {
-    let mut root = json::Root {
-        asset: json::Asset { generator: Some("scenewalk".into()), ..Default::default() },
-        ..Default::default()
-    };
-    let mut bin: Vec<u8> = Vec::new();
+    let mut writer = GlbWriter::new();
+    let nodes = push_scene(&mut writer, scene)?;
+    writer.finish(&scene.name, nodes).map_err(|reason| SceneError::Export { reason })
+}
+
+/// Adds the scene's objects as static root nodes (meshes, materials, category extras); the nodes to
+/// list in the glTF scene.
+pub(crate) fn push_scene(writer: &mut GlbWriter, scene: &Scene) -> Result<Vec<json::Index<json::Node>>, SceneError> {
     // Material per colour, keyed by the colour's bits.
     let mut materials: BTreeMap<[u32; 4], json::Index<json::Material>> = BTreeMap::new();
     let mut nodes = Vec::with_capacity(scene.objects.len());
@@ -36,40 +39,31 @@ pub fn to_glb(scene: &Scene) -> Result<Vec<u8>, SceneError> {
             check_mesh(mesh).map_err(invalid)?;
             let normals = unit_normals(mesh);
 
-            let (min, max) =
-                mesh.positions.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| (lo.min(p), hi.max(p)));
-            let positions = push_accessor(
-                &mut root,
-                &mut bin,
-                le_vec3(&mesh.positions),
+            let vec3 = |bounds| AccessorSpec {
+                type_: json::accessor::Type::Vec3,
+                component: json::accessor::ComponentType::F32,
+                target: Some(json::buffer::Target::ArrayBuffer),
+                bounds,
+            };
+            let positions = writer.push_accessor(
+                &le_vec3(&mesh.positions),
                 mesh.positions.len(),
-                json::accessor::Type::Vec3,
-                json::accessor::ComponentType::F32,
-                json::buffer::Target::ArrayBuffer,
-                Some((min, max)),
+                vec3(Some(bounds(mesh.positions.iter().map(|p| p.to_array())))),
             );
-            let normals = push_accessor(
-                &mut root,
-                &mut bin,
-                le_vec3(&normals),
-                normals.len(),
-                json::accessor::Type::Vec3,
-                json::accessor::ComponentType::F32,
-                json::buffer::Target::ArrayBuffer,
-                None,
-            );
-            let indices = push_accessor(
-                &mut root,
-                &mut bin,
-                mesh.indices.iter().flat_map(|i| i.to_le_bytes()).collect(),
+            let normals = writer.push_accessor(&le_vec3(&normals), normals.len(), vec3(None));
+            let indices = writer.push_accessor(
+                &mesh.indices.iter().flat_map(|i| i.to_le_bytes()).collect::<Vec<u8>>(),
                 mesh.indices.len(),
-                json::accessor::Type::Scalar,
-                json::accessor::ComponentType::U32,
-                json::buffer::Target::ElementArrayBuffer,
-                None,
+                AccessorSpec {
+                    type_: json::accessor::Type::Scalar,
+                    component: json::accessor::ComponentType::U32,
+                    target: Some(json::buffer::Target::ElementArrayBuffer),
+                    bounds: None,
+                },
             );
 
             let color = mesh.color.map(unit);
+            let root = &mut writer.root;
             let material = *materials.entry(color.map(f32::to_bits)).or_insert_with(|| {
                 let index = root.materials.len();
                 root.push(json::Material {
@@ -103,7 +97,7 @@ pub fn to_glb(scene: &Scene) -> Result<Vec<u8>, SceneError> {
             });
         }
         let mesh = (!primitives.is_empty()).then(|| {
-            root.push(json::Mesh {
+            writer.root.push(json::Mesh {
                 extensions: None,
                 extras: Default::default(),
                 name: Some(object.name.clone()),
@@ -111,52 +105,14 @@ pub fn to_glb(scene: &Scene) -> Result<Vec<u8>, SceneError> {
                 weights: None,
             })
         });
-        nodes.push(root.push(json::Node { name: Some(object.name.clone()), mesh, ..Default::default() }));
-    }
-
-    // glTF forbids empty arrays and zero-length buffers: an empty scene gets neither.
-    if !nodes.is_empty() {
-        let scene_index = root.push(json::Scene {
-            extensions: None,
-            extras: Default::default(),
-            name: Some(scene.name.clone()),
-            nodes,
-        });
-        root.scene = Some(scene_index);
-    }
-    if !bin.is_empty() {
-        root.push(json::Buffer {
-            byte_length: USize64::from(bin.len()),
-            extensions: None,
-            extras: Default::default(),
-            name: None,
-            uri: None,
-        });
-    }
-
-    let failed = |e: &dyn std::fmt::Display| SceneError::Export { reason: e.to_string() };
-    let mut value = root.to_value().map_err(|e| failed(&e))?;
-    // Object categories as node extras, added to the JSON because gltf-json only writes extras with
-    // its "extras" feature.
-    if let Some(nodes) = value.get_mut("nodes").and_then(|n| n.as_array_mut()) {
-        for (node, object) in nodes.iter_mut().zip(&scene.objects) {
-            if let (Some(category), Some(node)) = (object.name_category, node.as_object_mut()) {
-                let category = serde_json::to_value(category).map_err(|e| failed(&e))?;
-                node.insert("extras".into(), serde_json::json!({ "category": category }));
-            }
+        let node = writer.root.push(json::Node { name: Some(object.name.clone()), mesh, ..Default::default() });
+        if let Some(category) = object.name_category {
+            let category = serde_json::to_value(category).map_err(|e| SceneError::Export { reason: e.to_string() })?;
+            writer.set_extras(ExtrasOf::Node(node), serde_json::json!({ "category": category }));
         }
+        nodes.push(node);
     }
-    let json = serde_json::to_vec(&value).map_err(|e| failed(&e))?;
-    if json.len() + bin.len() > (u32::MAX - 64) as usize {
-        return Err(SceneError::Export { reason: "the scene is too large for a GLB file (4 GiB)".into() });
-    }
-    let glb = gltf::binary::Glb {
-        // The writer computes the total length itself.
-        header: gltf::binary::Header { magic: *b"glTF", version: 2, length: 0 },
-        json: Cow::Owned(json),
-        bin: (!bin.is_empty()).then_some(Cow::Owned(bin)),
-    };
-    glb.to_vec().map_err(|e| failed(&e))
+    Ok(nodes)
 }
 
 /// Indices in range, a whole number of triangles, finite positions.
@@ -189,50 +145,6 @@ fn unit(c: f32) -> f32 {
     if c.is_nan() { 1.0 } else { c.clamp(0.0, 1.0) }
 }
 
-/// glTF buffers are little-endian whatever the host.
 fn le_vec3(v: &[Vec3]) -> Vec<u8> {
-    v.iter().flat_map(|p| p.to_array()).flat_map(f32::to_le_bytes).collect()
-}
-
-/// Append `bytes` (4-byte aligned) as a buffer view with its own accessor.
-#[allow(clippy::too_many_arguments)]
-fn push_accessor(
-    root: &mut json::Root,
-    bin: &mut Vec<u8>,
-    bytes: Vec<u8>,
-    count: usize,
-    type_: json::accessor::Type,
-    component: json::accessor::ComponentType,
-    target: json::buffer::Target,
-    bounds: Option<(Vec3, Vec3)>,
-) -> json::Index<json::Accessor> {
-    let offset = bin.len();
-    bin.extend_from_slice(&bytes);
-    bin.resize(bin.len().next_multiple_of(4), 0);
-    let view = root.push(json::buffer::View {
-        buffer: json::Index::new(0),
-        byte_length: USize64::from(bytes.len()),
-        byte_offset: Some(USize64::from(offset)),
-        byte_stride: None,
-        extensions: None,
-        extras: Default::default(),
-        name: None,
-        target: Some(Valid(target)),
-    });
-    // min/max as the exact doubles of the f32 data, so that they match what a validator reads back.
-    let vec3 = |v: Vec3| serde_json::json!([v.x as f64, v.y as f64, v.z as f64]);
-    root.push(json::Accessor {
-        buffer_view: Some(view),
-        byte_offset: None,
-        count: USize64::from(count),
-        component_type: Valid(json::accessor::GenericComponentType(component)),
-        extensions: None,
-        extras: Default::default(),
-        type_: Valid(type_),
-        min: bounds.map(|(lo, _)| vec3(lo)),
-        max: bounds.map(|(_, hi)| vec3(hi)),
-        name: None,
-        normalized: false,
-        sparse: None,
-    })
+    le_f32s(v.iter().flat_map(|p| p.to_array()))
 }

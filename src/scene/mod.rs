@@ -8,6 +8,7 @@ pub mod analysis;
 pub mod bvh;
 pub mod error;
 pub mod export;
+pub(crate) mod glb_write;
 pub mod import;
 pub mod procedural;
 pub mod sdf;
