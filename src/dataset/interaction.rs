@@ -32,11 +32,10 @@ use crate::gpu::kernels::pose_scoring::{self, BodyPointSets, Candidate, PoseScor
 use crate::motion::clip::{Action, Clip};
 use crate::scene::affordance::SurfaceKind;
 use crate::scene::procedural::{self, Layout, RoomSpec};
-use crate::scene::{Scene, SceneAnalysis};
+use crate::scene::SceneAnalysis;
 use crate::synth::path;
 
-pub const CONTEXT_POINTS: usize = 2048;
-pub const CONTEXT_RADIUS: f32 = 1.5;
+pub use crate::scene::points::{CONTEXT_POINTS, CONTEXT_RADIUS};
 pub const PIECE_FRAMES: usize = 60;
 /// Seed of the BPS basis: the app's Neural Mapper must use the same one.
 pub const BPS_SEED: u64 = 0;
@@ -162,46 +161,6 @@ struct Output {
     /// BPS feature of each piece, `basis.len()` values each.
     features: Vec<f32>,
     rooms: Vec<RoomRecord>,
-}
-
-/// Surface points of the scene, area-weighted, about `density` per m².
-fn surface_points(scene: &Scene, density: f32, rng: &mut ChaCha8Rng) -> Vec<Vec3> {
-    let mut out = Vec::new();
-    for o in &scene.objects {
-        for m in &o.meshes {
-            for [a, b, c] in m.triangles() {
-                let area = 0.5 * (b - a).cross(c - a).length();
-                let expected = area * density;
-                let n = expected.floor() as usize + (rng.random::<f32>() < expected.fract()) as usize;
-                for _ in 0..n {
-                    let (mut u, mut v) = (rng.random::<f32>(), rng.random::<f32>());
-                    if u + v > 1.0 {
-                        (u, v) = (1.0 - u, 1.0 - v);
-                    }
-                    out.push(a + (b - a) * u + (c - a) * v);
-                }
-            }
-        }
-    }
-    out
-}
-
-/// `CONTEXT_POINTS` scene points within `CONTEXT_RADIUS` of `root` (horizontally), relative to its
-/// floor point; repeated when fewer exist, zeros when none.
-fn context(cloud: &[Vec3], root: Vec3, floor: f32, rng: &mut ChaCha8Rng) -> Vec<[f32; 3]> {
-    let base = Vec3::new(root.x, floor, root.z);
-    let near: Vec<Vec3> = cloud
-        .iter()
-        .filter(|p| {
-            let d = **p - base;
-            d.x * d.x + d.z * d.z < CONTEXT_RADIUS * CONTEXT_RADIUS && d.y < 2.2
-        })
-        .map(|p| *p - base)
-        .collect();
-    if near.is_empty() {
-        return vec![[0.0; 3]; CONTEXT_POINTS];
-    }
-    (0..CONTEXT_POINTS).map(|_| near[rng.random_range(0..near.len())].to_array()).collect()
 }
 
 struct Trial {
@@ -386,24 +345,6 @@ fn fit_walk(clip: &Clip, route: &[Vec3]) -> Option<(usize, Vec<Pose>)> {
     (out.len() >= PIECE_FRAMES).then_some((first, out))
 }
 
-/// Moving average of a polyline's interior points, kept only where the walk stays walkable.
-fn smooth_route(grid: &crate::scene::WalkableGrid, route: &[Vec3]) -> Vec<Vec3> {
-    let dense: Vec<Vec3> = {
-        let len = path::length(route);
-        let n = (len / 0.1).ceil().max(1.0) as usize;
-        (0..=n).map(|k| path::at_length(route, len * k as f32 / n as f32).0).collect()
-    };
-    let mut out = dense.clone();
-    for k in 1..dense.len().saturating_sub(1) {
-        let w = &dense[k.saturating_sub(4)..(k + 5).min(dense.len())];
-        let m = w.iter().copied().sum::<Vec3>() / w.len() as f32;
-        if grid.is_walkable(m) {
-            out[k] = m;
-        }
-    }
-    out
-}
-
 fn room(index: usize, opts: &InteractionOptions, model: &BodyModel, pools: &Pools, basis: &BasisPoints, out: &mut Output) {
     let layout = Layout::ALL[index % 3];
     let seed = opts.seed + index as u64;
@@ -411,7 +352,7 @@ fn room(index: usize, opts: &InteractionOptions, model: &BodyModel, pools: &Pool
     let Ok(analysis) = crate::scene::analyse(scene.clone(), Default::default(), |_| {}, || false) else { return };
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5ce9e);
     let floor = analysis.floor.height;
-    let cloud = surface_points(&scene, 400.0, &mut rng);
+    let cloud = crate::scene::points::surface_points(&scene, 400.0, &mut rng);
 
     let mut placed = Vec::new();
     let seats = surface_candidates(&analysis, SurfaceKind::Seat, 6, &mut rng);
@@ -433,7 +374,7 @@ fn room(index: usize, opts: &InteractionOptions, model: &BodyModel, pools: &Pool
     let placements_here = placed.len();
     for (mut p, pose) in placed {
         p.room = index;
-        out.place_points.extend(context(&cloud, pose.root, floor, &mut rng));
+        out.place_points.extend(crate::scene::points::context(&cloud, pose.root, floor, 0.0, &mut rng));
         out.placements.push(p);
         out.place_poses.push(pose);
     }
@@ -452,7 +393,7 @@ fn room(index: usize, opts: &InteractionOptions, model: &BodyModel, pools: &Pool
             failures += 1;
             continue;
         };
-        let route = smooth_route(&analysis.walkable, &path::shortcut(&analysis.walkable, &route));
+        let route = path::smooth(&analysis.walkable, &path::shortcut(&analysis.walkable, &route));
         let clip = pools.walks.choose(&mut rng).expect("non-empty");
         let Some((start, mut poses)) = fit_walk(clip, &route) else { continue };
         for p in &mut poses {

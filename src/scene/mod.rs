@@ -10,6 +10,7 @@ pub mod error;
 pub mod export;
 pub(crate) mod glb_write;
 pub mod import;
+pub mod points;
 pub mod procedural;
 pub mod sdf;
 pub mod sdf_bake;

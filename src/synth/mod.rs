@@ -3,6 +3,7 @@
 
 pub mod anchor;
 pub mod lbfgs;
+pub mod mapper;
 pub mod path;
 pub mod refine;
 pub mod steps;

@@ -175,6 +175,55 @@ pub fn at_length(path: &[Vec3], s: f32) -> (Vec3, Vec3) {
     (path.last().copied().unwrap_or(Vec3::ZERO), dir)
 }
 
+/// Resampled every 10 cm and smoothed by a moving average over +-0.4 m, each point moved only where
+/// it stays walkable: corners of the cell path become curves people walk.
+pub fn smooth(grid: &WalkableGrid, route: &[Vec3]) -> Vec<Vec3> {
+    let len = length(route);
+    let n = (len / 0.1).ceil().max(1.0) as usize;
+    let dense: Vec<Vec3> = (0..=n).map(|k| at_length(route, len * k as f32 / n as f32).0).collect();
+    let mut out = dense.clone();
+    for k in 1..dense.len().saturating_sub(1) {
+        let w = &dense[k.saturating_sub(4)..(k + 5).min(dense.len())];
+        let m = w.iter().copied().sum::<Vec3>() / w.len() as f32;
+        if grid.is_walkable(m) {
+            out[k] = m;
+        }
+    }
+    out
+}
+
+/// `grid` with the cells of `avoid` (same indexing) made unwalkable: regions the user painted.
+pub fn with_avoided(grid: &WalkableGrid, avoid: &[bool]) -> WalkableGrid {
+    let mut g = grid.clone();
+    for (w, a) in g.walkable.iter_mut().zip(avoid) {
+        *w &= !*a;
+    }
+    g
+}
+
+/// A natural route from `a` to `b`: A* over `grid` whose steps cost more against the neural map's
+/// likely directions (plain distance without a map), then smoothed. Not shortcut: the map's
+/// preferences are the point.
+pub fn plan(grid: &WalkableGrid, map: Option<&super::mapper::NeuralMap>, a: Vec3, b: Vec3) -> Result<Vec<Vec3>, PathError> {
+    let cells = astar(grid, a, b, |(i, j), dir| map.map_or(1.0, |m| m.cost(grid.cell_center(i, j), dir)))?;
+    let mut route = smooth(grid, &cells);
+    // Start and end where asked, not at the cell centres.
+    if let Some(f) = route.first_mut() {
+        *f = Vec3::new(a.x, f.y, a.z);
+    }
+    if let Some(l) = route.last_mut() {
+        *l = Vec3::new(b.x, l.y, b.z);
+    }
+    Ok(route)
+}
+
+/// Arc-length bounds of `pieces` equal pieces of `route`.
+pub fn split(route: &[Vec3], pieces: usize) -> Vec<(f32, f32)> {
+    let len = length(route);
+    let n = pieces.max(1);
+    (0..n).map(|k| (len * k as f32 / n as f32, len * (k + 1) as f32 / n as f32)).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
