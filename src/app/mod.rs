@@ -1,20 +1,32 @@
 //! The egui application: menu, side panel, 3D viewport, status bar. The only module that knows egui
 //! (besides the paint callback in `render::viewport`).
 
+mod clip_browser;
+mod clip_library;
 mod loader;
+mod motion_file;
 mod panels;
+mod playback;
 mod viewport;
 
 use std::sync::Arc;
 
+use glam::Vec3;
+
 use crate::{
-    render::{viewport::ViewportResources, OrbitCamera},
-    scene::{procedural::Layout, units::FrameFix, AnalysisOptions, Scene, SceneAnalysis},
+    body::{Pose, Skeleton},
+    motion::clip::Clip,
+    render::{CharacterDraw, OrbitCamera, characters::PALETTE, viewport::ViewportResources},
+    scene::{AnalysisOptions, Scene, SceneAnalysis, procedural::Layout, units::FrameFix},
 };
+use clip_library::ClipLibrary;
 use loader::{LoadTask, SceneSource};
+use playback::Playback;
 
 /// MSAA samples of the 3D viewport.
 const VIEWPORT_MSAA: u32 = 4;
+/// Room (metres of free floor around it) the character's spot should have so a clip can start there.
+const SPOT_ROOM: f32 = 1.0;
 
 pub struct SceneWalkApp {
     source: SceneSource,
@@ -36,6 +48,14 @@ pub struct SceneWalkApp {
     has_renderer: bool,
     /// The scene uploaded to the GPU differs from `scene`.
     upload_pending: bool,
+    /// Where the characters are skinned (`"GPU compute"` or `"CPU"`), for the status bar.
+    skinning: &'static str,
+    clips: ClipLibrary,
+    /// The clip the room's character plays; it stands in the rest pose without one.
+    playback: Option<Playback>,
+    show_clips: bool,
+    clip_filter: String,
+    show_contacts: bool,
 }
 
 impl SceneWalkApp {
@@ -45,6 +65,7 @@ impl SceneWalkApp {
             let info = rs.adapter.get_info();
             adapter = format!("{} ({:?})", info.name, info.backend);
             let resources = ViewportResources::new(&rs.device, rs.target_format, VIEWPORT_MSAA);
+            enable_gpu_skinning(rs, &resources);
             rs.renderer.write().callback_resources.insert(resources);
             true
         } else {
@@ -69,6 +90,15 @@ impl SceneWalkApp {
             frame_ms: 0.0,
             has_renderer,
             upload_pending: true,
+            skinning: "CPU",
+            clips: ClipLibrary::new(clip_library::data_root(), {
+                let ctx = cc.egui_ctx.clone();
+                Arc::new(move || ctx.request_repaint())
+            }),
+            playback: None,
+            show_clips: false,
+            clip_filter: String::new(),
+            show_contacts: true,
         };
         app.load(source, None, &cc.egui_ctx);
         app
@@ -103,6 +133,10 @@ impl SceneWalkApp {
                 if new_file {
                     self.camera = OrbitCamera::framing(self.scene.bounds());
                 }
+                let spot = self.character_spot();
+                if let Some(p) = &mut self.playback {
+                    p.place(spot);
+                }
             }
             Err(e) => self.error = Some(e.to_string()),
         }
@@ -124,10 +158,41 @@ impl SceneWalkApp {
         self.upload_pending = false;
     }
 
+    /// Where the room's character stands: an open walkable spot near the scene's centre, on the floor.
+    fn character_spot(&self) -> Vec3 {
+        let c = self.scene.bounds().center();
+        match &self.analysis {
+            Some(a) => a.walkable.open_spot_near(c, SPOT_ROOM).unwrap_or(Vec3::new(c.x, a.floor.height, c.z)),
+            None => Vec3::new(c.x, crate::scene::analysis::detect_floor(&self.scene).height, c.z),
+        }
+    }
+
+    /// The characters of this frame: the room's one, playing the clip or standing at rest. None
+    /// until the analysis has found where it can stand.
+    fn characters(&self) -> Vec<CharacterDraw> {
+        if self.analysis.is_none() {
+            return Vec::new();
+        }
+        let spot = self.character_spot();
+        let played = self.playback.as_ref().and_then(|p| Some((p.pose()?, p.contacts())));
+        let (pose, contacts) = played.unwrap_or_else(|| (standing_at(spot), [false; 2]));
+        let mut c = CharacterDraw::new(pose, PALETTE[0]);
+        if self.show_contacts {
+            c.contacts = contacts;
+        }
+        vec![c]
+    }
+
+    fn play(&mut self, clip: Arc<Clip>) {
+        let spot = self.character_spot();
+        self.playback = Some(Playback::new(clip, spot));
+    }
+
     fn handle_dropped_files(&mut self, ctx: &egui::Context) {
         let dropped = ctx.input(|i| i.raw.dropped_files.clone());
         let Some(file) = dropped.into_iter().next() else { return };
-        let name = file.path().file_name().map_or_else(|| "dropped file".to_string(), |n| n.to_string_lossy().into_owned());
+        let name =
+            file.path().file_name().map_or_else(|| "dropped file".to_string(), |n| n.to_string_lossy().into_owned());
         #[cfg(not(target_arch = "wasm32"))]
         match file.bytes() {
             Ok(bytes) => self.load_bytes(name, bytes.into(), ctx),
@@ -153,11 +218,20 @@ impl eframe::App for SceneWalkApp {
         self.poll_loading();
         self.handle_dropped_files(&ctx);
         panels::poll_file_dialog(self, &ctx);
+        clip_browser::poll(self);
         self.upload_scene(frame);
+        self.skinning = skinning_backend(frame);
+        if let Some(p) = &mut self.playback {
+            p.advance(dt / 1000.0);
+            if p.playing {
+                ctx.request_repaint();
+            }
+        }
 
         panels::menu_bar(self, ui);
         panels::status_bar(self, ui);
         panels::side_panel(self, ui);
+        clip_browser::panel(self, ui);
         egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| viewport::show(self, ui));
         if self.loading.is_some() {
             ctx.request_repaint();
@@ -168,4 +242,35 @@ impl eframe::App for SceneWalkApp {
     fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
         Some(&mut *self)
     }
+}
+
+/// The rest pose with its feet on the floor at `spot`.
+fn standing_at(spot: Vec3) -> Pose {
+    let mut pose = Pose::rest(Skeleton::canonical());
+    pose.root += spot;
+    pose
+}
+
+/// Natively, skin on eframe's device with the compute kernel when it has compute shaders
+/// (`SCENEWALK_CPU_SKINNING=1` keeps the CPU path); the web stays on the CPU (WebGL2 has no compute).
+fn enable_gpu_skinning(rs: &egui_wgpu::RenderState, resources: &ViewportResources) {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        if std::env::var_os("SCENEWALK_CPU_SKINNING").is_some() {
+            log::info!("SCENEWALK_CPU_SKINNING is set: characters are skinned on the CPU");
+            return;
+        }
+        let flags = rs.adapter.get_downlevel_capabilities().flags;
+        let ctx = crate::gpu::GpuContext::from_parts(rs.device.clone(), rs.queue.clone(), rs.adapter.get_info(), flags);
+        if let Err(e) = pollster::block_on(resources.renderer.enable_gpu_skinning(&ctx)) {
+            log::info!("characters are skinned on the CPU: {e}");
+        }
+    }
+    #[cfg(target_arch = "wasm32")]
+    let _ = (rs, resources);
+}
+
+fn skinning_backend(frame: &eframe::Frame) -> &'static str {
+    let Some(rs) = frame.wgpu_render_state() else { return "CPU" };
+    rs.renderer.read().callback_resources.get::<ViewportResources>().map_or("CPU", |r| r.renderer.skinning_backend())
 }

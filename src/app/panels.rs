@@ -2,7 +2,7 @@
 
 use std::sync::{Arc, Mutex, OnceLock};
 
-use super::{loader::SceneSource, SceneWalkApp};
+use super::{SceneWalkApp, loader::SceneSource};
 use crate::{
     render::OrbitCamera,
     scene::{
@@ -59,10 +59,17 @@ pub fn menu_bar(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
                     open_file_dialog(ui.ctx());
                     ui.close();
                 }
+                if ui.button("Open motion file…").clicked() {
+                    app.show_clips = true;
+                    super::clip_browser::open_motion_dialog(ui.ctx());
+                    ui.close();
+                }
                 ui.separator();
-                for (label, layout) in
-                    [("Apartment", Layout::Apartment), ("Living room", Layout::LivingRoom), ("Bedroom", Layout::Bedroom)]
-                {
+                for (label, layout) in [
+                    ("Apartment", Layout::Apartment),
+                    ("Living room", Layout::LivingRoom),
+                    ("Bedroom", Layout::Bedroom),
+                ] {
                     if ui.button(format!("New room: {label}")).clicked() {
                         let seed = match &app.source {
                             SceneSource::Generated { seed, .. } => seed + 1,
@@ -81,7 +88,10 @@ pub fn menu_bar(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
                     ui.close();
                 }
                 ui.checkbox(&mut app.show_grid, "Floor grid");
+                ui.checkbox(&mut app.show_clips, "Clip browser");
             });
+            ui.separator();
+            ui.toggle_value(&mut app.show_clips, "Clips").on_hover_text("Browse and play motion clips");
         });
     });
 }
@@ -92,6 +102,8 @@ pub fn status_bar(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
             ui.label(&app.adapter);
             ui.separator();
             ui.label(format!("{:.1} ms/frame", app.frame_ms));
+            ui.separator();
+            ui.label(format!("skinning: {}", app.skinning));
             ui.separator();
             ui.label(format!("{} · {} triangles", app.scene.name, app.scene.triangle_count()));
             if let Some(task) = &app.loading {
@@ -134,7 +146,9 @@ fn scene_section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
     if let Some(a) = &app.analysis {
         let floor = match a.floor.source {
             FloorSource::Detected => format!("floor at {:.2} m ({:.1} m²)", a.floor.height, a.floor.area),
-            FloorSource::AssumedGroundPlane => format!("no floor found: ground plane assumed at {:.2} m", a.floor.height),
+            FloorSource::AssumedGroundPlane => {
+                format!("no floor found: ground plane assumed at {:.2} m", a.floor.height)
+            }
         };
         ui.label(floor);
         ui.label(format!(

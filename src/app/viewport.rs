@@ -4,7 +4,7 @@ use egui::{Sense, Vec2};
 use glam::Vec2 as GVec2;
 
 use super::SceneWalkApp;
-use crate::render::{viewport::ViewportCallback, FrameParams, OrbitCamera};
+use crate::render::{FrameParams, OrbitCamera, viewport::ViewportCallback};
 
 pub fn show(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
     let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
@@ -47,8 +47,10 @@ pub fn show(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
 
     let ppp = ui.ctx().pixels_per_point();
     let size = [(rect.width() * ppp).round().max(1.0) as u32, (rect.height() * ppp).round().max(1.0) as u32];
-    let params = FrameParams { camera: app.camera, selected: app.selected, hovered: app.hovered, show_grid: app.show_grid };
-    ui.painter().add(egui_wgpu::Callback::new_paint_callback(rect, ViewportCallback { params, size }));
+    let params =
+        FrameParams { camera: app.camera, selected: app.selected, hovered: app.hovered, show_grid: app.show_grid };
+    let characters = app.characters();
+    ui.painter().add(egui_wgpu::Callback::new_paint_callback(rect, ViewportCallback { params, characters, size }));
     if app.analysis.is_none() {
         ui.painter().text(
             rect.center_top() + Vec2::new(0.0, 20.0),

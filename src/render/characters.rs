@@ -2,10 +2,11 @@
 //! shadows, with a flat disc under each foot in contact.
 //!
 //! Skinning runs on the GPU ([`GpuSkinning`], its output bound straight as the vertex buffer) once
-//! [`CharacterRenderer::enable_gpu_skinning`] succeeded on a compute-capable device; otherwise, and
+//! [`super::SceneRenderer::enable_gpu_skinning`] succeeded on a compute-capable device; otherwise, and
 //! for good after a GPU failure, on the CPU ([`skinning::cpu`]) with the vertices uploaded. WebGL2 has
 //! no compute, so the browser always takes the CPU path.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Mutex, PoisonError};
 
 use bytemuck::{Pod, Zeroable};
@@ -21,18 +22,19 @@ use crate::gpu::{GpuContext, GpuError};
 pub const MAX_CHARACTERS: usize = 8;
 
 /// Distinct body colours (linear RGB) for characters drawn side by side.
+/// Cool colours first: the rooms are mostly warm wood and beige.
 pub const PALETTE: [[f32; 3]; 6] = [
-    [0.62, 0.42, 0.30],
     [0.20, 0.36, 0.62],
     [0.55, 0.20, 0.22],
     [0.24, 0.50, 0.30],
-    [0.55, 0.48, 0.18],
     [0.42, 0.28, 0.55],
+    [0.55, 0.48, 0.18],
+    [0.62, 0.42, 0.30],
 ];
 
 /// Colour of the foot-contact discs (linear RGB).
 pub const CONTACT_COLOR: [f32; 3] = [0.15, 0.75, 0.35];
-const DISC_RADIUS: f32 = 0.08;
+const DISC_RADIUS: f32 = 0.1;
 const DISC_SEGMENTS: usize = 20;
 /// Above the floor, so the disc wins the depth test against it and the grid.
 const DISC_LIFT: f32 = 0.004;
@@ -71,7 +73,13 @@ const DISC_VERTICES: usize = DISC_SEGMENTS * 3;
 
 enum Skinner {
     Cpu,
-    Gpu { ctx: GpuContext, skinning: GpuSkinning },
+    /// Boxed: the CPU variant is empty.
+    Gpu(Box<GpuSkinner>),
+}
+
+struct GpuSkinner {
+    ctx: GpuContext,
+    skinning: GpuSkinning,
 }
 
 /// What the last frame skinned, so an unchanged frame (a paused clip) costs nothing.
@@ -92,6 +100,8 @@ pub(super) struct CharacterRenderer {
     instances: wgpu::Buffer,
     discs: wgpu::Buffer,
     state: Mutex<State>,
+    /// Too many characters is said once, not every frame.
+    warned_crowd: AtomicBool,
 }
 
 /// How many characters and discs a frame's [`CharacterRenderer::prepare`] set up.
@@ -204,6 +214,7 @@ impl CharacterRenderer {
                 wgpu::BufferUsages::VERTEX,
             ),
             state: Mutex::new(State { skinner: Skinner::Cpu, last: Vec::new() }),
+            warned_crowd: AtomicBool::new(false),
         }
     }
 
@@ -215,7 +226,7 @@ impl CharacterRenderer {
         }
         let skinning = GpuSkinning::new(ctx, self.model, MAX_CHARACTERS as u32).await?;
         let mut state = self.state.lock().unwrap_or_else(PoisonError::into_inner);
-        state.skinner = Skinner::Gpu { ctx: ctx.clone(), skinning };
+        state.skinner = Skinner::Gpu(Box::new(GpuSkinner { ctx: ctx.clone(), skinning }));
         state.last.clear();
         Ok(())
     }
@@ -224,14 +235,14 @@ impl CharacterRenderer {
     pub(super) fn skinning_backend(&self) -> &'static str {
         match self.state.lock().unwrap_or_else(PoisonError::into_inner).skinner {
             Skinner::Cpu => "CPU",
-            Skinner::Gpu { .. } => "GPU compute",
+            Skinner::Gpu(_) => "GPU compute",
         }
     }
 
     /// Skins `characters` (the first [`MAX_CHARACTERS`]) and uploads their instance data and contact
     /// discs (`floor`: the floor height the discs lie on). Call before encoding the passes.
     pub(super) fn prepare(&self, queue: &wgpu::Queue, characters: &[CharacterDraw], floor: f32) -> Prepared {
-        if characters.len() > MAX_CHARACTERS {
+        if characters.len() > MAX_CHARACTERS && !self.warned_crowd.swap(true, Ordering::Relaxed) {
             log::warn!("{} characters to draw; only the first {MAX_CHARACTERS} are drawn", characters.len());
         }
         let characters = &characters[..characters.len().min(MAX_CHARACTERS)];
@@ -268,7 +279,8 @@ impl CharacterRenderer {
     /// Skins on the GPU if that path is on; false when the CPU must do it. A GPU failure turns the
     /// GPU path off for good (a broken device stays broken) and warns once.
     fn skin_on_gpu(&self, state: &mut State, skins: &[Mat4]) -> bool {
-        let Skinner::Gpu { ctx, skinning } = &state.skinner else { return false };
+        let Skinner::Gpu(gpu) = &state.skinner else { return false };
+        let GpuSkinner { ctx, skinning } = gpu.as_ref();
         // Natively the error scopes resolve at once; the web never enables this path.
         #[cfg(not(target_arch = "wasm32"))]
         let result = crate::gpu::block_on(skinning.skin(ctx, skins)).map(|_| ());
@@ -291,9 +303,9 @@ impl CharacterRenderer {
     fn body<'s>(&'s self, state: &'s State, c: u32) -> wgpu::BufferSlice<'s> {
         let bytes = (self.model.vertex_count() * size_of::<SkinnedVertex>()) as u64;
         match &state.skinner {
-            Skinner::Gpu { skinning, .. } => {
-                let start = skinning.character_offset(c);
-                skinning.output().slice(start..start + bytes)
+            Skinner::Gpu(gpu) => {
+                let start = gpu.skinning.character_offset(c);
+                gpu.skinning.output().slice(start..start + bytes)
             }
             Skinner::Cpu => self.cpu_vertices.slice(u64::from(c) * bytes..u64::from(c + 1) * bytes),
         }
@@ -349,10 +361,7 @@ impl CharacterRenderer {
 pub fn foot_centres(skel: &crate::body::Skeleton, pose: &Pose) -> [Vec3; 2] {
     let joints = skel.joint_positions(pose);
     let at = |j: Joint| joints.get(j.index()).copied().unwrap_or(pose.root);
-    [
-        (at(Joint::LeftFoot) + at(Joint::LeftToeBase)) * 0.5,
-        (at(Joint::RightFoot) + at(Joint::RightToeBase)) * 0.5,
-    ]
+    [(at(Joint::LeftFoot) + at(Joint::LeftToeBase)) * 0.5, (at(Joint::RightFoot) + at(Joint::RightToeBase)) * 0.5]
 }
 
 /// Triangles of a flat disc under each foot of `c` in contact, wound counter-clockwise seen from above.
@@ -395,7 +404,10 @@ mod tests {
         for t in discs.chunks_exact(3) {
             let p: Vec<Vec3> = t.iter().map(|v| Vec3::from(v.position)).collect();
             assert!(p.iter().all(|q| (q.y - 0.25 - DISC_LIFT).abs() < 1e-6));
-            assert!(p.iter().all(|q| (Vec3::new(q.x, 0.0, q.z) - Vec3::new(left.x, 0.0, left.z)).length() < 0.081));
+            assert!(
+                p.iter()
+                    .all(|q| (Vec3::new(q.x, 0.0, q.z) - Vec3::new(left.x, 0.0, left.z)).length() < DISC_RADIUS + 1e-3)
+            );
             assert!((p[1] - p[0]).cross(p[2] - p[0]).y > 0.0, "counter-clockwise from above");
         }
         c.contacts = [true, true];

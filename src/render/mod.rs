@@ -12,15 +12,15 @@ pub mod viewport;
 
 use bytemuck::{Pod, Zeroable};
 use glam::{
-    camera::rh::{proj::directx::orthographic, view::look_at_mat4},
     Mat4, Vec3,
+    camera::rh::{proj::directx::orthographic, view::look_at_mat4},
 };
 use wgpu::util::DeviceExt;
 
 use crate::scene::{Aabb, Scene};
 pub use camera::OrbitCamera;
-pub use characters::{CharacterDraw, MAX_CHARACTERS};
 use characters::CharacterRenderer;
+pub use characters::{CharacterDraw, MAX_CHARACTERS};
 
 /// Colour format of the offscreen target: holds sRGB-encoded bytes (the lit shader encodes).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -104,10 +104,13 @@ impl ViewportTarget {
             "viewport colour",
             COLOR_FORMAT,
             1,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
         );
         let msaa_view = (msaa > 1).then(|| {
-            tex("viewport msaa", COLOR_FORMAT, msaa, wgpu::TextureUsages::RENDER_ATTACHMENT).create_view(&Default::default())
+            tex("viewport msaa", COLOR_FORMAT, msaa, wgpu::TextureUsages::RENDER_ATTACHMENT)
+                .create_view(&Default::default())
         });
         let depth = tex("viewport depth", DEPTH_FORMAT, msaa.max(1), wgpu::TextureUsages::RENDER_ATTACHMENT);
         ViewportTarget {
@@ -140,7 +143,10 @@ impl SceneRenderer {
     /// `msaa` samples for the offscreen target (1 for golden images).
     pub fn new(device: &wgpu::Device, msaa: u32) -> SceneRenderer {
         let shader = |label, src: &str| {
-            device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some(label), source: wgpu::ShaderSource::Wgsl(src.into()) })
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(src.into()),
+            })
         };
         let lit_module = shader("scene.wgsl", &crate::gpu::shader::resolve(include_str!("../../shaders/scene.wgsl")));
         let shadow_module = shader("shadow.wgsl", include_str!("../../shaders/shadow.wgsl"));
@@ -180,7 +186,11 @@ impl SceneRenderer {
         let uniform_entry = |binding, visibility| wgpu::BindGroupLayoutEntry {
             binding,
             visibility,
-            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
             count: None,
         };
         let vf = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
@@ -207,7 +217,10 @@ impl SceneRenderer {
             ],
         });
         let single_layout = |label| {
-            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(label), entries: &[uniform_entry(0, vf)] })
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some(label),
+                entries: &[uniform_entry(0, vf)],
+            })
         };
         let light_layout = single_layout("light layout");
         let grid_layout = single_layout("grid layout");
@@ -231,7 +244,11 @@ impl SceneRenderer {
         let grid_group = single_group(&grid_layout, &grid_buffer);
 
         let layout = |groups: &[Option<&wgpu::BindGroupLayout>]| {
-            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: None, bind_group_layouts: groups, immediate_size: 0 })
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: None,
+                bind_group_layouts: groups,
+                immediate_size: 0,
+            })
         };
         let vertex_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 3 => Uint32];
         let vertex_layout = wgpu::VertexBufferLayout {
@@ -394,7 +411,8 @@ impl SceneRenderer {
     ) {
         let aspect = target.size[0] as f32 / target.size[1] as f32;
         let view_proj = params.camera.view_proj(aspect);
-        let (light_vp, light_dir) = self.scene.as_ref().map_or((Mat4::IDENTITY, Vec3::Y), |s| Self::light_view_proj(s.bounds));
+        let (light_vp, light_dir) =
+            self.scene.as_ref().map_or((Mat4::IDENTITY, Vec3::Y), |s| Self::light_view_proj(s.bounds));
         let id = |o: Option<usize>| o.map_or(NO_OBJECT, |i| i as u32);
         let frame = FrameUniform {
             view_proj: view_proj.to_cols_array_2d(),

@@ -46,7 +46,11 @@ pub async fn render_frame_to_rgba(
         target.color.as_image_copy(),
         wgpu::TexelCopyBufferInfo {
             buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(padded), rows_per_image: Some(size[1]) },
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: Some(size[1]),
+            },
         },
         wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 },
     );

@@ -8,10 +8,14 @@
 use glam::{Vec2, Vec3};
 use serde::Serialize;
 
-use super::{bvh::SceneBvh, SdfGrid};
+use super::{SdfGrid, bvh::SceneBvh};
 
 /// Obstacles lower than this (rugs, thresholds) do not block walking.
 pub const STEP_HEIGHT: f32 = 0.25;
+
+/// See [`WalkableGrid::open_spot_near`]: small, so a room's open middle is worth a few metres' walk
+/// from a point that falls in a doorway or between furniture.
+pub const OPEN_SPOT_DISTANCE_COST: f32 = 0.05;
 
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct WalkableOptions {
@@ -52,37 +56,63 @@ impl WalkableGrid {
     pub fn cell_of(&self, p: Vec3) -> Option<(usize, usize)> {
         let f = (Vec2::new(p.x, p.z) - self.origin) / self.cell + Vec2::splat(0.5);
         let (i, j) = (f.x.floor(), f.y.floor());
-        (i >= 0.0 && j >= 0.0 && (i as usize) < self.width && (j as usize) < self.depth).then(|| (i as usize, j as usize))
+        (i >= 0.0 && j >= 0.0 && (i as usize) < self.width && (j as usize) < self.depth)
+            .then(|| (i as usize, j as usize))
     }
 
     pub fn is_walkable(&self, p: Vec3) -> bool {
         self.cell_of(p).is_some_and(|(i, j)| self.walkable[self.index(i, j)])
     }
 
-    /// Centre of the walkable cell nearest to `p` (in x, z) whose neighbours up to `margin` cells away
-    /// are walkable too, so a body placed there has room to move; failing that the nearest walkable
-    /// cell; `None` when no cell is walkable.
-    pub fn nearest_walkable(&self, p: Vec3, margin: usize) -> Option<Vec3> {
-        let open = |i: usize, j: usize, m: usize| {
-            let (i0, j0) = (i.checked_sub(m), j.checked_sub(m));
-            let (Some(i0), Some(j0)) = (i0, j0) else { return false };
-            if i + m >= self.width || j + m >= self.depth {
-                return false;
+    /// Per cell, how many cells it is from the nearest blocked cell (not walkable, or beyond the
+    /// grid's edge), counting diagonal steps as one; 0 for blocked cells.
+    pub fn clearance_cells(&self) -> Vec<u32> {
+        let mut dist: Vec<u32> = self.walkable.iter().map(|&w| if w { u32::MAX } else { 0 }).collect();
+        let mut queue = std::collections::VecDeque::new();
+        for j in 0..self.depth {
+            for i in 0..self.width {
+                let k = self.index(i, j);
+                let edge = i == 0 || j == 0 || i + 1 == self.width || j + 1 == self.depth;
+                if dist[k] == 0 {
+                    queue.push_back((i, j));
+                } else if edge {
+                    dist[k] = 1;
+                    queue.push_back((i, j));
+                }
             }
-            (j0..=j + m).all(|b| (i0..=i + m).all(|a| self.walkable.get(self.index(a, b)).copied().unwrap_or(false)))
-        };
+        }
+        while let Some((i, j)) = queue.pop_front() {
+            let d = dist[self.index(i, j)];
+            for (di, dj) in [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
+                let (a, b) = (i as isize + di, j as isize + dj);
+                if a < 0 || b < 0 || a as usize >= self.width || b as usize >= self.depth {
+                    continue;
+                }
+                let k = self.index(a as usize, b as usize);
+                if dist[k] > d + 1 {
+                    dist[k] = d + 1;
+                    queue.push_back((a as usize, b as usize));
+                }
+            }
+        }
+        dist
+    }
+
+    /// A walkable cell centre near `p` (x, z) with room around it: the best trade of clearance
+    /// (capped at `enough` metres, more does not matter) against distance from `p` (each metre away
+    /// costs `OPEN_SPOT_DISTANCE_COST` metres of clearance). `None` when no cell is walkable.
+    pub fn open_spot_near(&self, p: Vec3, enough: f32) -> Option<Vec3> {
+        let clearance = self.clearance_cells();
         let target = Vec2::new(p.x, p.z);
-        let nearest = |m: usize| {
-            (0..self.depth)
-                .flat_map(|j| (0..self.width).map(move |i| (i, j)))
-                .filter(|&(i, j)| open(i, j, m))
-                .map(|(i, j)| self.cell_center(i, j))
-                .min_by(|a, b| {
-                    let d = |c: &Vec3| Vec2::new(c.x, c.z).distance_squared(target);
-                    d(a).total_cmp(&d(b))
-                })
+        let score = |k: usize| {
+            let c = self.cell_center(k % self.width, k / self.width);
+            let room = (clearance[k] as f32 * self.cell).min(enough);
+            room - OPEN_SPOT_DISTANCE_COST * Vec2::new(c.x, c.z).distance(target)
         };
-        nearest(margin).or_else(|| nearest(0))
+        (0..clearance.len())
+            .filter(|&k| self.walkable[k])
+            .max_by(|&a, &b| score(a).total_cmp(&score(b)))
+            .map(|k| self.cell_center(k % self.width, k / self.width))
     }
 
     /// Walkable cells over cells with floor under them.
@@ -156,13 +186,32 @@ mod tests {
     }
 
     #[test]
-    fn nearest_walkable_prefers_cells_with_room_around_them() {
-        let g = grid(&["#####", "#...#", "#...#", "#...#", "##.##"]);
-        // (2, 4) is walkable and nearest, but only (2, 2) has a walkable ring around it.
-        assert_eq!(g.nearest_walkable(Vec3::new(2.0, 0.0, 5.0), 1), Some(Vec3::new(2.0, 0.5, 2.0)));
-        assert_eq!(g.nearest_walkable(Vec3::new(2.0, 0.0, 5.0), 0), Some(Vec3::new(2.0, 0.5, 4.0)));
-        // No cell has a two-cell margin: fall back to the nearest walkable one.
-        assert_eq!(g.nearest_walkable(Vec3::new(0.0, 0.0, 0.0), 2), Some(Vec3::new(1.0, 0.5, 1.0)));
-        assert_eq!(grid(&["##", "##"]).nearest_walkable(Vec3::ZERO, 0), None);
+    fn clearance_counts_cells_to_the_nearest_blocked_one() {
+        let g = grid(&["#######", "#.....#", "#.....#", "#.....#", "#######"]);
+        let c = g.clearance_cells();
+        assert_eq!(c[g.index(0, 0)], 0);
+        assert_eq!(c[g.index(1, 1)], 1);
+        assert_eq!(c[g.index(3, 2)], 2);
+        // Walkable cells on the grid's edge are one cell from the outside.
+        assert_eq!(grid(&["...", "...", "..."]).clearance_cells()[0], 1);
+    }
+
+    #[test]
+    fn open_spots_trade_room_against_distance() {
+        // A corridor on the left opens into a hall on the right.
+        let g = grid(&[
+            "###########",
+            "#.#.......#",
+            "#.#.......#",
+            "#.........#",
+            "#.#.......#",
+            "#.#.......#",
+            "###########",
+        ]);
+        // From the corridor, the hall (3 cells of room, 4 m away) beats staying (1 cell of room).
+        assert_eq!(g.open_spot_near(Vec3::new(1.0, 0.0, 3.0), 3.0), Some(Vec3::new(5.0, 0.5, 3.0)));
+        // With little room needed, the nearest walkable cell is good enough.
+        assert_eq!(g.open_spot_near(Vec3::new(1.0, 0.0, 3.0), 1.0), Some(Vec3::new(1.0, 0.5, 3.0)));
+        assert_eq!(grid(&["##", "##"]).open_spot_near(Vec3::ZERO, 1.0), None);
     }
 }
