@@ -8,6 +8,7 @@ pub mod dataset;
 pub mod eval;
 pub mod gpu;
 pub mod motion;
+pub mod nn;
 pub mod par;
 pub mod scene;
 pub mod synth;

@@ -6,6 +6,7 @@ use anyhow::{bail, Context as _};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 mod dataset;
+mod generate;
 mod motion;
 
 use crate::scene::{
@@ -40,6 +41,23 @@ enum Command {
     Motion {
         #[command(subcommand)]
         command: motion::MotionCommand,
+    },
+    /// Run an action program on a scene and export the motion (.glb with the scene, .bvh, or .json
+    /// with the result and its metrics).
+    Generate {
+        #[command(flatten)]
+        args: generate::ProgramArgs,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Run an action program for several takes and print (and write) the paper's metrics.
+    Eval {
+        #[command(flatten)]
+        args: generate::ProgramArgs,
+        #[arg(long, default_value_t = 10)]
+        takes: usize,
+        #[arg(long)]
+        json: Option<PathBuf>,
     },
     /// Render a scene headless to a PNG (software Vulkan works).
     Render {
@@ -168,7 +186,9 @@ pub fn main() -> anyhow::Result<()> {
             }
             Ok(())
         }
-                Command::Dataset { command } => dataset::run(command),
+        Command::Dataset { command } => dataset::run(command),
+        Command::Generate { args, out } => generate::generate(&args, &out),
+        Command::Eval { args, takes, json } => generate::eval(&args, takes, json.as_deref()),
         Command::Motion { command } => motion::run(command),
         Command::Render { input, out, width, height } => render_png(&input.load()?, &out, [width, height]),
     }

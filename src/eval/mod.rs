@@ -1,3 +1,4 @@
 //! Metrics and reports (DESIGN.md, "Metrics").
 
 pub mod metrics;
+pub mod report;

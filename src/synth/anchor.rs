@@ -83,6 +83,12 @@ fn support_height(action: StepAction, local: &[(Vec3, u32)]) -> f32 {
     let parts: Vec<u32> = match action {
         // A reaching body stands: its feet carry it.
         StepAction::Reach => contact_parts(StepAction::Stand).iter().map(|p| *p as u32).collect(),
+        // A lying body rests on whichever of back, buttocks, head and thighs is lowest (feet, hands
+        // and calves may hang over an edge).
+        StepAction::Lie => [BodyPart::Back, BodyPart::Pelvis, BodyPart::Head, BodyPart::LeftThigh, BodyPart::RightThigh]
+            .iter()
+            .map(|p| *p as u32)
+            .collect(),
         a => contact_parts(a).iter().map(|p| *p as u32).collect(),
     };
     local.iter().filter(|(_, l)| parts.contains(l)).map(|(p, _)| p.y).fold(f32::INFINITY, f32::min)
@@ -275,10 +281,11 @@ pub fn choose(
         })
         .collect();
     let Some(chosen) = draw(&weights, rng) else {
-        let best = scored
+        let best = scores
             .iter()
-            .min_by(|a, b| (a.penetration_depth + a.contact).total_cmp(&(b.penetration_depth + b.contact)))
-            .map(|s| format!("{} points inside, contact {:.2} m", s.penetration_count, s.contact))
+            .zip(&scored)
+            .min_by(|a, b| (a.1.penetration_depth + a.1.contact).total_cmp(&(b.1.penetration_depth + b.1.contact)))
+            .map(|(s, c)| format!("{} points inside, {:.2} m deep, contact {:.2} m", c.penetration_count, s.max_depth, c.contact))
             .unwrap_or_default();
         return Err(AnchorError::NothingFits { best });
     };

@@ -2,8 +2,11 @@
 //! optimiser they share.
 
 pub mod anchor;
+pub mod crowd;
 pub mod lbfgs;
 pub mod mapper;
+pub mod networks;
 pub mod path;
+pub mod program;
 pub mod refine;
 pub mod steps;

@@ -1,0 +1,106 @@
+//! Metrics of generated motion and anchors on the full body mesh (as the paper evaluates on SMPL-X
+//! vertices), and the table the CLI prints.
+
+use serde::Serialize;
+
+use super::metrics;
+use crate::body::{BodyModel, NET_JOINTS, Pose, rot6d, skin_cpu};
+use crate::motion::feet;
+use crate::scene::SceneAnalysis;
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct BodyMetrics {
+    pub non_collision: f32,
+    pub contact: f32,
+    pub frames: usize,
+}
+
+/// Non-collision and contact averaged over `poses` (every `stride`-th), from the SDF at all vertices.
+pub fn body_metrics(model: &BodyModel, analysis: &SceneAnalysis, poses: &[Pose], stride: usize) -> BodyMetrics {
+    let chosen: Vec<&Pose> = poses.iter().step_by(stride.max(1)).collect();
+    if chosen.is_empty() {
+        return BodyMetrics::default();
+    }
+    let per: Vec<(f32, f32)> = crate::par::map(&chosen, |p| {
+        let (verts, _) = skin_cpu(model, &model.skeleton.skin_matrices(p));
+        let sdf: Vec<f32> = verts.iter().map(|v| analysis.sdf.sample(*v)).collect();
+        (metrics::non_collision(&sdf), metrics::contact(&sdf))
+    });
+    let n = per.len() as f32;
+    BodyMetrics {
+        non_collision: per.iter().map(|x| x.0).sum::<f32>() / n,
+        contact: per.iter().map(|x| x.1).sum::<f32>() / n,
+        frames: per.len(),
+    }
+}
+
+/// Foot skating (cm per frame at 30 fps, feet within 5 cm of the floor) of a motion in a scene.
+pub fn foot_skating(model: &BodyModel, analysis: &SceneAnalysis, poses: &[Pose]) -> f32 {
+    let mut tracks = feet::canonical(&model.skeleton, poses);
+    for h in &mut tracks.planted_height {
+        *h += analysis.floor.height;
+    }
+    tracks.skating_cm_per_frame().0
+}
+
+/// The pose vector anchor diversity clusters: the 25 network joints' 6D rotations (heading removed)
+/// and the root height.
+pub fn pose_vector(pose: &Pose) -> Vec<f32> {
+    let p = pose.with_heading(0.0);
+    let mut v: Vec<f32> = NET_JOINTS.iter().flat_map(|&j| rot6d::from_quat(p.rotations[j])).collect();
+    v.push(p.root.y);
+    v
+}
+
+/// Joint positions of the network joints per frame (APD's input).
+pub fn joint_tracks(model: &BodyModel, poses: &[Pose]) -> Vec<Vec<glam::Vec3>> {
+    poses
+        .iter()
+        .map(|p| {
+            let j = model.skeleton.joint_positions(p);
+            NET_JOINTS.iter().map(|&k| j[k]).collect()
+        })
+        .collect()
+}
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct ProgramMetrics {
+    pub takes: usize,
+    pub steps_reached: f32,
+    pub anchors: BodyMetrics,
+    pub motion_raw: BodyMetrics,
+    pub motion_refined: BodyMetrics,
+    pub skating_raw: f32,
+    pub skating_refined: f32,
+    pub apd: f32,
+    pub anchor_entropy: f32,
+    pub anchor_cluster_distance: f32,
+    /// Mean seconds per stage over the takes.
+    pub timings: Vec<(String, f64)>,
+    pub seconds_per_take: f64,
+}
+
+impl ProgramMetrics {
+    pub fn table(&self) -> String {
+        let mut t = String::from("| metric | value |\n|---|---:|\n");
+        let mut row = |k: &str, v: String| t.push_str(&format!("| {k} | {v} |\n"));
+        row("takes", self.takes.to_string());
+        row("steps reached", format!("{:.1}%", self.steps_reached * 100.0));
+        row("anchor non-collision", format!("{:.4}", self.anchors.non_collision));
+        row("anchor contact", format!("{:.4}", self.anchors.contact));
+        row("motion non-collision w/o opt", format!("{:.4}", self.motion_raw.non_collision));
+        row("motion non-collision w/ opt", format!("{:.4}", self.motion_refined.non_collision));
+        row("motion contact w/o opt", format!("{:.4}", self.motion_raw.contact));
+        row("motion contact w/ opt", format!("{:.4}", self.motion_refined.contact));
+        row("foot skating w/o opt (cm/frame)", format!("{:.3}", self.skating_raw));
+        row("foot skating w/ opt (cm/frame)", format!("{:.3}", self.skating_refined));
+        row("APD (m)", format!("{:.3}", self.apd));
+        row("anchor entropy (max ln 20 = 3.00)", format!("{:.3}", self.anchor_entropy));
+        row("anchor cluster distance", format!("{:.3}", self.anchor_cluster_distance));
+        for (s, v) in &self.timings {
+            row(&format!("time: {s} (s)"), format!("{v:.3}"));
+        }
+        row("time per take (s)", format!("{:.2}", self.seconds_per_take));
+        t
+    }
+}

@@ -1,0 +1,45 @@
+//! Errors of the inference layer: each names the model file, the tensor and what was expected.
+
+use thiserror::Error;
+
+#[derive(Debug, Error)]
+pub enum NnError {
+    #[error("{path}: {source}")]
+    Io { path: String, source: std::io::Error },
+
+    #[error("model card {file}: {message}")]
+    Card { file: String, message: String },
+
+    #[error("{file}: sha256 is {found}, the model card says {expected}; re-export the model or fix the card")]
+    Sha256 { file: String, expected: String, found: String },
+
+    #[error("{file}: {kind} tensors differ from the model card: card has [{expected}], file has [{found}]")]
+    TensorNames { file: String, kind: &'static str, expected: String, found: String },
+
+    #[error("{file}: {kind} `{tensor}` has shape {found}, the model card says {expected}")]
+    TensorShape { file: String, kind: &'static str, tensor: String, expected: String, found: String },
+
+    #[error("{file}: {kind} `{tensor}` is {found}, the model card says {expected}; only float32 is supported")]
+    TensorType { file: String, kind: &'static str, tensor: String, expected: String, found: String },
+
+    #[error("{file}: not a model {backend} can load: {message}")]
+    Onnx { file: String, backend: &'static str, message: String },
+
+    #[error("{file}: inputs do not match the model: {message}")]
+    Inputs { file: String, message: String },
+
+    #[error("{file}: {backend} failed to run: {message}")]
+    Run { file: String, backend: &'static str, message: String },
+
+    #[error("tensor of shape {shape:?} needs {expected} values, got {found}")]
+    TensorData { shape: Vec<usize>, expected: usize, found: usize },
+
+    #[error("{backend} is not available: {reason}")]
+    Unavailable { backend: &'static str, reason: String },
+
+    #[error("golden vectors {file}: {message}")]
+    Golden { file: String, message: String },
+
+    #[error("model `{name}` is not bundled in this build (bundled: [{available}]); export it into models/ and rebuild")]
+    NotBundled { name: String, available: String },
+}

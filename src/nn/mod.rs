@@ -1,0 +1,212 @@
+//! ONNX inference behind one small interface: a model card, a [`Model`] that checks the card against
+//! the file at load, and [`Tensor`]s of f32 in and out.
+//!
+//! Two runtimes: ONNX Runtime (`ort`, native only, loaded at run time) and tract (pure Rust, native
+//! and wasm32). [`Backend::default_native`] takes ONNX Runtime when its library loads (1.1-1.4x
+//! faster than tract on every model here, one thread each), else tract.
+//!
+//! Checks: `cargo test --test nn` (golden vectors of every card in `models/` and
+//! `tests/fixtures/nn/`, on both runtimes), `cargo bench --bench nn`, and tract in wasm32 under node:
+//! `tools/nn-wasm-bench/run.sh`.
+
+mod bundle;
+mod card;
+mod error;
+mod golden;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod ort_backend;
+mod signature;
+mod tensor;
+mod tract_backend;
+
+pub use bundle::{bundled, bundled_names};
+pub use card::{Dim, ModelCard, TensorSpec, sha256_hex};
+pub use error::NnError;
+pub use golden::{GoldenCase, parse_golden};
+pub use tensor::Tensor;
+
+#[cfg(not(target_arch = "wasm32"))]
+use ort_backend::OrtModel;
+use tract_backend::TractModel;
+
+/// Which runtime executes a model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Backend {
+    Tract,
+    Ort,
+}
+
+impl Backend {
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::Tract => "tract",
+            Backend::Ort => "ONNX Runtime",
+        }
+    }
+
+    /// ONNX Runtime when its library loads (faster on the transformer decoders), else tract; tract
+    /// on wasm32, where `ort` does not build.
+    pub fn default_native() -> Backend {
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            if ort_backend::is_available() {
+                return Backend::Ort;
+            }
+            static NOTE: std::sync::Once = std::sync::Once::new();
+            NOTE.call_once(|| {
+                let reason = ort_backend::unavailable_reason().unwrap_or_default();
+                log::info!("nn: using tract, ONNX Runtime is not available ({reason})");
+            });
+        }
+        Backend::Tract
+    }
+
+    /// The backends that can run in this process.
+    pub fn available() -> Vec<Backend> {
+        #[cfg(not(target_arch = "wasm32"))]
+        if ort_backend::is_available() {
+            return vec![Backend::Tract, Backend::Ort];
+        }
+        vec![Backend::Tract]
+    }
+}
+
+enum Runner {
+    Tract(TractModel),
+    #[cfg(not(target_arch = "wasm32"))]
+    Ort(OrtModel),
+}
+
+/// A loaded network whose graph matched its card.
+pub struct Model {
+    card: ModelCard,
+    runner: Runner,
+}
+
+impl Model {
+    /// Loads `onnx` on `backend` after checking it against `card`: sha256 (when the card has one),
+    /// then input and output names, shapes and types.
+    pub fn load(onnx: &[u8], card: ModelCard, backend: Backend) -> Result<Model, NnError> {
+        card.check_sha256(onnx)?;
+        let file = card.onnx_file();
+        let (runner, sig) = match backend {
+            Backend::Tract => {
+                let (m, sig) = TractModel::load(onnx, &card)?;
+                (Runner::Tract(m), sig)
+            }
+            #[cfg(not(target_arch = "wasm32"))]
+            Backend::Ort => {
+                let (m, sig) = OrtModel::load(onnx, &file)?;
+                (Runner::Ort(m), sig)
+            }
+            #[cfg(target_arch = "wasm32")]
+            Backend::Ort => {
+                let reason = format!("{file}: ONNX Runtime is not built for wasm32; use Backend::Tract");
+                return Err(NnError::Unavailable { backend: "ONNX Runtime", reason });
+            }
+        };
+        signature::check(&card, &sig)?;
+        Ok(Model { card, runner })
+    }
+
+    /// Loads `<dir>/<name>.json` and the ONNX file it names.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn from_dir(dir: &std::path::Path, name: &str, backend: Backend) -> Result<Model, NnError> {
+        let read = |path: std::path::PathBuf| {
+            std::fs::read(&path).map_err(|source| NnError::Io { path: path.display().to_string(), source })
+        };
+        let card_path = dir.join(format!("{name}.json"));
+        let text = read(card_path.clone())?;
+        let text = String::from_utf8_lossy(&text);
+        let card = ModelCard::from_json(&text, &card_path.display().to_string())?;
+        let onnx = read(dir.join(card.onnx_file()))?;
+        Model::load(&onnx, card, backend)
+    }
+
+    /// A model compiled into this build (wasm32; see [`bundled`]).
+    pub fn bundled(name: &str, backend: Backend) -> Result<Model, NnError> {
+        let (onnx, card_json) = bundled(name)?;
+        let card = ModelCard::from_json(card_json, &format!("{name}.json (bundled)"))?;
+        Model::load(onnx, card, backend)
+    }
+
+    /// The app's one way to get a network: bundled on the web, from [`models_dir`] natively.
+    pub fn named(name: &str, backend: Backend) -> Result<Model, NnError> {
+        #[cfg(target_arch = "wasm32")]
+        return Model::bundled(name, backend);
+        #[cfg(not(target_arch = "wasm32"))]
+        Model::from_dir(&models_dir(), name, backend)
+    }
+
+    pub fn card(&self) -> &ModelCard {
+        &self.card
+    }
+
+    pub fn backend(&self) -> Backend {
+        match self.runner {
+            Runner::Tract(_) => Backend::Tract,
+            #[cfg(not(target_arch = "wasm32"))]
+            Runner::Ort(_) => Backend::Ort,
+        }
+    }
+
+    /// Runs the network. Every card input must be given once, by name, with a shape the card allows;
+    /// the outputs come back in the card's order.
+    pub fn run(&self, inputs: &[(&str, Tensor)]) -> Result<Vec<Tensor>, NnError> {
+        let file = self.card.onnx_file();
+        let bad = |message: String| NnError::Inputs { file: file.clone(), message };
+        for (name, t) in inputs {
+            let Some(spec) = self.card.input(name) else {
+                let known: Vec<&str> = self.card.inputs.iter().map(|s| s.name.as_str()).collect();
+                return Err(bad(format!("unknown input `{name}` (inputs: {})", known.join(", "))));
+            };
+            t.check_len()?;
+            if !spec.accepts(&t.shape) {
+                return Err(bad(format!("`{name}` has shape {:?}, the card says {}", t.shape, spec.shape_text())));
+            }
+        }
+        let graph_inputs = match &self.runner {
+            Runner::Tract(m) => m.input_names(),
+            #[cfg(not(target_arch = "wasm32"))]
+            Runner::Ort(m) => m.input_names(),
+        };
+        let mut ordered = Vec::with_capacity(graph_inputs.len());
+        for name in graph_inputs {
+            let mut given = inputs.iter().filter(|(n, _)| n == name);
+            let Some((_, t)) = given.next() else { return Err(bad(format!("missing input `{name}`"))) };
+            if given.next().is_some() {
+                return Err(bad(format!("input `{name}` given twice")));
+            }
+            ordered.push(t);
+        }
+        let (outputs, names) = match &self.runner {
+            Runner::Tract(m) => (m.run(&ordered, &file)?, m.output_names()),
+            #[cfg(not(target_arch = "wasm32"))]
+            Runner::Ort(m) => (m.run(&ordered, &file)?, m.output_names()),
+        };
+        // Card order, which the load-time check guarantees is a permutation of the graph's.
+        let mut by_name: Vec<(String, Tensor)> = names.iter().cloned().zip(outputs).collect();
+        let mut out = Vec::with_capacity(self.card.outputs.len());
+        for spec in &self.card.outputs {
+            let Some(ix) = by_name.iter().position(|(n, _)| *n == spec.name) else {
+                return Err(NnError::Run {
+                    file,
+                    backend: self.backend().name(),
+                    message: format!("no output `{}`", spec.name),
+                });
+            };
+            out.push(by_name.swap_remove(ix).1);
+        }
+        Ok(out)
+    }
+}
+
+/// Where `Model::named` looks natively: `SCENEWALK_MODELS_DIR`, else `./models`, else the checkout's.
+#[cfg(not(target_arch = "wasm32"))]
+pub fn models_dir() -> std::path::PathBuf {
+    if let Some(dir) = std::env::var_os("SCENEWALK_MODELS_DIR").filter(|d| !d.is_empty()) {
+        return dir.into();
+    }
+    let local = std::path::PathBuf::from("models");
+    if local.is_dir() { local } else { std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models") }
+}

@@ -1,0 +1,189 @@
+//! The four trained decoders (models/*.onnx with their cards) behind typed calls: tensors in the
+//! layouts the model cards name, converted from and to poses here and nowhere else.
+
+use glam::{Quat, Vec3};
+use rand::Rng;
+
+use crate::body::{JOINT_COUNT, NET_JOINTS, Pose, rot6d};
+use crate::motion::clip::Action;
+use crate::nn::{Backend, Model, NnError, Tensor};
+
+pub const LATENT: usize = 32;
+/// Frames the motion decoder makes after its start anchor.
+pub const PIECE_FRAMES: usize = 60;
+const FRAME_DIM: usize = 153;
+pub const CONTEXT_POINTS: usize = 2048;
+
+pub struct Networks {
+    pose: Model,
+    place: Model,
+    mapper: Model,
+    motion: Model,
+}
+
+/// A standard normal latent vector (Box-Muller on the seeded stream).
+pub fn latent(rng: &mut impl Rng) -> [f32; LATENT] {
+    std::array::from_fn(|_| {
+        let (u, v): (f32, f32) = (rng.random::<f32>().max(1e-7), rng.random());
+        (-2.0 * u.ln()).sqrt() * (std::f32::consts::TAU * v).cos()
+    })
+}
+
+fn batch_of(model: &Model, input: &str) -> usize {
+    model.card().input(input).and_then(|s| s.fixed_shape()).and_then(|s| s.first().copied()).unwrap_or(1)
+}
+
+fn pose_from(rot: &[f32], root_height: f32) -> Pose {
+    let mut rotations = vec![Quat::IDENTITY; JOINT_COUNT];
+    for (k, &j) in NET_JOINTS.iter().enumerate() {
+        let r: [f32; 6] = rot[k * 6..k * 6 + 6].try_into().unwrap_or([1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+        rotations[j] = rot6d::to_quat(&r);
+    }
+    Pose { root: Vec3::new(0.0, root_height, 0.0), rotations }
+}
+
+fn rot_rows(pose: &Pose) -> Vec<f32> {
+    NET_JOINTS.iter().flat_map(|&j| rot6d::from_quat(pose.rotations[j])).collect()
+}
+
+/// Runs `model` on `rows` of per-sample inputs, padding to its fixed batch; returns `count` rows of
+/// each output.
+fn run_batched(model: &Model, inputs: &[(&str, usize, Vec<f32>)], count: usize) -> Result<Vec<Vec<f32>>, NnError> {
+    let batch = batch_of(model, inputs[0].0);
+    let mut outputs: Vec<Vec<f32>> = Vec::new();
+    for start in (0..count).step_by(batch.max(1)) {
+        let n = batch.min(count - start);
+        let mut tensors = Vec::with_capacity(inputs.len());
+        for (name, width, data) in inputs {
+            let spec = model.card().input(name).and_then(|s| s.fixed_shape()).unwrap_or(vec![batch, *width]);
+            let mut chunk = vec![0.0; batch * width];
+            chunk[..n * width].copy_from_slice(&data[start * width..(start + n) * width]);
+            tensors.push((*name, Tensor::new(spec, chunk)?));
+        }
+        let out = model.run(&tensors)?;
+        if outputs.is_empty() {
+            outputs = vec![Vec::new(); out.len()];
+        }
+        for (o, t) in outputs.iter_mut().zip(&out) {
+            let width = t.data.len() / batch;
+            o.extend_from_slice(&t.data[..n * width]);
+        }
+    }
+    Ok(outputs)
+}
+
+/// A placed candidate for the Place Refiner: where and how it faces, and its scene context.
+pub struct PlaceQuery<'a> {
+    pub pose: &'a Pose,
+    /// Scene points relative to (candidate x, floor, candidate z), turned by -candidate heading.
+    pub points: &'a [[f32; 3]],
+}
+
+impl Networks {
+    /// The four models from `models/` (natively) or the bundle (web), on `backend`.
+    pub fn load(backend: Backend) -> Result<Networks, NnError> {
+        Ok(Networks {
+            pose: Model::named("pose", backend)?,
+            place: Model::named("place_refiner", backend)?,
+            mapper: Model::named("mapper", backend)?,
+            motion: Model::named("motion", backend)?,
+        })
+    }
+
+    /// The pose model's action order (its card's `actions`).
+    fn actions(&self) -> Vec<String> {
+        let list = self.pose.card().extra.get("actions").and_then(|v| v.as_array()).cloned().unwrap_or_default();
+        list.iter().filter_map(|v| v.as_str().map(str::to_owned)).collect()
+    }
+
+    /// Poses for `action`, one per latent, heading-free (facing +Z) with the root over the origin.
+    pub fn sample_poses(&self, action: Action, zs: &[[f32; LATENT]]) -> Result<Vec<Pose>, NnError> {
+        let actions = self.actions();
+        let k = actions.iter().position(|a| a == action.name()).unwrap_or(action.index());
+        let width = actions.len().max(Action::ALL.len());
+        let mut onehot = vec![0.0; zs.len() * width];
+        for i in 0..zs.len() {
+            onehot[i * width + k] = 1.0;
+        }
+        let z: Vec<f32> = zs.iter().flatten().copied().collect();
+        let out = run_batched(&self.pose, &[("z", LATENT, z), ("action", width, onehot)], zs.len())?;
+        Ok((0..zs.len()).map(|i| pose_from(&out[0][i * 150..(i + 1) * 150], out[1][i])).collect())
+    }
+
+    /// Offsets (dx, dz in the candidate frame, dheading) for each query.
+    pub fn place_offsets(&self, queries: &[PlaceQuery], zs: &[[f32; LATENT]]) -> Result<Vec<[f32; 3]>, NnError> {
+        let n = queries.len();
+        let z: Vec<f32> = zs.iter().flatten().copied().collect();
+        let rot: Vec<f32> = queries.iter().flat_map(|q| rot_rows(&q.pose.with_heading(0.0))).collect();
+        let heights: Vec<f32> = queries.iter().map(|q| q.pose.root.y).collect();
+        // The card says how many context points the PointNet takes.
+        let count = self.place.card().input("points").and_then(|s| s.fixed_shape()).and_then(|s| s.get(1).copied()).unwrap_or(CONTEXT_POINTS);
+        let mut points = Vec::with_capacity(n * count * 3);
+        for q in queries {
+            for k in 0..count {
+                let p = q.points.get(k % q.points.len().max(1)).copied().unwrap_or([0.0; 3]);
+                points.extend_from_slice(&p);
+            }
+        }
+        let out = run_batched(
+            &self.place,
+            &[("z", LATENT, z), ("rot6d", 150, rot), ("root_height", 1, heights), ("points", count * 3, points)],
+            n,
+        )?;
+        Ok((0..n).map(|i| [out[0][i * 3], out[0][i * 3 + 1], out[0][i * 3 + 2]]).collect())
+    }
+
+    /// Moving-direction distributions (bins of direction01) for BPS features, one latent for all.
+    pub fn directions(&self, bps: &[f32], cells: usize, z: &[f32; LATENT]) -> Result<Vec<Vec<f32>>, NnError> {
+        let zs: Vec<f32> = (0..cells).flat_map(|_| z.iter().copied()).collect();
+        let width = bps.len() / cells.max(1);
+        let out = run_batched(&self.mapper, &[("z", LATENT, zs), ("bps", width, bps.to_vec())], cells)?;
+        let bins = out[0].len() / cells.max(1);
+        Ok(out[0].chunks(bins.max(1)).map(|c| c.to_vec()).collect())
+    }
+
+    /// 60 frames from `start` to `end` along `path` (per frame: position on the floor and
+    /// orientation, world), for latent `z`. Returns world poses.
+    pub fn motion(&self, start: &Pose, end: &Pose, path: &[(Vec3, f32)], z: &[f32; LATENT]) -> Result<Vec<Pose>, NnError> {
+        let h0 = start.heading();
+        let turn = Quat::from_rotation_y(-h0);
+        let origin = Vec3::new(start.root.x, 0.0, start.root.z);
+        let local = |p: Vec3| turn * (p - origin);
+        let feature = |pose: &Pose| {
+            let mut f = rot_rows(&pose.rotate_about_y(-h0));
+            let r = local(pose.root);
+            f.extend_from_slice(&[r.x, r.y, r.z]);
+            f
+        };
+        let mut s = feature(start);
+        s[150] = 0.0;
+        s[152] = 0.0;
+        let e = feature(end);
+        let mut p = Vec::with_capacity(PIECE_FRAMES * 4);
+        for k in 0..PIECE_FRAMES {
+            let (pos, o) = path.get(k).copied().unwrap_or((end.root, end.heading()));
+            let q = local(pos);
+            let o = o - h0;
+            p.extend_from_slice(&[q.x, q.z, o.sin(), o.cos()]);
+        }
+        let out = run_batched(
+            &self.motion,
+            &[("z", LATENT, z.to_vec()), ("start", FRAME_DIM, s), ("end", FRAME_DIM, e), ("path", PIECE_FRAMES * 4, p)],
+            1,
+        )?;
+        let back = Quat::from_rotation_y(h0);
+        Ok(out[0]
+            .chunks(FRAME_DIM)
+            .take(PIECE_FRAMES)
+            .map(|f| {
+                let mut pose = pose_from(&f[..150], 0.0).rotate_about_y(h0);
+                pose.root = back * Vec3::new(f[150], f[151], f[152]) + origin;
+                pose
+            })
+            .collect())
+    }
+
+    pub fn mapper_bins(&self) -> usize {
+        self.mapper.card().outputs.first().and_then(|o| o.fixed_shape()).and_then(|s| s.get(1).copied()).unwrap_or(16)
+    }
+}

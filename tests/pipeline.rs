@@ -1,0 +1,77 @@
+//! The whole pipeline from the CLI on the default scene: a 3-step program reaches every anchor,
+//! bodies stay out of the furniture and touch what they use, nothing is NaN, the same seed gives the
+//! same bytes; bad programs are errors that name the step, never panics.
+
+use std::process::Command;
+
+fn scenewalk(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_scenewalk")).args(args).output().expect("run scenewalk")
+}
+
+const PROGRAM: &str = "sit@sofa_1; lie@bed_1; stand@table_1";
+/// Floors for the default scene (stated in the README): anchors are placed by scoring and L-BFGS, so
+/// their bodies stay nearly out of the scene and touch it; the motion between them walks free floor.
+const ANCHOR_NON_COLLISION: f64 = 0.95;
+const ANCHOR_CONTACT: f64 = 0.99;
+const MOTION_NON_COLLISION: f64 = 0.90;
+
+fn models_present() -> bool {
+    let ok = ["pose", "place_refiner", "mapper", "motion"]
+        .iter()
+        .all(|m| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(format!("{m}.onnx")).is_file());
+    if !ok {
+        eprintln!("note: models/*.onnx missing; pipeline test skipped");
+    }
+    ok
+}
+
+#[test]
+fn a_three_step_program_reaches_every_anchor_deterministically() {
+    if !models_present() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("scenewalk-pipeline-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("result.json");
+    let out = scenewalk(&["generate", "--program", PROGRAM, "--seed", "3", "--out", json.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let steps = v["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 3);
+    for s in steps {
+        assert!(s["reached"].as_bool().unwrap(), "step not reached: {s}");
+    }
+    assert_eq!(v["any_nan"], false);
+    let a = &v["anchor_metrics"];
+    assert!(a["non_collision"].as_f64().unwrap() >= ANCHOR_NON_COLLISION, "anchors: {a}");
+    assert!(a["contact"].as_f64().unwrap() >= ANCHOR_CONTACT, "anchors: {a}");
+    let m = &v["motion_refined"];
+    assert!(m["non_collision"].as_f64().unwrap() >= MOTION_NON_COLLISION, "motion: {m}");
+    assert!(v["frames"].as_u64().unwrap() > 100);
+
+    let bvh = |name: &str| {
+        let p = dir.join(name);
+        let out = scenewalk(&["generate", "--program", PROGRAM, "--seed", "3", "--out", p.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        std::fs::read(p).unwrap()
+    };
+    assert_eq!(bvh("a.bvh"), bvh("b.bvh"), "same seed, same motion");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_programs_are_clear_errors() {
+    for (program, expect) in [
+        ("fly@bed_1", "unknown action `fly`"),
+        ("sit@sofa_1; sit@spaceship", "step 2"),
+        ("lie@table_1", "does not afford lie"),
+        ("stand@(1,)", "is not a target"),
+        ("", "program is empty"),
+    ] {
+        let out = scenewalk(&["generate", "--program", program, "--out", "/tmp/never.json"]);
+        assert!(!out.status.success(), "{program} should fail");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(expect), "{program}: {err}");
+        assert!(!err.contains("panicked"), "{program}: {err}");
+    }
+}
