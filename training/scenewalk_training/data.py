@@ -1,0 +1,243 @@
+"""Loading the dataset folder (`scenewalk dataset build`), features, windows and candidates.
+
+Conventions (the model cards repeat them):
+- Pose feature (pose CVAE, place refiner): 151 values = the 25 x 6 local 6D rotations with the root's
+  heading removed (root rotation turned by -heading about Y, so the body faces +Z), then the root
+  height above the floor. Normalised by mean/std computed here over the training split.
+- Motion frame feature (motion CVAE): 153 values = the 25 x 6 6D rotations in the window's canonical
+  frame (start root at the origin, start heading 0), then the root position (x, y, z) in that frame.
+- Place refiner candidates: 0.2 m floor grid (cell centres at (i + 0.5) * 0.2 in world x and z), 8
+  headings k * pi / 4. A training pose gets one of the 4 cell centres around it (the 2 x 2 block of
+  cells whose centres enclose the root) and one of the 2 headings that bracket its heading; the target
+  is the offset (dx, dz in the candidate's frame, dheading). Context points go into the candidate's
+  frame: relative to (candidate x, floor, candidate z), turned by -candidate heading about Y; 512 of
+  the 2048 stored points per sample, redrawn every epoch (PointNet cost on 2 CPU cores).
+- Mapper: K = 16 direction bins over direction01 = (atan2(dx, dz) + pi) / (2 pi), bin k centred at
+  (k + 0.5) / K.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from .skeleton import Skeleton, heading_of_6d, rotate_6d_about_y, rotate_vec_about_y, wrap_angle
+
+SPLITS = {"train": 0, "val": 1, "test": 2}
+POSE_DIM = 151
+MOTION_FRAME_DIM = 153
+WINDOW = 61  # M = 60 synthesised frames after the start anchor
+CELL = 0.2
+HEADINGS = 8
+MAPPER_BINS = 16
+FLOOR_Y = 0.0  # procedural rooms of the dataset have their floor at y = 0
+
+
+def _npy(path: Path, mmap: bool = False) -> np.ndarray:
+    return np.load(path, mmap_mode="r" if mmap else None)
+
+
+@dataclass
+class Stats:
+    mean: np.ndarray
+    std: np.ndarray
+
+    @staticmethod
+    def of(x: np.ndarray, floor: float = 1e-3) -> "Stats":
+        x = x.reshape(-1, x.shape[-1]).astype(np.float64)
+        return Stats(x.mean(0).astype(np.float32), np.maximum(x.std(0), floor).astype(np.float32))
+
+    def to_dict(self) -> dict:
+        return {"mean": [float(v) for v in self.mean], "std": [float(v) for v in self.std]}
+
+    @staticmethod
+    def from_dict(d: dict) -> "Stats":
+        return Stats(np.asarray(d["mean"], np.float32), np.asarray(d["std"], np.float32))
+
+
+def canonical_pose_features(rot6d: np.ndarray, root: np.ndarray) -> np.ndarray:
+    """rot6d [N, 25, 6], root [N, 4] (x, y, z, heading) -> [N, 151] heading-free pose feature."""
+    r = torch.from_numpy(np.ascontiguousarray(rot6d, dtype=np.float32)).clone()
+    h = torch.from_numpy(np.ascontiguousarray(root[:, 3], dtype=np.float32))
+    r[:, 0] = rotate_6d_about_y(r[:, 0], -h)
+    height = torch.from_numpy(np.ascontiguousarray(root[:, 1:2], dtype=np.float32)) - FLOOR_Y
+    return torch.cat([r.reshape(len(r), -1), height], dim=1).numpy()
+
+
+class Dataset:
+    """The dataset folder; arrays load lazily."""
+
+    def __init__(self, root: str | Path):
+        self.root = Path(root)
+        if not (self.root / "skeleton.json").is_file():
+            raise FileNotFoundError(f"{self.root}/skeleton.json is missing: is this a dataset folder (scenewalk dataset build)?")
+        self.skeleton = Skeleton.load(self.root / "skeleton.json")
+        self._cache: dict[str, np.ndarray] = {}
+
+    def arr(self, name: str) -> np.ndarray:
+        if name not in self._cache:
+            self._cache[name] = _npy(self.root / name)
+        return self._cache[name]
+
+    def json(self, name: str):
+        return json.loads((self.root / name).read_text())
+
+    # --- frames (pose CVAE) --------------------------------------------------------------------
+    def frames(self, split: str) -> tuple[np.ndarray, np.ndarray]:
+        """Heading-free pose features [N, 151] and action labels [N] of one split."""
+        mask = self.arr("split.npy") == SPLITS[split]
+        feats = canonical_pose_features(self.arr("poses.npy")[mask], self.arr("root.npy")[mask])
+        return feats, self.arr("labels.npy")[mask].astype(np.int64)
+
+    # --- motion windows -------------------------------------------------------------------------
+    def window_starts(self, split: str, stride: int) -> np.ndarray:
+        """First frames of the 61-frame windows inside one clip of `split`, every `stride` frames."""
+        clip = self.arr("clip.npy")
+        split_ = self.arr("split.npy")
+        out = []
+        # Clip runs: contiguous frames with one clip index.
+        change = np.flatnonzero(np.diff(clip) != 0) + 1
+        bounds = np.concatenate([[0], change, [len(clip)]])
+        for a, b in zip(bounds[:-1], bounds[1:]):
+            if split_[a] != SPLITS[split] or b - a < WINDOW:
+                continue
+            out.extend(range(a, b - WINDOW + 1, stride))
+        return np.asarray(out, dtype=np.int64)
+
+    def windows(self, starts: np.ndarray) -> dict[str, torch.Tensor]:
+        """Windows in their canonical frame: frames [B, 61, 153], contacts [B, 61, 2], labels [B, 61]."""
+        idx = starts[:, None] + np.arange(WINDOW)[None, :]
+        return canonical_windows(self.arr("poses.npy")[idx], self.arr("root.npy")[idx], self.arr("contacts.npy")[idx], self.arr("labels.npy")[idx])
+
+    # --- placements (place refiner) -------------------------------------------------------------
+    def placements(self, split: str) -> dict[str, np.ndarray]:
+        rooms = {r["index"]: r["split"] for r in self.json("interaction/rooms.json")}
+        pl = self.json("interaction/placements.json")
+        mask = np.array([rooms[p["room"]] == split for p in pl], dtype=bool)
+        poses = self.arr("interaction/place_poses.npy")[mask]
+        root = self.arr("interaction/place_root.npy")[mask]
+        points = self.arr("interaction/place_points.npy")[mask]
+        actions = self.skeleton.actions
+        return {
+            "pose": canonical_pose_features(poses, root),
+            "root": root.astype(np.float32),
+            "points": points.astype(np.float32),
+            "action": np.array([actions.index(p["action"]) for p in np.asarray(pl, dtype=object)[mask]], dtype=np.int64),
+        }
+
+    # --- pieces (mapper) ------------------------------------------------------------------------
+    def pieces(self, split: str) -> dict[str, np.ndarray]:
+        rooms = {r["index"]: r["split"] for r in self.json("interaction/rooms.json")}
+        traj = self.json("interaction/trajectories.json")
+        pieces = self.json("interaction/pieces.json")
+        mask = np.array([rooms[traj[p["trajectory"]]["room"]] == split for p in pieces], dtype=bool)
+        bps = self.arr("interaction/piece_bps.npy")[mask].astype(np.float32)
+        d = np.array([p["direction01"] for p in pieces], dtype=np.float32)[mask]
+        return {"bps": bps, "direction01": d}
+
+
+def canonical_windows(poses: np.ndarray, root: np.ndarray, contacts: np.ndarray, labels: np.ndarray) -> dict[str, torch.Tensor]:
+    """poses [B, T, 25, 6], root [B, T, 4] -> frames [B, T, 153] in the frame of each window's first frame."""
+    p = torch.from_numpy(np.ascontiguousarray(poses, dtype=np.float32))
+    r = torch.from_numpy(np.ascontiguousarray(root, dtype=np.float32))
+    h0 = r[:, 0, 3]  # [B]
+    B, T = r.shape[:2]
+    turn = (-h0)[:, None].expand(B, T)
+    root_rot = rotate_6d_about_y(p[:, :, 0], turn)
+    p = torch.cat([root_rot.unsqueeze(2), p[:, :, 1:]], dim=2)
+    pos = r[:, :, :3] - torch.stack([r[:, 0, 0], torch.zeros_like(h0), r[:, 0, 2]], -1)[:, None, :]
+    pos = rotate_vec_about_y(pos, turn)
+    frames = torch.cat([p.reshape(B, T, -1), pos], dim=-1)
+    return {
+        "frames": frames,
+        "contacts": torch.from_numpy(np.ascontiguousarray(contacts, dtype=np.float32)),
+        "labels": torch.from_numpy(np.ascontiguousarray(labels, dtype=np.int64)),
+    }
+
+
+def straight_path(frames: torch.Tensor) -> torch.Tensor:
+    """The planned path used in training (supplement 1.2): the straight line from the first to the last
+    frame's root, per synthesised frame t = 1..60: (x, z, sin o, cos o) in the canonical frame, with
+    o the line's direction atan2(dx, dz); where the root moves under 0.2 m the orientation follows the
+    heading interpolated linearly (shortest way) from the start to the end anchor instead."""
+    B, T, _ = frames.shape
+    start, end = frames[:, 0, 150:153], frames[:, -1, 150:153]
+    s = torch.linspace(0, 1, T, dtype=frames.dtype)[1:]  # [60]
+    xz0 = start[:, [0, 2]]
+    xz1 = end[:, [0, 2]]
+    xz = xz0[:, None, :] + (xz1 - xz0)[:, None, :] * s[None, :, None]
+    d = xz1 - xz0
+    line = torch.atan2(d[:, 0], d[:, 1])
+    h0 = heading_of_6d(frames[:, 0, 0:6])
+    h1 = heading_of_6d(frames[:, -1, 0:6])
+    interp = h0[:, None] + wrap_angle(h1 - h0)[:, None] * s[None, :]
+    moving = (d.norm(dim=-1) >= 0.2)[:, None]
+    o = torch.where(moving, line[:, None].expand(B, T - 1), interp)
+    return torch.stack([xz[..., 0], xz[..., 1], torch.sin(o), torch.cos(o)], dim=-1)
+
+
+# --- place refiner candidates ------------------------------------------------------------------
+
+def draw_candidates(root: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """One candidate per pose: (x, z) of one of the 4 cell centres around the root, and the heading of
+    one of the 2 grid headings that bracket the root's heading. Returns cand [N, 3] (x, z, heading) and
+    target [N, 3] (dx, dz in the candidate's frame, dheading)."""
+    x, z, h = root[:, 0], root[:, 2], root[:, 3]
+    # Cell centres at (i + 0.5) * CELL: the lower-left centre of the enclosing 2 x 2 block.
+    i0 = np.floor(x / CELL - 0.5)
+    j0 = np.floor(z / CELL - 0.5)
+    di = rng.integers(0, 2, size=len(x))
+    dj = rng.integers(0, 2, size=len(x))
+    cx = (i0 + di + 0.5) * CELL
+    cz = (j0 + dj + 0.5) * CELL
+    step = 2 * np.pi / HEADINGS
+    k0 = np.floor(h / step)
+    ch = wrap_angle((k0 + rng.integers(0, 2, size=len(x))) * step)
+    dxw, dzw = x - cx, z - cz
+    c, s = np.cos(-ch), np.sin(-ch)
+    # R_y(a) (x, z) = (c x + s z, -s x + c z)
+    dx = c * dxw + s * dzw
+    dz = -s * dxw + c * dzw
+    dh = wrap_angle(h - ch)
+    cand = np.stack([cx, cz, ch], 1).astype(np.float32)
+    return cand, np.stack([dx, dz, dh], 1).astype(np.float32)
+
+
+def subsample_points(points: np.ndarray, n: int, rng: np.random.Generator) -> np.ndarray:
+    """[N, P, 3] -> [N, n, 3]: n of each sample's points drawn without replacement (with, when P < n)."""
+    N, P, _ = points.shape
+    if P >= n:
+        idx = np.argsort(rng.random((N, P)), axis=1)[:, :n]
+    else:
+        idx = rng.integers(0, P, size=(N, n))
+    return np.take_along_axis(points, idx[..., None], axis=1)
+
+
+def points_in_candidate_frame(points: np.ndarray, root: np.ndarray, cand: np.ndarray) -> np.ndarray:
+    """points [N, P, 3] relative to (root x, floor, root z), world axes -> relative to (cand x, floor,
+    cand z), turned by -cand heading about Y."""
+    shift = np.stack([root[:, 0] - cand[:, 0], np.zeros(len(root)), root[:, 2] - cand[:, 1]], 1)[:, None, :]
+    p = points + shift.astype(np.float32)
+    c, s = np.cos(-cand[:, 2])[:, None], np.sin(-cand[:, 2])[:, None]
+    out = np.empty_like(p)
+    out[..., 0] = c * p[..., 0] + s * p[..., 2]
+    out[..., 1] = p[..., 1]
+    out[..., 2] = -s * p[..., 0] + c * p[..., 2]
+    return out
+
+
+def direction_bins(k: int = MAPPER_BINS) -> np.ndarray:
+    """Bin centres in direction01 units and their angles atan2(dx, dz) = 2 pi d - pi."""
+    return (np.arange(k) + 0.5) / k
+
+
+def soft_direction_target(d01: torch.Tensor, k: int = MAPPER_BINS, kappa: float = 8.0) -> torch.Tensor:
+    """A von Mises-smoothed one-hot over the K bins (for the auxiliary cross-entropy)."""
+    centres = torch.as_tensor(direction_bins(k), dtype=d01.dtype)
+    logits = kappa * torch.cos(2 * math.pi * (centres[None, :] - d01[:, None]))
+    return torch.softmax(logits, dim=-1)

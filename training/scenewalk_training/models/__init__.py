@@ -1,0 +1,8 @@
+"""The four networks."""
+
+from .mapper import Mapper, MapperDecoderExport
+from .motion_cvae import MotionCVAE, MotionDecoderExport
+from .place_refiner import PlaceRefiner, PlaceRefinerExport
+from .pose_cvae import PoseCVAE, PoseDecoderExport
+
+__all__ = ["Mapper", "MapperDecoderExport", "MotionCVAE", "MotionDecoderExport", "PlaceRefiner", "PlaceRefinerExport", "PoseCVAE", "PoseDecoderExport"]

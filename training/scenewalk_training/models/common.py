@@ -1,0 +1,51 @@
+"""Building blocks shared by the four networks."""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from torch import nn
+
+HIDDEN = 256
+LATENT = 32
+
+
+def mlp2(dim: int = HIDDEN, dropout: float = 0.0) -> nn.Sequential:
+    """The supplement's two-layer MLP over 256-d features."""
+    layers: list[nn.Module] = [nn.Linear(dim, dim), nn.ReLU()]
+    if dropout > 0:
+        layers.append(nn.Dropout(dropout))
+    layers += [nn.Linear(dim, dim), nn.ReLU()]
+    return nn.Sequential(*layers)
+
+
+class GaussianHead(nn.Module):
+    """256-d feature -> mu, log sigma^2 of a 32-d Gaussian."""
+
+    def __init__(self, dim: int = HIDDEN, latent: int = LATENT):
+        super().__init__()
+        self.mu = nn.Linear(dim, latent)
+        self.logvar = nn.Linear(dim, latent)
+
+    def forward(self, h: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        return self.mu(h), self.logvar(h).clamp(-12.0, 8.0)
+
+
+def reparameterise(mu: torch.Tensor, logvar: torch.Tensor) -> torch.Tensor:
+    return mu + torch.randn_like(mu) * torch.exp(0.5 * logvar)
+
+
+def kl_divergence(mu: torch.Tensor, logvar: torch.Tensor) -> torch.Tensor:
+    """KL(N(mu, sigma) || N(0, I)) summed over the latent dimensions, averaged over the batch."""
+    return (-0.5 * (1 + logvar - mu.pow(2) - logvar.exp())).sum(-1).mean()
+
+
+def sinusoidal(n: int, dim: int) -> torch.Tensor:
+    """The Transformer's sinusoidal positional encoding, [n, dim]."""
+    pos = torch.arange(n, dtype=torch.float32)[:, None]
+    div = torch.exp(torch.arange(0, dim, 2, dtype=torch.float32) * (-math.log(10000.0) / dim))
+    pe = torch.zeros(n, dim)
+    pe[:, 0::2] = torch.sin(pos * div)
+    pe[:, 1::2] = torch.cos(pos * div)
+    return pe

@@ -1,0 +1,104 @@
+"""Fast unit tests of the training package: geometry, candidates, windows, metrics, reproducibility."""
+
+import math
+
+import numpy as np
+import torch
+
+from scenewalk_training import data as D
+from scenewalk_training import eval as V
+from scenewalk_training import train as T
+from scenewalk_training.skeleton import ForwardKinematics, heading_of_6d, matrix_to_rot6d, rot6d_to_matrix, rot_y, rotate_6d_about_y
+
+
+def test_rot6d_round_trip_and_heading():
+    h = torch.linspace(-3.0, 3.0, 7)
+    m = rot_y(h)
+    r6 = matrix_to_rot6d(m)
+    assert torch.allclose(rot6d_to_matrix(r6), m, atol=1e-6)
+    assert torch.allclose(heading_of_6d(r6), h, atol=1e-5)
+    # turning by -h removes the heading
+    assert torch.allclose(heading_of_6d(rotate_6d_about_y(r6, -h)), torch.zeros(7), atol=1e-5)
+
+
+def test_fk_rest_pose_is_rest_positions(tiny_dataset):
+    ds = D.Dataset(tiny_dataset)
+    fk = ForwardKinematics(ds.skeleton)
+    ident = matrix_to_rot6d(torch.eye(3)).expand(1, 25, 6)
+    skel = ds.skeleton
+    root = torch.tensor([[0.0, skel.offsets[0][1], skel.offsets[0][2]]])
+    pos = fk(ident, root)[0].numpy()
+    rest = []
+    for j, off in enumerate(skel.offsets):
+        p = skel.parents[j]
+        rest.append(off if p < 0 else rest[p] + off)
+    assert np.abs(pos - np.asarray(rest)[skel.net_joints]).max() < 1e-6
+    # The dataset's joints.npy is FK of poses + root.
+    P, R, J = ds.arr("poses.npy"), ds.arr("root.npy"), ds.arr("joints.npy")
+    assert np.abs(fk(torch.from_numpy(P[:50]), torch.from_numpy(R[:50, :3])).numpy() - J[:50]).max() < 1e-5
+
+
+def test_candidates_recover_the_true_placement():
+    rng = np.random.default_rng(0)
+    root = np.stack([rng.uniform(-5, 5, 500), np.full(500, 0.9), rng.uniform(-5, 5, 500), rng.uniform(-math.pi, math.pi, 500)], 1).astype(np.float32)
+    cand, t = D.draw_candidates(root, rng)
+    assert np.abs(t[:, :2]).max() <= D.CELL * math.sqrt(2) + 1e-5
+    assert np.abs(t[:, 2]).max() <= math.pi / 4 + 1e-5
+    # candidate centres lie on the 0.2 m grid of cell centres
+    assert np.allclose(np.remainder(cand[:, :2] / D.CELL - 0.5 + 1e-4, 1.0), 1e-4, atol=1e-3)
+    # candidate + R_y(ch) (dx, 0, dz) = true root; ch + dh = true heading
+    c, s = np.cos(cand[:, 2]), np.sin(cand[:, 2])
+    x = cand[:, 0] + c * t[:, 0] + s * t[:, 1]
+    z = cand[:, 1] - s * t[:, 0] + c * t[:, 1]
+    assert np.abs(x - root[:, 0]).max() < 1e-4 and np.abs(z - root[:, 2]).max() < 1e-4
+    assert np.abs(D.wrap_angle(cand[:, 2] + t[:, 2] - root[:, 3])).max() < 1e-4
+    # a scene point keeps its world position through the candidate frame
+    pts = rng.uniform(-1, 1, size=(500, 4, 3)).astype(np.float32)
+    pc = D.points_in_candidate_frame(pts, root, cand)
+    wx = cand[:, None, 0] + c[:, None] * pc[..., 0] + s[:, None] * pc[..., 2]
+    wz = cand[:, None, 1] - s[:, None] * pc[..., 0] + c[:, None] * pc[..., 2]
+    assert np.abs(wx - (root[:, None, 0] + pts[..., 0])).max() < 1e-4
+    assert np.abs(wz - (root[:, None, 2] + pts[..., 2])).max() < 1e-4
+
+
+def test_windows_are_canonical_and_paths_straight(tiny_dataset):
+    ds = D.Dataset(tiny_dataset)
+    starts = ds.window_starts("train", 10)
+    assert len(starts) > 0
+    clip = ds.arr("clip.npy")
+    assert all(clip[s] == clip[s + D.WINDOW - 1] for s in starts)
+    w = ds.windows(starts[:4])["frames"]
+    assert w.shape == (4, D.WINDOW, D.MOTION_FRAME_DIM)
+    assert torch.allclose(w[:, 0, [150, 152]], torch.zeros(4, 2), atol=1e-5)
+    assert torch.allclose(heading_of_6d(w[:, 0, :6]), torch.zeros(4), atol=1e-4)
+    p = D.straight_path(w)
+    assert p.shape == (4, D.WINDOW - 1, 4)
+    assert torch.allclose(p[:, -1, :2], w[:, -1, [150, 152]], atol=1e-5)
+    assert torch.allclose(p[..., 2] ** 2 + p[..., 3] ** 2, torch.ones(4, 60), atol=1e-5)
+
+
+def test_motion_metrics_on_known_tracks():
+    planted = np.zeros(4)
+    j = np.zeros((1, 4, 25, 3))
+    j[0, :, :, 0] = np.array([0.0, 0.01, 0.02, 0.03])[:, None]
+    j[0, :, :, 1] = 0.01
+    cm, n = V.foot_skating_cm(j, planted)
+    assert abs(cm - 1.0) < 1e-6 and n == 12
+    j[0, :, :, 1] = 0.2
+    assert V.foot_skating_cm(j, planted) == (0.0, 0)
+    # constant velocity has no jitter; two identical samples have APD 0 and shifted ones their offset
+    assert V.jitter(np.cumsum(np.ones((1, 10, 25, 3)), axis=1)) < 1e-9
+    s = np.zeros((2, 5, 25, 3))
+    s[1] += 0.1 / math.sqrt(75)
+    assert abs(V.apd(s) - 0.1) < 1e-9
+
+
+def test_resume_reproduces_an_uninterrupted_run(tiny_dataset, tmp_path):
+    over = {"epoch_size": 64, "batch": 32}
+    a = T.train("pose", tiny_dataset, tmp_path / "a", 2, seed=3, overrides=over, log=lambda *_: None)
+    T.train("pose", tiny_dataset, tmp_path / "b", 1, seed=3, overrides=over, log=lambda *_: None)
+    b = T.train("pose", tiny_dataset, tmp_path / "b", 2, seed=3, resume=True, log=lambda *_: None)
+    assert a["epoch"] == b["epoch"] == 2
+    assert abs(a["train_loss"] - b["train_loss"]) < 1e-6 and abs(a["val_loss"] - b["val_loss"]) < 1e-6
+    lines = (tmp_path / "b" / "pose" / "log.csv").read_text().strip().splitlines()
+    assert len(lines) == 3  # header + 2 epochs
