@@ -7,6 +7,7 @@ mod loader;
 mod motion_file;
 mod panels;
 mod playback;
+mod program;
 mod viewport;
 
 use std::sync::Arc;
@@ -14,14 +15,14 @@ use std::sync::Arc;
 use glam::Vec3;
 
 use crate::{
-    body::{Pose, Skeleton},
     motion::clip::Clip,
-    render::{CharacterDraw, OrbitCamera, characters::PALETTE, viewport::ViewportResources},
+    render::{CharacterDraw, OrbitCamera, viewport::ViewportResources},
     scene::{AnalysisOptions, Scene, SceneAnalysis, procedural::Layout, units::FrameFix},
 };
 use clip_library::ClipLibrary;
 use loader::{LoadTask, SceneSource};
 use playback::Playback;
+use program::ProgramState;
 
 /// MSAA samples of the 3D viewport.
 const VIEWPORT_MSAA: u32 = 4;
@@ -56,6 +57,9 @@ pub struct SceneWalkApp {
     show_clips: bool,
     clip_filter: String,
     show_contacts: bool,
+    /// The characters' action programs, their takes and overlays.
+    program: ProgramState,
+    show_program: bool,
 }
 
 impl SceneWalkApp {
@@ -99,6 +103,8 @@ impl SceneWalkApp {
             show_clips: false,
             clip_filter: String::new(),
             show_contacts: true,
+            program: ProgramState::new(cc.egui_ctx.clone(), compute_gpu(cc)),
+            show_program: true,
         };
         app.load(source, None, &cc.egui_ctx);
         app
@@ -133,6 +139,7 @@ impl SceneWalkApp {
                 if new_file {
                     self.camera = OrbitCamera::framing(self.scene.bounds());
                 }
+                self.program.scene_changed();
                 let spot = self.character_spot();
                 if let Some(p) = &mut self.playback {
                     p.place(spot);
@@ -167,20 +174,22 @@ impl SceneWalkApp {
         }
     }
 
-    /// The characters of this frame: the room's one, playing the clip or standing at rest. None
-    /// until the analysis has found where it can stand.
-    fn characters(&self) -> Vec<CharacterDraw> {
-        if self.analysis.is_none() {
-            return Vec::new();
+    /// The characters of this frame: the program's cast, playing the take on screen or standing at
+    /// their starts; without a take the first one plays the browsed clip. None until the analysis has
+    /// found where they can stand.
+    fn characters(&mut self) -> Vec<CharacterDraw> {
+        let Some(analysis) = self.analysis.clone() else { return Vec::new() };
+        let mut cast = self.program.characters(&analysis, &self.scene);
+        if self.program.takes.viewed().is_none()
+            && let (Some(first), Some(p)) = (cast.first_mut(), &self.playback)
+            && let Some(pose) = p.pose()
+        {
+            first.pose = pose;
+            if self.show_contacts {
+                first.contacts = p.contacts();
+            }
         }
-        let spot = self.character_spot();
-        let played = self.playback.as_ref().and_then(|p| Some((p.pose()?, p.contacts())));
-        let (pose, contacts) = played.unwrap_or_else(|| (standing_at(spot), [false; 2]));
-        let mut c = CharacterDraw::new(pose, PALETTE[0]);
-        if self.show_contacts {
-            c.contacts = contacts;
-        }
-        vec![c]
+        cast
     }
 
     fn play(&mut self, clip: Arc<Clip>) {
@@ -227,12 +236,18 @@ impl eframe::App for SceneWalkApp {
                 ctx.request_repaint();
             }
         }
+        if self.program.update(dt / 1000.0) {
+            ctx.request_repaint();
+        }
 
         panels::menu_bar(self, ui);
         panels::status_bar(self, ui);
         panels::side_panel(self, ui);
         clip_browser::panel(self, ui);
+        program::panel::panel(self, ui);
         egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| viewport::show(self, ui));
+        program::pick_menu::show(self, &ctx);
+        program::metrics_panel::window(self, &ctx);
         if self.loading.is_some() {
             ctx.request_repaint();
         }
@@ -242,13 +257,6 @@ impl eframe::App for SceneWalkApp {
     fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
         Some(&mut *self)
     }
-}
-
-/// The rest pose with its feet on the floor at `spot`.
-fn standing_at(spot: Vec3) -> Pose {
-    let mut pose = Pose::rest(Skeleton::canonical());
-    pose.root += spot;
-    pose
 }
 
 /// Natively, skin on eframe's device with the compute kernel when it has compute shaders
@@ -268,6 +276,26 @@ fn enable_gpu_skinning(rs: &egui_wgpu::RenderState, resources: &ViewportResource
     }
     #[cfg(target_arch = "wasm32")]
     let _ = (rs, resources);
+}
+
+/// Natively, the GPU the compute kernels of the programs run on: eframe's device when it is a real
+/// one (a software rasteriser is slower than the CPU twins). None on the web: the twins serve there.
+fn compute_gpu(cc: &eframe::CreationContext<'_>) -> Option<crate::gpu::GpuContext> {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let rs = cc.wgpu_render_state.as_ref()?;
+        let info = rs.adapter.get_info();
+        if info.device_type == wgpu::DeviceType::Cpu {
+            return None;
+        }
+        let flags = rs.adapter.get_downlevel_capabilities().flags;
+        Some(crate::gpu::GpuContext::from_parts(rs.device.clone(), rs.queue.clone(), info, flags))
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        let _ = cc;
+        None
+    }
 }
 
 fn skinning_backend(frame: &eframe::Frame) -> &'static str {

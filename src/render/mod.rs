@@ -1,5 +1,6 @@
 //! wgpu renderer for scenes: a shadow pass from one directional light, a lit pass, a floor grid, and
-//! skinned characters ([`characters`]) lit and shadowed like the room.
+//! skinned characters ([`characters`]) lit and shadowed like the room, and overlays ([`overlay`]: lines,
+//! discs and floor quads over the scene).
 //!
 //! It draws into its own offscreen target ([`ViewportTarget`]) so the same code serves the egui
 //! viewport (blitted by [`viewport`], the one file that touches egui_wgpu) and headless golden-image
@@ -8,6 +9,7 @@
 pub mod camera;
 pub mod characters;
 pub mod offscreen;
+pub mod overlay;
 pub mod viewport;
 
 use bytemuck::{Pod, Zeroable};
@@ -21,6 +23,8 @@ use crate::scene::{Aabb, Scene};
 pub use camera::OrbitCamera;
 use characters::CharacterRenderer;
 pub use characters::{CharacterDraw, MAX_CHARACTERS};
+pub use overlay::Overlay;
+use overlay::OverlayRenderer;
 
 /// Colour format of the offscreen target: holds sRGB-encoded bytes (the lit shader encodes).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -137,6 +141,7 @@ pub struct SceneRenderer {
     shadow_view: wgpu::TextureView,
     scene: Option<SceneBuffers>,
     characters: CharacterRenderer,
+    overlay: OverlayRenderer,
 }
 
 impl SceneRenderer {
@@ -330,6 +335,7 @@ impl SceneRenderer {
         });
 
         let characters = CharacterRenderer::new(device, &frame_layout, &light_layout, &shadow_module, msaa);
+        let overlay = OverlayRenderer::new(device, &frame_layout, msaa);
         SceneRenderer {
             msaa: msaa.max(1),
             lit,
@@ -344,6 +350,7 @@ impl SceneRenderer {
             shadow_view,
             scene: None,
             characters,
+            overlay,
         }
     }
 
@@ -388,6 +395,12 @@ impl SceneRenderer {
             bounds: scene.bounds(),
             floor,
         });
+    }
+
+    /// What every following frame draws over the scene (replacing the previous overlay; an empty one
+    /// clears it).
+    pub fn set_overlay(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, overlay: &Overlay) {
+        self.overlay.set(device, queue, overlay);
     }
 
     /// Light looking down at the scene from the upper left, fitted to the scene box.
@@ -495,5 +508,6 @@ impl SceneRenderer {
             pass.set_bind_group(0, &self.grid_group, &[]);
             pass.draw(0..6, 0..1);
         }
+        self.overlay.draw(&mut pass, &self.frame_group);
     }
 }

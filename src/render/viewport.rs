@@ -1,9 +1,11 @@
 //! The 3D viewport inside egui: an egui_wgpu paint callback renders the scene offscreen in
 //! `prepare` and blits it into egui's render pass in `paint`.
 
+use std::sync::Arc;
+
 use egui_wgpu::wgpu;
 
-use super::{CharacterDraw, FrameParams, SceneRenderer, ViewportTarget};
+use super::{CharacterDraw, FrameParams, Overlay, SceneRenderer, ViewportTarget};
 
 /// Lives in egui_wgpu's callback resources for the whole session.
 pub struct ViewportResources {
@@ -14,6 +16,8 @@ pub struct ViewportResources {
     blit_group: Option<wgpu::BindGroup>,
     sampler: wgpu::Sampler,
     decode: wgpu::Buffer,
+    /// The overlay last uploaded: an unchanged one (the same `Arc`) is not uploaded again.
+    overlay: Option<Arc<Overlay>>,
 }
 
 impl ViewportResources {
@@ -93,6 +97,7 @@ impl ViewportResources {
             blit_group: None,
             sampler: device.create_sampler(&wgpu::SamplerDescriptor::default()),
             decode,
+            overlay: None,
         }
     }
 
@@ -118,6 +123,7 @@ impl ViewportResources {
 pub struct ViewportCallback {
     pub params: FrameParams,
     pub characters: Vec<CharacterDraw>,
+    pub overlay: Arc<Overlay>,
     /// Viewport size in physical pixels.
     pub size: [u32; 2],
 }
@@ -133,6 +139,10 @@ impl egui_wgpu::CallbackTrait for ViewportCallback {
     ) -> Vec<wgpu::CommandBuffer> {
         if let Some(r) = resources.get_mut::<ViewportResources>() {
             r.ensure_target(device, self.size);
+            if !r.overlay.as_ref().is_some_and(|o| Arc::ptr_eq(o, &self.overlay)) {
+                r.renderer.set_overlay(device, queue, &self.overlay);
+                r.overlay = Some(self.overlay.clone());
+            }
             if let Some(target) = &r.target {
                 r.renderer.render(queue, encoder, target, &self.params, &self.characters);
             }

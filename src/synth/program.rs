@@ -211,6 +211,7 @@ pub async fn run(
     let mut anchors: Vec<(usize, Anchor)> = Vec::new();
     for (i, step) in inp.steps.iter().enumerate() {
         check(&mut progress, Stage::Anchors, i as f32 / inp.steps.len() as f32)?;
+        crate::par::yield_now().await;
         match place_step(inp, step, &cloud, &mut rng).await {
             Ok(a) => anchors.push((i, a)),
             Err(e) => reports[i].error = Some(e),
@@ -227,6 +228,7 @@ pub async fn run(
     let prepared = inp.compute.prepare_basis(&basis).await;
     let features = inp.compute.bps(&sdf, &prepared, &centres).await;
     check(&mut progress, Stage::Map, 0.5)?;
+    crate::par::yield_now().await;
     let z_map = networks::latent(&mut rng);
     let dists = inp.networks.directions(&features, centres.len(), &z_map)?;
     let map = NeuralMap::new(inp.analysis, &dists);
@@ -287,6 +289,7 @@ pub async fn run(
                 motion.push(pose);
             }
             on_motion(&motion);
+            crate::par::yield_now().await;
             check(&mut progress, Stage::Motion, (leg as f32 + (k + 1) as f32 / bounds.len() as f32) / anchors.len().max(1) as f32)?;
         }
         reports[*step_index].frame = Some(motion.len());
@@ -308,6 +311,7 @@ pub async fn run(
 
     // Post-optimisation.
     check(&mut progress, Stage::Refine, 0.0)?;
+    crate::par::yield_now().await;
     let mut refined = motion.clone();
     let mut tracks = feet::canonical(&inp.model.skeleton, &refined);
     for h in &mut tracks.planted_height {

@@ -1,0 +1,172 @@
+//! The characters that get programs: each has a name, a body colour, a start spot and a program.
+//! Spots the user did not pick are spread over open floor so no two start on top of each other.
+
+use glam::Vec3;
+
+use super::editor::ProgramEditor;
+use crate::render::characters::PALETTE;
+use crate::scene::SceneAnalysis;
+use crate::scene::walkable::OPEN_SPOT_DISTANCE_COST;
+
+/// As many characters as the palette has distinct colours.
+pub const MAX_CAST: usize = PALETTE.len();
+// Several characters at once is the point of the crowd planner: at least three.
+const _: () = assert!(MAX_CAST >= 3);
+/// Free floor (metres) a default start spot should have around it.
+const SPOT_ROOM: f32 = 1.0;
+/// Default start spots keep at least this far apart (two bodies plus a step).
+const SPOT_SPACING: f32 = 1.0;
+
+#[derive(Clone, Debug)]
+pub struct CastMember {
+    pub name: String,
+    /// Linear RGB, the body's colour and its routes' and anchors' in the overlays.
+    pub color: [f32; 3],
+    /// A floor point the user picked; `None`: a default spot.
+    pub start: Option<Vec3>,
+    pub program: ProgramEditor,
+}
+
+#[derive(Clone, Debug)]
+pub struct Cast {
+    pub members: Vec<CastMember>,
+    pub selected: usize,
+    /// Names keep counting up after removals, so a name never comes back for someone else.
+    named: usize,
+}
+
+impl Default for Cast {
+    fn default() -> Self {
+        let mut cast = Cast { members: Vec::new(), selected: 0, named: 0 };
+        cast.add();
+        cast
+    }
+}
+
+impl Cast {
+    /// Adds a character (selected) in the first colour no one wears; `None` when the cast is full.
+    pub fn add(&mut self) -> Option<usize> {
+        if self.members.len() >= MAX_CAST {
+            return None;
+        }
+        let color =
+            PALETTE.iter().find(|c| !self.members.iter().any(|m| m.color == **c)).copied().unwrap_or(PALETTE[0]);
+        self.named += 1;
+        self.members.push(CastMember {
+            name: format!("Character {}", self.named),
+            color,
+            start: None,
+            program: ProgramEditor::default(),
+        });
+        self.selected = self.members.len() - 1;
+        Some(self.selected)
+    }
+
+    /// Removes character `i`; the last one stays (there is always someone to program).
+    pub fn remove(&mut self, i: usize) {
+        if self.members.len() > 1 && i < self.members.len() {
+            self.members.remove(i);
+            self.selected = self.selected.min(self.members.len() - 1);
+        }
+    }
+
+    pub fn selected(&self) -> &CastMember {
+        &self.members[self.selected.min(self.members.len() - 1)]
+    }
+
+    pub fn selected_mut(&mut self) -> &mut CastMember {
+        let i = self.selected.min(self.members.len() - 1);
+        &mut self.members[i]
+    }
+
+    /// A new scene: picked spots belong to the old one.
+    pub fn forget_spots(&mut self) {
+        for m in &mut self.members {
+            m.start = None;
+        }
+    }
+
+    /// Every member's start spot on the floor: the picked one, else the walkable cell with the most
+    /// room (up to a metre) nearest `centre` that is at least [`SPOT_SPACING`] from the others (the
+    /// trade `WalkableGrid::open_spot_near` makes, so the first character stands where it always did).
+    pub fn start_spots(&self, analysis: &SceneAnalysis, centre: Vec3) -> Vec<Vec3> {
+        let grid = &analysis.walkable;
+        let clearance = grid.clearance_cells();
+        let mut cells: Vec<(f32, Vec3)> = (0..clearance.len())
+            .filter(|&k| grid.walkable[k])
+            .map(|k| {
+                let c = grid.cell_center(k % grid.width, k / grid.width);
+                let room = (clearance[k] as f32 * grid.cell).min(SPOT_ROOM);
+                let away = Vec3::new(c.x - centre.x, 0.0, c.z - centre.z).length();
+                (room - OPEN_SPOT_DISTANCE_COST * away, c)
+            })
+            .collect();
+        cells.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut taken: Vec<Vec3> = self.members.iter().filter_map(|m| m.start).collect();
+        let free = |p: Vec3, taken: &[Vec3]| {
+            taken.iter().all(|q| Vec3::new(p.x - q.x, 0.0, p.z - q.z).length() >= SPOT_SPACING)
+        };
+        let fallback = Vec3::new(centre.x, analysis.floor.height, centre.z);
+        let mut out = Vec::with_capacity(self.members.len());
+        for m in &self.members {
+            let p = m.start.unwrap_or_else(|| {
+                let best = cells.iter().find(|(_, c)| free(*c, &taken)).or(cells.first());
+                best.map_or(fallback, |(_, c)| *c)
+            });
+            if m.start.is_none() {
+                taken.push(p);
+            }
+            out.push(p);
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn add_and_remove_keep_colours_distinct_and_someone_selected() {
+        let mut cast = Cast::default();
+        assert_eq!(cast.members.len(), 1);
+        cast.remove(0);
+        assert_eq!(cast.members.len(), 1, "the last character stays");
+        while cast.add().is_some() {}
+        assert_eq!(cast.members.len(), MAX_CAST);
+        for (i, a) in cast.members.iter().enumerate() {
+            assert!(cast.members[i + 1..].iter().all(|b| b.color != a.color && b.name != a.name));
+        }
+        cast.selected = MAX_CAST - 1;
+        cast.remove(MAX_CAST - 1);
+        assert_eq!(cast.selected, MAX_CAST - 2);
+        // Two colours free: the newcomer takes the first of them.
+        cast.remove(0);
+        cast.add();
+        assert_eq!(cast.selected().color, PALETTE[0]);
+        assert!(!cast.members.iter().any(|m| m.color == PALETTE[MAX_CAST - 1]));
+        assert_eq!(cast.selected().name, format!("Character {}", MAX_CAST + 1));
+    }
+
+    #[test]
+    fn default_spots_are_walkable_and_apart() {
+        let scene = std::sync::Arc::new(crate::scene::procedural::default_scene());
+        let analysis = crate::scene::analyse(scene.clone(), Default::default(), |_| {}, || false).expect("analysis");
+        let mut cast = Cast::default();
+        cast.add();
+        cast.add();
+        let picked = analysis.walkable.open_spot_near(scene.bounds().center(), 0.5).expect("a spot");
+        cast.members[1].start = Some(picked);
+        let spots = cast.start_spots(&analysis, scene.bounds().center());
+        assert_eq!(spots.len(), 3);
+        assert_eq!(spots[1], picked);
+        for (i, a) in spots.iter().enumerate() {
+            assert!(analysis.walkable.is_walkable(*a), "{a}");
+            for b in &spots[i + 1..] {
+                assert!(a.distance(*b) >= SPOT_SPACING - 1e-4, "{a} {b}");
+            }
+        }
+        cast.forget_spots();
+        assert!(cast.members.iter().all(|m| m.start.is_none()));
+    }
+}

@@ -1,0 +1,285 @@
+//! Action programs in the app: a cast of characters, each with a program edited in the Program
+//! panel or by clicking the view; Go runs them on the worker ([`runner`], [`work`]); the takes play
+//! on one timeline; overlays and the metrics panel look inside.
+//!
+//! Only [`panel`], [`pick_menu`] and [`metrics_panel`] draw with egui; the rest is plain state.
+
+pub mod avoid;
+pub mod cast;
+pub mod editor;
+pub mod metrics_panel;
+pub mod overlays;
+pub mod panel;
+pub mod pick_menu;
+pub mod runner;
+pub mod takes;
+pub mod timeline;
+pub mod work;
+
+use std::sync::Arc;
+
+use glam::Vec3;
+
+use crate::body::{BodyModel, Pose};
+use crate::render::{CharacterDraw, Overlay};
+use crate::scene::{Scene, SceneAnalysis};
+use crate::synth::program;
+use avoid::AvoidMask;
+use cast::Cast;
+use overlays::{OverlayInput, OverlayToggles};
+use pick_menu::PendingPick;
+use runner::Runner;
+use takes::Takes;
+use timeline::Timeline;
+use work::{CharacterJob, Job};
+
+/// Brush radius bounds of the avoid painter (metres).
+pub const BRUSH_RANGE: std::ops::RangeInclusive<f32> = 0.1..=1.0;
+
+/// What the overlay was built from; a different key rebuilds it.
+#[derive(Clone, PartialEq)]
+struct OverlayKey {
+    analysis: usize,
+    takes: u64,
+    viewing: usize,
+    mask: u64,
+    selected: usize,
+    step: Option<usize>,
+    toggles: OverlayToggles,
+    spots: Vec<([f32; 3], [u32; 3])>,
+}
+
+/// What the start spots were found for: the analysis and the picked spots (as bits, to compare).
+type SpotsKey = (usize, Vec<Option<[u32; 3]>>);
+
+pub struct ProgramState {
+    pub cast: Cast,
+    pub runner: Runner,
+    pub takes: Takes,
+    pub timeline: Timeline,
+    /// Play the post-optimised motion (else the networks' raw one).
+    pub optimised: bool,
+    pub toggles: OverlayToggles,
+    /// The step of the selected character whose anchor candidates the overlay shows.
+    pub selected_step: Option<usize>,
+    pub mask: AvoidMask,
+    /// Left-drag on the floor paints regions to avoid instead of orbiting.
+    pub painting: bool,
+    pub erasing: bool,
+    pub brush: f32,
+    pub pick: Option<PendingPick>,
+    pub show_metrics: bool,
+    /// The seed Go starts from; "Another take" counts up from the last take's.
+    pub seed: u64,
+    /// Why Go could not start (shown under the button).
+    pub notice: Option<String>,
+    /// The programs, spots and painted regions the listed takes were run with.
+    signature: Option<String>,
+    overlay: Option<(OverlayKey, Arc<Overlay>)>,
+    spots: Option<(SpotsKey, Vec<Vec3>)>,
+}
+
+impl ProgramState {
+    pub fn new(ctx: egui::Context, gpu: Option<crate::gpu::GpuContext>) -> ProgramState {
+        ProgramState {
+            cast: Cast::default(),
+            runner: Runner::start(ctx, gpu),
+            takes: Takes::default(),
+            timeline: Timeline::default(),
+            optimised: true,
+            toggles: OverlayToggles::default(),
+            selected_step: None,
+            mask: AvoidMask::default(),
+            painting: false,
+            erasing: false,
+            brush: 0.3,
+            pick: None,
+            show_metrics: false,
+            seed: 0,
+            notice: None,
+            signature: None,
+            overlay: None,
+            spots: None,
+        }
+    }
+
+    /// A new scene: takes, painted regions and picked spots belonged to the old one.
+    pub fn scene_changed(&mut self) {
+        self.runner.cancel();
+        self.takes.clear();
+        self.mask = AvoidMask::default();
+        self.cast.forget_spots();
+        self.pick = None;
+        self.signature = None;
+        self.spots = None;
+        self.overlay = None;
+    }
+
+    /// Takes in the worker's events and moves the clock; true while something moves on screen.
+    pub fn update(&mut self, dt: f32) -> bool {
+        let before = self.takes.in_flight().map(|t| t.job);
+        for e in self.runner.poll() {
+            self.takes.apply(e);
+        }
+        // A take that just finished plays from the start of its final motion.
+        if before.is_some() && self.takes.in_flight().is_none() {
+            self.timeline.rewind();
+            self.timeline.playing = true;
+        }
+        let Some(take) = self.takes.viewed() else { return false };
+        let frames = take.frames(self.optimised);
+        let complete = take.finished;
+        self.timeline.advance(dt, frames, complete);
+        (self.timeline.playing && frames > 1) || !complete
+    }
+
+    /// Each character's start spot (cached: the search looks at every walkable cell).
+    pub fn spots(&mut self, analysis: &Arc<SceneAnalysis>, scene: &Scene) -> Vec<Vec3> {
+        let picked: Vec<Option<[u32; 3]>> =
+            self.cast.members.iter().map(|m| m.start.map(|p| p.to_array().map(f32::to_bits))).collect();
+        let key = (Arc::as_ptr(analysis) as usize, picked);
+        if let Some((k, s)) = &self.spots
+            && *k == key
+        {
+            return s.clone();
+        }
+        let spots = self.cast.start_spots(analysis, scene.bounds().center());
+        self.spots = Some((key, spots.clone()));
+        spots
+    }
+
+    /// The characters to draw this frame: each at its take's current frame, or standing at its start.
+    pub fn characters(&mut self, analysis: &Arc<SceneAnalysis>, scene: &Scene) -> Vec<CharacterDraw> {
+        let spots = self.spots(analysis, scene);
+        let model = BodyModel::canonical();
+        let take = self.takes.viewed();
+        let frames = take.map_or(0, |t| t.frames(self.optimised));
+        let frame = self.timeline.frame(frames);
+        self.cast
+            .members
+            .iter()
+            .zip(&spots)
+            .enumerate()
+            .map(|(i, (m, spot))| {
+                let motion = take.and_then(|t| t.characters.get(i)).map(|c| c.motion(self.optimised)).unwrap_or(&[]);
+                let pose = match motion.get(frame.min(motion.len().saturating_sub(1))) {
+                    Some(p) => p.clone(),
+                    None => start_pose(model, analysis, *spot),
+                };
+                CharacterDraw::new(pose, m.color)
+            })
+            .collect()
+    }
+
+    /// What the takes are run with, to tell "another take" from a new program.
+    fn signature(&self, spots: &[Vec3]) -> String {
+        let programs: Vec<String> = self.cast.members.iter().map(|m| m.program.text.clone()).collect();
+        format!("{programs:?} {spots:?} {}", self.mask.generation)
+    }
+
+    /// Whether "Another take" would add to the listed takes (nothing changed since they ran).
+    pub fn can_add_take(&mut self, analysis: &Arc<SceneAnalysis>, scene: &Scene) -> bool {
+        let spots = self.spots(analysis, scene);
+        self.takes.finished().next().is_some() && self.signature.as_deref() == Some(self.signature(&spots).as_str())
+    }
+
+    /// Starts a take: Go (`another` false: the takes start over at `seed`) or "Another take" (the
+    /// next seed, the takes kept). A program that does not resolve stops it with a notice.
+    pub fn go(&mut self, scene: &Arc<Scene>, analysis: &Arc<SceneAnalysis>, another: bool) {
+        self.notice = None;
+        if !self.runner.can_run() {
+            self.notice = Some("the networks are not loaded".into());
+            return;
+        }
+        let spots = self.spots(analysis, scene);
+        let model = BodyModel::canonical();
+        let mut characters = Vec::new();
+        for (m, spot) in self.cast.members.iter().zip(&spots) {
+            if let Some(e) = m.program.parse_error() {
+                self.notice = Some(format!("{}: {e}", m.name));
+                return;
+            }
+            let steps = match m.program.resolve(analysis) {
+                Ok(s) => s,
+                Err(errors) => {
+                    self.notice = Some(format!("{}: {}", m.name, errors[0]));
+                    return;
+                }
+            };
+            characters.push(CharacterJob { steps, start: start_pose(model, analysis, *spot) });
+        }
+        if characters.iter().all(|c| c.steps.is_empty()) {
+            self.notice = Some("no character has a step yet: click an object or the floor, or type a program".into());
+            return;
+        }
+        let another = another && self.can_add_take(analysis, scene);
+        let seed = match self.takes.list.last() {
+            Some(t) if another => t.seed.wrapping_add(1),
+            _ => self.seed,
+        };
+        let avoid = self.mask.for_runner(&analysis.walkable);
+        let n = characters.len();
+        let (scene, analysis) = (scene.clone(), analysis.clone());
+        let id = self.runner.submit(|id| Job { id, scene, analysis, characters, seed, avoid });
+        self.takes.start(id, seed, n, another);
+        self.signature = Some(self.signature(&spots));
+        self.timeline.rewind();
+        self.timeline.playing = true;
+    }
+
+    pub fn cancel(&mut self) {
+        self.runner.cancel();
+        // The runner drops the cancelled job's events; close its take here.
+        if let Some(job) = self.takes.in_flight().map(|t| t.job) {
+            self.takes.apply(work::Event::Finished { job, error: Some("cancelled".into()) });
+        }
+    }
+
+    /// Paints (or erases) the avoid mask around a floor point.
+    pub fn paint(&mut self, analysis: &SceneAnalysis, p: Vec3) {
+        self.mask.paint(&analysis.walkable, p, self.brush, !self.erasing);
+    }
+
+    /// The overlay for this frame (rebuilt only when what it shows changed).
+    pub fn overlay(&mut self, analysis: &Arc<SceneAnalysis>, scene: &Scene) -> Arc<Overlay> {
+        let spots = self.spots(analysis, scene);
+        let characters: Vec<([f32; 3], Vec3)> = self.cast.members.iter().map(|m| m.color).zip(spots).collect();
+        self.mask.fit(&analysis.walkable);
+        let key = OverlayKey {
+            analysis: Arc::as_ptr(analysis) as usize,
+            takes: self.takes.generation,
+            viewing: self.takes.viewing,
+            mask: self.mask.generation,
+            selected: self.cast.selected,
+            step: self.selected_step,
+            toggles: self.toggles,
+            spots: characters.iter().map(|(c, p)| (*c, p.to_array().map(f32::to_bits))).collect(),
+        };
+        if let Some((k, o)) = &self.overlay
+            && *k == key
+        {
+            return o.clone();
+        }
+        let inp = OverlayInput {
+            analysis,
+            take: self.takes.viewed(),
+            characters: &characters,
+            selected: self.cast.selected,
+            step: self.selected_step,
+            toggles: self.toggles,
+            mask: &self.mask,
+        };
+        let o = Arc::new(overlays::build(&inp));
+        self.overlay = Some((key, o.clone()));
+        o
+    }
+}
+
+/// A character standing at `spot`, facing +Z, on the walkable cell nearest it.
+fn start_pose(model: &BodyModel, analysis: &SceneAnalysis, spot: Vec3) -> Pose {
+    program::standing_start(model, analysis, spot, 0.0).unwrap_or_else(|| {
+        let mut p = Pose::rest(&model.skeleton);
+        p.root += Vec3::new(spot.x, analysis.floor.height, spot.z);
+        p
+    })
+}

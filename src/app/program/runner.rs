@@ -1,0 +1,198 @@
+//! Runs programs off the UI's critical path: natively a worker thread that loads the networks once
+//! and then takes jobs; on the web a spawned local future per job (the networks load on the first
+//! Go). Events come back through an inbox the UI drains each frame; each new event asks for a repaint.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, PoisonError};
+
+use super::work::{Event, Job};
+
+/// The four networks the pipeline needs, as `nn::Model::named` finds them.
+#[cfg(target_arch = "wasm32")]
+const MODEL_NAMES: [&str; 4] = ["pose", "place_refiner", "mapper", "motion"];
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum NetworksState {
+    Loading,
+    /// On the web: bundled, loaded on the first Go.
+    #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
+    OnFirstUse,
+    /// Loaded, on this runtime.
+    Ready(String),
+    /// Why they could not be loaded.
+    Missing(String),
+}
+
+type Inbox = Arc<Mutex<Vec<Event>>>;
+
+/// Pushes events and wakes the UI.
+#[derive(Clone)]
+struct Sink {
+    inbox: Inbox,
+    ctx: egui::Context,
+}
+
+impl Sink {
+    fn emit(&self, e: Event) {
+        self.inbox.lock().unwrap_or_else(PoisonError::into_inner).push(e);
+        self.ctx.request_repaint();
+    }
+}
+
+pub struct Runner {
+    sink: Sink,
+    pub networks: NetworksState,
+    /// Jobs with an id up to this one are cancelled.
+    cancelled: Arc<AtomicU64>,
+    next_id: u64,
+    /// The job in flight.
+    pub running: Option<u64>,
+    #[cfg(not(target_arch = "wasm32"))]
+    jobs: Option<std::sync::mpsc::Sender<Job>>,
+    #[cfg(target_arch = "wasm32")]
+    loaded: std::rc::Rc<std::cell::RefCell<Option<Result<std::rc::Rc<crate::synth::networks::Networks>, String>>>>,
+}
+
+impl Runner {
+    /// Starts the worker. `gpu` runs the compute kernels natively (the CPU twins without it).
+    pub fn start(ctx: egui::Context, gpu: Option<crate::gpu::GpuContext>) -> Runner {
+        let sink = Sink { inbox: Arc::default(), ctx };
+        let cancelled = Arc::new(AtomicU64::new(0));
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let (tx, rx) = std::sync::mpsc::channel::<Job>();
+            let (worker_sink, stop) = (sink.clone(), cancelled.clone());
+            let spawned = std::thread::Builder::new().name("program worker".into()).spawn(move || {
+                native_worker(rx, gpu, &worker_sink, &stop);
+            });
+            let (networks, jobs) = match spawned {
+                Ok(_) => (NetworksState::Loading, Some(tx)),
+                Err(e) => (NetworksState::Missing(format!("could not start the worker thread: {e}")), None),
+            };
+            Runner { sink, networks, cancelled, next_id: 1, running: None, jobs }
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            let _ = gpu;
+            let bundled = crate::nn::bundled_names();
+            let absent: Vec<&str> = MODEL_NAMES.iter().copied().filter(|n| !bundled.contains(n)).collect();
+            let networks = if absent.is_empty() {
+                NetworksState::OnFirstUse
+            } else {
+                NetworksState::Missing(format!(
+                    "this build has no trained networks ({} missing): build the site with models/*.onnx present",
+                    absent.join(", ")
+                ))
+            };
+            Runner { sink, networks, cancelled, next_id: 1, running: None, loaded: Default::default() }
+        }
+    }
+
+    pub fn can_run(&self) -> bool {
+        matches!(self.networks, NetworksState::Ready(_) | NetworksState::OnFirstUse)
+    }
+
+    /// Starts `make(id)`, cancelling the job in flight. Returns the new job's id.
+    pub fn submit(&mut self, make: impl FnOnce(u64) -> Job) -> u64 {
+        self.cancel();
+        let id = self.next_id;
+        self.next_id += 1;
+        let job = make(id);
+        self.running = Some(id);
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let sent = self.jobs.as_ref().is_some_and(|tx| tx.send(job).is_ok());
+            if !sent {
+                self.sink.emit(Event::Finished { job: id, error: Some("the worker thread has stopped".into()) });
+            }
+        }
+        #[cfg(target_arch = "wasm32")]
+        self.spawn_web(job);
+        id
+    }
+
+    /// Cancels the job in flight (it stops at its next check).
+    pub fn cancel(&mut self) {
+        if let Some(id) = self.running.take() {
+            self.cancelled.fetch_max(id, Ordering::Relaxed);
+        }
+    }
+
+    /// The events since the last call, without those of cancelled jobs.
+    pub fn poll(&mut self) -> Vec<Event> {
+        let events = std::mem::take(&mut *self.sink.inbox.lock().unwrap_or_else(PoisonError::into_inner));
+        let cancelled = self.cancelled.load(Ordering::Relaxed);
+        let mut out = Vec::with_capacity(events.len());
+        for e in events {
+            match &e {
+                Event::Networks(Ok(backend)) => self.networks = NetworksState::Ready(backend.clone()),
+                Event::Networks(Err(why)) => self.networks = NetworksState::Missing(why.clone()),
+                Event::Finished { job, .. } if Some(*job) == self.running => self.running = None,
+                _ => {}
+            }
+            if e.job().is_none_or(|j| j > cancelled) {
+                out.push(e);
+            }
+        }
+        out
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    fn spawn_web(&mut self, job: Job) {
+        use std::rc::Rc;
+        if self.networks == NetworksState::OnFirstUse {
+            self.networks = NetworksState::Loading;
+        }
+        let (sink, loaded, stop) = (self.sink.clone(), self.loaded.clone(), self.cancelled.clone());
+        wasm_bindgen_futures::spawn_local(async move {
+            let first = loaded.borrow().is_none();
+            if first {
+                let r = crate::synth::networks::Networks::load(crate::nn::Backend::Tract)
+                    .map(Rc::new)
+                    .map_err(|e| e.to_string());
+                sink.emit(Event::Networks(r.as_ref().map(|_| "tract".to_string()).map_err(Clone::clone)));
+                *loaded.borrow_mut() = Some(r);
+            }
+            let networks = match loaded.borrow().as_ref() {
+                Some(Ok(n)) => n.clone(),
+                Some(Err(e)) => {
+                    sink.emit(Event::Finished { job: job.id, error: Some(e.clone()) });
+                    return;
+                }
+                None => return,
+            };
+            let compute = crate::gpu::Compute::cpu_only();
+            let id = job.id;
+            super::work::run_job(&networks, &compute, &job, &|e| sink.emit(e), &|| stop.load(Ordering::Relaxed) >= id)
+                .await;
+        });
+    }
+}
+
+/// The native worker: loads the networks, then runs jobs until the app drops its sender. Jobs queued
+/// behind a newer one are skipped (a newer Go replaces them).
+#[cfg(not(target_arch = "wasm32"))]
+fn native_worker(
+    rx: std::sync::mpsc::Receiver<Job>,
+    gpu: Option<crate::gpu::GpuContext>,
+    sink: &Sink,
+    cancelled: &AtomicU64,
+) {
+    let backend = crate::nn::Backend::default_native();
+    let networks = crate::synth::networks::Networks::load(backend).map_err(|e| e.to_string());
+    sink.emit(Event::Networks(networks.as_ref().map(|_| backend.name().to_string()).map_err(Clone::clone)));
+    let compute = gpu.map_or_else(crate::gpu::Compute::cpu_only, crate::gpu::Compute::with_gpu);
+    while let Ok(mut job) = rx.recv() {
+        while let Ok(newer) = rx.try_recv() {
+            job = newer;
+        }
+        let id = job.id;
+        match &networks {
+            Ok(n) => {
+                let stop = || cancelled.load(Ordering::Relaxed) >= id;
+                pollster::block_on(super::work::run_job(n, &compute, &job, &|e| sink.emit(e), &stop));
+            }
+            Err(why) => sink.emit(Event::Finished { job: id, error: Some(why.clone()) }),
+        }
+    }
+}
