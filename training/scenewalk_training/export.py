@@ -216,7 +216,10 @@ def export(net: str, runs: str | Path, out: str | Path, data: str | Path | None 
     (out / f"{name}.golden.json").write_text(json.dumps(golden, separators=(",", ":")))
 
     blob = onnx_path.read_bytes()
-    git_train = ckpt.get("git") or {**git_commit(), "note": "checkpoint has no commit record; HEAD at export"}
+    git_train = dict(ckpt.get("git") or {**git_commit(), "note": "checkpoint has no commit record; HEAD at export"})
+    if git_train.get("training_dirty"):
+        git_train.setdefault("note", "training/ had uncommitted changes when this model was trained: the code that trained it is the "
+                                     "first commit after this one that adds or changes training/")
     training = {"config": ckpt["config"], "seed": ckpt.get("seed"), "epochs_in_checkpoint": ckpt["epoch"], "checkpoint": which,
                 "checkpoint_row": ckpt.get("row"), **_log_summary(run)}
     card = {
