@@ -4,9 +4,10 @@
 //!
 //! The validator test needs node and `web/node_modules/gltf-validator` (scripts/install-deps.sh).
 
+mod common;
+
 use std::f32::consts::{FRAC_1_SQRT_2, FRAC_PI_2, PI};
 use std::path::Path;
-use std::process::Command;
 
 use glam::{Quat, Vec3};
 use rand::{Rng, SeedableRng};
@@ -278,28 +279,8 @@ fn points_that_do_not_fit_the_mesh_are_refused() {
 #[test]
 fn the_khronos_validator_accepts_body_glb() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let hint = "run scripts/install-deps.sh (it installs node and `npm ci`s web/, which provides gltf-validator)";
-    match Command::new("node").arg("--version").output() {
-        Ok(out) if out.status.success() => {}
-        _ => panic!("node is not installed: {hint}"),
-    }
-    assert!(
-        root.join("web/node_modules/gltf-validator").is_dir(),
-        "web/node_modules/gltf-validator is missing: {hint}"
-    );
-    let out = Command::new("node")
-        .arg(root.join("web/tools/validate-gltf.mjs"))
-        .arg(root.join(GLB))
-        .current_dir(root)
-        .output()
-        .expect("run node");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let report: serde_json::Value = serde_json::from_str(&stdout).unwrap_or_else(|e| {
-        panic!("validator printed no JSON report ({e}): {stdout}\n{}", String::from_utf8_lossy(&out.stderr))
-    });
-    assert_eq!(report["numErrors"], 0, "validator errors:\n{report:#}");
+    let report = common::validate_gltf(&root.join(GLB));
     assert_eq!(report["numWarnings"], 0, "validator warnings:\n{report:#}");
-    assert!(out.status.success(), "validator exit {:?}", out.status);
     assert_eq!(report["info"]["hasSkins"], true);
     assert_eq!(report["info"]["totalVertexCount"], 13_380);
     let size = std::fs::metadata(root.join(GLB)).expect("body.glb").len();

@@ -5,9 +5,9 @@
 //! Needs node and `web/node_modules/gltf-validator`: without them the validator tests fail and say to
 //! run `scripts/install-deps.sh`.
 
+mod common;
+
 use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use glam::Vec3;
 use scenewalk::scene::export::to_glb;
@@ -15,9 +15,6 @@ use scenewalk::scene::import::from_bytes;
 use scenewalk::scene::procedural::{Layout, RoomSpec, default_scene, generate};
 use scenewalk::scene::units::{FrameFix, UpAxis};
 use scenewalk::scene::{Category, Mesh, Scene, SceneError, SceneObject};
-
-const INSTALL_HINT: &str =
-    "run scripts/install-deps.sh (it installs node and `npm ci`s web/, which provides gltf-validator)";
 
 fn scenes() -> Vec<Scene> {
     let mut scenes = vec![default_scene()];
@@ -33,57 +30,13 @@ fn scenes() -> Vec<Scene> {
     scenes
 }
 
-/// A folder of its own under the system temp dir, removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(tag: &str) -> TempDir {
-        let dir = std::env::temp_dir().join(format!("scenewalk-{tag}-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).expect("create a temp dir");
-        TempDir(dir)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-/// Validate `file`; the parsed JSON report. Fails (never skips) when the validator is not installed.
-fn validate(file: &Path) -> serde_json::Value {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let script = root.join("web/tools/validate-gltf.mjs");
-    match Command::new("node").arg("--version").output() {
-        Ok(out) if out.status.success() => {}
-        _ => panic!("node is not installed: {INSTALL_HINT}"),
-    }
-    assert!(
-        root.join("web/node_modules/gltf-validator").is_dir(),
-        "web/node_modules/gltf-validator is missing: {INSTALL_HINT}"
-    );
-    assert!(script.is_file(), "{} is missing", script.display());
-    let out = Command::new("node").arg(&script).arg(file).current_dir(root).output().expect("run node");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let report: serde_json::Value = serde_json::from_str(&stdout).unwrap_or_else(|e| {
-        panic!(
-            "validator printed no JSON report ({e}); exit {:?}\nstdout: {stdout}\nstderr: {}",
-            out.status,
-            String::from_utf8_lossy(&out.stderr)
-        )
-    });
-    assert_eq!(report["numErrors"], 0, "{}: validator errors:\n{report:#}", file.display());
-    assert!(out.status.success(), "{}: validator exit {:?}\n{report:#}", file.display(), out.status);
-    report
-}
-
 #[test]
 fn generated_rooms_pass_the_khronos_validator() {
-    let dir = TempDir::new("gltf-export");
+    let dir = common::TempDir::new("gltf-export");
     for scene in scenes() {
         let file = dir.0.join(format!("{}.glb", scene.name));
         std::fs::write(&file, to_glb(&scene).expect("export")).expect("write the GLB");
-        let report = validate(&file);
+        let report = common::validate_gltf(&file);
         assert_eq!(report["numWarnings"], 0, "{}: validator warnings:\n{report:#}", scene.name);
         assert_eq!(report["mimeType"], "model/gltf-binary");
         assert_eq!(report["info"]["generator"], "scenewalk");
@@ -120,10 +73,10 @@ fn awkward_scene() -> Scene {
 
 #[test]
 fn awkward_meshes_pass_the_khronos_validator() {
-    let dir = TempDir::new("gltf-export-awkward");
+    let dir = common::TempDir::new("gltf-export-awkward");
     let file = dir.0.join("awkward.glb");
     std::fs::write(&file, to_glb(&awkward_scene()).expect("export")).expect("write the GLB");
-    validate(&file);
+    common::validate_gltf(&file);
 }
 
 #[test]

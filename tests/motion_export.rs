@@ -2,8 +2,10 @@
 //! passes the Khronos validator; the canonical BVH re-imports and retargets onto the body again as
 //! (nearly) the identity; `motion retarget` writes both from a real file.
 //!
-//! Real clips come from `../shared/data` and the validator from node + `web/node_modules`: without
-//! them those parts are skipped with a note.
+//! Real clips come from `../shared/data` (skipped with a note when missing); the validator needs node
+//! and `web/node_modules` (installed by scripts/install-deps.sh).
+
+mod common;
 
 use std::f32::consts::TAU;
 use std::path::{Path, PathBuf};
@@ -32,23 +34,6 @@ fn data_file(rel: &str) -> Option<PathBuf> {
     } else {
         eprintln!("note: {} is missing; the real-clip part is skipped", path.display());
         None
-    }
-}
-
-/// A folder of its own under the system temp dir, removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(tag: &str) -> TempDir {
-        let dir = std::env::temp_dir().join(format!("scenewalk-{tag}-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).expect("create a temp dir");
-        TempDir(dir)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
     }
 }
 
@@ -121,28 +106,13 @@ fn joint_error(a: &[Pose], b: &[Pose]) -> (f32, f32) {
     (worst, sum / n.max(1) as f32)
 }
 
-/// The validator's report of `file`, or `None` (with a note) when node or the validator is missing.
-fn validate(file: &Path) -> Option<serde_json::Value> {
-    let script = root().join("web/tools/validate-gltf.mjs");
-    let node_ok = Command::new("node").arg("--version").output().is_ok_and(|o| o.status.success());
-    if !node_ok || !root().join("web/node_modules/gltf-validator").is_dir() {
-        eprintln!("note: node or web/node_modules/gltf-validator is missing; validation skipped");
-        return None;
-    }
-    let out = Command::new("node").arg(&script).arg(file).current_dir(root()).output().expect("run node");
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout)
-        .unwrap_or_else(|e| panic!("no validator report ({e}): {}", String::from_utf8_lossy(&out.stderr)));
-    assert_eq!(report["numErrors"], 0, "{}: validator errors:\n{report:#}", file.display());
-    Some(report)
-}
-
 /// The JSON chunk of a GLB.
 fn glb_json(glb: &[u8]) -> serde_json::Value {
     let glb = gltf::binary::Glb::from_slice(glb).expect("a GLB");
     serde_json::from_slice(&glb.json).expect("its JSON")
 }
 
-fn round_trip(clip: &Clip, with_scene: bool, dir: &TempDir) {
+fn round_trip(clip: &Clip, with_scene: bool, dir: &common::TempDir) {
     let scene = with_scene.then(default_scene);
     let glb = clip_to_glb(clip, BodyModel::canonical(), scene.as_ref()).expect("export");
     let (names, poses) = glb_to_poses(&glb).expect("import");
@@ -176,7 +146,8 @@ fn round_trip(clip: &Clip, with_scene: bool, dir: &TempDir) {
 
     let file = dir.0.join(format!("{}-{with_scene}.glb", clip.name.replace(' ', "_")));
     std::fs::write(&file, &glb).unwrap();
-    if let Some(report) = validate(&file) {
+    {
+        let report = common::validate_gltf(&file);
         assert_eq!(report["numWarnings"], 0, "validator warnings:\n{report:#}");
         assert_eq!(report["info"]["animationCount"], 1);
         assert_eq!(report["info"]["hasSkins"], true);
@@ -185,7 +156,7 @@ fn round_trip(clip: &Clip, with_scene: bool, dir: &TempDir) {
 
 #[test]
 fn glb_round_trip_keeps_joint_positions_and_validates() {
-    let dir = TempDir::new("motion-export-glb");
+    let dir = common::TempDir::new("motion-export-glb");
     round_trip(&synthetic_clip(10.0), false, &dir);
     round_trip(&synthetic_clip(1.0), true, &dir);
     if let Some(clip) = bandai_clip() {
@@ -196,7 +167,7 @@ fn glb_round_trip_keeps_joint_positions_and_validates() {
 
 #[test]
 fn bvh_of_a_canonical_clip_retargets_onto_itself() {
-    let dir = TempDir::new("motion-export-bvh");
+    let dir = common::TempDir::new("motion-export-bvh");
     let skel = Skeleton::canonical();
     let bvh_of = |clip: &Clip| {
         let file = dir.0.join("canonical.bvh");
@@ -314,7 +285,7 @@ fn scenewalk(args: &[&str]) -> std::process::Output {
 #[test]
 fn cli_retarget_writes_glb_bvh_and_json() {
     let Some(input) = data_file(BANDAI_WALK) else { return };
-    let dir = TempDir::new("motion-export-cli");
+    let dir = common::TempDir::new("motion-export-cli");
     let input = input.to_str().unwrap();
     let (glb, bvh, json) = (dir.0.join("walk.glb"), dir.0.join("walk.bvh"), dir.0.join("walk.json"));
 
@@ -328,7 +299,7 @@ fn cli_retarget_writes_glb_bvh_and_json() {
     assert_eq!((names.len(), poses.len() > 30), (JOINT_NAMES.len(), true));
     let json_glb = glb_json(&std::fs::read(&glb).unwrap());
     assert!(json_glb["asset"]["copyright"].as_str().is_some_and(|c| c.contains("Bandai")), "{}", json_glb["asset"]);
-    validate(&glb);
+    common::validate_gltf(&glb);
 
     let out = scenewalk(&["motion", "retarget", input, "--out", bvh.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
