@@ -40,7 +40,8 @@ fn a_small_build_is_fast_complete_and_has_disjoint_splits() {
         assert_eq!(npy_shape(&out.join(f)), vec![frames], "{f}");
     }
 
-    let clips: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("clips.json")).unwrap()).unwrap();
+    let clips: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("clips.json")).unwrap()).unwrap();
     let clips = clips.as_array().unwrap();
     let mut split_of: HashMap<String, String> = HashMap::new();
     let mut total = 0;

@@ -78,9 +78,7 @@ fn bone_lengths_are_the_bodys_and_limbs_point_where_the_source_limbs_point() {
                     [Joint::RightUpLeg, Joint::RightLeg, Joint::RightFoot, Joint::RightArm, Joint::RightForeArm]
                 }
                 .map(|j| p[j as usize]);
-                worst = worst
-                    .max(angle_deg(l[1] - l[0], knee - hip))
-                    .max(angle_deg(l[4] - l[3], elbow - shoulder));
+                worst = worst.max(angle_deg(l[1] - l[0], knee - hip)).max(angle_deg(l[4] - l[3], elbow - shoulder));
                 // The shin may bend away from the source where a planted foot is pinned.
                 let shin = angle_deg(l[2] - l[1], ankle - knee);
                 assert!(shin < 25.0, "{name} frame {k}: shin {shin:.1} deg off the source");
@@ -115,8 +113,16 @@ fn planted_feet_stand_on_the_floor_and_skating_does_not_grow() {
         let p = |q: f32| heights[((heights.len() - 1) as f32 * q) as usize];
         assert!(p(0.05) > -0.02 && p(0.95) < 0.02, "{name}: planted feet at {:.3}..{:.3} m (5-95%)", p(0.05), p(0.95));
         let r = &done.report;
-        assert!(r.skate_final <= r.skate_source + 0.05, "{name}: skating {} cm/frame after, {} in the source", r.skate_final, r.skate_source);
-        eprintln!("{name}: skating source {:.3} solved {:.3} final {:.3} cm/frame", r.skate_source, r.skate_solved, r.skate_final);
+        assert!(
+            r.skate_final <= r.skate_source + 0.05,
+            "{name}: skating {} cm/frame after, {} in the source",
+            r.skate_final,
+            r.skate_source
+        );
+        eprintln!(
+            "{name}: skating source {:.3} solved {:.3} final {:.3} cm/frame",
+            r.skate_source, r.skate_solved, r.skate_final
+        );
     }
 }
 
@@ -129,9 +135,14 @@ fn walkers_face_where_they_walk() {
         let done = retarget(&source, skel).unwrap();
         let (a, b) = (done.poses.first().unwrap(), done.poses.last().unwrap());
         let travel = Vec3::new(b.root.x - a.root.x, 0.0, b.root.z - a.root.z);
-        let mean_heading = done.poses.iter().map(|p| Vec3::new(p.heading().sin(), 0.0, p.heading().cos())).sum::<Vec3>();
+        let mean_heading =
+            done.poses.iter().map(|p| Vec3::new(p.heading().sin(), 0.0, p.heading().cos())).sum::<Vec3>();
         assert!(travel.length() > 1.0, "{file}: walked only {} m", travel.length());
-        assert!(angle_deg(travel, mean_heading) < 30.0, "{file}: faces {:.0} deg away from its walk", angle_deg(travel, mean_heading));
+        assert!(
+            angle_deg(travel, mean_heading) < 30.0,
+            "{file}: faces {:.0} deg away from its walk",
+            angle_deg(travel, mean_heading)
+        );
     }
 }
 
@@ -141,7 +152,9 @@ fn derived_sits_rest_on_the_seat_and_lies_on_the_surface() {
     let model = BodyModel::canonical();
     let files: Vec<_> = sources::catalogue(&data, None)
         .into_iter()
-        .filter(|f| f.file_name() == "HDM_bd_squat1Reps_001_120.amc" || f.file_name() == "HDM_bd_lieDownFloor_001_120.amc")
+        .filter(|f| {
+            f.file_name() == "HDM_bd_squat1Reps_001_120.amc" || f.file_name() == "HDM_bd_lieDownFloor_001_120.amc"
+        })
         .collect();
     assert_eq!(files.len(), 2);
     let (entries, failures) = library::build(model, &files);
@@ -151,11 +164,18 @@ fn derived_sits_rest_on_the_seat_and_lies_on_the_surface() {
     for e in derived {
         let c = &e.clip;
         assert!(c.meta.derived.as_deref().is_some_and(|d| d.starts_with("derived:")), "{}: no derivation note", c.name);
-        let library::EntryReport::Derived { penetration_fraction, max_penetration, skate, .. } = &e.report else { panic!() };
+        let library::EntryReport::Derived { penetration_fraction, max_penetration, skate, .. } = &e.report else {
+            panic!()
+        };
         let (action, fraction, depth) =
             if c.name.contains("_sit") { (Action::Sit, 0.01, 0.05) } else { (Action::Lie, 0.05, 0.15) };
         assert!(c.labels.contains(&action), "{}: no {action:?} frame", c.name);
-        assert!(*penetration_fraction < fraction, "{}: {:.3} of the body inside its support", c.name, penetration_fraction);
+        assert!(
+            *penetration_fraction < fraction,
+            "{}: {:.3} of the body inside its support",
+            c.name,
+            penetration_fraction
+        );
         assert!(*max_penetration < depth, "{}: {:.3} m deep in its support", c.name, max_penetration);
         assert!(*skate < 1.0, "{}: skating {skate} cm/frame", c.name);
     }

@@ -33,7 +33,8 @@ pub enum DatasetCommand {
 pub fn run(command: DatasetCommand) -> anyhow::Result<()> {
     match command {
         DatasetCommand::Build { data, out, subset, rooms, trajectories, per_surface } => {
-            let interaction = InteractionOptions { rooms, per_surface, trajectories_per_room: trajectories, seed: 1000 };
+            let interaction =
+                InteractionOptions { rooms, per_surface, trajectories_per_room: trajectories, seed: 1000 };
             let opts = BuildOptions { data, out: out.clone(), per_kind: subset, interaction };
             let summary = dataset::build(&opts, |stage| eprintln!("dataset: {stage}"))?;
             println!("{}", summary.markdown);

@@ -67,7 +67,8 @@ fn run_take(p: &Prepared, seed: u64) -> anyhow::Result<ProgramResult> {
     let centre = (p.analysis.walkable.cell_center(0, 0)
         + p.analysis.walkable.cell_center(p.analysis.walkable.width - 1, p.analysis.walkable.depth - 1))
         * 0.5;
-    let start = program::standing_start(model, &p.analysis, centre, 0.0).context("the scene has no walkable floor to start on")?;
+    let start = program::standing_start(model, &p.analysis, centre, 0.0)
+        .context("the scene has no walkable floor to start on")?;
     let inputs = Inputs {
         scene: &p.scene,
         analysis: &p.analysis,
@@ -101,7 +102,13 @@ fn clip_of(result: &ProgramResult, name: &str) -> crate::motion::clip::Clip {
         name: name.into(),
         meta,
         poses: result.refined.clone(),
-        labels: result.labels.iter().copied().chain(std::iter::repeat(crate::motion::clip::Action::Stand)).take(n).collect(),
+        labels: result
+            .labels
+            .iter()
+            .copied()
+            .chain(std::iter::repeat(crate::motion::clip::Action::Stand))
+            .take(n)
+            .collect(),
         contacts: Vec::new(),
     }
 }
@@ -145,7 +152,13 @@ pub fn generate(args: &ProgramArgs, out: &Path) -> anyhow::Result<()> {
         _ => serde_json::to_vec_pretty(&result_json(&p, &result, args))?,
     };
     std::fs::write(out, bytes).with_context(|| format!("writing {}", out.display()))?;
-    println!("wrote {} ({} frames, {} of {} steps reached)", out.display(), result.refined.len(), result.steps.iter().filter(|s| s.reached).count(), result.steps.len());
+    println!(
+        "wrote {} ({} frames, {} of {} steps reached)",
+        out.display(),
+        result.refined.len(),
+        result.steps.iter().filter(|s| s.reached).count(),
+        result.steps.len()
+    );
     Ok(())
 }
 
@@ -182,8 +195,10 @@ pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow
         anchors: report::body_metrics(model, &p.analysis, &anchors, 1),
         motion_raw: report::body_metrics(model, &p.analysis, &raw, 5),
         motion_refined: report::body_metrics(model, &p.analysis, &refined, 5),
-        skating_raw: results.iter().map(|r| report::foot_skating(model, &p.analysis, &r.raw)).sum::<f32>() / results.len() as f32,
-        skating_refined: results.iter().map(|r| report::foot_skating(model, &p.analysis, &r.refined)).sum::<f32>() / results.len() as f32,
+        skating_raw: results.iter().map(|r| report::foot_skating(model, &p.analysis, &r.raw)).sum::<f32>()
+            / results.len() as f32,
+        skating_refined: results.iter().map(|r| report::foot_skating(model, &p.analysis, &r.refined)).sum::<f32>()
+            / results.len() as f32,
         apd: metrics::apd(&tracks),
         anchor_entropy: diversity.entropy,
         anchor_cluster_distance: diversity.mean_distance,

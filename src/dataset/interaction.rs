@@ -30,13 +30,13 @@ use crate::body::{BodyModel, BodyPart, NET_JOINTS, Pose, rot6d};
 use crate::gpu::kernels::bps::{self, BasisPoints};
 use crate::gpu::kernels::pose_scoring::{self, BodyPointSets, Candidate, PoseScore};
 use crate::motion::clip::{Action, Clip};
+use crate::scene::SceneAnalysis;
 use crate::scene::affordance::SurfaceKind;
 use crate::scene::procedural::{self, Layout, RoomSpec};
-use crate::scene::SceneAnalysis;
 use crate::synth::path;
 
 pub use crate::scene::points::{CONTEXT_POINTS, CONTEXT_RADIUS};
-pub const PIECE_FRAMES: usize = 60;
+pub use crate::synth::networks::PIECE_FRAMES;
 /// Seed of the BPS basis: the app's Neural Mapper must use the same one.
 pub const BPS_SEED: u64 = 0;
 
@@ -70,8 +70,13 @@ fn normalised(p: &Pose) -> Pose {
 }
 
 fn pools(entries: &[Entry], split: Split) -> Pools {
-    let mut pools =
-        Pools { sit: Pool { poses: vec![] }, lie: Pool { poses: vec![] }, stand: Pool { poses: vec![] }, reach: Pool { poses: vec![] }, walks: vec![] };
+    let mut pools = Pools {
+        sit: Pool { poses: vec![] },
+        lie: Pool { poses: vec![] },
+        stand: Pool { poses: vec![] },
+        reach: Pool { poses: vec![] },
+        walks: vec![],
+    };
     for e in entries.iter().filter(|e| e.split == split) {
         let support = match &e.report {
             EntryReport::Derived { support_height, .. } => *support_height,
@@ -222,8 +227,11 @@ fn place(
     let candidates: Vec<Candidate> = trials.iter().map(|t| t.candidate).collect();
     let scores = pose_scoring::cpu(&analysis.sdf, &sets, &candidates);
     let n = model.points.len();
-    let mut ranked: Vec<(f32, usize)> =
-        scores.iter().enumerate().filter_map(|(i, s)| accept(action, s, n).map(|c| (s.penetration_depth + c, i))).collect();
+    let mut ranked: Vec<(f32, usize)> = scores
+        .iter()
+        .enumerate()
+        .filter_map(|(i, s)| accept(action, s, n).map(|c| (s.penetration_depth + c, i)))
+        .collect();
     ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut out: Vec<(Placement, Pose)> = Vec::new();
     for (_, i) in ranked {
@@ -262,13 +270,23 @@ fn headings(rng: &mut ChaCha8Rng) -> impl Iterator<Item = f32> + '_ {
 }
 
 /// Candidates on the surfaces of `kind`, `per` random points each x 8 headings.
-fn surface_candidates(analysis: &SceneAnalysis, kind: SurfaceKind, per: usize, rng: &mut ChaCha8Rng) -> Vec<(String, Vec<Candidate>)> {
+fn surface_candidates(
+    analysis: &SceneAnalysis,
+    kind: SurfaceKind,
+    per: usize,
+    rng: &mut ChaCha8Rng,
+) -> Vec<(String, Vec<Candidate>)> {
     let mut out = Vec::new();
     for o in &analysis.objects {
         let mut cands = Vec::new();
         for s in o.surfaces.iter().filter(|s| s.kind == kind) {
             for _ in 0..per {
-                let p = s.center + Vec3::new(rng.random_range(-0.5..0.5) * s.extent.x, 0.0, rng.random_range(-0.5..0.5) * s.extent.y);
+                let p = s.center
+                    + Vec3::new(
+                        rng.random_range(-0.5..0.5) * s.extent.x,
+                        0.0,
+                        rng.random_range(-0.5..0.5) * s.extent.y,
+                    );
                 let hs: Vec<f32> = headings(rng).collect();
                 for h in hs {
                     cands.push(Candidate { set: 0, heading: h, translation: [p.x, s.height, p.z] });
@@ -283,7 +301,11 @@ fn surface_candidates(analysis: &SceneAnalysis, kind: SurfaceKind, per: usize, r
 }
 
 /// Candidates on walkable floor 0.3-0.8 m in front of objects, facing them.
-fn facing_candidates(analysis: &SceneAnalysis, filter: impl Fn(&crate::scene::affordance::ObjectInfo) -> bool, rng: &mut ChaCha8Rng) -> Vec<(String, Vec<Candidate>)> {
+fn facing_candidates(
+    analysis: &SceneAnalysis,
+    filter: impl Fn(&crate::scene::affordance::ObjectInfo) -> bool,
+    rng: &mut ChaCha8Rng,
+) -> Vec<(String, Vec<Candidate>)> {
     let grid = &analysis.walkable;
     let mut out = Vec::new();
     for o in analysis.objects.iter().filter(|o| filter(o)) {
@@ -292,7 +314,11 @@ fn facing_candidates(analysis: &SceneAnalysis, filter: impl Fn(&crate::scene::af
         let mut cands = Vec::new();
         for _ in 0..24 {
             let gap = rng.random_range(0.25..0.7);
-            let p = Vec3::new(rng.random_range(min.x - gap..max.x + gap), grid.floor_height, rng.random_range(min.z - gap..max.z + gap));
+            let p = Vec3::new(
+                rng.random_range(min.x - gap..max.x + gap),
+                grid.floor_height,
+                rng.random_range(min.z - gap..max.z + gap),
+            );
             let outside = p.x < min.x - 0.2 || p.x > max.x + 0.2 || p.z < min.z - 0.2 || p.z > max.z + 0.2;
             if !outside || !grid.is_walkable(p) {
                 continue;
@@ -345,7 +371,14 @@ fn fit_walk(clip: &Clip, route: &[Vec3]) -> Option<(usize, Vec<Pose>)> {
     (out.len() >= PIECE_FRAMES).then_some((first, out))
 }
 
-fn room(index: usize, opts: &InteractionOptions, model: &BodyModel, pools: &Pools, basis: &BasisPoints, out: &mut Output) {
+fn room(
+    index: usize,
+    opts: &InteractionOptions,
+    model: &BodyModel,
+    pools: &Pools,
+    basis: &BasisPoints,
+    out: &mut Output,
+) {
     let layout = Layout::ALL[index % 3];
     let seed = opts.seed + index as u64;
     let scene = Arc::new(procedural::generate(&RoomSpec { layout, seed }));
@@ -361,8 +394,20 @@ fn room(index: usize, opts: &InteractionOptions, model: &BodyModel, pools: &Pool
     placed.extend(place(&analysis, model, &pools.lie, Action::Lie, &beds, opts.per_surface, &mut rng));
     let furniture = facing_candidates(&analysis, |o| o.surfaces.iter().any(|s| s.kind != SurfaceKind::Floor), &mut rng);
     placed.extend(place(&analysis, model, &pools.stand, Action::Stand, &furniture, opts.per_surface, &mut rng));
-    let reachable = facing_candidates(&analysis, |o| o.surfaces.iter().any(|s| s.kind == SurfaceKind::Table) || o.category == crate::scene::Category::Shelf, &mut rng);
-    placed.extend(place(&analysis, model, &pools.reach, Action::Reach, &reachable, opts.per_surface.div_ceil(2), &mut rng));
+    let reachable = facing_candidates(
+        &analysis,
+        |o| o.surfaces.iter().any(|s| s.kind == SurfaceKind::Table) || o.category == crate::scene::Category::Shelf,
+        &mut rng,
+    );
+    placed.extend(place(
+        &analysis,
+        model,
+        &pools.reach,
+        Action::Reach,
+        &reachable,
+        opts.per_surface.div_ceil(2),
+        &mut rng,
+    ));
 
     let spots: Vec<Vec3> = placed
         .iter()
@@ -481,7 +526,13 @@ pub struct InteractionSummary {
 }
 
 /// Builds and writes the interaction samples into `dir` (`interaction/` of the dataset).
-pub fn build(dir: &Path, model: &BodyModel, entries: &[Entry], opts: &InteractionOptions, mut progress: impl FnMut(&str)) -> std::io::Result<InteractionSummary> {
+pub fn build(
+    dir: &Path,
+    model: &BodyModel,
+    entries: &[Entry],
+    opts: &InteractionOptions,
+    mut progress: impl FnMut(&str),
+) -> std::io::Result<InteractionSummary> {
     let started = web_time::Instant::now();
     std::fs::create_dir_all(dir)?;
     let by_split: Vec<(Split, Pools)> = Split::ALL.iter().map(|&s| (s, pools(entries, s))).collect();
@@ -489,7 +540,8 @@ pub fn build(dir: &Path, model: &BodyModel, entries: &[Entry], opts: &Interactio
     // Rooms in parallel, each into its own output, merged in order (deterministic).
     let outputs: Vec<Output> = crate::par::map_range(opts.rooms, |index| {
         let split = room_split(index);
-        let pools = by_split.iter().find(|(s, p)| *s == split && !p.sit.poses.is_empty()).or(by_split.first()).map(|(_, p)| p);
+        let pools =
+            by_split.iter().find(|(s, p)| *s == split && !p.sit.poses.is_empty()).or(by_split.first()).map(|(_, p)| p);
         let mut out = Output::default();
         if let Some(pools) = pools {
             room(index, opts, model, pools, &basis, &mut out);

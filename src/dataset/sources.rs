@@ -11,8 +11,7 @@ use serde::Serialize;
 use crate::motion::label::Content;
 
 pub const BANDAI_LICENCE: &str = "CC BY-NC 4.0 (Bandai Namco Research Inc., Bandai-Namco-Research-Motiondataset)";
-pub const HDM05_LICENCE: &str =
-    "CC BY-SA 3.0 (Mueller et al., Documentation Mocap Database HDM05, TR CG-2007-2, 2007; the data used in this project was obtained from HDM05)";
+pub const HDM05_LICENCE: &str = "CC BY-SA 3.0 (Mueller et al., Documentation Mocap Database HDM05, TR CG-2007-2, 2007; the data used in this project was obtained from HDM05)";
 pub const DEEPMIMIC_LICENCE: &str = "zlib (pybullet 3.2.7, pybullet_data/data/motions)";
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -139,7 +138,9 @@ fn hdm05(root: &Path, out: &mut Vec<SourceFile>) {
 }
 
 fn deepmimic(root: &Path, out: &mut Vec<SourceFile>) {
-    for (name, content) in [("getup_faceup", Content::GetUp), ("getup_facedown", Content::GetUp), ("walk", Content::Walk)] {
+    for (name, content) in
+        [("getup_faceup", Content::GetUp), ("getup_facedown", Content::GetUp), ("walk", Content::Walk)]
+    {
         let path = root.join("deepmimic").join(format!("humanoid3d_{name}.txt"));
         if path.exists() {
             out.push(SourceFile {

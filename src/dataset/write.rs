@@ -192,7 +192,13 @@ pub fn summary(entries: &[Entry], failures: &[Failure], seconds: f32) -> (serde_
     let mut derived = BTreeMap::<String, Vec<(f32, f32, f32)>>::new();
     for e in entries {
         if let EntryReport::Derived { penetration_fraction, max_penetration, skate, .. } = &e.report {
-            let kind = if e.clip.name.contains("_sit") { "sit" } else if e.clip.name.ends_with("_reversed") { "get_up" } else { "lie" };
+            let kind = if e.clip.name.contains("_sit") {
+                "sit"
+            } else if e.clip.name.ends_with("_reversed") {
+                "get_up"
+            } else {
+                "lie"
+            };
             derived.entry(kind.into()).or_default().push((*penetration_fraction, *max_penetration, *skate));
         }
     }
@@ -238,14 +244,20 @@ pub fn summary(entries: &[Entry], failures: &[Failure], seconds: f32) -> (serde_
     for (d, s) in &skating {
         md.push_str(&format!(
             "| {d} | {} | {:.3} | {:.3} | {:.3} |\n",
-            s["clips"], s["source_cm_per_frame"].as_f64().unwrap_or(0.0), s["solved_cm_per_frame"].as_f64().unwrap_or(0.0), s["final_cm_per_frame"].as_f64().unwrap_or(0.0)
+            s["clips"],
+            s["source_cm_per_frame"].as_f64().unwrap_or(0.0),
+            s["solved_cm_per_frame"].as_f64().unwrap_or(0.0),
+            s["final_cm_per_frame"].as_f64().unwrap_or(0.0)
         ));
     }
     md.push_str("\n## Derived clips\n\n| kind | clips | body points inside the support (mean fraction) | deepest (m) | skating (cm/frame) |\n|---|---:|---:|---:|---:|\n");
     for (k, v) in &derived_json {
         md.push_str(&format!(
             "| {k} | {} | {:.4} | {:.3} | {:.3} |\n",
-            v["clips"], v["mean_penetrating_point_fraction"].as_f64().unwrap_or(0.0), v["max_penetration_m"].as_f64().unwrap_or(0.0), v["skate_cm_per_frame"].as_f64().unwrap_or(0.0)
+            v["clips"],
+            v["mean_penetrating_point_fraction"].as_f64().unwrap_or(0.0),
+            v["max_penetration_m"].as_f64().unwrap_or(0.0),
+            v["skate_cm_per_frame"].as_f64().unwrap_or(0.0)
         ));
     }
     if !failures.is_empty() {

@@ -91,11 +91,12 @@ pub fn diversity(vectors: &[Vec<f32>], k: usize, seed: u64) -> Diversity {
             rng.random_range(0..n)
         } else {
             let mut r = rng.random::<f32>() * total;
-            d.iter().position(|&x| {
-                r -= x;
-                r <= 0.0
-            })
-            .unwrap_or(n - 1)
+            d.iter()
+                .position(|&x| {
+                    r -= x;
+                    r <= 0.0
+                })
+                .unwrap_or(n - 1)
         };
         centres.push(vectors[next].clone());
     }
@@ -108,7 +109,8 @@ pub fn diversity(vectors: &[Vec<f32>], k: usize, seed: u64) -> Diversity {
         }
         assign = new;
         for (c, centre) in centres.iter_mut().enumerate() {
-            let members: Vec<&Vec<f32>> = vectors.iter().zip(&assign).filter(|(_, a)| **a == c).map(|(v, _)| v).collect();
+            let members: Vec<&Vec<f32>> =
+                vectors.iter().zip(&assign).filter(|(_, a)| **a == c).map(|(v, _)| v).collect();
             if members.is_empty() {
                 continue;
             }

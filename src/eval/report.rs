@@ -36,11 +36,7 @@ pub fn body_metrics(model: &BodyModel, analysis: &SceneAnalysis, poses: &[Pose],
 
 /// Foot skating (cm per frame at 30 fps, feet within 5 cm of the floor) of a motion in a scene.
 pub fn foot_skating(model: &BodyModel, analysis: &SceneAnalysis, poses: &[Pose]) -> f32 {
-    let mut tracks = feet::canonical(&model.skeleton, poses);
-    for h in &mut tracks.planted_height {
-        *h += analysis.floor.height;
-    }
-    tracks.skating_cm_per_frame().0
+    feet::on_floor(&model.skeleton, poses, analysis.floor.height).skating_cm_per_frame().0
 }
 
 /// The pose vector anchor diversity clusters: the 25 network joints' 6D rotations (heading removed)

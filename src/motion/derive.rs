@@ -17,7 +17,6 @@
 use glam::{Quat, UVec3, Vec3};
 
 use super::clip::{Action, Clip, ClipMeta};
-use super::feet::NEAR_FLOOR;
 use super::ik;
 use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton};
 use crate::gpu::kernels::pose_scoring::{self, BodyPointSets, Candidate};
@@ -253,7 +252,7 @@ pub fn sit_from_squat(model: &BodyModel, squat: &Clip, seat_height: f32, hold_fr
     let on_seat: Vec<Pose> =
         out.iter().zip(&labels).filter(|(_, l)| **l == Action::Sit).map(|(p, _)| p.clone()).collect();
     let (penetration_fraction, max_penetration) = penetration(model, &support, &on_seat);
-    let contacts = contacts_of(skel, &out);
+    let contacts = super::feet::canonical(skel, &out).contacts();
     let how = format!(
         "derived: sit-down onto a {seat_height:.2} m seat from the real squat {} (feet kept planted, pelvis moved back \
          {:.2} m and lifted {lift:+.2} m at the bottom onto the seat, torso leaned back {:.0} deg, bottom held {:.1} s \
@@ -271,23 +270,6 @@ pub fn sit_from_squat(model: &BodyModel, squat: &Clip, seat_height: f32, hold_fr
         contacts,
     };
     Some(Derived { clip, support, penetration_fraction, max_penetration })
-}
-
-/// Contacts of a derived clip: a foot whose ankle is on the floor (within [`NEAR_FLOOR`] of its rest
-/// height) and still.
-fn contacts_of(skel: &Skeleton, poses: &[Pose]) -> Vec<[bool; 2]> {
-    let rest = skel.rest_positions();
-    let rest_h = [rest[Joint::LeftFoot as usize].y, rest[Joint::RightFoot as usize].y];
-    let a: Vec<[Vec3; 2]> = poses.iter().map(|p| ankles(skel, p)).collect();
-    (0..a.len())
-        .map(|t| {
-            let n = (t + 1).min(a.len() - 1);
-            std::array::from_fn(|s| {
-                let step = a[n][s] - a[t][s];
-                a[t][s].y - rest_h[s] < NEAR_FLOOR && (step.x * step.x + step.z * step.z).sqrt() * 30.0 < 0.35
-            })
-        })
-        .collect()
 }
 
 /// A lie-down onto a surface `height` high (bed or sofa), from a floor lie-down clip.
@@ -363,13 +345,12 @@ pub fn lie_from_floor(model: &BodyModel, lie: &Clip, height: f32) -> Option<Deri
     let lying: Vec<Pose> =
         out.iter().zip(&labels).filter(|(_, l)| **l == Action::Lie).map(|(p, _)| p.clone()).collect();
     let (penetration_fraction, max_penetration) = penetration(model, &support, &lying);
-    let contacts = contacts_of(skel, &out);
+    let contacts = super::feet::canonical(skel, &out).contacts();
     let how = format!(
         "derived: lie-down onto a {height:.2} m surface (bed or sofa) from the real floor lie-down {} (descent lifted \
          onto the surface with a sit-on-the-edge entry, pelvis moved {:.2} m back, lower legs hanging over the edge \
          after the sit); not a performed lie-down on furniture",
-        lie.name,
-        -shift
+        lie.name, -shift
     );
     let clip = Clip {
         name: format!("{}_onto{:02}", lie.name, (height * 100.0).round() as u32),

@@ -87,10 +87,15 @@ pub fn foot_points(skel: &Skeleton, pose: &Pose) -> [Vec3; 4] {
 
 /// Foot tracks of canonical poses at 30 fps; planted heights are the rest heights (feet on y = 0).
 pub fn canonical(skel: &Skeleton, poses: &[Pose]) -> FootTracks {
+    on_floor(skel, poses, 0.0)
+}
+
+/// Foot tracks of canonical poses standing on a floor at height `floor` (a scene's).
+pub fn on_floor(skel: &Skeleton, poses: &[Pose], floor: f32) -> FootTracks {
     let rest = skel.rest_positions();
     FootTracks {
         points: poses.iter().map(|p| foot_points(skel, p)).collect(),
-        planted_height: FOOT_JOINTS.map(|j| rest[j as usize].y),
+        planted_height: FOOT_JOINTS.map(|j| rest[j as usize].y + floor),
         fps: crate::motion::clip::FPS,
     }
 }

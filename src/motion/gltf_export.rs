@@ -203,16 +203,7 @@ fn push_body(w: &mut GlbWriter, model: &BodyModel, joints: &[json::Index<json::N
         AccessorSpec { type_: T::Mat4, component: C::F32, target: None, bounds: None },
     );
 
-    let material = w.root.push(json::Material {
-        name: Some("skin".into()),
-        pbr_metallic_roughness: json::material::PbrMetallicRoughness {
-            base_color_factor: json::material::PbrBaseColorFactor(SKIN_COLOR),
-            metallic_factor: json::material::StrengthFactor(0.0),
-            roughness_factor: json::material::StrengthFactor(0.7),
-            ..Default::default()
-        },
-        ..Default::default()
-    });
+    let material = w.root.push(crate::scene::glb_write::matte_material("skin".into(), SKIN_COLOR, 0.7));
     let mesh = w.root.push(json::Mesh {
         extensions: None,
         extras: Default::default(),

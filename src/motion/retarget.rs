@@ -351,12 +351,12 @@ pub fn retarget(clip: &SourceClip, skel: &Skeleton) -> Result<Retargeted, Retarg
 
     // Planted feet on y = 0: the median lowest foot point over upright frames.
     let upright_height = rest[Joint::Hips as usize].y * 0.8;
+    let planted = feet::canonical(skel, &[]).planted_height;
     let mut lows: Vec<f32> = poses
         .iter()
         .filter(|p| p.root.y > upright_height)
         .map(|p| {
             let f = feet::foot_points(skel, p);
-            let planted = feet::canonical(skel, std::slice::from_ref(p)).planted_height;
             (0..4).map(|k| f[k].y - planted[k]).fold(f32::INFINITY, f32::min)
         })
         .collect();

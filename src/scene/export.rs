@@ -66,20 +66,11 @@ pub(crate) fn push_scene(writer: &mut GlbWriter, scene: &Scene) -> Result<Vec<js
             let root = &mut writer.root;
             let material = *materials.entry(color.map(f32::to_bits)).or_insert_with(|| {
                 let index = root.materials.len();
+                let blend =
+                    if color[3] < 1.0 { json::material::AlphaMode::Blend } else { json::material::AlphaMode::Opaque };
                 root.push(json::Material {
-                    name: Some(format!("color_{index}")),
-                    alpha_mode: Valid(if color[3] < 1.0 {
-                        json::material::AlphaMode::Blend
-                    } else {
-                        json::material::AlphaMode::Opaque
-                    }),
-                    pbr_metallic_roughness: json::material::PbrMetallicRoughness {
-                        base_color_factor: json::material::PbrBaseColorFactor(color),
-                        metallic_factor: json::material::StrengthFactor(0.0),
-                        roughness_factor: json::material::StrengthFactor(0.8),
-                        ..Default::default()
-                    },
-                    ..Default::default()
+                    alpha_mode: Valid(blend),
+                    ..super::glb_write::matte_material(format!("color_{index}"), color, 0.8)
                 })
             });
 

@@ -128,6 +128,20 @@ impl GlbWriter {
 }
 
 /// glTF buffers are little-endian whatever the host.
+/// A non-metallic PBR material of one base colour: what every material we write is.
+pub(crate) fn matte_material(name: String, color: [f32; 4], roughness: f32) -> json::Material {
+    json::Material {
+        name: Some(name),
+        pbr_metallic_roughness: json::material::PbrMetallicRoughness {
+            base_color_factor: json::material::PbrBaseColorFactor(color),
+            metallic_factor: json::material::StrengthFactor(0.0),
+            roughness_factor: json::material::StrengthFactor(roughness),
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
 pub(crate) fn le_f32s(values: impl IntoIterator<Item = f32>) -> Vec<u8> {
     values.into_iter().flat_map(f32::to_le_bytes).collect()
 }

@@ -85,10 +85,12 @@ fn support_height(action: StepAction, local: &[(Vec3, u32)]) -> f32 {
         StepAction::Reach => contact_parts(StepAction::Stand).iter().map(|p| *p as u32).collect(),
         // A lying body rests on whichever of back, buttocks, head and thighs is lowest (feet, hands
         // and calves may hang over an edge).
-        StepAction::Lie => [BodyPart::Back, BodyPart::Pelvis, BodyPart::Head, BodyPart::LeftThigh, BodyPart::RightThigh]
-            .iter()
-            .map(|p| *p as u32)
-            .collect(),
+        StepAction::Lie => {
+            [BodyPart::Back, BodyPart::Pelvis, BodyPart::Head, BodyPart::LeftThigh, BodyPart::RightThigh]
+                .iter()
+                .map(|p| *p as u32)
+                .collect()
+        }
         a => contact_parts(a).iter().map(|p| *p as u32).collect(),
     };
     local.iter().filter(|(_, l)| parts.contains(l)).map(|(p, _)| p.y).fold(f32::INFINITY, f32::min)
@@ -161,7 +163,13 @@ fn positions(analysis: &SceneAnalysis, step: &Step, rng: &mut impl Rng) -> Vec<V
 
 /// The candidates of `pose` for `step`: positions x 8 headings, the translation's y set so the
 /// pose's support height rests on the position's height.
-pub fn candidates(model: &BodyModel, analysis: &SceneAnalysis, step: &Step, pose: &Pose, rng: &mut impl Rng) -> (BodyPointSets, Vec<Candidate>) {
+pub fn candidates(
+    model: &BodyModel,
+    analysis: &SceneAnalysis,
+    step: &Step,
+    pose: &Pose,
+    rng: &mut impl Rng,
+) -> (BodyPointSets, Vec<Candidate>) {
     let local = model.point_set(pose);
     let support = support_height(step.spec.action, &local);
     let mut sets = BodyPointSets::default();
@@ -184,7 +192,9 @@ pub fn weight(action: StepAction, score: &PoseScore, points: usize) -> f32 {
     if score.max_depth > 0.10 || contact > 0.15 {
         return 0.0;
     }
-    (-contact / 0.03).exp() * (-mean_pen / 0.01).exp() * (-(score.penetration_count as f32) / (0.02 * points as f32)).exp()
+    (-contact / 0.03).exp()
+        * (-mean_pen / 0.01).exp()
+        * (-(score.penetration_count as f32) / (0.02 * points as f32)).exp()
 }
 
 /// Draws one candidate by weight.
@@ -194,14 +204,23 @@ pub fn draw(weights: &[f32], rng: &mut impl Rng) -> Option<usize> {
         return None;
     }
     let mut r = rng.random::<f32>() * total;
-    weights.iter().position(|w| {
-        r -= w;
-        r <= 0.0
-    }).or(Some(weights.len() - 1))
+    weights
+        .iter()
+        .position(|w| {
+            r -= w;
+            r <= 0.0
+        })
+        .or(Some(weights.len() - 1))
 }
 
 /// The objective of supplement 1.3 at placement `x` = (tx, ty, tz, heading) and its gradient.
-fn objective(analysis: &SceneAnalysis, local: &[(Vec3, u32)], parts: &[u32], x0: &[f32; 4], x: &[f32]) -> (f32, Vec<f32>) {
+fn objective(
+    analysis: &SceneAnalysis,
+    local: &[(Vec3, u32)],
+    parts: &[u32],
+    x0: &[f32; 4],
+    x: &[f32],
+) -> (f32, Vec<f32>) {
     let (t, h) = (Vec3::new(x[0], x[1], x[2]), x[3]);
     let r = Quat::from_rotation_y(h);
     let (s, c) = h.sin_cos();
@@ -285,7 +304,9 @@ pub fn choose(
             .iter()
             .zip(&scored)
             .min_by(|a, b| (a.1.penetration_depth + a.1.contact).total_cmp(&(b.1.penetration_depth + b.1.contact)))
-            .map(|(s, c)| format!("{} points inside, {:.2} m deep, contact {:.2} m", c.penetration_count, s.max_depth, c.contact))
+            .map(|(s, c)| {
+                format!("{} points inside, {:.2} m deep, contact {:.2} m", c.penetration_count, s.max_depth, c.contact)
+            })
             .unwrap_or_default();
         return Err(AnchorError::NothingFits { best });
     };

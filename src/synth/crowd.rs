@@ -65,7 +65,10 @@ mod tests {
 
     fn walker(from: Vec3, to: Vec3, frames: usize) -> Vec<Pose> {
         (0..frames)
-            .map(|t| Pose { root: from.lerp(to, t as f32 / (frames - 1) as f32), rotations: vec![glam::Quat::IDENTITY; 31] })
+            .map(|t| Pose {
+                root: from.lerp(to, t as f32 / (frames - 1) as f32),
+                rotations: vec![glam::Quat::IDENTITY; 31],
+            })
             .collect()
     }
 

@@ -6,7 +6,6 @@
 /// seen (one per iteration, before its step, and the final one).
 pub fn minimise(x: &mut [f32], iterations: usize, lr: f32, mut f: impl FnMut(&[f32]) -> (f32, Vec<f32>)) -> Vec<f32> {
     const HISTORY: usize = 10;
-    let n = x.len();
     let dot = |a: &[f32], b: &[f32]| a.iter().zip(b).map(|(p, q)| p * q).sum::<f32>();
     let mut s_hist: Vec<Vec<f32>> = Vec::new();
     let mut y_hist: Vec<Vec<f32>> = Vec::new();
@@ -51,7 +50,6 @@ pub fn minimise(x: &mut [f32], iterations: usize, lr: f32, mut f: impl FnMut(&[f
         value = new_value;
         g = new_g;
         values.push(value);
-        debug_assert_eq!(x.len(), n);
     }
     values
 }

@@ -67,13 +67,22 @@ impl NeuralMap {
             }
             valid[*k] = true;
         }
-        NeuralMap { origin, cell: analysis.walkable.cell * (MAP_CELL / analysis.walkable.cell).round().max(1.0), width, depth, bins, probs, valid }
+        NeuralMap {
+            origin,
+            cell: analysis.walkable.cell * (MAP_CELL / analysis.walkable.cell).round().max(1.0),
+            width,
+            depth,
+            bins,
+            probs,
+            valid,
+        }
     }
 
     fn cell_of(&self, p: Vec3) -> Option<usize> {
         let f = (Vec2::new(p.x, p.z) - self.origin) / self.cell + Vec2::splat(0.5);
         let (i, j) = (f.x.floor(), f.y.floor());
-        (i >= 0.0 && j >= 0.0 && (i as usize) < self.width && (j as usize) < self.depth).then(|| i as usize + self.width * j as usize)
+        (i >= 0.0 && j >= 0.0 && (i as usize) < self.width && (j as usize) < self.depth)
+            .then(|| i as usize + self.width * j as usize)
     }
 
     /// The direction bin of a unit floor direction (x, z): direction01 = (atan2(x, z) + pi) / (2 pi).

@@ -12,7 +12,6 @@ pub const LATENT: usize = 32;
 /// Frames the motion decoder makes after its start anchor.
 pub const PIECE_FRAMES: usize = 60;
 const FRAME_DIM: usize = 153;
-pub const CONTEXT_POINTS: usize = 2048;
 
 pub struct Networks {
     pose: Model,
@@ -117,7 +116,13 @@ impl Networks {
         let rot: Vec<f32> = queries.iter().flat_map(|q| rot_rows(&q.pose.with_heading(0.0))).collect();
         let heights: Vec<f32> = queries.iter().map(|q| q.pose.root.y).collect();
         // The card says how many context points the PointNet takes.
-        let count = self.place.card().input("points").and_then(|s| s.fixed_shape()).and_then(|s| s.get(1).copied()).unwrap_or(CONTEXT_POINTS);
+        let count = self
+            .place
+            .card()
+            .input("points")
+            .and_then(|s| s.fixed_shape())
+            .and_then(|s| s.get(1).copied())
+            .unwrap_or(crate::scene::points::CONTEXT_POINTS);
         let mut points = Vec::with_capacity(n * count * 3);
         for q in queries {
             for k in 0..count {
@@ -144,7 +149,13 @@ impl Networks {
 
     /// 60 frames from `start` to `end` along `path` (per frame: position on the floor and
     /// orientation, world), for latent `z`. Returns world poses.
-    pub fn motion(&self, start: &Pose, end: &Pose, path: &[(Vec3, f32)], z: &[f32; LATENT]) -> Result<Vec<Pose>, NnError> {
+    pub fn motion(
+        &self,
+        start: &Pose,
+        end: &Pose,
+        path: &[(Vec3, f32)],
+        z: &[f32; LATENT],
+    ) -> Result<Vec<Pose>, NnError> {
         let h0 = start.heading();
         let turn = Quat::from_rotation_y(-h0);
         let origin = Vec3::new(start.root.x, 0.0, start.root.z);

@@ -16,7 +16,9 @@ pub enum PathError {
     StartBlocked(f32, f32),
     #[error("the goal ({0:.2}, {1:.2}) is not on walkable floor")]
     GoalBlocked(f32, f32),
-    #[error("no walkable route from ({0:.2}, {1:.2}) to ({2:.2}, {3:.2}): they are in areas the floor does not connect")]
+    #[error(
+        "no walkable route from ({0:.2}, {1:.2}) to ({2:.2}, {3:.2}): they are in areas the floor does not connect"
+    )]
     Unreachable(f32, f32, f32, f32),
 }
 
@@ -204,7 +206,12 @@ pub fn with_avoided(grid: &WalkableGrid, avoid: &[bool]) -> WalkableGrid {
 /// A natural route from `a` to `b`: A* over `grid` whose steps cost more against the neural map's
 /// likely directions (plain distance without a map), then smoothed. Not shortcut: the map's
 /// preferences are the point.
-pub fn plan(grid: &WalkableGrid, map: Option<&super::mapper::NeuralMap>, a: Vec3, b: Vec3) -> Result<Vec<Vec3>, PathError> {
+pub fn plan(
+    grid: &WalkableGrid,
+    map: Option<&super::mapper::NeuralMap>,
+    a: Vec3,
+    b: Vec3,
+) -> Result<Vec<Vec3>, PathError> {
     let cells = astar(grid, a, b, |(i, j), dir| map.map_or(1.0, |m| m.cost(grid.cell_center(i, j), dir)))?;
     let mut route = smooth(grid, &cells);
     // Start and end where asked, not at the cell centres.
@@ -234,7 +241,15 @@ mod tests {
         for &(i, j) in walls {
             walkable[i + w * j] = false;
         }
-        WalkableGrid { origin: Vec2::ZERO, cell: 0.1, width: w, depth: d, floor_height: 0.0, supported: vec![true; w * d], walkable }
+        WalkableGrid {
+            origin: Vec2::ZERO,
+            cell: 0.1,
+            width: w,
+            depth: d,
+            floor_height: 0.0,
+            supported: vec![true; w * d],
+            walkable,
+        }
     }
 
     #[test]

@@ -122,15 +122,21 @@ pub const POSE_TRIES: usize = 8;
 
 /// Places the anchor of `step` for a pose sampled from the pose model (another pose when one fits
 /// nowhere, up to [`POSE_TRIES`]).
-async fn place_step(inp: &Inputs<'_>, step: &Step, cloud: &[Vec3], rng: &mut ChaCha8Rng) -> Result<Anchor, String> {
-    let sdf = inp.compute.prepare_sdf(&inp.analysis.sdf).await;
+async fn place_step(
+    inp: &Inputs<'_>,
+    sdf: &crate::gpu::PreparedSdf<'_>,
+    step: &Step,
+    cloud: &[Vec3],
+    rng: &mut ChaCha8Rng,
+) -> Result<Anchor, String> {
     let floor = inp.analysis.floor.height;
     let mut last = String::new();
     for _ in 0..POSE_TRIES {
         let z = networks::latent(rng);
-        let pose = inp.networks.sample_poses(step.spec.action.pose_action(), &[z]).map_err(|e| e.to_string())?.remove(0);
+        let pose =
+            inp.networks.sample_poses(step.spec.action.pose_action(), &[z]).map_err(|e| e.to_string())?.remove(0);
         let (sets, candidates) = anchor::candidates(inp.model, inp.analysis, step, &pose, rng);
-        let scores = inp.compute.pose_scores(&sdf, &sets, &candidates).await;
+        let scores = inp.compute.pose_scores(sdf, &sets, &candidates).await;
         let refine_z = networks::latent(rng);
         let refine = |c: &crate::gpu::kernels::pose_scoring::Candidate| {
             let at = Vec3::from(c.translation);
@@ -201,6 +207,9 @@ pub async fn run(
         if cancel() { Err(RunError::Cancelled) } else { Ok(()) }
     };
 
+    // The SDF goes to the GPU once for every stage that samples it.
+    let sdf = inp.compute.prepare_sdf(&inp.analysis.sdf).await;
+
     // Anchors.
     let cloud = crate::scene::points::surface_points(inp.scene, 400.0, &mut rng);
     let mut reports: Vec<StepReport> = inp
@@ -212,7 +221,7 @@ pub async fn run(
     for (i, step) in inp.steps.iter().enumerate() {
         check(&mut progress, Stage::Anchors, i as f32 / inp.steps.len() as f32)?;
         crate::par::yield_now().await;
-        match place_step(inp, step, &cloud, &mut rng).await {
+        match place_step(inp, &sdf, step, &cloud, &mut rng).await {
             Ok(a) => anchors.push((i, a)),
             Err(e) => reports[i].error = Some(e),
         }
@@ -224,7 +233,6 @@ pub async fn run(
     let (_, _, _, cells) = mapper::cells(&inp.analysis.walkable);
     let centres = mapper::bps_centres(&cells);
     let basis = BasisPoints::new(crate::dataset::interaction::BPS_SEED, BasisPoints::PAPER_COUNT);
-    let sdf = inp.compute.prepare_sdf(&inp.analysis.sdf).await;
     let prepared = inp.compute.prepare_basis(&basis).await;
     let features = inp.compute.bps(&sdf, &prepared, &centres).await;
     check(&mut progress, Stage::Map, 0.5)?;
@@ -235,7 +243,11 @@ pub async fn run(
     clock.lap(Stage::Map);
 
     // Routes and motion, leg by leg.
-    let grid = if inp.avoid.is_empty() { inp.analysis.walkable.clone() } else { path::with_avoided(&inp.analysis.walkable, inp.avoid) };
+    let grid = if inp.avoid.is_empty() {
+        inp.analysis.walkable.clone()
+    } else {
+        path::with_avoided(&inp.analysis.walkable, inp.avoid)
+    };
     let mut motion: Vec<Pose> = vec![inp.start.clone()];
     let mut labels: Vec<Action> = vec![Action::Stand];
     let mut routes = Vec::new();
@@ -290,7 +302,11 @@ pub async fn run(
             }
             on_motion(&motion);
             crate::par::yield_now().await;
-            check(&mut progress, Stage::Motion, (leg as f32 + (k + 1) as f32 / bounds.len() as f32) / anchors.len().max(1) as f32)?;
+            check(
+                &mut progress,
+                Stage::Motion,
+                (leg as f32 + (k + 1) as f32 / bounds.len() as f32) / anchors.len().max(1) as f32,
+            )?;
         }
         reports[*step_index].frame = Some(motion.len());
         reports[*step_index].reached = true;
@@ -302,10 +318,15 @@ pub async fn run(
         on_motion(&motion);
         routes.push(route);
     }
+    // Route planning ran inside the motion loop: report it apart, not twice.
     clock.timings.push((Stage::Paths.name(), path_seconds));
     clock.lap(Stage::Motion);
+    if let Some(m) = clock.timings.last_mut() {
+        m.1 -= path_seconds;
+    }
     if !reports.iter().any(|r| r.reached) {
-        let why: Vec<String> = reports.iter().map(|r| format!("{}: {}", r.step, r.error.as_deref().unwrap_or("?"))).collect();
+        let why: Vec<String> =
+            reports.iter().map(|r| format!("{}: {}", r.step, r.error.as_deref().unwrap_or("?"))).collect();
         return Err(RunError::NothingDone(why.join("; ")));
     }
 
@@ -313,15 +334,21 @@ pub async fn run(
     check(&mut progress, Stage::Refine, 0.0)?;
     crate::par::yield_now().await;
     let mut refined = motion.clone();
-    let mut tracks = feet::canonical(&inp.model.skeleton, &refined);
-    for h in &mut tracks.planted_height {
-        *h += inp.analysis.floor.height;
-    }
-    let contacts = tracks.contacts();
+    let contacts = feet::on_floor(&inp.model.skeleton, &refined, inp.analysis.floor.height).contacts();
     let report = refine::refine(inp.model, inp.analysis, &mut refined, &contacts, &RefineOptions::default());
     clock.lap(Stage::Refine);
     progress(Progress { stage: Stage::Refine, fraction: 1.0 });
-    Ok(ProgramResult { steps: reports, anchors, map: Some(map), routes, raw: motion, refined, labels, refine: report, timings: clock.timings })
+    Ok(ProgramResult {
+        steps: reports,
+        anchors,
+        map: Some(map),
+        routes,
+        raw: motion,
+        refined,
+        labels,
+        refine: report,
+        timings: clock.timings,
+    })
 }
 
 /// The label of a piece's arrival frames.

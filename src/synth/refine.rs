@@ -25,7 +25,14 @@ pub struct RefineOptions {
 
 impl Default for RefineOptions {
     fn default() -> Self {
-        RefineOptions { iterations: 100, lr: 1e-2, penetration: 10.0, foot_floor: 10.0, foot_slide: 10.0, smooth: 100.0 }
+        RefineOptions {
+            iterations: 100,
+            lr: 1e-2,
+            penetration: 10.0,
+            foot_floor: 10.0,
+            foot_slide: 10.0,
+            smooth: 100.0,
+        }
     }
 }
 
@@ -66,7 +73,13 @@ impl Adam {
 const FEET: [u32; 2] = [BodyPart::LeftFoot as u32, BodyPart::RightFoot as u32];
 
 /// Objective and gradient over `x` = per frame (dx, dy, dz, dheading).
-fn objective(analysis: &SceneAnalysis, frames: &[Frame], contacts: &[[bool; 2]], o: &RefineOptions, x: &[f32]) -> (f32, Vec<f32>) {
+fn objective(
+    analysis: &SceneAnalysis,
+    frames: &[Frame],
+    contacts: &[[bool; 2]],
+    o: &RefineOptions,
+    x: &[f32],
+) -> (f32, Vec<f32>) {
     let n = frames.len();
     let floor = analysis.floor.height;
     let mut value = 0.0;
@@ -136,7 +149,13 @@ fn objective(analysis: &SceneAnalysis, frames: &[Frame], contacts: &[[bool; 2]],
 }
 
 /// Refines `poses` in place (root translation and heading per frame, then the foot lock).
-pub fn refine(model: &BodyModel, analysis: &SceneAnalysis, poses: &mut [Pose], contacts: &[[bool; 2]], o: &RefineOptions) -> RefineReport {
+pub fn refine(
+    model: &BodyModel,
+    analysis: &SceneAnalysis,
+    poses: &mut [Pose],
+    contacts: &[[bool; 2]],
+    o: &RefineOptions,
+) -> RefineReport {
     if poses.is_empty() {
         return RefineReport::default();
     }
@@ -158,11 +177,7 @@ pub fn refine(model: &BodyModel, analysis: &SceneAnalysis, poses: &mut [Pose], c
         *p = Pose { root: p.root + Vec3::new(x[4 * t], x[4 * t + 1], x[4 * t + 2]), rotations: turned.rotations };
     }
     let skel = &model.skeleton;
-    let mut tracks = feet::canonical(skel, poses);
-    // The foot lock's planted heights are relative to the scene's floor.
-    for h in &mut tracks.planted_height {
-        *h += analysis.floor.height;
-    }
+    let tracks = feet::on_floor(skel, poses, analysis.floor.height);
     ik::lock_feet(skel, poses, &tracks, 3);
     RefineReport { losses, iterations: o.iterations }
 }

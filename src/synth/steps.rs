@@ -101,7 +101,9 @@ pub enum ProgramError {
     Empty,
     #[error("step {step} (`{text}`): unknown action `{word}`; known: sit, lie, stand, squat, reach (touch), walk")]
     UnknownAction { step: usize, text: String, word: String },
-    #[error("step {step} (`{text}`): `{target}` is not a target: name an object, a floor point `(x,z)`, or leave it out")]
+    #[error(
+        "step {step} (`{text}`): `{target}` is not a target: name an object, a floor point `(x,z)`, or leave it out"
+    )]
     BadTarget { step: usize, text: String, target: String },
     #[error("step {step} (`{text}`): no object `{name}` in the scene; objects: {known}")]
     UnknownObject { step: usize, text: String, name: String, known: String },
