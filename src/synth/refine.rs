@@ -46,8 +46,42 @@ pub struct RefineReport {
 /// Per frame: body points in the body frame (root over the origin, heading removed) and labels.
 struct Frame {
     local: Vec<(Vec3, u32)>,
+    /// Indices into `local` of the foot points, with their side.
+    feet: Vec<(usize, usize)>,
     base: Vec3,
     heading: f32,
+    /// Largest horizontal distance of a point from the root: how far a heading change moves a point.
+    reach: f32,
+}
+
+/// Only points that may penetrate are sampled: those within [`NEAR`] of a surface when the set was
+/// taken. The trilinear SDF changes by at most sqrt(3) per metre, so a point farther than that stays
+/// outside while its frame moves less than [`NEAR`] / 2, and the set is retaken then: the objective is
+/// exact, not an approximation.
+const NEAR: f32 = 0.1;
+
+struct Near {
+    /// The frame's correction (dx, dy, dz, dheading) when the set was taken.
+    at: [f32; 4],
+    points: Vec<u32>,
+}
+
+impl Frame {
+    fn world(&self, q: Vec3, x: &[f32]) -> Vec3 {
+        Quat::from_rotation_y(self.heading + x[3]) * q + self.base + Vec3::new(x[0], x[1], x[2])
+    }
+
+    /// An upper bound on how far any point moved between corrections `a` and `b`.
+    fn moved(&self, a: &[f32], b: &[f32]) -> f32 {
+        Vec3::new(a[0] - b[0], a[1] - b[1], a[2] - b[2]).length() + (a[3] - b[3]).abs() * self.reach
+    }
+
+    fn near(&self, analysis: &SceneAnalysis, x: &[f32]) -> Near {
+        let points = (0..self.local.len() as u32)
+            .filter(|&i| analysis.sdf.sample(self.world(self.local[i as usize].0, x)) < NEAR)
+            .collect();
+        Near { at: [x[0], x[1], x[2], x[3]], points }
+    }
 }
 
 struct Adam {
@@ -72,65 +106,103 @@ impl Adam {
 
 const FEET: [u32; 2] = [BodyPart::LeftFoot as u32, BodyPart::RightFoot as u32];
 
-/// Objective and gradient over `x` = per frame (dx, dy, dz, dheading).
+/// One frame's own terms (penetration, feet on the floor) and its foot centroids for sliding.
+struct FrameTerms {
+    value: f32,
+    grad: [f32; 4],
+    foot_centre: [Vec3; 2],
+    /// d foot_centre / d heading.
+    foot_turn: [Vec3; 2],
+}
+
+fn frame_terms(
+    analysis: &SceneAnalysis,
+    f: &Frame,
+    near: &Near,
+    contact: [bool; 2],
+    o: &RefineOptions,
+    x: &[f32],
+) -> FrameTerms {
+    let mut t = FrameTerms { value: 0.0, grad: [0.0; 4], foot_centre: [Vec3::ZERO; 2], foot_turn: [Vec3::ZERO; 2] };
+    let (s, c) = (f.heading + x[3]).sin_cos();
+    let turn = |q: Vec3| Vec3::new(-q.x * s + q.z * c, 0.0, -q.x * c - q.z * s);
+    let points = f.local.len().max(1) as f32;
+    for &i in &near.points {
+        let q = f.local[i as usize].0;
+        let p = f.world(q, x);
+        let sd = analysis.sdf.sample(p);
+        if sd < 0.0 {
+            let dp_dh = turn(q);
+            let grad = analysis.sdf.gradient(p);
+            let k = o.penetration * 2.0 * sd / points;
+            t.value += o.penetration * sd * sd / points;
+            t.grad[0] += k * grad.x;
+            t.grad[1] += k * grad.y;
+            t.grad[2] += k * grad.z;
+            t.grad[3] += k * grad.dot(dp_dh);
+        }
+    }
+    let mut lowest = [f32::INFINITY; 2];
+    let mut count = [0usize; 2];
+    for &(i, side) in &f.feet {
+        let q = f.local[i].0;
+        let p = f.world(q, x);
+        lowest[side] = lowest[side].min(p.y);
+        t.foot_centre[side] += p;
+        t.foot_turn[side] += turn(q);
+        count[side] += 1;
+    }
+    for side in 0..2 {
+        t.foot_centre[side] /= count[side].max(1) as f32;
+        t.foot_turn[side] /= count[side].max(1) as f32;
+        if contact[side] && lowest[side].is_finite() {
+            let e = lowest[side] - analysis.floor.height;
+            t.value += o.foot_floor * e * e;
+            t.grad[1] += o.foot_floor * 2.0 * e;
+        }
+    }
+    t
+}
+
+/// Objective and gradient over `x` = per frame (dx, dy, dz, dheading). Retakes the near-point set of
+/// every frame that has moved too far since it was taken.
 fn objective(
     analysis: &SceneAnalysis,
     frames: &[Frame],
+    near: &mut [Near],
     contacts: &[[bool; 2]],
     o: &RefineOptions,
     x: &[f32],
 ) -> (f32, Vec<f32>) {
     let n = frames.len();
-    let floor = analysis.floor.height;
+    let terms = crate::par::map_range(n, |t| {
+        let (f, xt) = (&frames[t], &x[4 * t..4 * t + 4]);
+        let fresh = (f.moved(xt, &near[t].at) >= 0.5 * NEAR).then(|| f.near(analysis, xt));
+        let terms = frame_terms(analysis, f, fresh.as_ref().unwrap_or(&near[t]), contacts[t], o, xt);
+        (terms, fresh)
+    });
     let mut value = 0.0;
     let mut g = vec![0.0f32; x.len()];
-    // Foot centroids per frame (for sliding) and their gradients are rigid: d/dx = identity.
-    let mut foot_centre = vec![[Vec3::ZERO; 2]; n];
-    for (t, f) in frames.iter().enumerate() {
-        let d = Vec3::new(x[4 * t], x[4 * t + 1], x[4 * t + 2]);
-        let h = f.heading + x[4 * t + 3];
-        let r = Quat::from_rotation_y(h);
-        let (s, c) = h.sin_cos();
-        let points = f.local.len().max(1) as f32;
-        let mut lowest = [f32::INFINITY; 2];
-        let mut count = [0usize; 2];
-        for (q, label) in &f.local {
-            let p = r * *q + f.base + d;
-            let dp_dh = Vec3::new(-q.x * s + q.z * c, 0.0, -q.x * c - q.z * s);
-            let sd = analysis.sdf.sample(p);
-            if sd < 0.0 {
-                let grad = analysis.sdf.gradient(p);
-                let k = o.penetration * 2.0 * sd / points;
-                value += o.penetration * sd * sd / points;
-                g[4 * t] += k * grad.x;
-                g[4 * t + 1] += k * grad.y;
-                g[4 * t + 2] += k * grad.z;
-                g[4 * t + 3] += k * grad.dot(dp_dh);
-            }
-            if let Some(side) = FEET.iter().position(|l| l == label) {
-                lowest[side] = lowest[side].min(p.y);
-                foot_centre[t][side] += p;
-                count[side] += 1;
-            }
-        }
-        for side in 0..2 {
-            foot_centre[t][side] /= count[side].max(1) as f32;
-            if contacts[t][side] && lowest[side].is_finite() {
-                let e = lowest[side] - floor;
-                value += o.foot_floor * e * e;
-                g[4 * t + 1] += o.foot_floor * 2.0 * e;
-            }
+    let mut feet = Vec::with_capacity(n);
+    for (t, (terms, fresh)) in terms.into_iter().enumerate() {
+        value += terms.value;
+        g[4 * t..4 * t + 4].copy_from_slice(&terms.grad);
+        feet.push((terms.foot_centre, terms.foot_turn));
+        if let Some(fresh) = fresh {
+            near[t] = fresh;
         }
     }
     for t in 0..n.saturating_sub(1) {
         for side in 0..2 {
             if contacts[t][side] && contacts[t + 1][side] {
-                let mut d = foot_centre[t + 1][side] - foot_centre[t][side];
+                let mut d = feet[t + 1].0[side] - feet[t].0[side];
                 d.y = 0.0;
                 value += o.foot_slide * d.length_squared();
                 for (k, sign) in [(t + 1, 1.0), (t, -1.0)] {
-                    g[4 * k] += sign * o.foot_slide * 2.0 * d.x;
-                    g[4 * k + 2] += sign * o.foot_slide * 2.0 * d.z;
+                    let k2 = sign * o.foot_slide * 2.0;
+                    g[4 * k] += k2 * d.x;
+                    g[4 * k + 2] += k2 * d.z;
+                    g[4 * k + 3] += k2 * d.dot(feet[k].1[side]);
                 }
             }
         }
@@ -148,6 +220,17 @@ fn objective(
     (value, g)
 }
 
+fn frame(model: &BodyModel, pose: &Pose) -> Frame {
+    let local = model.point_set(pose);
+    let feet = local
+        .iter()
+        .enumerate()
+        .filter_map(|(i, (_, label))| FEET.iter().position(|l| l == label).map(|side| (i, side)))
+        .collect();
+    let reach = local.iter().map(|(q, _)| q.x.hypot(q.z)).fold(0.0, f32::max);
+    Frame { local, feet, base: Vec3::new(pose.root.x, 0.0, pose.root.z), heading: pose.heading(), reach }
+}
+
 /// Refines `poses` in place (root translation and heading per frame, then the foot lock).
 pub fn refine(
     model: &BodyModel,
@@ -159,19 +242,17 @@ pub fn refine(
     if poses.is_empty() {
         return RefineReport::default();
     }
-    let frames: Vec<Frame> = poses
-        .iter()
-        .map(|p| Frame { local: model.point_set(p), base: Vec3::new(p.root.x, 0.0, p.root.z), heading: p.heading() })
-        .collect();
+    let frames: Vec<Frame> = crate::par::map(poses, |p| frame(model, p));
     let mut x = vec![0.0f32; 4 * poses.len()];
+    let mut near: Vec<Near> = crate::par::map_range(frames.len(), |t| frames[t].near(analysis, &x[4 * t..4 * t + 4]));
     let mut adam = Adam { m: vec![0.0; x.len()], v: vec![0.0; x.len()], t: 0 };
     let mut losses = Vec::with_capacity(o.iterations + 1);
     for _ in 0..o.iterations {
-        let (value, g) = objective(analysis, &frames, contacts, o, &x);
+        let (value, g) = objective(analysis, &frames, &mut near, contacts, o, &x);
         losses.push(value);
         adam.step(&mut x, &g, o.lr);
     }
-    losses.push(objective(analysis, &frames, contacts, o, &x).0);
+    losses.push(objective(analysis, &frames, &mut near, contacts, o, &x).0);
     for (t, p) in poses.iter_mut().enumerate() {
         let turned = p.with_heading(frames[t].heading + x[4 * t + 3]);
         *p = Pose { root: p.root + Vec3::new(x[4 * t], x[4 * t + 1], x[4 * t + 2]), rotations: turned.rotations };
@@ -180,4 +261,98 @@ pub fn refine(
     let tracks = feet::on_floor(skel, poses, analysis.floor.height);
     ik::lock_feet(skel, poses, &tracks, 3);
     RefineReport { losses, iterations: o.iterations }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::{Arc, OnceLock};
+
+    use super::*;
+    use crate::scene::{AnalysisOptions, analysis, procedural};
+
+    fn scene() -> &'static SceneAnalysis {
+        static A: OnceLock<SceneAnalysis> = OnceLock::new();
+        A.get_or_init(|| {
+            let scene = Arc::new(procedural::default_scene());
+            analysis::analyse(scene, AnalysisOptions::default(), |_| {}, || false).unwrap()
+        })
+    }
+
+    /// A walk-like strip of frames that starts inside the sofa.
+    fn into_sofa(model: &BodyModel, a: &SceneAnalysis) -> Vec<Pose> {
+        let sofa = a.objects.iter().find(|o| o.name == "sofa_1").unwrap().bounds.center();
+        (0..12)
+            .map(|t| {
+                let mut p = Pose::rest(&model.skeleton).rotate_about_y(0.3);
+                p.root = Vec3::new(sofa.x + 0.05 * t as f32, p.root.y + a.floor.height, sofa.z);
+                p
+            })
+            .collect()
+    }
+
+    #[test]
+    fn near_point_culling_does_not_change_the_objective() {
+        let (model, a) = (BodyModel::canonical(), scene());
+        let poses = into_sofa(&model, a);
+        let frames: Vec<Frame> = poses.iter().map(|p| frame(&model, p)).collect();
+        let contacts = vec![[true, false]; poses.len()];
+        let o = RefineOptions::default();
+        let every = |f: &Frame| Near { at: [0.0; 4], points: (0..f.local.len() as u32).collect() };
+        // Corrections large enough that some frames must retake their sets.
+        let x: Vec<f32> = (0..4 * poses.len()).map(|i| 0.04 * ((i * 7 % 11) as f32 - 5.0)).collect();
+        let mut culled: Vec<Near> = frames.iter().map(|f| f.near(a, &[0.0; 4])).collect();
+        let mut all: Vec<Near> = frames.iter().map(every).collect();
+        let (v0, g0) = objective(a, &frames, &mut culled, &contacts, &o, &x);
+        let (v1, g1) = objective(a, &frames, &mut all, &contacts, &o, &x);
+        assert!(v0 > 0.0);
+        assert!((v0 - v1).abs() <= 1e-5 * v1.abs(), "{v0} vs {v1}");
+        for (a, b) in g0.iter().zip(&g1) {
+            assert!((a - b).abs() <= 1e-4 * (1.0 + b.abs()), "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn gradient_matches_finite_differences() {
+        let (model, a) = (BodyModel::canonical(), scene());
+        let poses = into_sofa(&model, a);
+        let frames: Vec<Frame> = poses.iter().map(|p| frame(&model, p)).collect();
+        let contacts = vec![[true, true]; poses.len()];
+        let o = RefineOptions::default();
+        let mut near: Vec<Near> = frames.iter().map(|f| f.near(a, &[0.0; 4])).collect();
+        let x: Vec<f32> = (0..4 * poses.len()).map(|i| 0.01 * ((i * 5 % 7) as f32 - 3.0)).collect();
+        let (_, g) = objective(a, &frames, &mut near, &contacts, &o, &x);
+        for i in [1usize, 4, 10, 19, 26] {
+            let h = 1e-3;
+            let (mut up, mut down) = (x.clone(), x.clone());
+            up[i] += h;
+            down[i] -= h;
+            let fd = (objective(a, &frames, &mut near, &contacts, &o, &up).0
+                - objective(a, &frames, &mut near, &contacts, &o, &down).0)
+                / (2.0 * h);
+            assert!((fd - g[i]).abs() <= 0.05 * (fd.abs() + g[i].abs()) + 1e-3, "x[{i}]: {fd} vs {}", g[i]);
+        }
+    }
+
+    #[test]
+    fn refine_lifts_a_body_sunk_into_the_floor() {
+        let (model, a) = (BodyModel::canonical(), scene());
+        // In the open, 8 cm too low.
+        let open = a.walkable.open_spot_near(a.walkable.cell_center(0, 0), 1.0).unwrap();
+        let mut poses: Vec<Pose> = into_sofa(&model, a)
+            .into_iter()
+            .map(|mut p| {
+                p.root = Vec3::new(open.x, p.root.y - 0.08, open.z);
+                p
+            })
+            .collect();
+        let lowest = |poses: &[Pose]| -> f32 {
+            let joints = poses.iter().flat_map(|p| model.skeleton.joint_positions(p));
+            joints.map(|j| j.y).fold(f32::INFINITY, f32::min)
+        };
+        let before = lowest(&poses);
+        let contacts = vec![[true, true]; poses.len()];
+        let report = refine(&model, a, &mut poses, &contacts, &RefineOptions::default());
+        assert!(report.losses.last().unwrap() < &(0.2 * report.losses[0]), "{:?}", report.losses);
+        assert!(lowest(&poses) > before + 0.05, "lowest joint {before} -> {}", lowest(&poses));
+    }
 }
