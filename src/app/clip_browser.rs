@@ -87,6 +87,8 @@ pub fn panel(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
             }
         }
         ui.separator();
+        super::network_samples::section(app, ui);
+        ui.separator();
         player(app, ui);
         ui.separator();
         list(app, ui);

@@ -3,11 +3,7 @@
 
 use std::sync::Arc;
 
-use crate::scene::{
-    analysis::Progress,
-    units::FrameFix,
-    AnalysisOptions, Scene, SceneAnalysis, SceneError,
-};
+use crate::scene::{AnalysisOptions, Scene, SceneAnalysis, SceneError, analysis::Progress, units::FrameFix};
 
 /// Where a scene comes from; kept so the user can re-import with another unit / up-axis choice.
 #[derive(Clone)]
@@ -27,7 +23,10 @@ impl SceneSource {
     fn build(&self, fix: Option<FrameFix>) -> Result<Scene, SceneError> {
         match self {
             SceneSource::Generated { layout, seed } => {
-                Ok(crate::scene::procedural::generate(&crate::scene::procedural::RoomSpec { layout: *layout, seed: *seed }))
+                Ok(crate::scene::procedural::generate(&crate::scene::procedural::RoomSpec {
+                    layout: *layout,
+                    seed: *seed,
+                }))
             }
             SceneSource::File { name, bytes } => crate::scene::import::from_bytes(bytes, name, fix),
         }
@@ -135,7 +134,11 @@ impl LoadTask {
                     match job.step() {
                         crate::scene::analysis::Step::Running(p) => self.progress = p,
                         crate::scene::analysis::Step::Done(a) => {
-                            return Some(Ok(Loaded { source: source.clone(), scene: scene.clone(), analysis: Arc::new(*a) }));
+                            return Some(Ok(Loaded {
+                                source: source.clone(),
+                                scene: scene.clone(),
+                                analysis: Arc::new(*a),
+                            }));
                         }
                     }
                 }

@@ -5,6 +5,7 @@ mod clip_browser;
 mod clip_library;
 mod loader;
 mod motion_file;
+mod network_samples;
 mod panels;
 mod playback;
 mod program;
@@ -60,6 +61,8 @@ pub struct SceneWalkApp {
     /// The characters' action programs, their takes and overlays.
     program: ProgramState,
     show_program: bool,
+    /// The clip browser's pose and motion samples from the networks.
+    samples: network_samples::NetworkSamples,
 }
 
 impl SceneWalkApp {
@@ -105,6 +108,7 @@ impl SceneWalkApp {
             show_contacts: true,
             program: ProgramState::new(cc.egui_ctx.clone(), compute_gpu(cc)),
             show_program: true,
+            samples: Default::default(),
         };
         app.load(source, None, &cc.egui_ctx);
         app
@@ -179,6 +183,11 @@ impl SceneWalkApp {
     /// found where they can stand.
     fn characters(&mut self) -> Vec<CharacterDraw> {
         let Some(analysis) = self.analysis.clone() else { return Vec::new() };
+        if self.program.takes.viewed().is_none()
+            && let Some(gallery) = self.samples.gallery_characters(self.character_spot())
+        {
+            return gallery;
+        }
         let mut cast = self.program.characters(&analysis, &self.scene);
         if self.program.takes.viewed().is_none()
             && let (Some(first), Some(p)) = (cast.first_mut(), &self.playback)
@@ -193,6 +202,7 @@ impl SceneWalkApp {
     }
 
     fn play(&mut self, clip: Arc<Clip>) {
+        self.samples.gallery = None;
         let spot = self.character_spot();
         self.playback = Some(Playback::new(clip, spot));
     }

@@ -9,7 +9,7 @@ use serde_json::json;
 
 use super::{LayoutArg, SceneInput};
 use crate::body::BodyModel;
-use crate::eval::{metrics, report};
+use crate::eval::report;
 use crate::gpu::{Compute, GpuContext};
 use crate::nn::Backend;
 use crate::scene::{self, AnalysisOptions, Scene, SceneAnalysis};
@@ -23,8 +23,11 @@ pub struct ProgramArgs {
     #[arg(long)]
     scene: Option<PathBuf>,
     /// Steps such as "sit@sofa_1; lie@bed; stand@(1.2,0.4)"; a bare action means anywhere.
+    #[arg(long, required_unless_present = "programs", conflicts_with = "programs")]
+    program: Option<String>,
+    /// A file of programs, one per line (# starts a comment); `eval` runs each for --takes seeds.
     #[arg(long)]
-    program: String,
+    programs: Option<PathBuf>,
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Run the compute kernels on the GPU (software Vulkan is slower than the CPU twins).
@@ -35,7 +38,8 @@ pub struct ProgramArgs {
 struct Prepared {
     scene: Scene,
     analysis: SceneAnalysis,
-    steps: Vec<steps::Step>,
+    /// Each program's text and its resolved steps.
+    programs: Vec<(String, Vec<steps::Step>)>,
     networks: Networks,
     compute: Compute,
 }
@@ -45,8 +49,18 @@ fn prepare(args: &ProgramArgs) -> anyhow::Result<Prepared> {
     let scene = input.load()?;
     let analysis = scene::analyse(Arc::new(scene.clone()), AnalysisOptions::default(), |_| {}, || false)
         .with_context(|| format!("analysing {}", scene.name))?;
-    let specs = steps::parse(&args.program)?;
-    let steps = steps::resolve(&specs, &analysis)?;
+    let texts = match (&args.program, &args.programs) {
+        (Some(text), _) => vec![text.clone()],
+        (None, Some(path)) => program_lines(path)?,
+        (None, None) => bail!("give --program or --programs"),
+    };
+    let programs = texts
+        .into_iter()
+        .map(|text| {
+            let steps = steps::resolve(&steps::parse(&text)?, &analysis)?;
+            Ok((text, steps))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
     let networks = Networks::load(Backend::default_native()).context("loading the networks from models/")?;
     let compute = if args.gpu {
         match pollster::block_on(GpuContext::headless()) {
@@ -59,10 +73,25 @@ fn prepare(args: &ProgramArgs) -> anyhow::Result<Prepared> {
     } else {
         Compute::cpu_only()
     };
-    Ok(Prepared { scene, analysis, steps, networks, compute })
+    Ok(Prepared { scene, analysis, programs, networks, compute })
 }
 
-fn run_take(p: &Prepared, seed: u64) -> anyhow::Result<ProgramResult> {
+/// The programs of a file, one per line; blank lines and `#` comments are skipped.
+fn program_lines(path: &Path) -> anyhow::Result<Vec<String>> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let lines: Vec<String> = text
+        .lines()
+        .map(|l| l.split('#').next().unwrap_or("").trim())
+        .filter(|l| !l.is_empty())
+        .map(str::to_owned)
+        .collect();
+    if lines.is_empty() {
+        bail!("{} holds no programs", path.display());
+    }
+    Ok(lines)
+}
+
+fn run_take(p: &Prepared, steps: &[steps::Step], seed: u64) -> anyhow::Result<ProgramResult> {
     let model = BodyModel::canonical();
     let centre = (p.analysis.walkable.cell_center(0, 0)
         + p.analysis.walkable.cell_center(p.analysis.walkable.width - 1, p.analysis.walkable.depth - 1))
@@ -75,7 +104,7 @@ fn run_take(p: &Prepared, seed: u64) -> anyhow::Result<ProgramResult> {
         model,
         networks: &p.networks,
         compute: &p.compute,
-        steps: &p.steps,
+        steps,
         start,
         seed,
         avoid: &[],
@@ -113,12 +142,12 @@ fn clip_of(result: &ProgramResult, name: &str) -> crate::motion::clip::Clip {
     }
 }
 
-fn result_json(p: &Prepared, result: &ProgramResult, args: &ProgramArgs) -> serde_json::Value {
+fn result_json(p: &Prepared, result: &ProgramResult, program: &str, seed: u64) -> serde_json::Value {
     let model = BodyModel::canonical();
     let anchors: Vec<_> = result.anchors.iter().map(|(_, a)| a.pose.clone()).collect();
     json!({
-        "program": args.program,
-        "seed": args.seed,
+        "program": program,
+        "seed": seed,
         "scene": p.scene.name,
         "steps": result.steps,
         "anchors": result.anchors.iter().map(|(i, a)| json!({
@@ -142,14 +171,18 @@ pub fn generate(args: &ProgramArgs, out: &Path) -> anyhow::Result<()> {
     if !matches!(ext.as_str(), "glb" | "bvh" | "json") {
         bail!("--out must end in .glb (animated body and scene), .bvh (motion) or .json (result and metrics)");
     }
+    if args.programs.is_some() {
+        bail!("generate runs one program: give --program (--programs is for eval)");
+    }
     let p = prepare(args)?;
-    let result = run_take(&p, args.seed)?;
+    let (text, steps) = &p.programs[0];
+    let result = run_take(&p, steps, args.seed)?;
     let model = BodyModel::canonical();
     let clip = clip_of(&result, "generated");
     let bytes = match ext.as_str() {
         "glb" => crate::motion::clip_to_glb(&clip, model, Some(&p.scene))?,
         "bvh" => crate::motion::write_bvh(&crate::motion::to_source(&clip, &model.skeleton)).into_bytes(),
-        _ => serde_json::to_vec_pretty(&result_json(&p, &result, args))?,
+        _ => serde_json::to_vec_pretty(&result_json(&p, &result, text, args.seed))?,
     };
     std::fs::write(out, bytes).with_context(|| format!("writing {}", out.display()))?;
     println!(
@@ -165,49 +198,34 @@ pub fn generate(args: &ProgramArgs, out: &Path) -> anyhow::Result<()> {
 pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow::Result<()> {
     let p = prepare(args)?;
     let model = BodyModel::canonical();
+    let mut groups: Vec<Vec<ProgramResult>> = Vec::new();
+    let mut per_program = Vec::new();
     let started = web_time::Instant::now();
-    let mut results = Vec::new();
-    for k in 0..takes.max(1) {
-        results.push(run_take(&p, args.seed + k as u64)?);
-    }
-    let seconds = started.elapsed().as_secs_f64() / results.len() as f64;
-    let all = |f: &dyn Fn(&ProgramResult) -> Vec<crate::body::Pose>| results.iter().flat_map(f).collect::<Vec<_>>();
-    let anchors = all(&|r| r.anchors.iter().map(|(_, a)| a.pose.clone()).collect());
-    let raw = all(&|r| r.raw.clone());
-    let refined = all(&|r| r.refined.clone());
-    let tracks: Vec<_> = results.iter().map(|r| report::joint_tracks(model, &r.refined)).collect();
-    let vectors: Vec<Vec<f32>> = anchors.iter().map(report::pose_vector).collect();
-    let diversity = metrics::diversity(&vectors, 20, 0);
-    let reached = results.iter().map(|r| r.steps.iter().filter(|s| s.reached).count()).sum::<usize>() as f32
-        / results.iter().map(|r| r.steps.len()).sum::<usize>().max(1) as f32;
-    let mut timings: Vec<(String, f64)> = Vec::new();
-    for r in &results {
-        for (s, v) in &r.timings {
-            match timings.iter_mut().find(|(n, _)| n == s) {
-                Some((_, t)) => *t += v / results.len() as f64,
-                None => timings.push((s.to_string(), v / results.len() as f64)),
-            }
+    for (text, steps) in &p.programs {
+        let program_started = web_time::Instant::now();
+        let mut group = Vec::new();
+        for k in 0..takes.max(1) {
+            group.push(run_take(&p, steps, args.seed + k as u64)?);
         }
+        let seconds = program_started.elapsed().as_secs_f64() / group.len() as f64;
+        if p.programs.len() > 1 {
+            let m = report::ProgramMetrics::of_takes(model, &p.analysis, &[&group], seconds);
+            eprintln!("{text}: {:.0}% of steps, {seconds:.2} s per take", m.steps_reached * 100.0);
+            per_program.push(json!({ "program": text, "metrics": m }));
+        }
+        groups.push(group);
     }
-    let m = report::ProgramMetrics {
-        takes: results.len(),
-        steps_reached: reached,
-        anchors: report::body_metrics(model, &p.analysis, &anchors, 1),
-        motion_raw: report::body_metrics(model, &p.analysis, &raw, 5),
-        motion_refined: report::body_metrics(model, &p.analysis, &refined, 5),
-        skating_raw: results.iter().map(|r| report::foot_skating(model, &p.analysis, &r.raw)).sum::<f32>()
-            / results.len() as f32,
-        skating_refined: results.iter().map(|r| report::foot_skating(model, &p.analysis, &r.refined)).sum::<f32>()
-            / results.len() as f32,
-        apd: metrics::apd(&tracks),
-        anchor_entropy: diversity.entropy,
-        anchor_cluster_distance: diversity.mean_distance,
-        timings,
-        seconds_per_take: seconds,
-    };
+    let takes_run: usize = groups.iter().map(Vec::len).sum();
+    let seconds = started.elapsed().as_secs_f64() / takes_run as f64;
+    let slices: Vec<&[ProgramResult]> = groups.iter().map(Vec::as_slice).collect();
+    let m = report::ProgramMetrics::of_takes(model, &p.analysis, &slices, seconds);
     println!("{}", m.table());
     if let Some(path) = json_out {
-        let v = json!({ "program": args.program, "scene": p.scene.name, "seed": args.seed, "metrics": m });
+        let programs: Vec<&str> = p.programs.iter().map(|(t, _)| t.as_str()).collect();
+        let v = json!({
+            "scene": p.scene.name, "programs": programs, "takes_per_program": takes.max(1), "first_seed": args.seed,
+            "metrics": m, "per_program": per_program,
+        });
         std::fs::write(path, serde_json::to_vec_pretty(&v)?).with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())

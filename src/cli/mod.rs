@@ -2,7 +2,7 @@
 
 use std::{path::PathBuf, sync::Arc};
 
-use anyhow::{bail, Context as _};
+use anyhow::{Context as _, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 mod dataset;
@@ -10,10 +10,9 @@ mod generate;
 mod motion;
 
 use crate::scene::{
-    self,
+    self, AnalysisOptions, Scene,
     procedural::{Layout, RoomSpec},
     units::{FrameFix, UpAxis},
-    AnalysisOptions, Scene,
 };
 
 #[derive(Parser)]
@@ -27,13 +26,13 @@ struct Cli {
 enum Command {
     /// Open the desktop app (the default when no command is given).
     App,
-    /// Scene tools: generate, export, analyse.
+    /// Scene tools: export a generated room, compose one from furniture, analyse.
     Scene {
         #[command(subcommand)]
         command: SceneCommand,
     },
     /// The training dataset.
-        Dataset {
+    Dataset {
         #[command(subcommand)]
         command: dataset::DatasetCommand,
     },
@@ -80,6 +79,15 @@ enum SceneCommand {
         seed: u64,
         #[arg(long, value_enum, default_value_t = LayoutArg::Apartment)]
         layout: LayoutArg,
+        out: PathBuf,
+    },
+    /// Furnish a room from a plan (assets/rooms/*.json) with the furniture models, and write it as GLB.
+    Compose {
+        plan: PathBuf,
+        /// The shared data folder (read in place, never copied).
+        #[arg(long, default_value = "../shared/data")]
+        data: PathBuf,
+        #[arg(long)]
         out: PathBuf,
     },
     /// Analyse a scene: units and up axis, floor, walkable area, objects and their affordances.
@@ -159,8 +167,10 @@ impl SceneInput {
 }
 
 pub fn main() -> anyhow::Result<()> {
-    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info,wgpu_core=warn,wgpu_hal=warn,naga=warn"))
-        .init();
+    env_logger::Builder::from_env(
+        env_logger::Env::default().default_filter_or("info,wgpu_core=warn,wgpu_hal=warn,naga=warn"),
+    )
+    .init();
     let cli = Cli::parse();
     match cli.command.unwrap_or(Command::App) {
         Command::App => run_app(),
@@ -171,13 +181,26 @@ pub fn main() -> anyhow::Result<()> {
             println!("wrote {} ({} objects, {} triangles)", out.display(), scene.objects.len(), scene.triangle_count());
             Ok(())
         }
+        Command::Scene { command: SceneCommand::Compose { plan, data, out } } => {
+            let plan = scene::compose::load_plan(&plan)?;
+            let scene = scene::compose::compose(&plan, &data.join("furniture/quaternius-house-interior"))?;
+            std::fs::write(&out, scene::export::to_glb(&scene)?)
+                .with_context(|| format!("writing {}", out.display()))?;
+            println!("wrote {} ({} objects, {} triangles)", out.display(), scene.objects.len(), scene.triangle_count());
+            Ok(())
+        }
         Command::Scene { command: SceneCommand::Analyse { input, json, voxel } } => {
             if !(voxel.is_finite() && voxel >= 0.005) {
                 bail!("--voxel must be at least 0.005 m, got {voxel}");
             }
             let scene = Arc::new(input.load()?);
             let opts = AnalysisOptions { voxel, ..Default::default() };
-            let analysis = scene::analyse(scene.clone(), opts, |p| log::debug!("{}: {:.0}%", p.stage, p.fraction * 100.0), || false)?;
+            let analysis = scene::analyse(
+                scene.clone(),
+                opts,
+                |p| log::debug!("{}: {:.0}%", p.stage, p.fraction * 100.0),
+                || false,
+            )?;
             let report = analysis.report(&scene);
             if json {
                 println!("{}", serde_json::to_string_pretty(&report)?);
@@ -201,7 +224,15 @@ fn print_summary(r: &scene::analysis::AnalysisReport) {
     println!("sdf: {:?} voxels at {:.3} m", r.sdf_dims, r.sdf_voxel);
     for o in r.objects {
         let affords: Vec<&str> = o.affordances.iter().map(|a| a.label()).collect();
-        println!("  {:<20} {:<9?} {:.2}x{:.2}x{:.2} m  {}", o.name, o.category, o.size.x, o.size.y, o.size.z, affords.join(", "));
+        println!(
+            "  {:<20} {:<9?} {:.2}x{:.2}x{:.2} m  {}",
+            o.name,
+            o.category,
+            o.size.x,
+            o.size.y,
+            o.size.z,
+            affords.join(", ")
+        );
     }
     for w in r.warnings {
         println!("warning: {w}");
@@ -221,7 +252,13 @@ fn render_png(scene: &Scene, out: &std::path::Path, size: [u32; 2]) -> anyhow::R
         hovered: None,
         show_grid: true,
     };
-    let pixels = pollster::block_on(crate::render::offscreen::render_to_rgba(&ctx.device, &ctx.queue, &renderer, &params, size))?;
+    let pixels = pollster::block_on(crate::render::offscreen::render_to_rgba(
+        &ctx.device,
+        &ctx.queue,
+        &renderer,
+        &params,
+        size,
+    ))?;
     image::save_buffer(out, &pixels, size[0], size[1], image::ColorType::Rgba8)?;
     println!("wrote {} on {}", out.display(), ctx.describe());
     Ok(())
@@ -229,7 +266,10 @@ fn render_png(scene: &Scene, out: &std::path::Path, size: [u32; 2]) -> anyhow::R
 
 fn run_app() -> anyhow::Result<()> {
     let options = eframe::NativeOptions {
-        viewport: egui::ViewportBuilder::default().with_title("scenewalk").with_inner_size([1400.0, 900.0]).with_drag_and_drop(true),
+        viewport: egui::ViewportBuilder::default()
+            .with_title("scenewalk")
+            .with_inner_size([1400.0, 900.0])
+            .with_drag_and_drop(true),
         renderer: eframe::Renderer::Wgpu,
         ..Default::default()
     };

@@ -7,6 +7,7 @@ use super::metrics;
 use crate::body::{BodyModel, NET_JOINTS, Pose, rot6d, skin_cpu};
 use crate::motion::feet;
 use crate::scene::SceneAnalysis;
+use crate::synth::program::ProgramResult;
 
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct BodyMetrics {
@@ -77,6 +78,51 @@ pub struct ProgramMetrics {
 }
 
 impl ProgramMetrics {
+    /// The figures over `groups`, each the takes (seeds) of one program: non-collision, contact and
+    /// anchor diversity pooled over every take, skating and timings averaged per take, APD per program
+    /// (over its takes) averaged over the programs.
+    pub fn of_takes(
+        model: &BodyModel,
+        analysis: &SceneAnalysis,
+        groups: &[&[ProgramResult]],
+        seconds_per_take: f64,
+    ) -> ProgramMetrics {
+        let takes: Vec<&ProgramResult> = groups.iter().flat_map(|g| g.iter()).collect();
+        let n = takes.len().max(1) as f32;
+        let all = |f: &dyn Fn(&ProgramResult) -> Vec<Pose>| takes.iter().flat_map(|r| f(r)).collect::<Vec<_>>();
+        let anchors = all(&|r| r.anchors.iter().map(|(_, a)| a.pose.clone()).collect());
+        let vectors: Vec<Vec<f32>> = anchors.iter().map(pose_vector).collect();
+        let diversity = metrics::diversity(&vectors, 20, 0);
+        let steps: usize = takes.iter().map(|r| r.steps.len()).sum();
+        let reached: usize = takes.iter().map(|r| r.steps.iter().filter(|s| s.reached).count()).sum();
+        let apd = groups
+            .iter()
+            .map(|g| metrics::apd(&g.iter().map(|r| joint_tracks(model, &r.refined)).collect::<Vec<_>>()))
+            .sum::<f32>()
+            / groups.len().max(1) as f32;
+        let mut timings: Vec<(String, f64)> = Vec::new();
+        for (stage, v) in takes.iter().flat_map(|r| r.timings.iter()) {
+            match timings.iter_mut().find(|(s, _)| s == stage) {
+                Some((_, t)) => *t += v / n as f64,
+                None => timings.push((stage.to_string(), v / n as f64)),
+            }
+        }
+        ProgramMetrics {
+            takes: takes.len(),
+            steps_reached: reached as f32 / steps.max(1) as f32,
+            anchors: body_metrics(model, analysis, &anchors, 1),
+            motion_raw: body_metrics(model, analysis, &all(&|r| r.raw.clone()), 5),
+            motion_refined: body_metrics(model, analysis, &all(&|r| r.refined.clone()), 5),
+            skating_raw: takes.iter().map(|r| foot_skating(model, analysis, &r.raw)).sum::<f32>() / n,
+            skating_refined: takes.iter().map(|r| foot_skating(model, analysis, &r.refined)).sum::<f32>() / n,
+            apd,
+            anchor_entropy: diversity.entropy,
+            anchor_cluster_distance: diversity.mean_distance,
+            timings,
+            seconds_per_take,
+        }
+    }
+
     pub fn table(&self) -> String {
         let mut t = String::from("| metric | value |\n|---|---:|\n");
         let mut row = |k: &str, v: String| t.push_str(&format!("| {k} | {v} |\n"));

@@ -6,6 +6,7 @@
 pub mod affordance;
 pub mod analysis;
 pub mod bvh;
+pub mod compose;
 pub mod error;
 pub mod export;
 pub(crate) mod glb_write;

@@ -113,7 +113,7 @@ const DOOR_EDGE: f32 = 0.75;
 const LEAF_WIDTH: f32 = 0.88;
 const LEAF_THICKNESS: f32 = 0.04;
 
-type Rgba = [f32; 4];
+pub(crate) type Rgba = [f32; 4];
 
 // ---------------------------------------------------------------------------------------------------
 // Plan: rooms, walls and doors.
@@ -597,6 +597,22 @@ fn prefix(category: Category) -> &'static str {
         Category::Lamp => "lamp",
         Category::Other => "object",
     }
+}
+
+/// A closed room without openings: the floor slab (top at y = 0) over centre +- half (x, z) and four
+/// full-height walls outside it. For rooms furnished from files (`scene::compose`).
+pub(crate) fn shell(centre: Vec2, half: Vec2, floor: Rgba, wall: Rgba) -> Vec<SceneObject> {
+    let (lo, hi, t) = (centre - half, centre + half, WALL_THICKNESS);
+    let slab = Shape::cuboid(Vec3::new(lo.x - t, -0.1, lo.y - t), Vec3::new(hi.x + t, 0.0, hi.y + t));
+    let walls = [
+        ("wall_north", Vec3::new(lo.x - t, 0.0, lo.y - t), Vec3::new(hi.x + t, WALL_HEIGHT, lo.y)),
+        ("wall_south", Vec3::new(lo.x - t, 0.0, hi.y), Vec3::new(hi.x + t, WALL_HEIGHT, hi.y + t)),
+        ("wall_west", Vec3::new(lo.x - t, 0.0, lo.y), Vec3::new(lo.x, WALL_HEIGHT, hi.y)),
+        ("wall_east", Vec3::new(hi.x, 0.0, lo.y), Vec3::new(hi.x + t, WALL_HEIGHT, hi.y)),
+    ];
+    let mut objects = vec![object("floor".into(), Category::Floor, &[(slab, floor)])];
+    objects.extend(walls.map(|(name, a, b)| object(name.into(), Category::Wall, &[(Shape::cuboid(a, b), wall)])));
+    objects
 }
 
 /// Full-height segments between the openings and a lintel above each, as separate closed boxes.

@@ -115,6 +115,22 @@ impl WalkableGrid {
             .map(|k| self.cell_center(k % self.width, k / self.width))
     }
 
+    /// The heading (radians about +Y, 0 = +Z) of the straight walk of `distance` metres from `from`
+    /// that stays on walkable cells farthest, of 16, and among those the one that ends with the most
+    /// room around it (towards a room's open middle). For showing a motion in the open.
+    pub fn clear_heading(&self, from: Vec3, distance: f32) -> f32 {
+        let clearance = self.clearance_cells();
+        let steps = (distance / (0.5 * self.cell)).ceil().max(1.0) as usize;
+        let score = |h: f32| {
+            let at = |k: usize| from + Vec3::new(h.sin(), 0.0, h.cos()) * (distance * k as f32 / steps as f32);
+            let clear = (1..=steps).take_while(|&k| self.is_walkable(at(k))).count();
+            let room = self.cell_of(at(clear)).map_or(0, |(i, j)| clearance[self.index(i, j)]);
+            (clear, room)
+        };
+        let headings = (0..16).map(|k| k as f32 * std::f32::consts::TAU / 16.0);
+        headings.map(|h| (h, score(h))).fold((0.0, (0, 0)), |best, c| if c.1 > best.1 { c } else { best }).0
+    }
+
     /// Walkable cells over cells with floor under them.
     pub fn walkable_fraction(&self) -> f32 {
         let floor = self.supported.iter().filter(|&&s| s).count();
@@ -194,6 +210,18 @@ mod tests {
         assert_eq!(c[g.index(3, 2)], 2);
         // Walkable cells on the grid's edge are one cell from the outside.
         assert_eq!(grid(&["...", "...", "..."]).clearance_cells()[0], 1);
+    }
+
+    #[test]
+    fn the_clear_heading_points_down_the_corridor() {
+        let g = grid(&["#######", "#.....#", "#######"]);
+        // From the corridor's left end only +X (heading pi/2) stays walkable.
+        let h = g.clear_heading(Vec3::new(1.0, 0.5, 1.0), 3.0);
+        assert!((h - std::f32::consts::FRAC_PI_2).abs() < 1e-5, "{h}");
+        // In a hall, from beside the left wall, a short walk heads into the middle (+X), not along the wall.
+        let hall = grid(&["#########", "#.......#", "#.......#", "#.......#", "#.......#", "#.......#", "#########"]);
+        let h = hall.clear_heading(Vec3::new(1.0, 0.5, 3.0), 2.0);
+        assert!((h - std::f32::consts::FRAC_PI_2).abs() < 1e-5, "{h}");
     }
 
     #[test]

@@ -9,4 +9,5 @@ pub mod networks;
 pub mod path;
 pub mod program;
 pub mod refine;
+pub mod samples;
 pub mod steps;

@@ -89,6 +89,21 @@ impl Networks {
         })
     }
 
+    /// [`Networks::load`], letting the browser draw between models (each load parses and optimises a
+    /// graph: seconds for the motion transformer in wasm).
+    pub async fn load_yielding(backend: Backend) -> Result<Networks, NnError> {
+        let next = |name: &'static str| async move {
+            crate::par::yield_now().await;
+            Model::named(name, backend)
+        };
+        Ok(Networks {
+            pose: next("pose").await?,
+            place: next("place_refiner").await?,
+            mapper: next("mapper").await?,
+            motion: next("motion").await?,
+        })
+    }
+
     /// The pose model's action order (its card's `actions`).
     fn actions(&self) -> Vec<String> {
         let list = self.pose.card().extra.get("actions").and_then(|v| v.as_array()).cloned().unwrap_or_default();

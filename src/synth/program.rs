@@ -176,7 +176,7 @@ fn floor_point(analysis: &SceneAnalysis, pose: &Pose) -> Option<Vec3> {
 
 /// The path samples of one piece: 60 positions at equal arc length with the tangent's heading; the
 /// last piece turns to `end_heading` over its final third.
-fn piece_path(route: &[Vec3], s0: f32, s1: f32, end_heading: Option<f32>) -> Vec<(Vec3, f32)> {
+pub(crate) fn piece_path(route: &[Vec3], s0: f32, s1: f32, end_heading: Option<f32>) -> Vec<(Vec3, f32)> {
     (1..=PIECE_FRAMES)
         .map(|k| {
             let f = k as f32 / PIECE_FRAMES as f32;

@@ -77,6 +77,8 @@ pub struct ProgramState {
     signature: Option<String>,
     overlay: Option<(OverlayKey, Arc<Overlay>)>,
     spots: Option<(SpotsKey, Vec<Vec3>)>,
+    /// Network samples that came back, for the clip browser to take.
+    pub samples: Vec<Result<work::Samples, String>>,
 }
 
 impl ProgramState {
@@ -100,6 +102,7 @@ impl ProgramState {
             signature: None,
             overlay: None,
             spots: None,
+            samples: Vec::new(),
         }
     }
 
@@ -119,7 +122,10 @@ impl ProgramState {
     pub fn update(&mut self, dt: f32) -> bool {
         let before = self.takes.in_flight().map(|t| t.job);
         for e in self.runner.poll() {
-            self.takes.apply(e);
+            match e {
+                work::Event::Samples(s) => self.samples.push(s),
+                e => self.takes.apply(e),
+            }
         }
         // A take that just finished plays from the start of its final motion.
         if before.is_some() && self.takes.in_flight().is_none() {

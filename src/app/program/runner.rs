@@ -5,11 +5,17 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
 
-use super::work::{Event, Job};
+use super::work::{Event, Job, SampleRequest, Task};
 
 /// The four networks the pipeline needs, as `nn::Model::named` finds them.
 #[cfg(target_arch = "wasm32")]
 const MODEL_NAMES: [&str; 4] = ["pose", "place_refiner", "mapper", "motion"];
+
+#[cfg(target_arch = "wasm32")]
+thread_local! {
+    /// Whether a task has started loading the networks (the page has one thread).
+    static LOADING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum NetworksState {
@@ -48,7 +54,7 @@ pub struct Runner {
     /// The job in flight.
     pub running: Option<u64>,
     #[cfg(not(target_arch = "wasm32"))]
-    jobs: Option<std::sync::mpsc::Sender<Job>>,
+    jobs: Option<std::sync::mpsc::Sender<Task>>,
     #[cfg(target_arch = "wasm32")]
     loaded: std::rc::Rc<std::cell::RefCell<Option<Result<std::rc::Rc<crate::synth::networks::Networks>, String>>>>,
 }
@@ -60,7 +66,7 @@ impl Runner {
         let cancelled = Arc::new(AtomicU64::new(0));
         #[cfg(not(target_arch = "wasm32"))]
         {
-            let (tx, rx) = std::sync::mpsc::channel::<Job>();
+            let (tx, rx) = std::sync::mpsc::channel::<Task>();
             let (worker_sink, stop) = (sink.clone(), cancelled.clone());
             let spawned = std::thread::Builder::new().name("program worker".into()).spawn(move || {
                 native_worker(rx, gpu, &worker_sink, &stop);
@@ -99,16 +105,28 @@ impl Runner {
         self.next_id += 1;
         let job = make(id);
         self.running = Some(id);
-        #[cfg(not(target_arch = "wasm32"))]
-        {
-            let sent = self.jobs.as_ref().is_some_and(|tx| tx.send(job).is_ok());
-            if !sent {
-                self.sink.emit(Event::Finished { job: id, error: Some("the worker thread has stopped".into()) });
-            }
+        if !self.send(Task::Take(job)) {
+            self.sink.emit(Event::Finished { job: id, error: Some("the worker thread has stopped".into()) });
         }
-        #[cfg(target_arch = "wasm32")]
-        self.spawn_web(job);
         id
+    }
+
+    /// Asks for network samples; the answer comes back as an `Event::Samples`. A take in flight goes on.
+    pub fn sample(&mut self, request: SampleRequest) {
+        if !self.send(Task::Samples(request)) {
+            self.sink.emit(Event::Samples(Err("the worker thread has stopped".into())));
+        }
+    }
+
+    /// Hands `task` to the worker (natively) or spawns it (web); false when the worker is gone.
+    fn send(&mut self, task: Task) -> bool {
+        #[cfg(not(target_arch = "wasm32"))]
+        return self.jobs.as_ref().is_some_and(|tx| tx.send(task).is_ok());
+        #[cfg(target_arch = "wasm32")]
+        {
+            self.spawn_web(task);
+            true
+        }
     }
 
     /// Cancels the job in flight (it stops at its next check).
@@ -138,42 +156,54 @@ impl Runner {
     }
 
     #[cfg(target_arch = "wasm32")]
-    fn spawn_web(&mut self, job: Job) {
+    fn spawn_web(&mut self, task: Task) {
         use std::rc::Rc;
         if self.networks == NetworksState::OnFirstUse {
             self.networks = NetworksState::Loading;
         }
         let (sink, loaded, stop) = (self.sink.clone(), self.loaded.clone(), self.cancelled.clone());
         wasm_bindgen_futures::spawn_local(async move {
-            let first = loaded.borrow().is_none();
-            if first {
-                let r = crate::synth::networks::Networks::load(crate::nn::Backend::Tract)
-                    .map(Rc::new)
-                    .map_err(|e| e.to_string());
-                sink.emit(Event::Networks(r.as_ref().map(|_| "tract".to_string()).map_err(Clone::clone)));
-                *loaded.borrow_mut() = Some(r);
+            // One task loads the networks (yielding between models); the others wait for it.
+            if loaded.borrow().is_none() {
+                let loading = LOADING.with(|l| l.replace(true));
+                if loading {
+                    while loaded.borrow().is_none() {
+                        crate::par::yield_now().await;
+                    }
+                } else {
+                    let r = crate::synth::networks::Networks::load_yielding(crate::nn::Backend::Tract)
+                        .await
+                        .map(Rc::new)
+                        .map_err(|e| e.to_string());
+                    sink.emit(Event::Networks(r.as_ref().map(|_| "tract".to_string()).map_err(Clone::clone)));
+                    *loaded.borrow_mut() = Some(r);
+                }
             }
             let networks = match loaded.borrow().as_ref() {
-                Some(Ok(n)) => n.clone(),
-                Some(Err(e)) => {
-                    sink.emit(Event::Finished { job: job.id, error: Some(e.clone()) });
-                    return;
-                }
+                Some(Ok(n)) => Ok(n.clone()),
+                Some(Err(e)) => Err(e.clone()),
                 None => return,
             };
-            let compute = crate::gpu::Compute::cpu_only();
-            let id = job.id;
-            super::work::run_job(&networks, &compute, &job, &|e| sink.emit(e), &|| stop.load(Ordering::Relaxed) >= id)
-                .await;
+            match (task, networks) {
+                (Task::Take(job), Ok(networks)) => {
+                    let compute = crate::gpu::Compute::cpu_only();
+                    let id = job.id;
+                    let stop = || stop.load(Ordering::Relaxed) >= id;
+                    super::work::run_job(&networks, &compute, &job, &|e| sink.emit(e), &stop).await;
+                }
+                (Task::Take(job), Err(e)) => sink.emit(Event::Finished { job: job.id, error: Some(e) }),
+                (Task::Samples(request), Ok(networks)) => sink.emit(super::work::run_samples(&networks, request)),
+                (Task::Samples(_), Err(e)) => sink.emit(Event::Samples(Err(e))),
+            }
         });
     }
 }
 
-/// The native worker: loads the networks, then runs jobs until the app drops its sender. Jobs queued
-/// behind a newer one are skipped (a newer Go replaces them).
+/// The native worker: loads the networks, then runs tasks until the app drops its sender. Takes queued
+/// behind a newer one are skipped (a newer Go replaces them); sample requests all run, first.
 #[cfg(not(target_arch = "wasm32"))]
 fn native_worker(
-    rx: std::sync::mpsc::Receiver<Job>,
+    rx: std::sync::mpsc::Receiver<Task>,
     gpu: Option<crate::gpu::GpuContext>,
     sink: &Sink,
     cancelled: &AtomicU64,
@@ -182,10 +212,18 @@ fn native_worker(
     let networks = crate::synth::networks::Networks::load(backend).map_err(|e| e.to_string());
     sink.emit(Event::Networks(networks.as_ref().map(|_| backend.name().to_string()).map_err(Clone::clone)));
     let compute = gpu.map_or_else(crate::gpu::Compute::cpu_only, crate::gpu::Compute::with_gpu);
-    while let Ok(mut job) = rx.recv() {
-        while let Ok(newer) = rx.try_recv() {
-            job = newer;
+    while let Ok(first) = rx.recv() {
+        let mut take = None;
+        for task in std::iter::once(first).chain(rx.try_iter()) {
+            match task {
+                Task::Take(job) => take = Some(job),
+                Task::Samples(request) => sink.emit(match &networks {
+                    Ok(n) => super::work::run_samples(n, request),
+                    Err(why) => Event::Samples(Err(why.clone())),
+                }),
+            }
         }
+        let Some(job) = take else { continue };
         let id = job.id;
         match &networks {
             Ok(n) => {

@@ -160,7 +160,7 @@ impl Takes {
                     c.progress = None;
                 }
             }
-            Event::Networks(_) => {}
+            Event::Networks(_) | Event::Samples(_) => {}
         }
     }
 

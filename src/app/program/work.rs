@@ -32,6 +32,29 @@ pub struct Job {
     pub avoid: Vec<bool>,
 }
 
+/// Network samples for the clip browser: they run on the same worker (and networks) as the takes,
+/// and never cancel one.
+#[derive(Clone, Debug)]
+pub enum SampleRequest {
+    /// Pose CVAE samples of one action.
+    Poses { action: Action, count: usize, seed: u64 },
+    /// A transformer CVAE motion between two anchors sampled for the request.
+    Motion { from: Vec3, heading: f32, distance: f32, turn: f32, end_action: Action, seed: u64 },
+}
+
+#[derive(Clone, Debug)]
+pub struct Samples {
+    pub request: SampleRequest,
+    /// The poses (heading-free, over the origin), or the motion (world, start anchor first).
+    pub poses: Vec<Pose>,
+}
+
+/// What the worker is asked to do.
+pub enum Task {
+    Take(Job),
+    Samples(SampleRequest),
+}
+
 pub struct CharacterJob {
     /// Empty: the character stands at its start.
     pub steps: Vec<Step>,
@@ -94,13 +117,14 @@ pub enum Event {
         job: u64,
         error: Option<String>,
     },
+    Samples(Result<Samples, String>),
 }
 
 impl Event {
     /// The job an event belongs to (`None` for the networks).
     pub fn job(&self) -> Option<u64> {
         match self {
-            Event::Networks(_) => None,
+            Event::Networks(_) | Event::Samples(_) => None,
             Event::Progress { job, .. }
             | Event::Motion { job, .. }
             | Event::Character { job, .. }
@@ -234,6 +258,19 @@ pub async fn run_job(
         }
     }
     emit(Event::Finished { job: id, error: None });
+}
+
+/// Runs a sample request (fast: one or two decoder calls).
+pub fn run_samples(networks: &Networks, request: SampleRequest) -> Event {
+    use crate::synth::samples;
+    let result = match &request {
+        SampleRequest::Poses { action, count, seed } => samples::poses(networks, *action, *count, *seed),
+        SampleRequest::Motion { from, heading, distance, turn, end_action, seed } => {
+            samples::anchors(networks, *from, *heading, *distance, *turn, *end_action, *seed)
+                .and_then(|(start, end)| samples::motion_between(networks, &start, &end, from.y, *seed))
+        }
+    };
+    Event::Samples(result.map(|poses| Samples { request, poses }).map_err(|e| e.to_string()))
 }
 
 /// What the metrics of one character's take are computed from.

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The pipeline's figures on the default apartment and on the rooms furnished from
+# ../shared/data/furniture (assets/rooms/*.json): each room's 20 programs (assets/rooms/*.programs)
+# x 3 seeds, through `scenewalk eval`. Tables on stdout, JSON in target/bench/.
+#   scripts/bench-rooms.sh [--data ../shared/data] [--takes 3] [--gpu]
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+data=../shared/data takes=3 extra=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --data) data="$2"; shift 2 ;;
+    --takes) takes="$2"; shift 2 ;;
+    --gpu) extra+=(--gpu); shift ;;
+    *) echo "unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+cargo build --quiet
+bin=target/debug/scenewalk
+mkdir -p target/rooms target/bench
+run() { # NAME PROGRAMS [SCENE]
+  local name="$1" programs="$2" scene=()
+  [ $# -gt 2 ] && scene=(--scene "$3")
+  echo "## $name"
+  "$bin" eval "${scene[@]}" --programs "$programs" --takes "$takes" --json "target/bench/$name.json" "${extra[@]}"
+}
+run default assets/rooms/default.programs
+for plan in assets/rooms/quaternius_*.json; do
+  name="$(basename "$plan" .json)"
+  "$bin" scene compose "$plan" --data "$data" --out "target/rooms/$name.glb"
+  run "$name" "assets/rooms/$name.programs" "target/rooms/$name.glb"
+done
