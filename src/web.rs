@@ -6,6 +6,8 @@
 //! - `?backend=webgl` / `?backend=webgpu`: force one wgpu backend (default: WebGPU when the browser
 //!   gives an adapter, else WebGL2: eframe's own detection);
 //! - `?log=debug` (or `trace`, `warn`, ...): the log level (default `info`);
+//! - `?program=sit@sofa_1;lie@bed_1&seed=K` (URL-encoded): the first character runs this program by
+//!   itself once the scene is ready ([`crate::app::autorun`]);
 //! - `?selftest=1`: index.html sets `window.__scenewalk_autostart = false`, the app is NOT started and
 //!   the page calls [`scenewalk_selftest`] instead (GPU kernel parity checks on WebGPU, no canvas).
 //!
@@ -14,7 +16,8 @@
 //!   the frame-counting wrapper around the app calls every frame), and a log line
 //!   `scenewalk: frame N` for the first frames;
 //! - `window.__scenewalk_backend`: the wgpu adapter the app runs on, e.g. `"Gl / ANGLE ..."`;
-//! - `window.__scenewalk_error`: set (with `#status`) when the app fails to start or panics.
+//! - `window.__scenewalk_error`: set (with `#status`) when the app fails to start or panics;
+//! - `window.__scenewalk_program`: the JSON report of a `?program=` take when it has ended.
 
 use wasm_bindgen::JsCast as _;
 use wasm_bindgen::prelude::*;
@@ -55,9 +58,7 @@ pub fn wasm_start() {
 }
 
 async fn start_app() -> Result<(), String> {
-    let document = web_sys::window()
-        .and_then(|w| w.document())
-        .ok_or("no window.document")?;
+    let document = web_sys::window().and_then(|w| w.document()).ok_or("no window.document")?;
     let canvas = document
         .get_element_by_id(CANVAS_ID)
         .ok_or_else(|| format!("no element with id `{CANVAS_ID}` in the page"))?
@@ -76,11 +77,17 @@ async fn start_app() -> Result<(), String> {
                     log::info!("scenewalk: wgpu adapter {desc}");
                     set_global("__scenewalk_backend", &JsValue::from_str(&desc));
                 }
-                let app = crate::app::SceneWalkApp::new(cc);
-                Ok(Box::new(FrameReporter {
-                    inner: app,
-                    frames: 0,
-                }))
+                let mut app = crate::app::SceneWalkApp::new(cc);
+                if let Some(program) = query_param("program") {
+                    let program = js_sys::decode_uri_component(&program.replace('+', " "))
+                        .ok()
+                        .and_then(|p| p.as_string())
+                        .unwrap_or(program);
+                    let seed = query_param("seed").and_then(|s| s.parse().ok()).unwrap_or(0);
+                    log::info!("scenewalk: will run the program '{program}' (seed {seed})");
+                    app.set_autorun(program, seed);
+                }
+                Ok(Box::new(FrameReporter { inner: app, frames: 0 }))
             }),
         )
         .await
@@ -102,8 +109,7 @@ fn web_options() -> eframe::WebOptions {
             log::info!("scenewalk: backend forced to {backends:?}");
             create_new.instance_descriptor.backends = backends;
         } else {
-            create_new.instance_descriptor.backends =
-                wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL;
+            create_new.instance_descriptor.backends = wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL;
         }
     }
     options
@@ -168,6 +174,13 @@ pub fn report_frame(n: u64) {
     }
 }
 
+/// The report of a program run by `?program=` (see `crate::app::autorun`): sets
+/// `window.__scenewalk_program` to its JSON and logs it.
+pub fn report_program(json: &str) {
+    set_global("__scenewalk_program", &JsValue::from_str(json));
+    log::info!("scenewalk: program finished: {json}");
+}
+
 /// Runs the GPU kernel parity checks on WebGPU without a canvas and returns their JSON report.
 ///
 /// The report is `crate::gpu::selftest::run()`'s: `{"backend": ..., "kernels": [{"name", "max_abs_err",
@@ -196,10 +209,7 @@ fn report_error(message: &str) {
 
 /// Sets the text and state (`running` hides it, `error`) of the page's `#status` line.
 fn set_status(text: &str, state: &str) {
-    let Some(el) = web_sys::window()
-        .and_then(|w| w.document())
-        .and_then(|d| d.get_element_by_id(STATUS_ID))
-    else {
+    let Some(el) = web_sys::window().and_then(|w| w.document()).and_then(|d| d.get_element_by_id(STATUS_ID)) else {
         return;
     };
     // `textContent` through Reflect: web-sys' `Node` feature is not needed for one property.
@@ -212,17 +222,13 @@ fn set_global(name: &str, value: &JsValue) {
 }
 
 fn get_global(name: &str) -> Option<JsValue> {
-    js_sys::Reflect::get(&js_sys::global(), &JsValue::from_str(name))
-        .ok()
-        .filter(|v| !v.is_undefined())
+    js_sys::Reflect::get(&js_sys::global(), &JsValue::from_str(name)).ok().filter(|v| !v.is_undefined())
 }
 
 /// The value of `name` in the page's query string (`?a=1&b=x`); no percent-decoding.
 fn query_param(name: &str) -> Option<String> {
     let location = get_global("location")?;
-    let search = js_sys::Reflect::get(&location, &"search".into())
-        .ok()?
-        .as_string()?;
+    let search = js_sys::Reflect::get(&location, &"search".into()).ok()?.as_string()?;
     search.trim_start_matches('?').split('&').find_map(|pair| {
         let (k, v) = pair.split_once('=').unwrap_or((pair, ""));
         (k == name).then(|| v.to_owned())

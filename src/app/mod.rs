@@ -1,6 +1,7 @@
 //! The egui application: menu, side panel, 3D viewport, status bar. The only module that knows egui
 //! (besides the paint callback in `render::viewport`).
 
+mod autorun;
 mod clip_browser;
 mod clip_library;
 mod loader;
@@ -63,6 +64,8 @@ pub struct SceneWalkApp {
     show_program: bool,
     /// The clip browser's pose and motion samples from the networks.
     samples: network_samples::NetworkSamples,
+    /// A program given at start, run by itself (see [`autorun`]).
+    autorun: Option<autorun::Autorun>,
 }
 
 impl SceneWalkApp {
@@ -109,9 +112,15 @@ impl SceneWalkApp {
             program: ProgramState::new(cc.egui_ctx.clone(), compute_gpu(cc)),
             show_program: true,
             samples: Default::default(),
+            autorun: None,
         };
         app.load(source, None, &cc.egui_ctx);
         app
+    }
+
+    /// Runs `program` with `seed` by itself once the scene is ready, and reports how it went.
+    pub fn set_autorun(&mut self, program: String, seed: u64) {
+        self.autorun = Some(autorun::Autorun::new(program, seed));
     }
 
     fn load(&mut self, source: SceneSource, fix: Option<FrameFix>, ctx: &egui::Context) {
@@ -188,7 +197,7 @@ impl SceneWalkApp {
         {
             return gallery;
         }
-        let mut cast = self.program.characters(&analysis, &self.scene);
+        let mut cast = self.program.characters(&analysis, &self.scene, self.show_contacts);
         if self.program.takes.viewed().is_none()
             && let (Some(first), Some(p)) = (cast.first_mut(), &self.playback)
             && let Some(pose) = p.pose()
@@ -247,6 +256,10 @@ impl eframe::App for SceneWalkApp {
             }
         }
         if self.program.update(dt / 1000.0) {
+            ctx.request_repaint();
+        }
+        autorun::step(self);
+        if self.autorun.as_ref().is_some_and(autorun::Autorun::active) {
             ctx.request_repaint();
         }
 

@@ -25,7 +25,14 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Open the desktop app (the default when no command is given).
-    App,
+    App {
+        /// Run this program for the first character once the scene is ready, and print a JSON report
+        /// of the take (steps reached, frames, timings) when it ends.
+        #[arg(long)]
+        program: Option<String>,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
     /// Scene tools: export a generated room, compose one from furniture, analyse.
     Scene {
         #[command(subcommand)]
@@ -172,8 +179,8 @@ pub fn main() -> anyhow::Result<()> {
     )
     .init();
     let cli = Cli::parse();
-    match cli.command.unwrap_or(Command::App) {
-        Command::App => run_app(),
+    match cli.command.unwrap_or(Command::App { program: None, seed: 0 }) {
+        Command::App { program, seed } => run_app(program.map(|p| (p, seed))),
         Command::Scene { command: SceneCommand::Export { seed, layout, out } } => {
             let scene = scene::procedural::generate(&RoomSpec { layout: layout.into(), seed });
             let bytes = scene::export::to_glb(&scene)?;
@@ -264,7 +271,7 @@ fn render_png(scene: &Scene, out: &std::path::Path, size: [u32; 2]) -> anyhow::R
     Ok(())
 }
 
-fn run_app() -> anyhow::Result<()> {
+fn run_app(autorun: Option<(String, u64)>) -> anyhow::Result<()> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("scenewalk")
@@ -273,6 +280,13 @@ fn run_app() -> anyhow::Result<()> {
         renderer: eframe::Renderer::Wgpu,
         ..Default::default()
     };
-    eframe::run_native("scenewalk", options, Box::new(|cc| Ok(Box::new(crate::app::SceneWalkApp::new(cc)))))
+    let start = move |cc: &eframe::CreationContext<'_>| -> Result<Box<dyn eframe::App>, _> {
+        let mut app = crate::app::SceneWalkApp::new(cc);
+        if let Some((program, seed)) = autorun {
+            app.set_autorun(program, seed);
+        }
+        Ok(Box::new(app))
+    };
+    eframe::run_native("scenewalk", options, Box::new(start))
         .map_err(|e| anyhow::anyhow!("the app failed to start: {e}"))
 }

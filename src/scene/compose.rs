@@ -89,15 +89,17 @@ pub fn compose(plan: &RoomPlan, furniture: &Path) -> Result<Scene, SceneError> {
 
 /// One model as one object: scaled, turned to `facing`, its footprint centred on `at`, standing on y = 0.
 fn piece(item: &Item, path: &Path, scale: f32) -> Result<SceneObject, SceneError> {
-    let model = import::from_path(path, Some(FrameFix::user(UpAxis::Y, scale)))?;
+    let bytes =
+        std::fs::read(path).map_err(|e| SceneError::Io { file: path.display().to_string(), reason: e.to_string() })?;
+    let model = import::from_bytes(&bytes, &item.model, Some(FrameFix::user(UpAxis::Y, scale)))?;
     let turn = Quat::from_rotation_y(item.facing.to_radians());
     let mut meshes: Vec<_> = model.objects.into_iter().flat_map(|o| o.meshes).collect();
-    let turned = meshes.iter().flat_map(|m| m.positions.iter().map(|&p| turn * p));
+    let turned = meshes.iter().flat_map(|m| m.positions.iter().map(|&p| turn.mul_vec3(p)));
     let b = Aabb::from_points(turned);
     let offset = Vec3::new(item.at[0] - b.center().x, -b.min.y, item.at[1] - b.center().z);
     for m in &mut meshes {
-        m.positions.iter_mut().for_each(|p| *p = turn * *p + offset);
-        m.normals.iter_mut().for_each(|n| *n = turn * *n);
+        m.positions.iter_mut().for_each(|p| *p = turn.mul_vec3(*p) + offset);
+        m.normals.iter_mut().for_each(|n| *n = turn.mul_vec3(*n));
     }
     Ok(SceneObject { name: item.name.clone(), name_category: Category::from_name(&item.name), meshes })
 }

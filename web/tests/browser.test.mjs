@@ -7,6 +7,8 @@
 //   `scenewalk: frame N` (through `log::info!`, hence the console) for N = 1, 2, 3 and every 600th.
 // - `window.__scenewalk_backend` (string): the wgpu adapter the app runs on, e.g. `Gl / ANGLE (...)`.
 // - `window.__scenewalk_error` (string): set (with `#status`) when the app fails to load, start or panics.
+// - `?program=P&seed=K`: the first character runs P by itself; `window.__scenewalk_program` (string) is
+//   the take's JSON report when it ends (src/app/autorun.rs).
 // - `?selftest=1`: the page does not start the app; it calls the wasm export `scenewalk_selftest()`
 //   (-> `crate::gpu::selftest::run()`, GPU kernels against their CPU twins on WebGPU, no canvas) and
 //   stores its JSON string in `window.__scenewalk_selftest`. Expected shape:
@@ -20,7 +22,8 @@
 // (b) WebGPU: `--enable-unsafe-webgpu --enable-features=Vulkan --use-angle=swiftshader` gives a
 //     SwiftShader WebGPU adapter that computes but cannot present to a canvas in headless Chromium, so
 //     this run only checks compute: a plain-JS probe first, then `?selftest=1`.
-// Screenshots, console logs and the self-test report go to web/test-output/ (git-ignored).
+// (c) WebGL2 with `?program=`: one program runs in the page (see the test below).
+// Screenshots, console logs, the self-test and program reports go to web/test-output/ (git-ignored).
 //
 // Environment: CHROMIUM (default /usr/bin/chromium), SCENEWALK_BROWSER_TIMEOUT_MS (default 90000: software
 // rendering is slow), SCENEWALK_WEB_DIST (default web/dist).
@@ -182,6 +185,50 @@ test('WebGL2: the app starts, draws frames and a picture that is not blank', { t
     t.diagnostic(`WebGL2 run took ${Date.now() - t0} ms`);
   } finally {
     writeFileSync(path.join(outDir, 'webgl2.console.log'), log.join('\n') + '\n');
+    await browser.close();
+  }
+});
+
+// (c) One program in the page, through the app's own path (src/app/autorun.rs): `?program=` types it
+// for the first character and presses Go once the scene is analysed; the networks load in wasm
+// (tract, bundled), the pipeline runs on the CPU twins yielding to the page, and the take's JSON
+// report lands in `window.__scenewalk_program`. Its timings go to web/test-output/program.json.
+const PROGRAM = 'sit@sofa_1; lie@bed_1; stand@table_1';
+const programWaitMs = Number(process.env.SCENEWALK_PROGRAM_TIMEOUT_MS ?? 300_000);
+
+test('WebGL2: a three-step program runs in the page and reaches every step', { timeout: programWaitMs + 60_000 }, async (t) => {
+  const t0 = Date.now();
+  const { browser, page, log, problems } = await openPage(WEBGL_FLAGS);
+  try {
+    await page.goto(`${server.url}?program=${encodeURIComponent(PROGRAM)}&seed=0`, { waitUntil: 'load' });
+    try {
+      await page.waitForFunction(
+        () => window.__scenewalk_program !== undefined || window.__scenewalk_error !== undefined,
+        null,
+        { timeout: programWaitMs, polling: 500 },
+      );
+    } catch (err) {
+      assert.fail(`no program report within ${programWaitMs} ms; console:\n${tail(log)}`);
+    }
+    const state = await page.evaluate(() => ({ report: window.__scenewalk_program, error: window.__scenewalk_error }));
+    assert.equal(state.error, undefined, `the app reported an error: ${state.error}\nconsole:\n${tail(log)}`);
+    writeFileSync(path.join(outDir, 'program.json'), state.report + '\n');
+    const report = JSON.parse(state.report);
+    t.diagnostic(`program report after ${Date.now() - t0} ms: ${state.report}`);
+    assert.equal(report.error, null, `the take failed: ${report.error}`);
+    assert.equal(report.characters.length, 1);
+    const c = report.characters[0];
+    assert.equal(c.error, null, `the character failed: ${c.error}`);
+    assert.equal(c.steps, 3);
+    assert.equal(c.reached, 3, `only ${c.reached} of 3 steps reached`);
+    assert.ok(c.frames > 3 * 60, `only ${c.frames} frames`);
+    assert.equal(c.any_nan, false, 'NaN in the motion');
+    assert.ok(report.first_motion_s !== null && report.first_motion_s <= report.seconds, 'no motion played before the end');
+    const frames = await page.evaluate(() => window.__scenewalk_frames);
+    assert.ok(frames > 10, `the page drew only ${frames} frames while the program ran: it froze`);
+    assert.deepEqual(problems, [], `page errors / panics:\n${problems.join('\n')}`);
+  } finally {
+    writeFileSync(path.join(outDir, 'program.console.log'), log.join('\n') + '\n');
     await browser.close();
   }
 });

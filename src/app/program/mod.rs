@@ -154,8 +154,9 @@ impl ProgramState {
         spots
     }
 
-    /// The characters to draw this frame: each at its take's current frame, or standing at its start.
-    pub fn characters(&mut self, analysis: &Arc<SceneAnalysis>, scene: &Scene) -> Vec<CharacterDraw> {
+    /// The characters to draw this frame: each at its take's current frame (with its planted feet
+    /// marked when `contacts`), or standing at its start.
+    pub fn characters(&mut self, analysis: &Arc<SceneAnalysis>, scene: &Scene, contacts: bool) -> Vec<CharacterDraw> {
         let spots = self.spots(analysis, scene);
         let model = BodyModel::canonical();
         let take = self.takes.viewed();
@@ -167,12 +168,18 @@ impl ProgramState {
             .zip(&spots)
             .enumerate()
             .map(|(i, (m, spot))| {
-                let motion = take.and_then(|t| t.characters.get(i)).map(|c| c.motion(self.optimised)).unwrap_or(&[]);
-                let pose = match motion.get(frame.min(motion.len().saturating_sub(1))) {
+                let character = take.and_then(|t| t.characters.get(i));
+                let motion = character.map(|c| c.motion(self.optimised)).unwrap_or(&[]);
+                let f = frame.min(motion.len().saturating_sub(1));
+                let pose = match motion.get(f) {
                     Some(p) => p.clone(),
                     None => start_pose(model, analysis, *spot),
                 };
-                CharacterDraw::new(pose, m.color)
+                let mut draw = CharacterDraw::new(pose, m.color);
+                if contacts && let Some(c) = character {
+                    draw.contacts = c.contacts(self.optimised, f);
+                }
+                draw
             })
             .collect()
     }

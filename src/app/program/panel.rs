@@ -50,7 +50,7 @@ pub fn panel(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
             ui.separator();
             run_section(app, ui);
             ui.separator();
-            timeline_section(&mut app.program, ui);
+            timeline_section(&mut app.program, &mut app.show_contacts, ui);
             ui.separator();
             overlay_section(&mut app.program, ui);
         });
@@ -323,7 +323,7 @@ fn take_label(t: &Take, k: usize) -> String {
     format!("take {} (seed {}){}", k + 1, t.seed, if t.finished { "" } else { " …" })
 }
 
-fn timeline_section(p: &mut ProgramState, ui: &mut egui::Ui) {
+fn timeline_section(p: &mut ProgramState, contacts: &mut bool, ui: &mut egui::Ui) {
     if p.takes.list.is_empty() {
         return;
     }
@@ -371,6 +371,7 @@ fn timeline_section(p: &mut ProgramState, ui: &mut egui::Ui) {
     })
     .response
     .on_hover_text("Before and after the post-optimisation (contact, penetration, foot skating)");
+    ui.checkbox(contacts, "Foot-contact markers");
 }
 
 fn overlay_section(p: &mut ProgramState, ui: &mut egui::Ui) {

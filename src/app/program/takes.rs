@@ -33,6 +33,13 @@ impl TakeCharacter {
         }
     }
 
+    /// Which feet are planted at `frame` of the motion [`TakeCharacter::motion`] plays.
+    pub fn contacts(&self, optimised: bool, frame: usize) -> [bool; 2] {
+        let Some(t) = self.done() else { return [false; 2] };
+        let c = if optimised && !t.result.refined.is_empty() { &t.contacts_refined } else { &t.contacts_raw };
+        c.get(frame).copied().unwrap_or_default()
+    }
+
     pub fn done(&self) -> Option<&CharacterTake> {
         match &self.outcome {
             Some(Ok(t)) => Some(t),

@@ -10,6 +10,7 @@ use crate::body::{BodyModel, Pose};
 use crate::eval::report::{self, BodyMetrics};
 use crate::gpu::Compute;
 use crate::motion::clip::Action;
+use crate::motion::feet;
 use crate::scene::{Scene, SceneAnalysis};
 use crate::synth::crowd;
 use crate::synth::networks::Networks;
@@ -70,6 +71,9 @@ pub struct CharacterTake {
     pub replans: usize,
     /// Frames it still comes too close to someone after the re-plans and waits.
     pub conflicts: usize,
+    /// Left, right foot planted per frame of the raw and of the refined motion (the contact discs).
+    pub contacts_raw: Vec<[bool; 2]>,
+    pub contacts_refined: Vec<[bool; 2]>,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -247,7 +251,15 @@ pub async fn run_job(
         emit(Event::Character {
             job: id,
             character: c,
-            outcome: Ok(Box::new(CharacterTake { result, delay: wait, replans, conflicts })),
+            outcome: Ok(Box::new(CharacterTake {
+                contacts_raw: feet::on_floor(&model.skeleton, &result.raw, job.analysis.floor.height).contacts(),
+                contacts_refined: feet::on_floor(&model.skeleton, &result.refined, job.analysis.floor.height)
+                    .contacts(),
+                result,
+                delay: wait,
+                replans,
+                conflicts,
+            })),
         });
         crate::par::yield_now().await;
         let metrics = character_metrics(model, &job.analysis, &measured);

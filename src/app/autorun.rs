@@ -1,0 +1,168 @@
+//! A program given at start (`scenewalk app --program P`, or `?program=P` on the web page) runs by
+//! itself once the scene is analysed, exactly as if it were typed for the first character and Go
+//! pressed; when the take ends a JSON report (steps reached, frames, per-stage timings, wall time to
+//! the first motion and to the end) goes to stdout natively and to `window.__scenewalk_program` on
+//! the web. The browser test drives the app through it.
+
+use serde::Serialize;
+use web_time::Instant;
+
+use super::SceneWalkApp;
+
+pub struct Autorun {
+    pub program: String,
+    pub seed: u64,
+    state: State,
+}
+
+enum State {
+    Waiting,
+    Running { job: u64, since: Instant, first_motion_s: Option<f64> },
+    Done,
+}
+
+#[derive(Serialize)]
+struct Report<'a> {
+    program: &'a str,
+    seed: u64,
+    scene: &'a str,
+    networks: String,
+    /// Why the take did not run or stopped short.
+    error: Option<String>,
+    /// Seconds from Go to the first motion on screen, and to the end of the take.
+    first_motion_s: Option<f64>,
+    seconds: f64,
+    characters: Vec<CharacterReport>,
+}
+
+#[derive(Serialize)]
+struct CharacterReport {
+    steps: usize,
+    reached: usize,
+    frames: usize,
+    any_nan: bool,
+    timings: Vec<(&'static str, f64)>,
+    error: Option<String>,
+}
+
+impl Autorun {
+    pub fn new(program: String, seed: u64) -> Autorun {
+        Autorun { program, seed, state: State::Waiting }
+    }
+
+    /// Still waiting to start or for its take: the app must keep drawing frames.
+    pub fn active(&self) -> bool {
+        !matches!(self.state, State::Done)
+    }
+}
+
+/// Moves the autorun on by one frame: starts the take when the scene is ready, reports when it ends.
+pub fn step(app: &mut SceneWalkApp) {
+    let Some(run) = &mut app.autorun else { return };
+    match &mut run.state {
+        State::Done => {}
+        State::Waiting => {
+            let Some(analysis) = app.analysis.clone() else { return };
+            if app.loading.is_some()
+                || matches!(app.program.runner.networks, super::program::runner::NetworksState::Loading)
+            {
+                return;
+            }
+            let member = &mut app.program.cast.members[0];
+            member.program.text = run.program.clone();
+            member.program.text_edited();
+            app.program.seed = run.seed;
+            app.program.go(&app.scene, &analysis, false);
+            match (&app.program.notice, app.program.takes.in_flight()) {
+                (None, Some(take)) => {
+                    run.state = State::Running { job: take.job, since: Instant::now(), first_motion_s: None }
+                }
+                (notice, _) => {
+                    let error = notice.clone().unwrap_or_else(|| "the take did not start".into());
+                    publish(&report(app, Some(error), None, 0.0));
+                    if let Some(run) = &mut app.autorun {
+                        run.state = State::Done;
+                    }
+                }
+            }
+        }
+        State::Running { job, since, first_motion_s } => {
+            let Some(take) = app.program.takes.list.iter().find(|t| t.job == *job) else { return };
+            if first_motion_s.is_none() && take.frames(false) > 1 {
+                *first_motion_s = Some(since.elapsed().as_secs_f64());
+            }
+            if !take.finished {
+                return;
+            }
+            let (error, first, seconds) = (take.error.clone(), *first_motion_s, since.elapsed().as_secs_f64());
+            publish(&report(app, error, first, seconds));
+            if let Some(run) = &mut app.autorun {
+                run.state = State::Done;
+            }
+        }
+    }
+}
+
+fn report(app: &SceneWalkApp, error: Option<String>, first_motion_s: Option<f64>, seconds: f64) -> String {
+    let run = app.autorun.as_ref().expect("called while an autorun is set");
+    let characters = app
+        .program
+        .takes
+        .in_flight()
+        .or(app.program.takes.list.last())
+        .map(|take| {
+            take.characters
+                .iter()
+                .map(|c| match &c.outcome {
+                    Some(Ok(t)) => CharacterReport {
+                        steps: t.result.steps.len(),
+                        reached: t.result.steps.iter().filter(|s| s.reached).count(),
+                        frames: t.result.refined.len(),
+                        any_nan: t
+                            .result
+                            .refined
+                            .iter()
+                            .any(|p| !p.root.is_finite() || p.rotations.iter().any(|q| !q.is_finite())),
+                        timings: t.result.timings.clone(),
+                        error: None,
+                    },
+                    Some(Err(e)) => CharacterReport {
+                        steps: 0,
+                        reached: 0,
+                        frames: 0,
+                        any_nan: false,
+                        timings: Vec::new(),
+                        error: Some(e.clone()),
+                    },
+                    None => CharacterReport {
+                        steps: 0,
+                        reached: 0,
+                        frames: 0,
+                        any_nan: false,
+                        timings: Vec::new(),
+                        error: Some("no result".into()),
+                    },
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let networks = format!("{:?}", app.program.runner.networks);
+    let r = Report {
+        program: &run.program,
+        seed: run.seed,
+        scene: &app.scene.name,
+        networks,
+        error,
+        first_motion_s,
+        seconds,
+        characters,
+    };
+    serde_json::to_string(&r).unwrap_or_else(|e| format!("{{\"error\": \"report: {e}\"}}"))
+}
+
+fn publish(json: &str) {
+    #[cfg(target_arch = "wasm32")]
+    crate::web::report_program(json);
+    #[cfg(not(target_arch = "wasm32"))]
+    println!("{json}");
+}
