@@ -20,4 +20,6 @@ pub mod render;
 pub mod cli;
 
 #[cfg(target_arch = "wasm32")]
+pub mod fetch;
+#[cfg(target_arch = "wasm32")]
 mod web;

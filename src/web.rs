@@ -8,6 +8,7 @@
 //! - `?log=debug` (or `trace`, `warn`, ...): the log level (default `info`);
 //! - `?program=sit@sofa_1;lie@bed_1&seed=K` (URL-encoded): the first character runs this program by
 //!   itself once the scene is ready ([`crate::app::autorun`]);
+//! - `?scene=URL`: open this glTF/GLB (relative to the page) at start, as if it were dropped;
 //! - `?selftest=1`: index.html sets `window.__scenewalk_autostart = false`, the app is NOT started and
 //!   the page calls [`scenewalk_selftest`] instead (GPU kernel parity checks on WebGPU, no canvas).
 //!
@@ -78,14 +79,18 @@ async fn start_app() -> Result<(), String> {
                     set_global("__scenewalk_backend", &JsValue::from_str(&desc));
                 }
                 let mut app = crate::app::SceneWalkApp::new(cc);
-                if let Some(program) = query_param("program") {
-                    let program = js_sys::decode_uri_component(&program.replace('+', " "))
-                        .ok()
-                        .and_then(|p| p.as_string())
-                        .unwrap_or(program);
+                if let Some(program) = query_text("program") {
                     let seed = query_param("seed").and_then(|s| s.parse().ok()).unwrap_or(0);
                     log::info!("scenewalk: will run the program '{program}' (seed {seed})");
-                    app.set_autorun(program, seed);
+                    app.set_autorun(program, seed, query_param("scene").is_some());
+                }
+                if let Some(url) = query_text("scene") {
+                    let ctx = cc.egui_ctx.clone();
+                    wasm_bindgen_futures::spawn_local(async move {
+                        let name = url.rsplit('/').next().unwrap_or(&url).to_owned();
+                        let bytes = crate::fetch::bytes(&url).await;
+                        crate::app::SceneWalkApp::open_bytes(name, bytes, &ctx);
+                    });
                 }
                 Ok(Box::new(FrameReporter { inner: app, frames: 0 }))
             }),
@@ -223,6 +228,13 @@ fn set_global(name: &str, value: &JsValue) {
 
 fn get_global(name: &str) -> Option<JsValue> {
     js_sys::Reflect::get(&js_sys::global(), &JsValue::from_str(name)).ok().filter(|v| !v.is_undefined())
+}
+
+/// [`query_param`], percent- and `+`-decoded (a program or a URL).
+fn query_text(name: &str) -> Option<String> {
+    let raw = query_param(name)?;
+    let decoded = js_sys::decode_uri_component(&raw.replace('+', " ")).ok().and_then(|v| v.as_string());
+    Some(decoded.unwrap_or(raw))
 }
 
 /// The value of `name` in the page's query string (`?a=1&b=x`); no percent-decoding.

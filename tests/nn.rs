@@ -268,14 +268,19 @@ fn models_are_send_and_sync() {
 }
 
 #[test]
-fn from_dir_and_bundles() {
+fn from_dir_and_from_bytes() {
     let model = Model::from_dir(&fixtures(), "tiny_mlp_b16", Backend::Tract).unwrap();
     assert_eq!(model.card().inputs[0].shape, vec![Dim::Fixed(16), Dim::Fixed(8)]);
     let e = Model::from_dir(&fixtures(), "no_such_model", Backend::Tract).err().unwrap();
     assert!(e.to_string().contains("no_such_model.json"), "{e}");
-    // Natively nothing is bundled: models are read from models/ at run time.
-    assert!(scenewalk::nn::bundled_names().is_empty());
-    assert!(matches!(scenewalk::nn::bundled("pose_decoder"), Err(NnError::NotBundled { .. })));
+    // The web's path: the same files as bytes.
+    let dir = fixtures();
+    let card = std::fs::read_to_string(dir.join("tiny_mlp_b16.json")).unwrap();
+    let onnx = std::fs::read(dir.join(model.card().onnx_file())).unwrap();
+    let fetched = Model::from_bytes(&onnx, &card, "tiny_mlp_b16.json", Backend::Tract).unwrap();
+    assert_eq!(fetched.card().inputs, model.card().inputs);
+    let e = Model::from_bytes(&onnx[..onnx.len() / 2], &card, "tiny_mlp_b16.json", Backend::Tract).err().unwrap();
+    assert!(e.to_string().contains("tiny_mlp_b16"), "{e}");
 }
 
 #[test]

@@ -3,7 +3,7 @@
 #   cargo build --release --lib --target wasm32-unknown-unknown   (own target dir: target/wasm)
 #   wasm-bindgen --target web --no-typescript --out-dir web/dist
 #   (wasm-opt -O2 when binaryen is installed and SCENEWALK_WASM_OPT is not 0)
-#   cp web/index.html web/dist/
+#   cp web/index.html web/dist/, models/*.onnx + *.json to web/dist/models/ (fetched on first use)
 # Then: node web/serve.mjs  ->  http://127.0.0.1:8080/
 #
 # Environment:
@@ -73,6 +73,13 @@ fi
 
 cp "$here/index.html" "$dist/index.html"
 if [ -d "$here/assets" ]; then cp -r "$here/assets" "$dist/assets"; fi
+# The networks: the app fetches models/<name>.json and the ONNX file it names on first use.
+mkdir -p "$dist/models"
+for card in "$root"/models/*.json; do
+  [ -e "$card" ] || { log "warning: no models in $root/models: the site will say the networks are missing"; break; }
+  onnx="${card%.json}.onnx"
+  [ -f "$onnx" ] && cp "$card" "$onnx" "$dist/models/"
+done
 
 size=$(stat -c %s "$bg")
 gz=$(gzip -c "$bg" | wc -c)

@@ -1,6 +1,6 @@
-//! A program given at start (`scenewalk app --program P`, or `?program=P` on the web page) runs by
-//! itself once the scene is analysed, exactly as if it were typed for the first character and Go
-//! pressed; when the take ends a JSON report (steps reached, frames, per-stage timings, wall time to
+//! A program given at start (`scenewalk app --program P [--scene F]`, or `?program=P[&scene=URL]` on
+//! the web page) runs by itself once the scene (the file, when one is given) is analysed, exactly as
+//! if it were typed for the first character and Go pressed; when the take ends a JSON report (steps reached, frames, per-stage timings, wall time to
 //! the first motion and to the end) goes to stdout natively and to `window.__scenewalk_program` on
 //! the web. The browser test drives the app through it.
 
@@ -8,16 +8,19 @@ use serde::Serialize;
 use web_time::Instant;
 
 use super::SceneWalkApp;
+use super::program::runner::NetworksState;
 
 pub struct Autorun {
     pub program: String,
     pub seed: u64,
+    /// Wait for a scene file (given at start) instead of running on the generated default scene.
+    on_file: bool,
     state: State,
 }
 
 enum State {
     Waiting,
-    Running { job: u64, since: Instant, first_motion_s: Option<f64> },
+    Running { job: u64, since: Instant, times: Times },
     Done,
 }
 
@@ -29,10 +32,18 @@ struct Report<'a> {
     networks: String,
     /// Why the take did not run or stopped short.
     error: Option<String>,
-    /// Seconds from Go to the first motion on screen, and to the end of the take.
+    #[serde(flatten)]
+    times: Times,
+    characters: Vec<CharacterReport>,
+}
+
+/// Seconds from Go to the networks loaded (on the web they load at the first Go), to the first motion
+/// on screen, and to the end of the take.
+#[derive(Clone, Copy, Default, Serialize)]
+struct Times {
+    networks_s: Option<f64>,
     first_motion_s: Option<f64>,
     seconds: f64,
-    characters: Vec<CharacterReport>,
 }
 
 #[derive(Serialize)]
@@ -46,8 +57,8 @@ struct CharacterReport {
 }
 
 impl Autorun {
-    pub fn new(program: String, seed: u64) -> Autorun {
-        Autorun { program, seed, state: State::Waiting }
+    pub fn new(program: String, seed: u64, on_file: bool) -> Autorun {
+        Autorun { program, seed, on_file, state: State::Waiting }
     }
 
     /// Still waiting to start or for its take: the app must keep drawing frames.
@@ -63,8 +74,18 @@ pub fn step(app: &mut SceneWalkApp) {
         State::Done => {}
         State::Waiting => {
             let Some(analysis) = app.analysis.clone() else { return };
+            if let Some(e) = app.error.clone().filter(|_| run.on_file) {
+                // The scene file did not load: say so instead of running on another scene.
+                publish(&report(app, Some(e), Times::default()));
+                if let Some(run) = &mut app.autorun {
+                    run.state = State::Done;
+                }
+                return;
+            }
+            let on_file = matches!(app.source, super::loader::SceneSource::File { .. });
             if app.loading.is_some()
-                || matches!(app.program.runner.networks, super::program::runner::NetworksState::Loading)
+                || run.on_file != on_file
+                || matches!(app.program.runner.networks, NetworksState::Loading)
             {
                 return;
             }
@@ -75,27 +96,31 @@ pub fn step(app: &mut SceneWalkApp) {
             app.program.go(&app.scene, &analysis, false);
             match (&app.program.notice, app.program.takes.in_flight()) {
                 (None, Some(take)) => {
-                    run.state = State::Running { job: take.job, since: Instant::now(), first_motion_s: None }
+                    run.state = State::Running { job: take.job, since: Instant::now(), times: Times::default() }
                 }
                 (notice, _) => {
                     let error = notice.clone().unwrap_or_else(|| "the take did not start".into());
-                    publish(&report(app, Some(error), None, 0.0));
+                    publish(&report(app, Some(error), Times::default()));
                     if let Some(run) = &mut app.autorun {
                         run.state = State::Done;
                     }
                 }
             }
         }
-        State::Running { job, since, first_motion_s } => {
+        State::Running { job, since, times } => {
             let Some(take) = app.program.takes.list.iter().find(|t| t.job == *job) else { return };
-            if first_motion_s.is_none() && take.frames(false) > 1 {
-                *first_motion_s = Some(since.elapsed().as_secs_f64());
+            let now = since.elapsed().as_secs_f64();
+            if times.networks_s.is_none() && matches!(app.program.runner.networks, NetworksState::Ready(_)) {
+                times.networks_s = Some(now);
+            }
+            if times.first_motion_s.is_none() && take.frames(false) > 1 {
+                times.first_motion_s = Some(now);
             }
             if !take.finished {
                 return;
             }
-            let (error, first, seconds) = (take.error.clone(), *first_motion_s, since.elapsed().as_secs_f64());
-            publish(&report(app, error, first, seconds));
+            let (error, times) = (take.error.clone(), Times { seconds: now, ..*times });
+            publish(&report(app, error, times));
             if let Some(run) = &mut app.autorun {
                 run.state = State::Done;
             }
@@ -103,7 +128,7 @@ pub fn step(app: &mut SceneWalkApp) {
     }
 }
 
-fn report(app: &SceneWalkApp, error: Option<String>, first_motion_s: Option<f64>, seconds: f64) -> String {
+fn report(app: &SceneWalkApp, error: Option<String>, times: Times) -> String {
     let run = app.autorun.as_ref().expect("called while an autorun is set");
     let characters = app
         .program
@@ -147,16 +172,8 @@ fn report(app: &SceneWalkApp, error: Option<String>, first_motion_s: Option<f64>
         })
         .unwrap_or_default();
     let networks = format!("{:?}", app.program.runner.networks);
-    let r = Report {
-        program: &run.program,
-        seed: run.seed,
-        scene: &app.scene.name,
-        networks,
-        error,
-        first_motion_s,
-        seconds,
-        characters,
-    };
+    let r =
+        Report { program: &run.program, seed: run.seed, scene: &app.scene.name, networks, error, times, characters };
     serde_json::to_string(&r).unwrap_or_else(|e| format!("{{\"error\": \"report: {e}\"}}"))
 }
 

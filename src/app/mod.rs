@@ -118,9 +118,15 @@ impl SceneWalkApp {
         app
     }
 
-    /// Runs `program` with `seed` by itself once the scene is ready, and reports how it went.
-    pub fn set_autorun(&mut self, program: String, seed: u64) {
-        self.autorun = Some(autorun::Autorun::new(program, seed));
+    /// Runs `program` with `seed` by itself once the scene is ready (a scene file when `on_file`: one
+    /// given at start, see [`SceneWalkApp::open_bytes`]), and reports how it went.
+    pub fn set_autorun(&mut self, program: String, seed: u64, on_file: bool) {
+        self.autorun = Some(autorun::Autorun::new(program, seed, on_file));
+    }
+
+    /// Opens a scene file given at start (the CLI's `--scene`, the page's `?scene=`), as if dropped.
+    pub fn open_bytes(name: String, bytes: Result<Vec<u8>, String>, ctx: &egui::Context) {
+        panels::deliver_file(name, bytes, ctx);
     }
 
     fn load(&mut self, source: SceneSource, fix: Option<FrameFix>, ctx: &egui::Context) {

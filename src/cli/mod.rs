@@ -32,6 +32,9 @@ enum Command {
         program: Option<String>,
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// Open this scene (.glb / .gltf) at start instead of the generated apartment.
+        #[arg(long)]
+        scene: Option<PathBuf>,
     },
     /// Scene tools: export a generated room, compose one from furniture, analyse.
     Scene {
@@ -179,8 +182,8 @@ pub fn main() -> anyhow::Result<()> {
     )
     .init();
     let cli = Cli::parse();
-    match cli.command.unwrap_or(Command::App { program: None, seed: 0 }) {
-        Command::App { program, seed } => run_app(program.map(|p| (p, seed))),
+    match cli.command.unwrap_or(Command::App { program: None, seed: 0, scene: None }) {
+        Command::App { program, seed, scene } => run_app(program.map(|p| (p, seed)), scene),
         Command::Scene { command: SceneCommand::Export { seed, layout, out } } => {
             let scene = scene::procedural::generate(&RoomSpec { layout: layout.into(), seed });
             let bytes = scene::export::to_glb(&scene)?;
@@ -271,7 +274,7 @@ fn render_png(scene: &Scene, out: &std::path::Path, size: [u32; 2]) -> anyhow::R
     Ok(())
 }
 
-fn run_app(autorun: Option<(String, u64)>) -> anyhow::Result<()> {
+fn run_app(autorun: Option<(String, u64)>, scene: Option<PathBuf>) -> anyhow::Result<()> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("scenewalk")
@@ -283,7 +286,12 @@ fn run_app(autorun: Option<(String, u64)>) -> anyhow::Result<()> {
     let start = move |cc: &eframe::CreationContext<'_>| -> Result<Box<dyn eframe::App>, _> {
         let mut app = crate::app::SceneWalkApp::new(cc);
         if let Some((program, seed)) = autorun {
-            app.set_autorun(program, seed);
+            app.set_autorun(program, seed, scene.is_some());
+        }
+        if let Some(path) = &scene {
+            let name = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+            let bytes = std::fs::read(path).map_err(|e| e.to_string());
+            crate::app::SceneWalkApp::open_bytes(name, bytes, &cc.egui_ctx);
         }
         Ok(Box::new(app))
     };

@@ -40,6 +40,8 @@ pub enum NnError {
     #[error("golden vectors {file}: {message}")]
     Golden { file: String, message: String },
 
-    #[error("model `{name}` is not bundled in this build (bundled: [{available}]); export it into models/ and rebuild")]
-    NotBundled { name: String, available: String },
+    #[error(
+        "could not fetch {url}: {reason} (the site serves the models next to the wasm: build it with web/build.sh)"
+    )]
+    Fetch { url: String, reason: String },
 }

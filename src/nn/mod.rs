@@ -9,7 +9,6 @@
 //! `tests/fixtures/nn/`, on both runtimes), `cargo bench --bench nn`, and tract in wasm32 under node:
 //! `tools/nn-wasm-bench/run.sh`.
 
-mod bundle;
 mod card;
 mod error;
 mod golden;
@@ -19,7 +18,6 @@ mod signature;
 mod tensor;
 mod tract_backend;
 
-pub use bundle::{bundled, bundled_names};
 pub use card::{Dim, ModelCard, TensorSpec, sha256_hex};
 pub use error::NnError;
 pub use golden::{GoldenCase, parse_golden};
@@ -123,18 +121,16 @@ impl Model {
         Model::load(&onnx, card, backend)
     }
 
-    /// A model compiled into this build (wasm32; see [`bundled`]).
-    pub fn bundled(name: &str, backend: Backend) -> Result<Model, NnError> {
-        let (onnx, card_json) = bundled(name)?;
-        let card = ModelCard::from_json(card_json, &format!("{name}.json (bundled)"))?;
+    /// A model from its ONNX bytes and card JSON fetched elsewhere (the web app fetches `models/`);
+    /// `card_label` names the card in errors.
+    pub fn from_bytes(onnx: &[u8], card_json: &str, card_label: &str, backend: Backend) -> Result<Model, NnError> {
+        let card = ModelCard::from_json(card_json, card_label)?;
         Model::load(onnx, card, backend)
     }
 
-    /// The app's one way to get a network: bundled on the web, from [`models_dir`] natively.
+    /// A network of the app natively: `<name>` from [`models_dir`]. (The web app fetches them.)
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn named(name: &str, backend: Backend) -> Result<Model, NnError> {
-        #[cfg(target_arch = "wasm32")]
-        return Model::bundled(name, backend);
-        #[cfg(not(target_arch = "wasm32"))]
         Model::from_dir(&models_dir(), name, backend)
     }
 

@@ -71,6 +71,22 @@ fn run_batched(model: &Model, inputs: &[(&str, usize, Vec<f32>)], count: usize) 
     Ok(outputs)
 }
 
+/// A model from its card (label, JSON, ONNX path) once its ONNX fetch is done.
+#[cfg(target_arch = "wasm32")]
+async fn fetched(
+    (label, card, file): &(String, String, String),
+    onnx: impl std::future::Future<Output = Result<Vec<u8>, String>>,
+    backend: Backend,
+    started: web_time::Instant,
+) -> Result<Model, NnError> {
+    let onnx = onnx.await.map_err(|reason| NnError::Fetch { url: file.clone(), reason })?;
+    crate::par::yield_now().await;
+    let model = Model::from_bytes(&onnx, card, label, backend)?;
+    let mb = onnx.len() as f64 / 1e6;
+    log::info!("scenewalk: {file} ({mb:.1} MB) ready {:.2} s after the first fetch", started.elapsed().as_secs_f64());
+    Ok(model)
+}
+
 /// A placed candidate for the Place Refiner: where and how it faces, and its scene context.
 pub struct PlaceQuery<'a> {
     pub pose: &'a Pose,
@@ -79,7 +95,8 @@ pub struct PlaceQuery<'a> {
 }
 
 impl Networks {
-    /// The four models from `models/` (natively) or the bundle (web), on `backend`.
+    /// The four models from `models/`, on `backend` (native).
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn load(backend: Backend) -> Result<Networks, NnError> {
         Ok(Networks {
             pose: Model::named("pose", backend)?,
@@ -89,18 +106,30 @@ impl Networks {
         })
     }
 
-    /// [`Networks::load`], letting the browser draw between models (each load parses and optimises a
-    /// graph: seconds for the motion transformer in wasm).
+    /// The four models for the web app, fetched from the site's `models/` folder: the cards first,
+    /// then the four ONNX files at once; the browser draws between models (parsing and optimising
+    /// the motion transformer takes about a second in wasm).
+    #[cfg(target_arch = "wasm32")]
     pub async fn load_yielding(backend: Backend) -> Result<Networks, NnError> {
-        let next = |name: &'static str| async move {
-            crate::par::yield_now().await;
-            Model::named(name, backend)
-        };
+        const NAMES: [&str; 4] = ["pose", "place_refiner", "mapper", "motion"];
+        let started = web_time::Instant::now();
+        // (card label, card JSON, ONNX path)
+        let mut cards: [(String, String, String); 4] = Default::default();
+        for (card, name) in cards.iter_mut().zip(NAMES) {
+            let label = format!("models/{name}.json");
+            let text =
+                crate::fetch::bytes(&label).await.map_err(|reason| NnError::Fetch { url: label.clone(), reason })?;
+            let text = String::from_utf8_lossy(&text).into_owned();
+            let file = format!("models/{}", crate::nn::ModelCard::from_json(&text, &label)?.onnx_file());
+            *card = (label, text, file);
+        }
+        let [pose, place, mapper, motion] = cards.each_ref().map(|(_, _, file)| crate::fetch::bytes(file));
+        let ready = |k: usize, onnx| fetched(&cards[k], onnx, backend, started);
         Ok(Networks {
-            pose: next("pose").await?,
-            place: next("place_refiner").await?,
-            mapper: next("mapper").await?,
-            motion: next("motion").await?,
+            pose: ready(0, pose).await?,
+            place: ready(1, place).await?,
+            mapper: ready(2, mapper).await?,
+            motion: ready(3, motion).await?,
         })
     }
 

@@ -22,7 +22,8 @@
 // (b) WebGPU: `--enable-unsafe-webgpu --enable-features=Vulkan --use-angle=swiftshader` gives a
 //     SwiftShader WebGPU adapter that computes but cannot present to a canvas in headless Chromium, so
 //     this run only checks compute: a plain-JS probe first, then `?selftest=1`.
-// (c) WebGL2 with `?program=`: one program runs in the page (see the test below).
+// (c) WebGL2 with `?program=`: a program runs in the page, on the default scene and on a GLB opened
+//     with `?scene=` (see the tests below).
 // Screenshots, console logs, the self-test and program reports go to web/test-output/ (git-ignored).
 //
 // Environment: CHROMIUM (default /usr/bin/chromium), SCENEWALK_BROWSER_TIMEOUT_MS (default 90000: software
@@ -30,7 +31,7 @@
 
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { existsSync, mkdirSync, writeFileSync } from 'node:fs';
+import { copyFileSync, existsSync, mkdirSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
@@ -189,18 +190,20 @@ test('WebGL2: the app starts, draws frames and a picture that is not blank', { t
   }
 });
 
-// (c) One program in the page, through the app's own path (src/app/autorun.rs): `?program=` types it
+// (c) Programs in the page, through the app's own path (src/app/autorun.rs): `?program=` types one
 // for the first character and presses Go once the scene is analysed; the networks load in wasm
-// (tract, bundled), the pipeline runs on the CPU twins yielding to the page, and the take's JSON
-// report lands in `window.__scenewalk_program`. Its timings go to web/test-output/program.json.
-const PROGRAM = 'sit@sofa_1; lie@bed_1; stand@table_1';
+// (tract, fetched from the site's models/), the pipeline runs on the CPU twins yielding to the page,
+// and the take's JSON report lands in `window.__scenewalk_program`. Once on the default scene, once
+// on a GLB given by `?scene=` (opened like a dropped file). Reports go to web/test-output/.
 const programWaitMs = Number(process.env.SCENEWALK_PROGRAM_TIMEOUT_MS ?? 300_000);
+const FIXTURES = path.join(webDir, 'tests', 'fixtures');
 
-test('WebGL2: a three-step program runs in the page and reaches every step', { timeout: programWaitMs + 60_000 }, async (t) => {
+async function runProgram(t, { program, scene, output, expectScene }) {
   const t0 = Date.now();
   const { browser, page, log, problems } = await openPage(WEBGL_FLAGS);
   try {
-    await page.goto(`${server.url}?program=${encodeURIComponent(PROGRAM)}&seed=0`, { waitUntil: 'load' });
+    const query = `?program=${encodeURIComponent(program)}&seed=0${scene ? `&scene=${encodeURIComponent(scene)}` : ''}`;
+    await page.goto(`${server.url}${query}`, { waitUntil: 'load' });
     try {
       await page.waitForFunction(
         () => window.__scenewalk_program !== undefined || window.__scenewalk_error !== undefined,
@@ -212,25 +215,43 @@ test('WebGL2: a three-step program runs in the page and reaches every step', { t
     }
     const state = await page.evaluate(() => ({ report: window.__scenewalk_program, error: window.__scenewalk_error }));
     assert.equal(state.error, undefined, `the app reported an error: ${state.error}\nconsole:\n${tail(log)}`);
-    writeFileSync(path.join(outDir, 'program.json'), state.report + '\n');
+    writeFileSync(path.join(outDir, `${output}.json`), state.report + '\n');
     const report = JSON.parse(state.report);
-    t.diagnostic(`program report after ${Date.now() - t0} ms: ${state.report}`);
+    t.diagnostic(`${output} report after ${Date.now() - t0} ms: ${state.report}`);
     assert.equal(report.error, null, `the take failed: ${report.error}`);
+    assert.equal(report.scene, expectScene);
     assert.equal(report.characters.length, 1);
     const c = report.characters[0];
+    const steps = program.split(';').length;
     assert.equal(c.error, null, `the character failed: ${c.error}`);
-    assert.equal(c.steps, 3);
-    assert.equal(c.reached, 3, `only ${c.reached} of 3 steps reached`);
-    assert.ok(c.frames > 3 * 60, `only ${c.frames} frames`);
+    assert.equal(c.steps, steps);
+    assert.equal(c.reached, steps, `only ${c.reached} of ${steps} steps reached`);
+    assert.ok(c.frames > steps * 60, `only ${c.frames} frames`);
     assert.equal(c.any_nan, false, 'NaN in the motion');
     assert.ok(report.first_motion_s !== null && report.first_motion_s <= report.seconds, 'no motion played before the end');
     const frames = await page.evaluate(() => window.__scenewalk_frames);
     assert.ok(frames > 10, `the page drew only ${frames} frames while the program ran: it froze`);
     assert.deepEqual(problems, [], `page errors / panics:\n${problems.join('\n')}`);
   } finally {
-    writeFileSync(path.join(outDir, 'program.console.log'), log.join('\n') + '\n');
+    writeFileSync(path.join(outDir, `${output}.console.log`), log.join('\n') + '\n');
     await browser.close();
   }
+}
+
+test('WebGL2: a three-step program runs in the page and reaches every step', { timeout: programWaitMs + 60_000 }, async (t) => {
+  await runProgram(t, { program: 'sit@sofa_1; lie@bed_1; stand@table_1', output: 'program', expectScene: 'apartment_0' });
+});
+
+test('WebGL2: a program runs on a GLB opened in the page', { timeout: programWaitMs + 60_000 }, async (t) => {
+  // The fixture is `scenewalk scene export --layout bedroom --seed 3`; the site serves it for the test.
+  mkdirSync(path.join(dist, 'test-scenes'), { recursive: true });
+  copyFileSync(path.join(FIXTURES, 'bedroom_3.glb'), path.join(dist, 'test-scenes', 'bedroom_3.glb'));
+  await runProgram(t, {
+    program: 'lie@bed_1; sit@chair_1; reach@shelf_1',
+    scene: 'test-scenes/bedroom_3.glb',
+    output: 'program_glb',
+    expectScene: 'bedroom_3.glb',
+  });
 });
 
 /** A plain-JS WebGPU compute probe (no wasm): y = x * x + 1 on 256 floats, read back. */

@@ -66,7 +66,7 @@ fn networks_line(p: &ProgramState, ui: &mut egui::Ui) {
             });
         }
         NetworksState::OnFirstUse => {
-            ui.weak("networks: bundled, loaded at the first Go");
+            ui.weak("networks: fetched and loaded at the first Go");
         }
         NetworksState::Ready(backend) => {
             ui.weak(format!("networks ready ({backend})"));

@@ -7,10 +7,6 @@ use std::sync::{Arc, Mutex, PoisonError};
 
 use super::work::{Event, Job, SampleRequest, Task};
 
-/// The four networks the pipeline needs, as `nn::Model::named` finds them.
-#[cfg(target_arch = "wasm32")]
-const MODEL_NAMES: [&str; 4] = ["pose", "place_refiner", "mapper", "motion"];
-
 #[cfg(target_arch = "wasm32")]
 thread_local! {
     /// Whether a task has started loading the networks (the page has one thread).
@@ -20,7 +16,7 @@ thread_local! {
 #[derive(Clone, Debug, PartialEq)]
 pub enum NetworksState {
     Loading,
-    /// On the web: bundled, loaded on the first Go.
+    /// On the web: fetched from the site and loaded on the first Go (or sample).
     #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
     OnFirstUse,
     /// Loaded, on this runtime.
@@ -80,16 +76,7 @@ impl Runner {
         #[cfg(target_arch = "wasm32")]
         {
             let _ = gpu;
-            let bundled = crate::nn::bundled_names();
-            let absent: Vec<&str> = MODEL_NAMES.iter().copied().filter(|n| !bundled.contains(n)).collect();
-            let networks = if absent.is_empty() {
-                NetworksState::OnFirstUse
-            } else {
-                NetworksState::Missing(format!(
-                    "this build has no trained networks ({} missing): build the site with models/*.onnx present",
-                    absent.join(", ")
-                ))
-            };
+            let networks = NetworksState::OnFirstUse;
             Runner { sink, networks, cancelled, next_id: 1, running: None, loaded: Default::default() }
         }
     }
