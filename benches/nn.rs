@@ -2,7 +2,9 @@
 //!
 //! `cargo bench --bench nn`. Each model runs at the batch its card fixes (a `*_b16` export gives the
 //! batch-16 figure); inputs are the golden ones when present, else zeros. Benchmark ids read
-//! `<dir>/<model>/b<batch>/<backend>`. The wasm32 figures come from `tools/nn-wasm-bench`.
+//! `<dir>/<model>/b<batch>/<backend>`. `SCENEWALK_BENCH_MODELS=DIR` adds a folder of other exports
+//! (`python -m scenewalk_training export mapper --batch 1 --out DIR` for the batch sizes models/ does
+//! not keep). The wasm32 figures come from `tools/nn-wasm-bench`.
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -39,7 +41,11 @@ fn bench_models(c: &mut Criterion) {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let mut group = c.benchmark_group("nn");
     group.sample_size(20).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
-    for (label, dir) in [("models", root.join("models")), ("fixtures", root.join("tests/fixtures/nn"))] {
+    let mut dirs = vec![("models", root.join("models")), ("fixtures", root.join("tests/fixtures/nn"))];
+    if let Some(extra) = std::env::var_os("SCENEWALK_BENCH_MODELS") {
+        dirs.push(("extra", PathBuf::from(extra)));
+    }
+    for (label, dir) in dirs {
         for card_path in cards(&dir) {
             let Ok(text) = std::fs::read_to_string(&card_path) else { continue };
             let Ok(card) = ModelCard::from_json(&text, &card_path.display().to_string()) else { continue };

@@ -18,6 +18,18 @@ pub struct Networks {
     place: Model,
     mapper: Model,
     motion: Model,
+    /// Batch-1 exports of the pose and place decoders, for the calls with one row (the anchors of a
+    /// program); `None` where they are absent (the web fetches only the four above).
+    pose_one: Option<Model>,
+    place_one: Option<Model>,
+}
+
+/// `wide`, or `one` for a single row when there is one.
+fn fitting<'a>(wide: &'a Model, one: &'a Option<Model>, rows: usize) -> &'a Model {
+    match one {
+        Some(m) if rows == 1 => m,
+        _ => wide,
+    }
 }
 
 /// A standard normal latent vector (Box-Muller on the seeded stream).
@@ -95,14 +107,20 @@ pub struct PlaceQuery<'a> {
 }
 
 impl Networks {
-    /// The four models from `models/`, on `backend` (native).
+    /// The four models from `models/` and the batch-1 variants found there, on `backend` (native).
     #[cfg(not(target_arch = "wasm32"))]
     pub fn load(backend: Backend) -> Result<Networks, NnError> {
+        let optional = |name: &str| -> Result<Option<Model>, NnError> {
+            let present = crate::nn::models_dir().join(format!("{name}.json")).is_file();
+            present.then(|| Model::named(name, backend)).transpose()
+        };
         Ok(Networks {
             pose: Model::named("pose", backend)?,
             place: Model::named("place_refiner", backend)?,
             mapper: Model::named("mapper", backend)?,
             motion: Model::named("motion", backend)?,
+            pose_one: optional("pose_b1")?,
+            place_one: optional("place_refiner_b1")?,
         })
     }
 
@@ -130,6 +148,8 @@ impl Networks {
             place: ready(1, place).await?,
             mapper: ready(2, mapper).await?,
             motion: ready(3, motion).await?,
+            pose_one: None,
+            place_one: None,
         })
     }
 
@@ -149,7 +169,8 @@ impl Networks {
             onehot[i * width + k] = 1.0;
         }
         let z: Vec<f32> = zs.iter().flatten().copied().collect();
-        let out = run_batched(&self.pose, &[("z", LATENT, z), ("action", width, onehot)], zs.len())?;
+        let pose = fitting(&self.pose, &self.pose_one, zs.len());
+        let out = run_batched(pose, &[("z", LATENT, z), ("action", width, onehot)], zs.len())?;
         Ok((0..zs.len()).map(|i| pose_from(&out[0][i * 150..(i + 1) * 150], out[1][i])).collect())
     }
 
@@ -175,7 +196,7 @@ impl Networks {
             }
         }
         let out = run_batched(
-            &self.place,
+            fitting(&self.place, &self.place_one, n),
             &[("z", LATENT, z), ("rot6d", 150, rot), ("root_height", 1, heights), ("points", count * 3, points)],
             n,
         )?;

@@ -30,6 +30,8 @@ def main(argv=None) -> int:
     e.add_argument("--out", default="../models")
     e.add_argument("--data", default="../dataset")
     e.add_argument("--which", default="best", choices=["best", "last"])
+    e.add_argument("--batch", type=int, default=None, help="fixed batch of the export (default per network); "
+                   "another batch is written as <name>_b<batch>")
 
     v = sub.add_parser("eval", help="validation metrics of trained networks")
     v.add_argument("net", choices=[*T.NETS, "all"])
@@ -51,7 +53,7 @@ def main(argv=None) -> int:
         from . import export as X
 
         for net in nets:
-            X.export(net, a.runs, a.out, a.data, a.which)
+            X.export(net, a.runs, a.out, a.data, a.which, a.batch)
     else:
         from . import eval as V
 

@@ -93,9 +93,8 @@ def _io(name, shape, desc):
     return {"name": name, "shape": list(shape), "dtype": "float32", "description": desc}
 
 
-def _spec(net: str, m, ckpt: dict, data: Path | None):
-    """(wrapper, input names, example inputs, output names, card fields, golden rounding per input)."""
-    B = BATCH[net]
+def _spec(net: str, m, ckpt: dict, data: Path | None, B: int):
+    """(wrapper, input names, example inputs, output names, card fields, golden rounding per input) at batch B."""
     g = torch.Generator().manual_seed(1234)
     ds = D.Dataset(data) if data is not None and (Path(data) / "skeleton.json").is_file() else None
     if net == "pose":
@@ -160,10 +159,10 @@ def _spec(net: str, m, ckpt: dict, data: Path | None):
         w = MotionDecoderExport(m)
         if ds is not None:
             starts = ds.window_starts("val", 30)
-            win = ds.windows(starts[len(starts) // 3 : len(starts) // 3 + 1])
+            win = ds.windows(starts[len(starts) // 3 : len(starts) // 3 + B])
             frames = win["frames"]
         else:
-            frames = torch.randn(1, D.WINDOW, D.MOTION_FRAME_DIM, generator=g) * 0.3
+            frames = torch.randn(B, D.WINDOW, D.MOTION_FRAME_DIM, generator=g) * 0.3
         frames = torch.round(frames.double() * 1e5).float() / 1e5
         path = torch.round(D.straight_path(frames).double() * 1e5).float() / 1e5
         inputs = {"z": torch.randn(B, m.latent, generator=g), "start": frames[:, 0].contiguous(), "end": frames[:, -1].contiguous(), "path": path.contiguous()}
@@ -187,7 +186,9 @@ def _check_ops(model_proto) -> list[str]:
     return ops
 
 
-def export(net: str, runs: str | Path, out: str | Path, data: str | Path | None = None, which: str = "best") -> dict:
+def export(net: str, runs: str | Path, out: str | Path, data: str | Path | None = None, which: str = "best",
+           batch: int | None = None) -> dict:
+    """Exports `net` at its default batch (BATCH) as `<name>`, or at `batch` as `<name>_b<batch>`."""
     import onnx
     import onnxruntime as ort
 
@@ -195,9 +196,10 @@ def export(net: str, runs: str | Path, out: str | Path, data: str | Path | None 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     m, ckpt = load(run, which)
-    w, inputs, ins, outs, extra, decimals = _spec(net, m, ckpt, Path(data) if data else None)
+    B = batch or BATCH[net]
+    w, inputs, ins, outs, extra, decimals = _spec(net, m, ckpt, Path(data) if data else None, B)
     w.eval()
-    name = NAMES[net]
+    name = NAMES[net] if B == BATCH[net] else f"{NAMES[net]}_b{B}"
     onnx_path = out / f"{name}.onnx"
     args = tuple(inputs[i["name"]] for i in ins)
     with torch.no_grad():
@@ -236,7 +238,7 @@ def export(net: str, runs: str | Path, out: str | Path, data: str | Path | None 
         "paper": "Wang et al., Towards Diverse and Natural Scene-aware 3D Human Motion Synthesis, CVPR 2022 (supplement 1.1, 1.2)",
         "file": onnx_path.name, "size_bytes": len(blob), "sha256": hashlib.sha256(blob).hexdigest(),
         **({"size_note": SIZE_NOTES[net]} if net in SIZE_NOTES else {}),
-        "format": {"opset": OPSET, "exporter": "torch.onnx.export(dynamo=False)", "fixed_batch": BATCH[net], "ops": ops},
+        "format": {"opset": OPSET, "exporter": "torch.onnx.export(dynamo=False)", "fixed_batch": B, "ops": ops},
         "inputs": ins, "outputs": outs,
         "skeleton": {"net_joints": "skeleton.json net_joint_names (25 joints, Hips first); the other 6 joints keep the identity rotation",
                      "rot6d": "first two columns of the local rotation matrix, column-major [c0x, c0y, c0z, c1x, c1y, c1z]",
