@@ -1,8 +1,8 @@
 //! A program given at start (`scenewalk app --program P [--scene F]`, or `?program=P[&scene=URL]` on
 //! the web page) runs by itself once the scene (the file, when one is given) is analysed, exactly as
-//! if it were typed for the first character and Go pressed; when the take ends a JSON report (steps reached, frames, per-stage timings, wall time to
-//! the first motion and to the end) goes to stdout natively and to `window.__scenewalk_program` on
-//! the web. The browser test drives the app through it.
+//! if it were typed for the first character (`P1 | P2 | P3`: one per character) and Go pressed; when
+//! the take ends a JSON report (steps reached, frames, per-stage timings, wall time to the first
+//! motion and to the end) goes to stdout natively and to `window.__scenewalk_program` on the web. The browser test drives the app through it.
 
 use serde::Serialize;
 use web_time::Instant;
@@ -46,13 +46,17 @@ struct Times {
     seconds: f64,
 }
 
-#[derive(Serialize)]
+#[derive(Default, Serialize)]
 struct CharacterReport {
     steps: usize,
     reached: usize,
     frames: usize,
     any_nan: bool,
     timings: Vec<(&'static str, f64)>,
+    /// Meeting the others: re-plans, frames waited at the start, frames still too close after both.
+    replans: usize,
+    waited_frames: usize,
+    conflict_frames: usize,
     error: Option<String>,
 }
 
@@ -89,9 +93,15 @@ pub fn step(app: &mut SceneWalkApp) {
             {
                 return;
             }
-            let member = &mut app.program.cast.members[0];
-            member.program.text = run.program.clone();
-            member.program.text_edited();
+            // `|` separates the programs of several characters.
+            for (k, text) in run.program.split('|').enumerate() {
+                if k >= app.program.cast.members.len() && app.program.cast.add().is_none() {
+                    break;
+                }
+                let member = &mut app.program.cast.members[k];
+                member.program.text = text.trim().to_owned();
+                member.program.text_edited();
+            }
             app.program.seed = run.seed;
             app.program.go(&app.scene, &analysis, false);
             match (&app.program.notice, app.program.takes.in_flight()) {
@@ -149,24 +159,13 @@ fn report(app: &SceneWalkApp, error: Option<String>, times: Times) -> String {
                             .iter()
                             .any(|p| !p.root.is_finite() || p.rotations.iter().any(|q| !q.is_finite())),
                         timings: t.result.timings.clone(),
+                        replans: t.replans,
+                        waited_frames: t.delay,
+                        conflict_frames: t.conflicts,
                         error: None,
                     },
-                    Some(Err(e)) => CharacterReport {
-                        steps: 0,
-                        reached: 0,
-                        frames: 0,
-                        any_nan: false,
-                        timings: Vec::new(),
-                        error: Some(e.clone()),
-                    },
-                    None => CharacterReport {
-                        steps: 0,
-                        reached: 0,
-                        frames: 0,
-                        any_nan: false,
-                        timings: Vec::new(),
-                        error: Some("no result".into()),
-                    },
+                    Some(Err(e)) => CharacterReport { error: Some(e.clone()), ..Default::default() },
+                    None => CharacterReport { error: Some("no result".into()), ..Default::default() },
                 })
                 .collect()
         })

@@ -308,3 +308,56 @@ pub fn character_metrics(model: &BodyModel, analysis: &SceneAnalysis, m: &Measur
         anchor_vectors: m.anchors.iter().map(report::pose_vector).collect(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::app::program::cast::Cast;
+    use crate::scene::{AnalysisOptions, procedural};
+    use crate::synth::steps;
+
+    /// Three characters with programs in one take: each reaches its steps, none ends up walking
+    /// through another (the re-plans and waits leave no conflicting frame), events arrive in order.
+    #[test]
+    fn three_characters_run_in_one_take_without_meeting() {
+        let scene = Arc::new(procedural::default_scene());
+        let analysis =
+            Arc::new(crate::scene::analyse(scene.clone(), AnalysisOptions::default(), |_| {}, || false).unwrap());
+        let networks = Networks::load(crate::nn::Backend::Tract).expect("models/ holds the trained networks");
+        let model = BodyModel::canonical();
+        let mut cast = Cast::default();
+        cast.add();
+        cast.add();
+        let spots = cast.start_spots(&analysis, scene.bounds().center());
+        let programs = ["sit@sofa_1; stand@table_1", "lie@bed_1; sit@chair_1", "stand@desk_1; sit@armchair_1"];
+        let characters = programs
+            .iter()
+            .zip(&spots)
+            .map(|(p, spot)| CharacterJob {
+                steps: steps::resolve(&steps::parse(p).unwrap(), &analysis).unwrap(),
+                start: program::standing_start(model, &analysis, *spot, 0.0).unwrap(),
+            })
+            .collect();
+        let job = Job { id: 1, scene, analysis, characters, seed: 4, avoid: Vec::new() };
+        let events = std::sync::Mutex::new(Vec::new());
+        let compute = Compute::cpu_only();
+        pollster::block_on(run_job(&networks, &compute, &job, &|e| events.lock().unwrap().push(e), &|| false));
+        let events = events.into_inner().unwrap();
+        let takes: Vec<&CharacterTake> = events
+            .iter()
+            .filter_map(|e| match e {
+                Event::Character { outcome: Ok(t), .. } => Some(t.as_ref()),
+                Event::Character { outcome: Err(e), .. } => panic!("a character failed: {e}"),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(takes.len(), 3);
+        for t in &takes {
+            assert!(t.result.steps.iter().all(|s| s.reached), "{:?}", t.result.steps);
+            assert_eq!(t.conflicts, 0, "frames too close to another character");
+            assert_eq!(t.contacts_refined.len(), t.result.refined.len());
+        }
+        assert!(matches!(events.last(), Some(Event::Finished { error: None, .. })));
+        assert_eq!(events.iter().filter(|e| matches!(e, Event::Metrics { .. })).count(), 3);
+    }
+}
