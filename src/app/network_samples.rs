@@ -14,7 +14,7 @@ use crate::motion::feet;
 use crate::render::CharacterDraw;
 
 /// The pose model's actions a user can sample (the transitions are motion labels, not poses).
-pub const POSE_ACTIONS: [Action; 6] =
+const POSE_ACTIONS: [Action; 6] =
     [Action::Walk, Action::Stand, Action::Sit, Action::Lie, Action::Squat, Action::Reach];
 /// End anchors a free-standing motion sample can have (sitting or lying needs furniture).
 const END_ACTIONS: [Action; 3] = [Action::Walk, Action::Stand, Action::Squat];

@@ -57,8 +57,8 @@ fn prepare(args: &ProgramArgs) -> anyhow::Result<Prepared> {
     let programs = texts
         .into_iter()
         .map(|text| {
-            let steps = steps::resolve(&steps::parse(&text)?, &analysis)?;
-            Ok((text, steps))
+            let steps = steps::parse(&text).and_then(|specs| steps::resolve(&specs, &analysis));
+            Ok((text.clone(), steps.with_context(|| format!("program '{text}'"))?))
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     let networks = Networks::load(Backend::default_native()).context("loading the networks from models/")?;
