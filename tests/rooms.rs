@@ -29,7 +29,7 @@ fn analyse(scene: scene::Scene) -> SceneAnalysis {
 
 fn programs_resolve(name: &str, analysis: &SceneAnalysis) {
     let text = std::fs::read_to_string(root().join(format!("assets/rooms/{name}.programs"))).unwrap();
-    let lines: Vec<&str> = text.lines().map(str::trim).filter(|l| !l.is_empty() && !l.starts_with('#')).collect();
+    let lines = steps::program_lines(&text);
     assert_eq!(lines.len(), 20, "{name}: 20 programs");
     for line in lines {
         let specs = steps::parse(line).unwrap_or_else(|e| panic!("{name}: '{line}': {e}"));

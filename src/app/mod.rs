@@ -198,8 +198,12 @@ impl SceneWalkApp {
     /// found where they can stand.
     fn characters(&mut self) -> Vec<CharacterDraw> {
         let Some(analysis) = self.analysis.clone() else { return Vec::new() };
+        // The gallery stands around the first character's (cached) spot: searching the walkable grid
+        // every frame would cost more than drawing.
         if self.program.takes.viewed().is_none()
-            && let Some(gallery) = self.samples.gallery_characters(self.character_spot())
+            && self.samples.gallery.is_some()
+            && let Some(&spot) = self.program.spots(&analysis, &self.scene).first()
+            && let Some(gallery) = self.samples.gallery_characters(spot)
         {
             return gallery;
         }

@@ -14,8 +14,7 @@ use crate::motion::feet;
 use crate::render::CharacterDraw;
 
 /// The pose model's actions a user can sample (the transitions are motion labels, not poses).
-const POSE_ACTIONS: [Action; 6] =
-    [Action::Walk, Action::Stand, Action::Sit, Action::Lie, Action::Squat, Action::Reach];
+const POSE_ACTIONS: [Action; 6] = [Action::Walk, Action::Stand, Action::Sit, Action::Lie, Action::Squat, Action::Reach];
 /// End anchors a free-standing motion sample can have (sitting or lying needs furniture).
 const END_ACTIONS: [Action; 3] = [Action::Walk, Action::Stand, Action::Squat];
 /// The gallery stands in a grid this many wide, this far apart (metres): small enough for a room.

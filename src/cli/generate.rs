@@ -76,15 +76,10 @@ fn prepare(args: &ProgramArgs) -> anyhow::Result<Prepared> {
     Ok(Prepared { scene, analysis, programs, networks, compute })
 }
 
-/// The programs of a file, one per line; blank lines and `#` comments are skipped.
+/// The programs of a programs file ([`steps::program_lines`]).
 fn program_lines(path: &Path) -> anyhow::Result<Vec<String>> {
     let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let lines: Vec<String> = text
-        .lines()
-        .map(|l| l.split('#').next().unwrap_or("").trim())
-        .filter(|l| !l.is_empty())
-        .map(str::to_owned)
-        .collect();
+    let lines: Vec<String> = steps::program_lines(&text).into_iter().map(str::to_owned).collect();
     if lines.is_empty() {
         bail!("{} holds no programs", path.display());
     }

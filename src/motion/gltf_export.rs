@@ -13,8 +13,6 @@
 //!   `asset.copyright`.
 //! - Optionally a scene's objects as static nodes ([`crate::scene::export`]).
 
-use std::collections::BTreeMap;
-
 use glam::{Mat4, Quat, Vec3};
 use gltf_json as json;
 use json::validation::Checked::Valid;
@@ -22,7 +20,7 @@ use serde_json::json as value;
 
 use super::clip::{Clip, FPS};
 use crate::body::BodyModel;
-use crate::scene::glb_write::{AccessorSpec, ExtrasOf, GlbWriter, bounds, le_f32s};
+use crate::scene::glb_write::{AccessorSpec, ExtrasOf, GlbWriter, bounds, le_f32s, triangles};
 use crate::scene::{Scene, SceneError, export::push_scene};
 
 /// The body's colour (as in `assets/body/body.glb`; the model does not carry its material).
@@ -208,20 +206,16 @@ fn push_body(w: &mut GlbWriter, model: &BodyModel, joints: &[json::Index<json::N
         extensions: None,
         extras: Default::default(),
         name: Some("body".into()),
-        primitives: vec![json::mesh::Primitive {
-            attributes: BTreeMap::from([
-                (Valid(json::mesh::Semantic::Positions), positions),
-                (Valid(json::mesh::Semantic::Normals), normals),
-                (Valid(json::mesh::Semantic::Joints(0)), vertex_joints),
-                (Valid(json::mesh::Semantic::Weights(0)), weights),
-            ]),
-            extensions: None,
-            extras: Default::default(),
-            indices: Some(indices),
-            material: Some(material),
-            mode: Valid(json::mesh::Mode::Triangles),
-            targets: None,
-        }],
+        primitives: vec![triangles(
+            [
+                (json::mesh::Semantic::Positions, positions),
+                (json::mesh::Semantic::Normals, normals),
+                (json::mesh::Semantic::Joints(0), vertex_joints),
+                (json::mesh::Semantic::Weights(0), weights),
+            ],
+            indices,
+            material,
+        )],
         weights: None,
     });
     let skin = w.root.push(json::Skin {

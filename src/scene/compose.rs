@@ -1,7 +1,7 @@
 //! Rooms furnished from a folder of furniture models (the Quaternius house-interior pack): a plan in
 //! JSON names each piece's file, its object name, where its footprint centre stands and which way its
 //! front faces; the room gets a floor and four walls. The plans live in `assets/rooms/`; the furniture
-//! is read in place, so a composed room is built, never committed.
+//! is read in place, so a composed room is built, never committed. Native only: it reads a folder.
 
 use std::path::Path;
 
@@ -89,9 +89,7 @@ pub fn compose(plan: &RoomPlan, furniture: &Path) -> Result<Scene, SceneError> {
 
 /// One model as one object: scaled, turned to `facing`, its footprint centred on `at`, standing on y = 0.
 fn piece(item: &Item, path: &Path, scale: f32) -> Result<SceneObject, SceneError> {
-    let bytes =
-        std::fs::read(path).map_err(|e| SceneError::Io { file: path.display().to_string(), reason: e.to_string() })?;
-    let model = import::from_bytes(&bytes, &item.model, Some(FrameFix::user(UpAxis::Y, scale)))?;
+    let model = import::from_path(path, Some(FrameFix::user(UpAxis::Y, scale)))?;
     let turn = Quat::from_rotation_y(item.facing.to_radians());
     let mut meshes: Vec<_> = model.objects.into_iter().flat_map(|o| o.meshes).collect();
     let turned = meshes.iter().flat_map(|m| m.positions.iter().map(|&p| turn.mul_vec3(p)));

@@ -11,7 +11,7 @@ use glam::Vec3;
 use gltf_json as json;
 use json::validation::Checked::Valid;
 
-use super::glb_write::{AccessorSpec, ExtrasOf, GlbWriter, bounds, le_f32s};
+use super::glb_write::{AccessorSpec, ExtrasOf, GlbWriter, bounds, le_f32s, triangles};
 use super::{Mesh, Scene, SceneError};
 
 /// Encode `scene` as a GLB file.
@@ -74,18 +74,11 @@ pub(crate) fn push_scene(writer: &mut GlbWriter, scene: &Scene) -> Result<Vec<js
                 })
             });
 
-            primitives.push(json::mesh::Primitive {
-                attributes: BTreeMap::from([
-                    (Valid(json::mesh::Semantic::Positions), positions),
-                    (Valid(json::mesh::Semantic::Normals), normals),
-                ]),
-                extensions: None,
-                extras: Default::default(),
-                indices: Some(indices),
-                material: Some(material),
-                mode: Valid(json::mesh::Mode::Triangles),
-                targets: None,
-            });
+            primitives.push(triangles(
+                [(json::mesh::Semantic::Positions, positions), (json::mesh::Semantic::Normals, normals)],
+                indices,
+                material,
+            ));
         }
         let mesh = (!primitives.is_empty()).then(|| {
             writer.root.push(json::Mesh {

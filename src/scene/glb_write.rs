@@ -127,7 +127,6 @@ impl GlbWriter {
     }
 }
 
-/// glTF buffers are little-endian whatever the host.
 /// A non-metallic PBR material of one base colour: what every material we write is.
 pub(crate) fn matte_material(name: String, color: [f32; 4], roughness: f32) -> json::Material {
     json::Material {
@@ -142,6 +141,25 @@ pub(crate) fn matte_material(name: String, color: [f32; 4], roughness: f32) -> j
     }
 }
 
+/// An indexed triangle-list primitive of `attributes` with `material`: every mesh we write is one.
+pub(crate) fn triangles(
+    attributes: impl IntoIterator<Item = (json::mesh::Semantic, json::Index<json::Accessor>)>,
+    indices: json::Index<json::Accessor>,
+    material: json::Index<json::Material>,
+) -> json::mesh::Primitive {
+    use json::validation::Checked::Valid;
+    json::mesh::Primitive {
+        attributes: attributes.into_iter().map(|(s, a)| (Valid(s), a)).collect(),
+        extensions: None,
+        extras: Default::default(),
+        indices: Some(indices),
+        material: Some(material),
+        mode: Valid(json::mesh::Mode::Triangles),
+        targets: None,
+    }
+}
+
+/// glTF buffers are little-endian whatever the host.
 pub(crate) fn le_f32s(values: impl IntoIterator<Item = f32>) -> Vec<u8> {
     values.into_iter().flat_map(f32::to_le_bytes).collect()
 }

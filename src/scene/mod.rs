@@ -6,6 +6,7 @@
 pub mod affordance;
 pub mod analysis;
 pub mod bvh;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod compose;
 pub mod error;
 pub mod export;

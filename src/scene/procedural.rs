@@ -601,6 +601,7 @@ fn prefix(category: Category) -> &'static str {
 
 /// A closed room without openings: the floor slab (top at y = 0) over centre +- half (x, z) and four
 /// full-height walls outside it. For rooms furnished from files (`scene::compose`).
+#[cfg(not(target_arch = "wasm32"))]
 pub(crate) fn shell(centre: Vec2, half: Vec2, floor: Rgba, wall: Rgba) -> Vec<SceneObject> {
     let (lo, hi, t) = (centre - half, centre + half, WALL_THICKNESS);
     let slab = Shape::cuboid(Vec3::new(lo.x - t, -0.1, lo.y - t), Vec3::new(hi.x + t, 0.0, hi.y + t));

@@ -116,6 +116,12 @@ pub enum ProgramError {
 }
 
 /// Parses `action[@target]` steps separated by `;` or new lines.
+/// The programs of a programs file (`assets/rooms/*.programs`): one per line, `#` starts a comment,
+/// blank lines are skipped.
+pub fn program_lines(text: &str) -> Vec<&str> {
+    text.lines().map(|l| l.split('#').next().unwrap_or("").trim()).filter(|l| !l.is_empty()).collect()
+}
+
 pub fn parse(text: &str) -> Result<Vec<StepSpec>, ProgramError> {
     let mut steps = Vec::new();
     for raw in text.split([';', '\n']).map(str::trim).filter(|s| !s.is_empty()) {
@@ -232,6 +238,12 @@ pub fn resolve_one(step: usize, spec: &StepSpec, analysis: &SceneAnalysis) -> Re
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn program_files_skip_comments_and_blank_lines() {
+        let text = "# header\nsit@sofa_1; lie  # a note\n\n   \nstand@(1,2)\n";
+        assert_eq!(program_lines(text), vec!["sit@sofa_1; lie", "stand@(1,2)"]);
+    }
 
     #[test]
     fn parses_objects_points_and_bare_actions() {

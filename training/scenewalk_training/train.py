@@ -78,6 +78,14 @@ def rng_for(seed: int, *keys: int) -> np.random.Generator:
     return np.random.default_rng([seed, *keys])
 
 
+def normalised(m: torch.nn.Module, stats: dict) -> torch.nn.Module:
+    """`m` with the normalisation statistics it carries inside its graph (buffers `mean`, `std`) set."""
+    st = D.Stats.from_dict(stats)
+    m.mean.copy_(torch.from_numpy(st.mean))
+    m.std.copy_(torch.from_numpy(st.std))
+    return m
+
+
 def action_weights(labels: np.ndarray, n: int) -> np.ndarray:
     """Sampling weights proportional to count^-0.5 per action (walk dominates the data)."""
     counts = np.bincount(labels, minlength=n).astype(np.float64)
@@ -101,11 +109,7 @@ class PoseTask:
         self.w = action_weights(self.y, self.n_actions)
 
     def build(self):
-        m = PoseCVAE(self.n_actions)
-        s = D.Stats.from_dict(self.stats["pose"])
-        m.mean.copy_(torch.from_numpy(s.mean))
-        m.std.copy_(torch.from_numpy(s.std))
-        return m
+        return normalised(PoseCVAE(self.n_actions), self.stats["pose"])
 
     def batches(self, rng):
         n = self.cfg.epoch_size or len(self.x)
@@ -140,11 +144,7 @@ class PlaceTask:
         self.v = (torch.from_numpy(self.va["pose"]), torch.from_numpy(pts), torch.from_numpy(target))
 
     def build(self):
-        m = PlaceRefiner()
-        s = D.Stats.from_dict(self.stats["pose"])
-        m.mean.copy_(torch.from_numpy(s.mean))
-        m.std.copy_(torch.from_numpy(s.std))
-        return m
+        return normalised(PlaceRefiner(), self.stats["pose"])
 
     def batches(self, rng):
         n = len(self.tr["pose"])
@@ -230,10 +230,7 @@ class MotionTask:
     def build(self):
         ex = self.cfg.extra
         m = MotionCVAE(d=int(ex.get("d", 256)), layers=int(ex.get("layers", 8)), heads=int(ex.get("heads", 4)), ff=int(ex.get("ff", 1024)))
-        s = D.Stats.from_dict(self.stats["frame"])
-        m.mean.copy_(torch.from_numpy(s.mean))
-        m.std.copy_(torch.from_numpy(s.std))
-        return m
+        return normalised(m, self.stats["frame"])
 
     def batches(self, rng):
         n = self.cfg.epoch_size or len(self.starts)

@@ -27,7 +27,7 @@ impl TakeCharacter {
     /// The motion to play: the post-optimised one when asked for and there, else the raw one.
     pub fn motion(&self, optimised: bool) -> &[Pose] {
         match &self.outcome {
-            Some(Ok(t)) if optimised && !t.result.refined.is_empty() => &t.result.refined,
+            Some(Ok(t)) if plays_refined(t, optimised) => &t.result.refined,
             Some(Ok(t)) => &t.result.raw,
             _ => &self.streamed,
         }
@@ -36,7 +36,7 @@ impl TakeCharacter {
     /// Which feet are planted at `frame` of the motion [`TakeCharacter::motion`] plays.
     pub fn contacts(&self, optimised: bool, frame: usize) -> [bool; 2] {
         let Some(t) = self.done() else { return [false; 2] };
-        let c = if optimised && !t.result.refined.is_empty() { &t.contacts_refined } else { &t.contacts_raw };
+        let c = if plays_refined(t, optimised) { &t.contacts_refined } else { &t.contacts_raw };
         c.get(frame).copied().unwrap_or_default()
     }
 
@@ -51,6 +51,11 @@ impl TakeCharacter {
         let labels = &self.done()?.result.labels;
         labels.get(frame.min(labels.len().checked_sub(1)?)).copied()
     }
+}
+
+/// Whether a finished take plays its post-optimised motion: when asked for and there.
+fn plays_refined(t: &CharacterTake, optimised: bool) -> bool {
+    optimised && !t.result.refined.is_empty()
 }
 
 pub struct Take {
