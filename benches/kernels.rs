@@ -8,9 +8,14 @@ use criterion::{Criterion, SamplingMode, Throughput, criterion_group, criterion_
 use glam::{UVec3, Vec3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use scenewalk::body::{
+    self,
+    pose_scoring::{BodyPointSets, Candidate},
+};
 use scenewalk::gpu::kernels::{bps, pose_scoring, sdf_sample};
-use scenewalk::gpu::{BasisPoints, BodyPointSets, Candidate, GpuContext, GpuSdf, block_on};
+use scenewalk::gpu::{GpuContext, GpuSdf, block_on};
 use scenewalk::scene::SdfGrid;
+use scenewalk::scene::{self, bps::BasisPoints};
 
 /// A 10 x 3.5 x 10 m room at 5 cm voxels (200 x 70 x 200): floor, walls and a few boxes of furniture.
 fn room() -> SdfGrid {
@@ -71,12 +76,12 @@ fn kernels(c: &mut Criterion) {
     if let (Some(ctx), Some(sdf)) = (&ctx, &gpu_sdf) {
         group.bench_function("gpu", |b| b.iter(|| block_on(sdf_sample::gpu(ctx, sdf, &points)).expect("sdf_sample")));
     }
-    group.bench_function("cpu_twin", |b| b.iter(|| sdf_sample::cpu(&grid, &points)));
+    group.bench_function("cpu_twin", |b| b.iter(|| scene::sdf_sample::cpu(&grid, &points)));
     group.finish();
 
     // bps: the full 10 x 10 m floor at 10 cm cells is 10_000 centres; every tenth row of it (1_000
     // centres, 10^7 features) is benchmarked, so the full floor takes 10x the time shown.
-    let basis = BasisPoints::new(0, BasisPoints::PAPER_COUNT);
+    let basis = BasisPoints::new(0, scenewalk::contract::BPS_COUNT);
     let centres: Vec<Vec3> = (0..100)
         .step_by(10)
         .flat_map(|row| (0..100).map(move |col| Vec3::new(0.05 + 0.1 * col as f32, 1.0, 0.05 + 0.1 * row as f32)))
@@ -89,7 +94,7 @@ fn kernels(c: &mut Criterion) {
         let gpu_basis = block_on(bps::GpuBasis::new(ctx, &basis)).expect("basis upload");
         group.bench_function("gpu", |b| b.iter(|| block_on(bps::gpu(ctx, sdf, &gpu_basis, &centres)).expect("bps")));
     }
-    group.bench_function("cpu_twin", |b| b.iter(|| bps::cpu(&grid, &basis, &centres)));
+    group.bench_function("cpu_twin", |b| b.iter(|| scene::bps::cpu(&grid, &basis, &centres)));
     group.finish();
 
     // pose_scoring: 2_000 placements of body point sets of 1_500 points over the floor.
@@ -117,7 +122,7 @@ fn kernels(c: &mut Criterion) {
             b.iter(|| block_on(pose_scoring::gpu(ctx, sdf, &sets, &candidates)).expect("pose_scoring"))
         });
     }
-    group.bench_function("cpu_twin", |b| b.iter(|| pose_scoring::cpu(&grid, &sets, &candidates)));
+    group.bench_function("cpu_twin", |b| b.iter(|| body::pose_scoring::cpu(&grid, &sets, &candidates)));
     group.finish();
 }
 

@@ -4,6 +4,7 @@
 //! `viewport` module hands frames to egui_wgpu as a paint callback); `app` is the egui application.
 
 pub mod body;
+pub mod contract;
 pub mod dataset;
 pub mod eval;
 pub mod gpu;

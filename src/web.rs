@@ -18,7 +18,8 @@
 //!   `scenewalk: frame N` for the first frames;
 //! - `window.__scenewalk_backend`: the wgpu adapter the app runs on, e.g. `"Gl / ANGLE ..."`;
 //! - `window.__scenewalk_error`: set (with `#status`) when the app fails to start or panics;
-//! - `window.__scenewalk_program`: the JSON report of a `?program=` take when it has ended.
+//! - `window.__scenewalk_program`: the JSON report of a `?program=` take when it has ended (set by
+//!   `crate::app::autorun`).
 
 use wasm_bindgen::JsCast as _;
 use wasm_bindgen::prelude::*;
@@ -177,13 +178,6 @@ pub fn report_frame(n: u64) {
     if n <= 3 || n.is_multiple_of(600) {
         log::info!("scenewalk: frame {n}");
     }
-}
-
-/// The report of a program run by `?program=` (see `crate::app::autorun`): sets
-/// `window.__scenewalk_program` to its JSON and logs it.
-pub fn report_program(json: &str) {
-    set_global("__scenewalk_program", &JsValue::from_str(json));
-    log::info!("scenewalk: program finished: {json}");
 }
 
 /// Runs the GPU kernel parity checks on WebGPU without a canvas and returns their JSON report.

@@ -19,14 +19,17 @@ fn analyse_json_reports_frame_floor_and_objects() {
     assert!(objects.iter().any(|o| o["affordances"].as_array().unwrap().iter().any(|a| a == "sit")));
     for o in objects {
         for s in o["surfaces"].as_array().unwrap() {
-            assert!(s["height"].is_number() && s["center"].is_array() && s["extent"].is_array() && s["kind"].is_string());
+            assert!(
+                s["height"].is_number() && s["center"].is_array() && s["extent"].is_array() && s["kind"].is_string()
+            );
         }
     }
 }
 
 #[test]
 fn analyse_a_furniture_file_with_the_scale_fix() {
-    let f = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/furniture/quaternius-house-interior/Couch_Medium1.glb");
+    let f =
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/furniture/quaternius-house-interior/Couch_Medium1.glb");
     let out = scenewalk(&["scene", "analyse", "--json", "--voxel", "0.1", f]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();

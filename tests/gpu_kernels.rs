@@ -21,14 +21,14 @@ use glam::Mat4;
 use glam::{Quat, UVec3, Vec3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use scenewalk::body::{BodyModel, Pose, Skeleton};
-use scenewalk::gpu::kernels::skinning::{self, GpuSkinning, SkinnedVertex};
+use scenewalk::body::pose_scoring::{BodyPointSets, Candidate, MAX_PARTS, NO_CONTACT, PoseScore};
+use scenewalk::body::{self, BodyModel, Pose, Skeleton, SkinnedVertex};
+use scenewalk::gpu::kernels::skinning::{self, GpuSkinning};
 use scenewalk::gpu::kernels::{bps, pose_scoring, sdf_sample};
-use scenewalk::gpu::{
-    BasisPoints, BodyPointSets, Candidate, Compute, GpuContext, GpuError, GpuSdf, MAX_PARTS, NO_CONTACT, PoseScore,
-    SdfSample, block_on, selftest,
-};
-use scenewalk::scene::SdfGrid;
+use scenewalk::gpu::{Compute, GpuContext, GpuError, GpuSdf, block_on, selftest};
+use scenewalk::scene::bps::BasisPoints;
+use scenewalk::scene::sdf_sample::SdfSample;
+use scenewalk::scene::{self, SdfGrid};
 
 const VALUE_TOL: f32 = 1e-5;
 const GRADIENT_TOL: f32 = 1e-3;
@@ -190,7 +190,7 @@ fn sdf_sample_gpu_matches_twin() {
     let points = random_points(&grid, 20_000, 2);
     let sdf = block_on(GpuSdf::new(ctx, &grid)).expect("upload");
     let gpu = block_on(sdf_sample::gpu(ctx, &sdf, &points)).expect("sdf_sample on the GPU");
-    assert_samples_close(&gpu, &sdf_sample::cpu(&grid, &points), &points);
+    assert_samples_close(&gpu, &scene::sdf_sample::cpu(&grid, &points), &points);
     // The upload is reusable.
     let again = block_on(sdf_sample::gpu(ctx, &sdf, &points[..100])).expect("second call");
     assert_eq!(again, gpu[..100]);
@@ -205,7 +205,7 @@ fn sdf_sample_gpu_in_many_chunks() {
     let points = random_points(&grid, 3000, 3);
     let sdf = block_on(GpuSdf::new(&ctx, &grid)).expect("upload");
     let gpu = block_on(sdf_sample::gpu(&ctx, &sdf, &points)).expect("chunked sdf_sample");
-    assert_samples_close(&gpu, &sdf_sample::cpu(&grid, &points), &points);
+    assert_samples_close(&gpu, &scene::sdf_sample::cpu(&grid, &points), &points);
 }
 
 #[test]
@@ -216,7 +216,7 @@ fn bps_gpu_matches_twin() {
     let centres = random_points(&grid, 150, 6);
     let sdf = block_on(GpuSdf::new(ctx, &grid)).expect("upload");
     let gpu_basis = block_on(bps::GpuBasis::new(ctx, &basis)).expect("basis upload");
-    let cpu = bps::cpu(&grid, &basis, &centres);
+    let cpu = scene::bps::cpu(&grid, &basis, &centres);
     assert_eq!(cpu.len(), centres.len() * basis.len());
     let gpu = block_on(bps::gpu(ctx, &sdf, &gpu_basis, &centres)).expect("bps on the GPU");
     assert_features_close(&gpu, &cpu);
@@ -248,7 +248,7 @@ fn pose_scoring_gpu_matches_twin() {
     let sets = random_sets(8);
     let candidates = random_candidates(&sets, &grid, 600, 9);
     let sdf = block_on(GpuSdf::new(ctx, &grid)).expect("upload");
-    let cpu = pose_scoring::cpu(&grid, &sets, &candidates);
+    let cpu = body::pose_scoring::cpu(&grid, &sets, &candidates);
     assert!(cpu.iter().filter(|s| s.penetration_count > 0).count() > 100, "the inputs should penetrate often");
     assert!(cpu.iter().any(|s| s.penetration_count == 0 && s.contact.iter().any(|&c| c != NO_CONTACT)));
     let gpu = block_on(pose_scoring::gpu(ctx, &sdf, &sets, &candidates)).expect("pose_scoring on the GPU");
@@ -265,7 +265,7 @@ fn pose_scoring_gpu_beyond_65535_workgroups() {
     let candidates = random_candidates(&sets, &grid, 70_000, 11);
     let sdf = block_on(GpuSdf::new(ctx, &grid)).expect("upload");
     let gpu = block_on(pose_scoring::gpu(ctx, &sdf, &sets, &candidates)).expect("pose_scoring on the GPU");
-    assert_scores_close(&grid, &sets, &candidates, &gpu, &pose_scoring::cpu(&grid, &sets, &candidates));
+    assert_scores_close(&grid, &sets, &candidates, &gpu, &body::pose_scoring::cpu(&grid, &sets, &candidates));
 }
 
 #[test]
@@ -310,7 +310,7 @@ fn skinning_gpu_matches_twin() {
     for _ in 0..4 {
         skins.extend(skel.skin_matrices(&random_pose(&mut rng, skel)));
     }
-    let cpu = skinning::cpu(model, &skins);
+    let cpu = body::skin_characters(model, &skins);
     assert_eq!(cpu.len(), 5 * model.vertex_count());
     let (rest, posed) = cpu.split_at(model.vertex_count());
     assert!(rest.iter().zip(&model.positions).all(|(s, p)| Vec3::from(s.position).distance(Vec3::from(*p)) < 1e-6));
@@ -329,7 +329,7 @@ fn skinning_gpu_matches_twin() {
     let two = &skins[skel.len() * 3..];
     assert_skinned_close(
         &block_on(skinning.skin_and_read(ctx, two)).expect("two characters"),
-        &skinning::cpu(model, two),
+        &body::skin_characters(model, two),
     );
     block_on(skinning.skin(ctx, &skins)).expect("skin without reading back");
     assert!(block_on(skinning.skin_and_read(ctx, &[])).expect("no characters").is_empty());
@@ -369,9 +369,12 @@ fn compute_cpu_only_is_the_twins() {
     let sdf = block_on(compute.prepare_sdf(&grid));
     let prepared_basis = block_on(compute.prepare_basis(&basis));
     assert!(!sdf.on_gpu() && !prepared_basis.on_gpu());
-    assert_eq!(block_on(compute.sdf_sample(&sdf, &points)), sdf_sample::cpu(&grid, &points));
-    assert_eq!(block_on(compute.bps(&sdf, &prepared_basis, &points)), bps::cpu(&grid, &basis, &points));
-    assert_eq!(block_on(compute.pose_scores(&sdf, &sets, &candidates)), pose_scoring::cpu(&grid, &sets, &candidates));
+    assert_eq!(block_on(compute.sdf_sample(&sdf, &points)), scene::sdf_sample::cpu(&grid, &points));
+    assert_eq!(block_on(compute.bps(&sdf, &prepared_basis, &points)), scene::bps::cpu(&grid, &basis, &points));
+    assert_eq!(
+        block_on(compute.pose_scores(&sdf, &sets, &candidates)),
+        body::pose_scoring::cpu(&grid, &sets, &candidates)
+    );
 }
 
 #[test]
@@ -393,10 +396,13 @@ fn compute_with_gpu_matches_the_twins() {
     assert_send_sync::<Compute>();
     let samples = compute.sdf_sample(&sdf, &points);
     assert_send(&samples);
-    assert_samples_close(&block_on(samples), &sdf_sample::cpu(&grid, &points), &points);
-    assert_features_close(&block_on(compute.bps(&sdf, &prepared_basis, &points)), &bps::cpu(&grid, &basis, &points));
+    assert_samples_close(&block_on(samples), &scene::sdf_sample::cpu(&grid, &points), &points);
+    assert_features_close(
+        &block_on(compute.bps(&sdf, &prepared_basis, &points)),
+        &scene::bps::cpu(&grid, &basis, &points),
+    );
     let scores = block_on(compute.pose_scores(&sdf, &sets, &candidates));
-    assert_scores_close(&grid, &sets, &candidates, &scores, &pose_scoring::cpu(&grid, &sets, &candidates));
+    assert_scores_close(&grid, &sets, &candidates, &scores, &body::pose_scoring::cpu(&grid, &sets, &candidates));
     assert!(compute.gpu().is_some(), "no GPU error, so the GPU stays");
 }
 
@@ -408,7 +414,7 @@ fn compute_sends_what_the_gpu_cannot_hold_to_the_cpu() {
     let points = random_points(&grid, 200, 24);
     let sdf = block_on(compute.prepare_sdf(&grid));
     assert!(!sdf.on_gpu());
-    assert_eq!(block_on(compute.sdf_sample(&sdf, &points)), sdf_sample::cpu(&grid, &points));
+    assert_eq!(block_on(compute.sdf_sample(&sdf, &points)), scene::sdf_sample::cpu(&grid, &points));
     assert!(compute.gpu().is_some());
 }
 
@@ -422,7 +428,7 @@ fn compute_falls_back_when_the_device_is_lost() {
     let sdf = block_on(compute.prepare_sdf(&grid));
     assert!(sdf.on_gpu());
     ctx.device.destroy();
-    assert_eq!(block_on(compute.sdf_sample(&sdf, &points)), sdf_sample::cpu(&grid, &points));
+    assert_eq!(block_on(compute.sdf_sample(&sdf, &points)), scene::sdf_sample::cpu(&grid, &points));
     assert!(compute.gpu().is_none(), "a device fault retires the GPU");
     assert_eq!(compute.backend_name(), "CPU");
 }
@@ -446,7 +452,7 @@ fn sdf_of_a_plane_is_the_plane_distance() {
         let mut p = random_vec(&mut rng, floor.origin + floor.voxel, floor.max_corner() - floor.voxel);
         p.y += 2.0;
         assert!((floor.sample(p) - (p.y - 0.3)).abs() < 2e-6, "above the grid at {p}");
-        let s = sdf_sample::cpu(&floor, &[p])[0];
+        let s = scene::sdf_sample::cpu(&floor, &[p])[0];
         assert!((Vec3::from(s.gradient) - Vec3::Y).length() < 1e-4, "gradient above the grid {:?}", s.gradient);
     }
 }
@@ -458,7 +464,7 @@ fn gradient_of_a_linear_field_is_its_slope() {
     let mut rng = rng(28);
     let points: Vec<Vec3> =
         (0..2000).map(|_| random_vec(&mut rng, grid.origin + grid.voxel, grid.max_corner() - grid.voxel)).collect();
-    for (s, p) in sdf_sample::cpu(&grid, &points).iter().zip(&points) {
+    for (s, p) in scene::sdf_sample::cpu(&grid, &points).iter().zip(&points) {
         assert!((Vec3::from(s.gradient) - slope).abs().max_element() < 1e-4, "at {p}: {:?}", s.gradient);
         assert!((s.value - (slope.dot(*p) + 0.25)).abs() < 2e-6);
     }
@@ -466,10 +472,10 @@ fn gradient_of_a_linear_field_is_its_slope() {
 
 #[test]
 fn basis_points_are_uniform_in_the_unit_ball_and_reproducible() {
-    let basis = BasisPoints::new(7, BasisPoints::PAPER_COUNT);
+    let basis = BasisPoints::new(7, scenewalk::contract::BPS_COUNT);
     assert_eq!(basis.len(), 10_000);
-    assert_eq!(basis, BasisPoints::new(7, BasisPoints::PAPER_COUNT));
-    assert_ne!(basis.points(), BasisPoints::new(8, BasisPoints::PAPER_COUNT).points());
+    assert_eq!(basis, BasisPoints::new(7, scenewalk::contract::BPS_COUNT));
+    assert_ne!(basis.points(), BasisPoints::new(8, scenewalk::contract::BPS_COUNT).points());
     assert_eq!(basis.points()[..100], BasisPoints::new(7, 100).points()[..], "a prefix of a longer draw");
     let radii: Vec<f32> = basis.points().iter().map(|p| p.length()).collect();
     assert!(radii.iter().all(|&r| r <= 1.0));
@@ -486,12 +492,12 @@ fn basis_points_are_uniform_in_the_unit_ball_and_reproducible() {
 fn bps_normalises_the_2m_cube_into_the_unit_ball() {
     let centre = Vec3::new(0.2, 0.9, -0.4);
     // The basis direction to the cube's corner, at the unit sphere, is the corner itself.
-    let corner = bps::world_point(centre, Vec3::ONE.normalize());
-    assert!((corner - (centre + Vec3::splat(bps::BPS_CUBE_HALF_EXTENT))).abs().max_element() < 1e-6);
+    let corner = scene::bps::world_point(centre, Vec3::ONE.normalize());
+    assert!((corner - (centre + Vec3::splat(scene::bps::BPS_CUBE_HALF_EXTENT))).abs().max_element() < 1e-6);
     // A floor at y = 0, with a grid wide enough that every world point is over it.
     let grid = grid_from(Vec3::new(-4.0, -2.5, -4.0), 0.1, UVec3::new(81, 56, 81), |p| p.y);
     let mut basis = BasisPoints::new(3, 50);
-    let features = bps::cpu(&grid, &basis, &[centre, centre + Vec3::X]);
+    let features = scene::bps::cpu(&grid, &basis, &[centre, centre + Vec3::X]);
     assert_eq!(features.len(), 100);
     assert_eq!(features[..50], features[50..], "a floor looks the same one metre along it");
     for (f, b) in features.iter().zip(basis.points()) {
@@ -499,7 +505,7 @@ fn bps_normalises_the_2m_cube_into_the_unit_ball() {
         assert!((f - w.y.abs() / 3f32.sqrt()).abs() < 1e-5);
     }
     basis = BasisPoints::new(3, 0);
-    assert!(bps::cpu(&grid, &basis, &[centre]).is_empty());
+    assert!(scene::bps::cpu(&grid, &basis, &[centre]).is_empty());
 }
 
 #[test]
@@ -510,7 +516,7 @@ fn pose_above_a_floor_only_touches() {
     let head = [(Vec3::new(0.0, 1.6, 0.0), 3), (Vec3::new(0.05, 1.7, 0.02), 3)];
     sets.push_set(feet.into_iter().chain(head));
     let candidates = [0.0, 1.0, -2.5].map(|heading| Candidate { set: 0, heading, translation: [0.3, 0.15, -0.4] });
-    for score in pose_scoring::cpu(&floor, &sets, &candidates) {
+    for score in body::pose_scoring::cpu(&floor, &sets, &candidates) {
         assert_eq!((score.penetration_count, score.penetration_depth, score.max_depth), (0, 0.0, 0.0));
         assert!((score.contact[0] - 0.15).abs() < 1e-5, "feet {}", score.contact[0]);
         assert!((score.contact[3] - 1.75).abs() < 1e-5, "head {}", score.contact[3]);
@@ -520,7 +526,7 @@ fn pose_above_a_floor_only_touches() {
     }
     // Sunk 0.1 m: both feet are inside; contact clamps to 0.
     let sunk = Candidate { set: 0, heading: 0.0, translation: [0.0, -0.1, 0.0] };
-    let score = pose_scoring::cpu(&floor, &sets, &[sunk])[0];
+    let score = body::pose_scoring::cpu(&floor, &sets, &[sunk])[0];
     assert_eq!(score.penetration_count, 2);
     assert!((score.penetration_depth - 0.18).abs() < 1e-5 && (score.max_depth - 0.1).abs() < 1e-5);
     assert_eq!(score.contact[0], 0.0);
@@ -534,7 +540,7 @@ fn heading_turns_facing_z_towards_x() {
     sets.push_set([(Vec3::new(0.0, 1.0, 1.0), 0)]);
     let turn = |heading: f32| Candidate { set: 0, heading, translation: [0.0; 3] };
     let left = std::f32::consts::FRAC_PI_2;
-    let scores = pose_scoring::cpu(&wall, &sets, &[turn(left), turn(-left)]);
+    let scores = body::pose_scoring::cpu(&wall, &sets, &[turn(left), turn(-left)]);
     assert_eq!(scores[0].penetration_count, 1, "+pi/2 turns +Z into +X, into the wall");
     assert!((scores[0].max_depth - 0.5).abs() < 1e-5);
     assert_eq!(scores[1].penetration_count, 0);

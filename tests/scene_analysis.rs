@@ -5,8 +5,8 @@ use std::sync::{Arc, OnceLock};
 
 use glam::Vec3;
 use scenewalk::{
-    gpu::kernels::bps::{self, BasisPoints},
-    scene::{self, affordance::Affordance, analysis::FloorSource, Category, Scene, SceneAnalysis},
+    scene::bps::{self, BasisPoints},
+    scene::{self, Category, Scene, SceneAnalysis, affordance::Affordance, analysis::FloorSource},
 };
 
 fn default_analysis() -> &'static (Arc<Scene>, SceneAnalysis) {
@@ -34,7 +34,9 @@ fn floor_and_walkable_area() {
 #[test]
 fn furniture_affordances_from_geometry() {
     let (_, a) = default_analysis();
-    let has = |c: Category, aff: Affordance| a.objects.iter().filter(|o| o.category == c).all(|o| o.affordances.contains(&aff));
+    let has = |c: Category, aff: Affordance| {
+        a.objects.iter().filter(|o| o.category == c).all(|o| o.affordances.contains(&aff))
+    };
     assert!(has(Category::Sofa, Affordance::Sit));
     assert!(has(Category::Chair, Affordance::Sit));
     assert!(has(Category::Bed, Affordance::Lie));
@@ -78,11 +80,7 @@ fn sdf_matches_exact_distance_and_sign() {
         (rng >> 40) as f32 / (1u64 << 24) as f32
     };
     for _ in 0..2000 {
-        let p = Vec3::new(
-            b.min.x + next() * b.size().x,
-            0.05 + next() * 2.4,
-            b.min.z + next() * b.size().z,
-        );
+        let p = Vec3::new(b.min.x + next() * b.size().x, 0.05 + next() * 2.4, b.min.z + next() * b.size().z);
         let exact = a.bvh.closest(p, 2.0).map_or(2.0, |c| c.distance).min(p.y - a.floor.height);
         let got = a.sdf.sample(p).abs();
         worst = worst.max((got - exact).abs());

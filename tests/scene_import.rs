@@ -4,9 +4,9 @@
 use std::{path::PathBuf, sync::Arc};
 
 use scenewalk::scene::{
-    self,
+    self, AnalysisOptions, SceneError,
     affordance::{Affordance, SurfaceKind},
-    import, AnalysisOptions, SceneError,
+    import,
 };
 
 fn furniture_dir() -> PathBuf {
@@ -54,7 +54,17 @@ fn every_furniture_file_imports_at_real_scale() {
 
 #[test]
 fn chairs_and_couches_afford_sitting() {
-    for name in ["Chair_1", "Chair_2", "Chair_3", "Chair_4", "Stool", "Couch_Small1", "Couch_Medium1", "Couch_Large1", "Couch_L"] {
+    for name in [
+        "Chair_1",
+        "Chair_2",
+        "Chair_3",
+        "Chair_4",
+        "Stool",
+        "Couch_Small1",
+        "Couch_Medium1",
+        "Couch_Large1",
+        "Couch_L",
+    ] {
         let (_, a) = analyse(&furniture(&format!("{name}.glb")));
         let o = &a.objects[0];
         assert!(o.affordances.contains(&Affordance::Sit), "{name}: no seat among {:?}", o.surfaces);
@@ -134,7 +144,8 @@ fn malformed_files_give_errors_not_panics() {
     let mut bad = bin.clone();
     let idx_acc = json["meshes"][0]["primitives"][0]["indices"].as_u64().unwrap() as usize;
     let view = &json["bufferViews"][json["accessors"][idx_acc]["bufferView"].as_u64().unwrap() as usize];
-    let off = view["byteOffset"].as_u64().unwrap_or(0) as usize + json["accessors"][idx_acc]["byteOffset"].as_u64().unwrap_or(0) as usize;
+    let off = view["byteOffset"].as_u64().unwrap_or(0) as usize
+        + json["accessors"][idx_acc]["byteOffset"].as_u64().unwrap_or(0) as usize;
     let ct = json["accessors"][idx_acc]["componentType"].as_u64().unwrap();
     let size = if ct == 5125 { 4 } else { 2 };
     bad[off..off + size].fill(0xff);
@@ -145,7 +156,8 @@ fn malformed_files_give_errors_not_panics() {
     let mut bad = bin.clone();
     let pos_acc = json["meshes"][0]["primitives"][0]["attributes"]["POSITION"].as_u64().unwrap() as usize;
     let view = &json["bufferViews"][json["accessors"][pos_acc]["bufferView"].as_u64().unwrap() as usize];
-    let off = view["byteOffset"].as_u64().unwrap_or(0) as usize + json["accessors"][pos_acc]["byteOffset"].as_u64().unwrap_or(0) as usize;
+    let off = view["byteOffset"].as_u64().unwrap_or(0) as usize
+        + json["accessors"][pos_acc]["byteOffset"].as_u64().unwrap_or(0) as usize;
     bad[off..off + 4].copy_from_slice(&f32::NAN.to_le_bytes());
     let e = expect_err(&glb(&json, &bad), "nan.glb");
     assert!(e.to_string().contains("NaN"), "{e}");

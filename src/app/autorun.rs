@@ -93,13 +93,12 @@ pub fn step(app: &mut SceneWalkApp) {
             {
                 return;
             }
-            // `|` separates the programs of several characters.
-            for (k, text) in run.program.split('|').enumerate() {
+            for (k, text) in crate::synth::steps::characters(&run.program).into_iter().enumerate() {
                 if k >= app.program.cast.members.len() && app.program.cast.add().is_none() {
                     break;
                 }
                 let member = &mut app.program.cast.members[k];
-                member.program.text = text.trim().to_owned();
+                member.program.text = text.to_owned();
                 member.program.text_edited();
             }
             app.program.seed = run.seed;
@@ -176,9 +175,14 @@ fn report(app: &SceneWalkApp, error: Option<String>, times: Times) -> String {
     serde_json::to_string(&r).unwrap_or_else(|e| format!("{{\"error\": \"report: {e}\"}}"))
 }
 
+/// On the web `window.__scenewalk_program` (the browser test reads it) and the log; natively stdout.
 fn publish(json: &str) {
     #[cfg(target_arch = "wasm32")]
-    crate::web::report_program(json);
+    {
+        let key = wasm_bindgen::JsValue::from_str("__scenewalk_program");
+        let _ = js_sys::Reflect::set(&js_sys::global(), &key, &wasm_bindgen::JsValue::from_str(json));
+        log::info!("scenewalk: program finished: {json}");
+    }
     #[cfg(not(target_arch = "wasm32"))]
     println!("{json}");
 }

@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use crate::body::BodyModel;
 use crate::motion::clip::{Clip, ClipMeta};
 use crate::motion::label::{self, Content};
-use crate::motion::{SourceClip, amc, bvh, deepmimic, retarget};
+use crate::motion::load::{MOTION_EXTENSIONS, extension};
+use crate::motion::{self, FileBytes, LoadOptions, SourceClip, retarget};
 
 /// One picked file: its name, its path where the platform has one (natively), its bytes.
 pub struct PickedFile {
@@ -15,19 +16,6 @@ pub struct PickedFile {
     #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     pub path: Option<PathBuf>,
     pub bytes: Vec<u8>,
-}
-
-/// Not UTF-8 bytes (Latin-1 comments) become U+FFFD, as `motion::load` reads files.
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
-fn extension(name: &str) -> String {
-    name.rsplit_once('.').map(|(_, e)| e.to_ascii_lowercase()).unwrap_or_default()
-}
-
-fn stem(name: &str) -> &str {
-    name.rsplit_once('.').map_or(name, |(s, _)| s)
 }
 
 /// What the labeller may find in a clip of unknown content, guessed from its name (walk otherwise:
@@ -48,54 +36,35 @@ pub fn guess_content(name: &str) -> Content {
 }
 
 /// Reads the motion among `files` (an `.amc` takes the `.asf` picked with it, or natively the one
-/// beside it) in the file's own skeleton.
+/// beside it) in the file's own skeleton, through [`motion::load_bytes`].
 pub fn read_source(files: &[PickedFile]) -> Result<SourceClip, String> {
-    let motion = files
-        .iter()
-        .find(|f| matches!(extension(&f.name).as_str(), "bvh" | "amc" | "txt" | "json"))
-        .ok_or_else(|| {
-            let names: Vec<&str> = files.iter().map(|f| f.name.as_str()).collect();
-            format!(
-                "{}: not a motion file; pick a .bvh, a DeepMimic .txt/.json, or an .amc together with its .asf",
-                names.join(", ")
-            )
-        })?;
-    let name = stem(&motion.name);
-    let body = text(&motion.bytes);
-    match extension(&motion.name).as_str() {
-        "bvh" => {
-            // Parse in file units first to detect centimetres, as motion::bvh::load_bvh does.
-            let raw = bvh::parse_bvh(&body, name, 1.0).map_err(|e| e.to_string())?;
-            let scale = bvh::detect_unit_scale(&raw);
-            if scale == 1.0 { Ok(raw) } else { bvh::parse_bvh(&body, name, scale).map_err(|e| e.to_string()) }
-        }
-        "amc" => {
-            let asf_text = match files.iter().find(|f| extension(&f.name) == "asf") {
-                Some(asf) => text(&asf.bytes),
-                None => asf_beside(motion)?,
-            };
-            let asf = amc::parse_asf(&asf_text, &motion.name).map_err(|e| e.to_string())?;
-            let fps = amc::fps_from_name(name).unwrap_or(amc::DEFAULT_FPS);
-            amc::parse_amc(&body, name, &asf, fps).map_err(|e| e.to_string())
-        }
-        _ => deepmimic::parse_deepmimic(&body, name).map_err(|e| e.to_string()),
-    }
+    let motion = files.iter().find(|f| MOTION_EXTENSIONS.contains(&extension(&f.name).as_str())).ok_or_else(|| {
+        let names: Vec<&str> = files.iter().map(|f| f.name.as_str()).collect();
+        format!(
+            "{}: not a motion file; pick a .bvh, a DeepMimic .txt/.json, or an .amc together with its .asf",
+            names.join(", ")
+        )
+    })?;
+    let picked_asf = files.iter().find(|f| extension(&f.name) == "asf");
+    let beside = if picked_asf.is_none() && extension(&motion.name) == "amc" { asf_beside(motion)? } else { None };
+    let asf = picked_asf
+        .map(|f| FileBytes { name: &f.name, bytes: &f.bytes })
+        .or(beside.as_ref().map(|(name, bytes)| FileBytes { name, bytes }));
+    let file = FileBytes { name: &motion.name, bytes: &motion.bytes };
+    motion::load_bytes(file, asf, &LoadOptions::default()).map_err(|e| e.to_string())
 }
 
+/// Natively, the ASF found beside a picked AMC (its name and bytes), if there is one.
 #[cfg(not(target_arch = "wasm32"))]
-fn asf_beside(amc: &PickedFile) -> Result<String, String> {
-    let found = amc.path.as_deref().and_then(crate::motion::load::find_asf);
-    let asf = found.ok_or_else(|| no_asf(&amc.name))?;
-    std::fs::read(&asf).map(|b| text(&b)).map_err(|e| format!("could not read {}: {e}", asf.display()))
+fn asf_beside(amc: &PickedFile) -> Result<Option<(String, Vec<u8>)>, String> {
+    let Some(asf) = amc.path.as_deref().and_then(motion::load::find_asf) else { return Ok(None) };
+    let bytes = std::fs::read(&asf).map_err(|e| format!("could not read {}: {e}", asf.display()))?;
+    Ok(Some((asf.display().to_string(), bytes)))
 }
 
 #[cfg(target_arch = "wasm32")]
-fn asf_beside(amc: &PickedFile) -> Result<String, String> {
-    Err(no_asf(&amc.name))
-}
-
-fn no_asf(amc: &str) -> String {
-    format!("{amc}: an AMC clip needs its ASF skeleton; pick the .asf together with the .amc")
+fn asf_beside(_amc: &PickedFile) -> Result<Option<(String, Vec<u8>)>, String> {
+    Ok(None)
 }
 
 /// The picked motion retargeted onto `model` and labelled; every failure is a message naming the file.

@@ -1,5 +1,5 @@
 //! Body points: a decimated, part-labelled subset of the mesh vertices (`assets/body/body_points.json`)
-//! for contact and collision scoring on the GPU (`gpu::kernels::pose_scoring`).
+//! for contact and collision scoring on the GPU ([`super::pose_scoring`], on the GPU `gpu::kernels::pose_scoring`).
 
 use glam::{Quat, Vec3};
 use serde::Deserialize;
@@ -26,7 +26,7 @@ pub const PART_NAMES: [&str; PART_COUNT] = [
 pub const PART_COUNT: usize = 10;
 
 // Every label must fit the scoring kernel's per-part contact array.
-const _: () = assert!(PART_COUNT <= crate::gpu::MAX_PARTS);
+const _: () = assert!(PART_COUNT <= super::pose_scoring::MAX_PARTS);
 
 /// A body part label; `as u32` is the label in [`BodyPoints::labels`].
 #[repr(u32)]
@@ -141,7 +141,7 @@ impl BodyModel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gpu::Candidate;
+    use crate::body::pose_scoring::Candidate;
 
     #[test]
     fn every_part_has_points() {

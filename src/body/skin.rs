@@ -12,6 +12,30 @@ pub fn skin_cpu(model: &BodyModel, skin: &[Mat4]) -> (Vec<Vec3>, Vec<Vec3>) {
     crate::par::map_range(model.positions.len(), |v| skin_vertex(model, v, skin)).into_iter().unzip()
 }
 
+/// One skinned vertex, the skinning kernel's output element (24 bytes, no padding).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct SkinnedVertex {
+    pub position: [f32; 3],
+    pub normal: [f32; 3],
+}
+
+/// CPU twin of the skinning kernel: `skins` holds `model.skeleton.len()` matrices per character; the
+/// result is character-major like the GPU output. A trailing partial set of matrices is ignored.
+pub fn skin_characters(model: &BodyModel, skins: &[Mat4]) -> Vec<SkinnedVertex> {
+    let joints = model.skeleton.len().max(1);
+    skins
+        .chunks_exact(joints)
+        .flat_map(|skin| {
+            let (positions, normals) = skin_cpu(model, skin);
+            positions
+                .into_iter()
+                .zip(normals)
+                .map(|(p, n): (Vec3, Vec3)| SkinnedVertex { position: p.to_array(), normal: n.to_array() })
+        })
+        .collect()
+}
+
 /// Vertex `v` of `model` under `skin`; `(0, 0, 0)` for a vertex index beyond the mesh.
 pub(crate) fn skin_vertex(model: &BodyModel, v: usize, skin: &[Mat4]) -> (Vec3, Vec3) {
     let (Some(p), Some(n), Some(joints), Some(weights)) =

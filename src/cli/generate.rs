@@ -1,4 +1,5 @@
-//! `scenewalk generate` and `scenewalk eval`: the pipeline headless.
+//! `scenewalk generate` and `scenewalk eval`: takes headless, through the same [`crate::synth::take`]
+//! the app runs. `--program "P1 | P2"` gives one program per character.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -14,8 +15,9 @@ use crate::gpu::{Compute, GpuContext};
 use crate::nn::Backend;
 use crate::scene::{self, AnalysisOptions, Scene, SceneAnalysis};
 use crate::synth::networks::Networks;
-use crate::synth::program::{self, Inputs, ProgramResult};
+use crate::synth::program::{self, ProgramResult};
 use crate::synth::steps;
+use crate::synth::take::{self, CharacterProgram, CharacterTake, Take, TakeInputs};
 
 #[derive(Args)]
 pub struct ProgramArgs {
@@ -23,9 +25,10 @@ pub struct ProgramArgs {
     #[arg(long)]
     scene: Option<PathBuf>,
     /// Steps such as "sit@sofa_1; lie@bed; stand@(1.2,0.4)"; a bare action means anywhere.
+    /// "P1 | P2 | P3" gives each character its own program.
     #[arg(long, required_unless_present = "programs", conflicts_with = "programs")]
     program: Option<String>,
-    /// A file of programs, one per line (# starts a comment); `eval` runs each for --takes seeds.
+    /// A file of programs, one take per line (# starts a comment); `eval` runs each for --takes seeds.
     #[arg(long)]
     programs: Option<PathBuf>,
     #[arg(long, default_value_t = 0)]
@@ -35,11 +38,16 @@ pub struct ProgramArgs {
     gpu: bool,
 }
 
+/// One line of programs: its text and per character the resolved steps.
+struct TakeProgram {
+    text: String,
+    characters: Vec<Vec<steps::Step>>,
+}
+
 struct Prepared {
     scene: Scene,
     analysis: SceneAnalysis,
-    /// Each program's text and its resolved steps.
-    programs: Vec<(String, Vec<steps::Step>)>,
+    programs: Vec<TakeProgram>,
     networks: Networks,
     compute: Compute,
 }
@@ -57,8 +65,15 @@ fn prepare(args: &ProgramArgs) -> anyhow::Result<Prepared> {
     let programs = texts
         .into_iter()
         .map(|text| {
-            let steps = steps::parse(&text).and_then(|specs| steps::resolve(&specs, &analysis));
-            Ok((text.clone(), steps.with_context(|| format!("program '{text}'"))?))
+            let characters = steps::characters(&text)
+                .into_iter()
+                .enumerate()
+                .map(|(c, p)| {
+                    let steps = steps::parse(p).and_then(|specs| steps::resolve(&specs, &analysis));
+                    steps.with_context(|| format!("program '{p}' (character {})", c + 1))
+                })
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            Ok(TakeProgram { text, characters })
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     let networks = Networks::load(Backend::default_native()).context("loading the networks from models/")?;
@@ -86,29 +101,49 @@ fn program_lines(path: &Path) -> anyhow::Result<Vec<String>> {
     Ok(lines)
 }
 
-fn run_take(p: &Prepared, steps: &[steps::Step], seed: u64) -> anyhow::Result<ProgramResult> {
+/// Runs one take of `program` with `seed`; every character starts on open floor near the middle.
+fn run_take(p: &Prepared, program: &TakeProgram, seed: u64) -> anyhow::Result<Take> {
     let model = BodyModel::canonical();
-    let centre = (p.analysis.walkable.cell_center(0, 0)
-        + p.analysis.walkable.cell_center(p.analysis.walkable.width - 1, p.analysis.walkable.depth - 1))
-        * 0.5;
-    let start = program::standing_start(model, &p.analysis, centre, 0.0)
-        .context("the scene has no walkable floor to start on")?;
-    let inputs = Inputs {
+    let grid = &p.analysis.walkable;
+    let centre = (grid.cell_center(0, 0) + grid.cell_center(grid.width - 1, grid.depth - 1)) * 0.5;
+    let spots = grid.start_spots(centre, &vec![None; program.characters.len()]);
+    let characters = program
+        .characters
+        .iter()
+        .zip(spots)
+        .map(|(steps, spot)| {
+            let start = program::standing_start(model, &p.analysis, spot, 0.0)
+                .context("the scene has no walkable floor to start on")?;
+            Ok(CharacterProgram { steps: steps.clone(), start, keep: None })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let inputs = TakeInputs {
         scene: &p.scene,
         analysis: &p.analysis,
         model,
         networks: &p.networks,
         compute: &p.compute,
-        steps,
-        start,
+        characters: &characters,
         seed,
         avoid: &[],
     };
-    let result = pollster::block_on(program::run(&inputs, |_| {}, || false, |_| {}))?;
-    for s in result.steps.iter().filter(|s| !s.reached) {
-        eprintln!("step {} not done: {}", s.step, s.error.as_deref().unwrap_or("?"));
+    let take = pollster::block_on(take::run(&inputs, &|_| {}, &|| false))?;
+    for (c, (outcome, _)) in take.characters.iter().enumerate() {
+        match outcome {
+            Ok(t) => {
+                for s in t.result.steps.iter().filter(|s| !s.reached) {
+                    eprintln!("character {}: step {} not done: {}", c + 1, s.step, s.error.as_deref().unwrap_or("?"));
+                }
+            }
+            Err(e) => eprintln!("character {}: {e}", c + 1),
+        }
     }
-    Ok(result)
+    Ok(take)
+}
+
+/// The finished characters of a take (a character whose program failed has none).
+fn finished(take: &Take) -> impl Iterator<Item = &CharacterTake> {
+    take.characters.iter().filter_map(|(o, _)| o.as_deref().ok())
 }
 
 fn clip_of(result: &ProgramResult, name: &str) -> crate::motion::clip::Clip {
@@ -137,28 +172,48 @@ fn clip_of(result: &ProgramResult, name: &str) -> crate::motion::clip::Clip {
     }
 }
 
-fn result_json(p: &Prepared, result: &ProgramResult, program: &str, seed: u64) -> serde_json::Value {
+fn character_json(
+    analysis: &SceneAnalysis,
+    text: &str,
+    outcome: &Result<Arc<CharacterTake>, String>,
+) -> serde_json::Value {
     let model = BodyModel::canonical();
-    let anchors: Vec<_> = result.anchors.iter().map(|(_, a)| a.pose.clone()).collect();
+    let t = match outcome {
+        Ok(t) => t,
+        Err(e) => return json!({ "program": text, "error": e }),
+    };
+    let result = &t.result;
+    let anchors: Vec<_> = result.anchors().iter().map(|(_, a)| a.pose.clone()).collect();
     json!({
-        "program": program,
-        "seed": seed,
-        "scene": p.scene.name,
+        "program": text,
         "steps": result.steps,
-        "anchors": result.anchors.iter().map(|(i, a)| json!({
+        "anchors": result.anchors().iter().map(|(i, a)| json!({
             "step": i, "root": a.pose.root.to_array(), "heading": a.pose.heading(),
             "candidates": a.candidates.len(), "refined_offset": a.refined, "optimisation": a.optimisation,
         })).collect::<Vec<_>>(),
         "frames": result.refined.len(),
-        "anchor_metrics": report::body_metrics(model, &p.analysis, &anchors, 1),
-        "motion_raw": report::body_metrics(model, &p.analysis, &result.raw, 5),
-        "motion_refined": report::body_metrics(model, &p.analysis, &result.refined, 5),
-        "skating_raw": report::foot_skating(model, &p.analysis, &result.raw),
-        "skating_refined": report::foot_skating(model, &p.analysis, &result.refined),
+        "waited_frames": t.delay,
+        "replans": t.replans,
+        "conflicting_frames": t.conflicts,
+        "anchor_metrics": report::body_metrics(model, analysis, &anchors, 1),
+        "motion_raw": report::body_metrics(model, analysis, &result.raw, 5),
+        "motion_refined": report::body_metrics(model, analysis, &result.refined, 5),
+        "skating_raw": report::foot_skating(model, analysis, &result.raw),
+        "skating_refined": report::foot_skating(model, analysis, &result.refined),
         "refine_losses": result.refine.losses,
         "timings": result.timings,
         "any_nan": result.refined.iter().any(|p| !p.root.is_finite() || p.rotations.iter().any(|q| !q.is_finite())),
     })
+}
+
+/// `path` for character `c` of `n`: itself for one character, `<stem>_<c+1>.<ext>` for several.
+fn character_path(path: &Path, c: usize, n: usize) -> PathBuf {
+    if n == 1 {
+        return path.to_path_buf();
+    }
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("take");
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    path.with_file_name(format!("{stem}_{}.{ext}", c + 1))
 }
 
 pub fn generate(args: &ProgramArgs, out: &Path) -> anyhow::Result<()> {
@@ -167,56 +222,83 @@ pub fn generate(args: &ProgramArgs, out: &Path) -> anyhow::Result<()> {
         bail!("--out must end in .glb (animated body and scene), .bvh (motion) or .json (result and metrics)");
     }
     if args.programs.is_some() {
-        bail!("generate runs one program: give --program (--programs is for eval)");
+        bail!("generate runs one take: give --program (--programs is for eval)");
     }
     let p = prepare(args)?;
-    let (text, steps) = &p.programs[0];
-    let result = run_take(&p, steps, args.seed)?;
+    let program = &p.programs[0];
+    let take = run_take(&p, program, args.seed)?;
+    if finished(&take).next().is_none() {
+        let why: Vec<String> = take.characters.iter().filter_map(|(o, _)| o.as_ref().err().cloned()).collect();
+        bail!("no character's program could be done: {}", why.join("; "));
+    }
+    let texts = steps::characters(&program.text);
     let model = BodyModel::canonical();
-    let clip = clip_of(&result, "generated");
-    let bytes = match ext.as_str() {
-        "glb" => crate::motion::clip_to_glb(&clip, model, Some(&p.scene))?,
-        "bvh" => crate::motion::write_bvh(&crate::motion::to_source(&clip, &model.skeleton)).into_bytes(),
-        _ => serde_json::to_vec_pretty(&result_json(&p, &result, text, args.seed))?,
-    };
-    std::fs::write(out, bytes).with_context(|| format!("writing {}", out.display()))?;
-    println!(
-        "wrote {} ({} frames, {} of {} steps reached)",
-        out.display(),
-        result.refined.len(),
-        result.steps.iter().filter(|s| s.reached).count(),
-        result.steps.len()
-    );
+    let mut written = Vec::new();
+    if ext == "json" {
+        let characters: Vec<_> =
+            take.characters.iter().zip(&texts).map(|((o, _), t)| character_json(&p.analysis, t, o)).collect();
+        let v = json!({ "program": program.text, "seed": args.seed, "scene": p.scene.name, "characters": characters });
+        std::fs::write(out, serde_json::to_vec_pretty(&v)?).with_context(|| format!("writing {}", out.display()))?;
+        written.push(out.to_path_buf());
+    } else {
+        let n = take.characters.len();
+        for (c, (outcome, _)) in take.characters.iter().enumerate() {
+            let Ok(t) = outcome else { continue };
+            let clip = clip_of(&t.result, &format!("character_{}", c + 1));
+            let bytes = match ext.as_str() {
+                "glb" => crate::motion::clip_to_glb(&clip, model, Some(&p.scene))?,
+                _ => crate::motion::write_bvh(&crate::motion::to_source(&clip, &model.skeleton)).into_bytes(),
+            };
+            let path = character_path(out, c, n);
+            std::fs::write(&path, bytes).with_context(|| format!("writing {}", path.display()))?;
+            written.push(path);
+        }
+    }
+    for (c, t) in finished(&take).enumerate() {
+        println!(
+            "character {}: {} frames, {} of {} steps reached",
+            c + 1,
+            t.result.refined.len(),
+            t.result.reached(),
+            t.result.steps.len()
+        );
+    }
+    let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+    println!("wrote {}", names.join(", "));
     Ok(())
 }
 
 pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow::Result<()> {
     let p = prepare(args)?;
     let model = BodyModel::canonical();
-    let mut groups: Vec<Vec<ProgramResult>> = Vec::new();
+    let mut groups: Vec<Vec<Take>> = Vec::new();
     let mut per_program = Vec::new();
     let started = web_time::Instant::now();
-    for (text, steps) in &p.programs {
+    for program in &p.programs {
         let program_started = web_time::Instant::now();
-        let mut group = Vec::new();
-        for k in 0..takes.max(1) {
-            group.push(run_take(&p, steps, args.seed + k as u64)?);
-        }
+        let group = (0..takes.max(1))
+            .map(|k| run_take(&p, program, args.seed + k as u64))
+            .collect::<anyhow::Result<Vec<_>>>()?;
         let seconds = program_started.elapsed().as_secs_f64() / group.len() as f64;
         if p.programs.len() > 1 {
-            let m = report::ProgramMetrics::of_takes(model, &p.analysis, &[&group], seconds);
-            eprintln!("{text}: {:.0}% of steps, {seconds:.2} s per take", m.steps_reached * 100.0);
-            per_program.push(json!({ "program": text, "metrics": m }));
+            let m = report::ProgramMetrics::of_takes(
+                model,
+                &p.analysis,
+                &measured_groups(&[(program, group.as_slice())]),
+                seconds,
+            );
+            eprintln!("{}: {:.0}% of steps, {seconds:.2} s per take", program.text, m.steps_reached * 100.0);
+            per_program.push(json!({ "program": program.text, "metrics": m }));
         }
         groups.push(group);
     }
     let takes_run: usize = groups.iter().map(Vec::len).sum();
     let seconds = started.elapsed().as_secs_f64() / takes_run as f64;
-    let slices: Vec<&[ProgramResult]> = groups.iter().map(Vec::as_slice).collect();
-    let m = report::ProgramMetrics::of_takes(model, &p.analysis, &slices, seconds);
+    let slices: Vec<(&TakeProgram, &[Take])> = p.programs.iter().zip(groups.iter().map(Vec::as_slice)).collect();
+    let m = report::ProgramMetrics::of_takes(model, &p.analysis, &measured_groups(&slices), seconds);
     println!("{}", m.table());
     if let Some(path) = json_out {
-        let programs: Vec<&str> = p.programs.iter().map(|(t, _)| t.as_str()).collect();
+        let programs: Vec<&str> = p.programs.iter().map(|t| t.text.as_str()).collect();
         let v = json!({
             "scene": p.scene.name, "programs": programs, "takes_per_program": takes.max(1), "first_seed": args.seed,
             "metrics": m, "per_program": per_program,
@@ -224,4 +306,27 @@ pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow
         std::fs::write(path, serde_json::to_vec_pretty(&v)?).with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
+}
+
+/// The figures' groups: per program and character, that character in each take (APD compares one
+/// character's takes with each other); a character that failed counts its steps as not reached.
+fn measured_groups<'a>(programs: &[(&TakeProgram, &'a [Take])]) -> Vec<Vec<report::Measured<'a>>> {
+    let mut out = Vec::new();
+    for (program, takes) in programs {
+        for (c, steps) in program.characters.iter().enumerate() {
+            let group = takes.iter().filter_map(|t| t.characters.get(c)).map(|(outcome, _)| match outcome {
+                Ok(t) => take::measured(&t.result),
+                Err(_) => report::Measured {
+                    anchors: Vec::new(),
+                    raw: &[],
+                    refined: &[],
+                    steps: steps.len(),
+                    reached: 0,
+                    timings: &[],
+                },
+            });
+            out.push(group.collect());
+        }
+    }
+    out
 }

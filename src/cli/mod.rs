@@ -289,7 +289,8 @@ fn run_app(autorun: Option<(String, u64)>, scene: Option<PathBuf>) -> anyhow::Re
             app.set_autorun(program, seed, scene.is_some());
         }
         if let Some(path) = &scene {
-            let name = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+            let name =
+                path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
             let bytes = std::fs::read(path).map_err(|e| e.to_string());
             crate::app::SceneWalkApp::open_bytes(name, bytes, &cc.egui_ctx);
         }

@@ -26,19 +26,16 @@ use super::library::{Entry, EntryReport};
 use super::npy;
 use super::sources::Split;
 use super::write::write_json;
+use crate::body::pose_scoring::{self, BodyPointSets, Candidate, PoseScore};
 use crate::body::{BodyModel, BodyPart, NET_JOINTS, Pose, rot6d};
-use crate::gpu::kernels::bps::{self, BasisPoints};
-use crate::gpu::kernels::pose_scoring::{self, BodyPointSets, Candidate, PoseScore};
 use crate::motion::clip::{Action, Clip};
 use crate::scene::SceneAnalysis;
 use crate::scene::affordance::SurfaceKind;
+use crate::scene::bps::{self, BasisPoints};
 use crate::scene::procedural::{self, Layout, RoomSpec};
 use crate::synth::path;
 
-pub use crate::scene::points::{CONTEXT_POINTS, CONTEXT_RADIUS};
-pub use crate::synth::networks::PIECE_FRAMES;
-/// Seed of the BPS basis: the app's Neural Mapper must use the same one.
-pub const BPS_SEED: u64 = 0;
+use crate::contract::{BPS_COUNT, BPS_SEED, CONTEXT_POINTS, PIECE_FRAMES};
 
 #[derive(Clone, Debug)]
 pub struct InteractionOptions {
@@ -536,7 +533,7 @@ pub fn build(
     let started = web_time::Instant::now();
     std::fs::create_dir_all(dir)?;
     let by_split: Vec<(Split, Pools)> = Split::ALL.iter().map(|&s| (s, pools(entries, s))).collect();
-    let basis = BasisPoints::new(BPS_SEED, BasisPoints::PAPER_COUNT);
+    let basis = BasisPoints::new(BPS_SEED, BPS_COUNT);
     // Rooms in parallel, each into its own output, merged in order (deterministic).
     let outputs: Vec<Output> = crate::par::map_range(opts.rooms, |index| {
         let split = room_split(index);

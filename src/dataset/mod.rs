@@ -1,9 +1,9 @@
 //! The training dataset: every used mocap clip retargeted onto the canonical body, labelled, split and
 //! written as NumPy arrays, plus the scene-interaction samples (`scenewalk dataset build`).
 
+pub mod library;
 pub mod npy;
 pub mod sources;
-pub mod library;
 pub mod write;
 
 use std::path::PathBuf;
@@ -12,7 +12,9 @@ use crate::body::BodyModel;
 
 #[derive(Debug, thiserror::Error)]
 pub enum DatasetError {
-    #[error("no motion data in {0}: expected the bandai-namco, hdm05 and deepmimic folders of ../shared/data (pass --data DIR)")]
+    #[error(
+        "no motion data in {0}: expected the bandai-namco, hdm05 and deepmimic folders of ../shared/data (pass --data DIR)"
+    )]
     NoData(PathBuf),
     #[error("could not write the dataset to {path}: {source}")]
     Write { path: PathBuf, source: std::io::Error },

@@ -7,7 +7,6 @@ use super::metrics;
 use crate::body::{BodyModel, NET_JOINTS, Pose, rot6d, skin_cpu};
 use crate::motion::feet;
 use crate::scene::SceneAnalysis;
-use crate::synth::program::ProgramResult;
 
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct BodyMetrics {
@@ -60,6 +59,18 @@ pub fn joint_tracks(model: &BodyModel, poses: &[Pose]) -> Vec<Vec<glam::Vec3>> {
         .collect()
 }
 
+/// One character's take as the figures read it (the pipeline's results lend themselves as this); a
+/// character whose program failed has no motion and reached none of its steps.
+pub struct Measured<'a> {
+    pub anchors: Vec<Pose>,
+    pub raw: &'a [Pose],
+    pub refined: &'a [Pose],
+    pub steps: usize,
+    pub reached: usize,
+    /// (stage, seconds).
+    pub timings: &'a [(&'static str, f64)],
+}
+
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct ProgramMetrics {
     pub takes: usize,
@@ -84,20 +95,23 @@ impl ProgramMetrics {
     pub fn of_takes(
         model: &BodyModel,
         analysis: &SceneAnalysis,
-        groups: &[&[ProgramResult]],
+        groups: &[Vec<Measured<'_>>],
         seconds_per_take: f64,
     ) -> ProgramMetrics {
-        let takes: Vec<&ProgramResult> = groups.iter().flat_map(|g| g.iter()).collect();
+        let takes: Vec<&Measured> = groups.iter().flat_map(|g| g.iter()).collect();
         let n = takes.len().max(1) as f32;
-        let all = |f: &dyn Fn(&ProgramResult) -> Vec<Pose>| takes.iter().flat_map(|r| f(r)).collect::<Vec<_>>();
-        let anchors = all(&|r| r.anchors.iter().map(|(_, a)| a.pose.clone()).collect());
+        let all = |f: &dyn Fn(&Measured) -> Vec<Pose>| takes.iter().flat_map(|r| f(r)).collect::<Vec<_>>();
+        let anchors = all(&|r| r.anchors.clone());
         let vectors: Vec<Vec<f32>> = anchors.iter().map(pose_vector).collect();
         let diversity = metrics::diversity(&vectors, 20, 0);
-        let steps: usize = takes.iter().map(|r| r.steps.len()).sum();
-        let reached: usize = takes.iter().map(|r| r.steps.iter().filter(|s| s.reached).count()).sum();
+        let steps: usize = takes.iter().map(|r| r.steps).sum();
+        let reached: usize = takes.iter().map(|r| r.reached).sum();
         let apd = groups
             .iter()
-            .map(|g| metrics::apd(&g.iter().map(|r| joint_tracks(model, &r.refined)).collect::<Vec<_>>()))
+            .map(|g| {
+                let moved = g.iter().filter(|r| !r.refined.is_empty());
+                metrics::apd(&moved.map(|r| joint_tracks(model, r.refined)).collect::<Vec<_>>())
+            })
             .sum::<f32>()
             / groups.len().max(1) as f32;
         let mut timings: Vec<(String, f64)> = Vec::new();
@@ -111,10 +125,10 @@ impl ProgramMetrics {
             takes: takes.len(),
             steps_reached: reached as f32 / steps.max(1) as f32,
             anchors: body_metrics(model, analysis, &anchors, 1),
-            motion_raw: body_metrics(model, analysis, &all(&|r| r.raw.clone()), 5),
-            motion_refined: body_metrics(model, analysis, &all(&|r| r.refined.clone()), 5),
-            skating_raw: takes.iter().map(|r| foot_skating(model, analysis, &r.raw)).sum::<f32>() / n,
-            skating_refined: takes.iter().map(|r| foot_skating(model, analysis, &r.refined)).sum::<f32>() / n,
+            motion_raw: body_metrics(model, analysis, &all(&|r| r.raw.to_vec()), 5),
+            motion_refined: body_metrics(model, analysis, &all(&|r| r.refined.to_vec()), 5),
+            skating_raw: takes.iter().map(|r| foot_skating(model, analysis, r.raw)).sum::<f32>() / n,
+            skating_refined: takes.iter().map(|r| foot_skating(model, analysis, r.refined)).sum::<f32>() / n,
             apd,
             anchor_entropy: diversity.entropy,
             anchor_cluster_distance: diversity.mean_distance,

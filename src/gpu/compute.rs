@@ -12,10 +12,13 @@ use glam::Vec3;
 
 use super::context::GpuContext;
 use super::error::GpuError;
-use super::kernels::bps::{self, BasisPoints, GpuBasis};
-use super::kernels::pose_scoring::{self, BodyPointSets, Candidate, PoseScore};
-use super::kernels::sdf_sample::{self, GpuSdf, SdfSample};
+use super::kernels::bps::{self, GpuBasis};
+use super::kernels::pose_scoring;
+use super::kernels::sdf_sample::{self, GpuSdf};
+use crate::body::pose_scoring::{BodyPointSets, Candidate, PoseScore};
 use crate::scene::SdfGrid;
+use crate::scene::bps::BasisPoints;
+use crate::scene::sdf_sample::SdfSample;
 
 /// Runs the kernels on the GPU if it can, on the CPU if it must.
 pub struct Compute {
@@ -101,27 +104,27 @@ impl Compute {
         PreparedBasis { basis, gpu }
     }
 
-    /// See [`sdf_sample::cpu`].
+    /// See [`crate::scene::sdf_sample::cpu`].
     pub async fn sdf_sample(&self, sdf: &PreparedSdf<'_>, points: &[Vec3]) -> Vec<SdfSample> {
         if let (Some(ctx), Some(gpu_sdf)) = (self.gpu(), &sdf.gpu) {
             if let Some(samples) = self.settle("sdf_sample", sdf_sample::gpu(&ctx, gpu_sdf, points).await) {
                 return samples;
             }
         }
-        sdf_sample::cpu(sdf.grid, points)
+        crate::scene::sdf_sample::cpu(sdf.grid, points)
     }
 
-    /// See [`bps::cpu`].
+    /// See [`crate::scene::bps::cpu`].
     pub async fn bps(&self, sdf: &PreparedSdf<'_>, basis: &PreparedBasis<'_>, centres: &[Vec3]) -> Vec<f32> {
         if let (Some(ctx), Some(gpu_sdf), Some(gpu_basis)) = (self.gpu(), &sdf.gpu, &basis.gpu) {
             if let Some(features) = self.settle("bps", bps::gpu(&ctx, gpu_sdf, gpu_basis, centres).await) {
                 return features;
             }
         }
-        bps::cpu(sdf.grid, basis.basis, centres)
+        crate::scene::bps::cpu(sdf.grid, basis.basis, centres)
     }
 
-    /// See [`pose_scoring::cpu`] (which panics on malformed sets).
+    /// See [`crate::body::pose_scoring::cpu`] (which panics on malformed sets).
     pub async fn pose_scores(
         &self,
         sdf: &PreparedSdf<'_>,
@@ -134,7 +137,7 @@ impl Compute {
                 return scores;
             }
         }
-        pose_scoring::cpu(sdf.grid, sets, candidates)
+        crate::body::pose_scoring::cpu(sdf.grid, sets, candidates)
     }
 
     /// The GPU result, or `None` so the caller runs the twin. A device fault also retires the GPU

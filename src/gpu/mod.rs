@@ -1,5 +1,6 @@
-//! GPU compute: one device context and four kernels, each with a CPU twin that gives the same
-//! results (within stated tolerances) from the same inputs.
+//! GPU compute, dispatch only: one device context and four kernels. Each kernel's query types and
+//! its CPU twin live beside their data (`scene::sdf_sample`, `scene::bps`, `body::pose_scoring`,
+//! `body::skin_characters`) and give the same results (within stated tolerances) from the same inputs.
 //!
 //! - [`kernels::sdf_sample`]: SDF value and gradient at a batch of points.
 //! - [`kernels::bps`]: basis point set scene features around query centres.
@@ -21,9 +22,7 @@ pub mod shader;
 pub use compute::{Compute, PreparedBasis, PreparedSdf};
 pub use context::{DEFAULT_MAX_CHUNK_BYTES, GpuContext};
 pub use error::GpuError;
-pub use kernels::bps::{BPS_CUBE_HALF_EXTENT, BPS_SCALE, BasisPoints};
-pub use kernels::pose_scoring::{BodyPointSets, Candidate, MAX_PARTS, NO_CONTACT, PoseScore};
-pub use kernels::sdf_sample::{GpuSdf, SdfSample};
+pub use kernels::sdf_sample::GpuSdf;
 
 /// Runs a kernel future to completion on this thread (native only; on the web, `.await` it).
 #[cfg(not(target_arch = "wasm32"))]

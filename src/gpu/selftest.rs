@@ -11,12 +11,14 @@ use serde::Serialize;
 
 use super::context::GpuContext;
 use super::error::GpuError;
-use super::kernels::bps::{self, BasisPoints, GpuBasis};
-use super::kernels::pose_scoring::{self, BodyPointSets, Candidate, NO_CONTACT};
+use super::kernels::bps::{self, GpuBasis};
+use super::kernels::pose_scoring;
 use super::kernels::sdf_sample::{self, GpuSdf};
 use super::kernels::skinning;
+use crate::body::pose_scoring::{BodyPointSets, Candidate, NO_CONTACT};
 use crate::body::{BodyModel, Pose};
 use crate::scene::SdfGrid;
+use crate::scene::bps::BasisPoints;
 
 /// One kernel output's verdict.
 #[derive(Debug, Serialize)]
@@ -68,14 +70,14 @@ pub async fn check(ctx: &GpuContext) -> Result<Vec<KernelCheck>, GpuError> {
     let sdf = GpuSdf::new(ctx, &grid).await?;
 
     let gpu = sdf_sample::gpu(ctx, &sdf, &points).await?;
-    let cpu = sdf_sample::cpu(&grid, &points);
+    let cpu = crate::scene::sdf_sample::cpu(&grid, &points);
     let values = max_err(gpu.iter().zip(&cpu).map(|(g, c)| (g.value, c.value)));
     let gradients = max_err(gpu.iter().zip(&cpu).flat_map(|(g, c)| g.gradient.into_iter().zip(c.gradient)));
 
     let basis = BasisPoints::new(1, 1000);
     let centres = &points[..64];
     let gpu_features = bps::gpu(ctx, &sdf, &GpuBasis::new(ctx, &basis).await?, centres).await?;
-    let features = max_err(gpu_features.into_iter().zip(bps::cpu(&grid, &basis, centres)));
+    let features = max_err(gpu_features.into_iter().zip(crate::scene::bps::cpu(&grid, &basis, centres)));
 
     let mut sets = BodyPointSets::default();
     sets.push_set(points[..700].iter().enumerate().map(|(i, &p)| ((p - grid.origin) * 0.5, i as u32 % 7)));
@@ -87,7 +89,7 @@ pub async fn check(ctx: &GpuContext) -> Result<Vec<KernelCheck>, GpuError> {
         })
         .collect();
     let gpu_scores = pose_scoring::gpu(ctx, &sdf, &sets, &candidates).await?;
-    let cpu_scores = pose_scoring::cpu(&grid, &sets, &candidates);
+    let cpu_scores = crate::body::pose_scoring::cpu(&grid, &sets, &candidates);
     // Counts may differ only where a point sits within 1e-5 m of the surface; charge the rest.
     let counts = candidates
         .iter()
@@ -126,7 +128,7 @@ pub async fn check(ctx: &GpuContext) -> Result<Vec<KernelCheck>, GpuError> {
     let skinned = max_err(
         gpu_skinned
             .iter()
-            .zip(skinning::cpu(model, &skins))
+            .zip(crate::body::skin_characters(model, &skins))
             .flat_map(|(g, c)| g.position.into_iter().chain(g.normal).zip(c.position.into_iter().chain(c.normal))),
     );
 

@@ -395,7 +395,7 @@ pub fn load_amc_with_fps(
     parse_amc_labelled(&read_text(amc_path)?, &stem, &file_label(amc_path), &asf, fps)
 }
 
-fn parse_amc_labelled(
+pub(crate) fn parse_amc_labelled(
     text: &str,
     name: &str,
     file: &str,

@@ -59,11 +59,19 @@ pub fn load_bvh(path: impl AsRef<Path>) -> Result<SourceClip, MotionError> {
 /// Load a BVH file; `unit_scale` (metres per file unit) overrides the detection when given.
 pub fn load_bvh_with_scale(path: impl AsRef<Path>, unit_scale: Option<f32>) -> Result<SourceClip, MotionError> {
     let path = path.as_ref();
-    let text = read_text(path)?;
-    let file = file_label(path);
-    let mut clip = parse_in_file_units(&text, &file_stem(path), &file)?;
+    from_text(&read_text(path)?, &file_stem(path), &file_label(path), unit_scale)
+}
+
+/// BVH text named `name`, errors naming `file`; `unit_scale` overrides the unit detection when given.
+pub(crate) fn from_text(
+    text: &str,
+    name: &str,
+    file: &str,
+    unit_scale: Option<f32>,
+) -> Result<SourceClip, MotionError> {
+    let mut clip = parse_in_file_units(text, name, file)?;
     let scale = unit_scale.unwrap_or_else(|| detect_unit_scale(&clip));
-    apply_scale(&mut clip, &file, scale)?;
+    apply_scale(&mut clip, file, scale)?;
     Ok(clip)
 }
 

@@ -97,7 +97,7 @@ pub fn parse_deepmimic(text: &str, name: &str) -> Result<SourceClip, MotionError
     parse_labelled(text, name, name)
 }
 
-fn parse_labelled(text: &str, name: &str, file: &str) -> Result<SourceClip, MotionError> {
+pub(crate) fn parse_labelled(text: &str, name: &str, file: &str) -> Result<SourceClip, MotionError> {
     // NaN is not JSON, so a NaN is a syntax error with its line here.
     let motion: MotionFile = serde_json::from_str(text).map_err(|e| {
         MotionError::parse(file, e.line(), format!("not DeepMimic motion JSON ({{\"Frames\": [[...]]}}): {e}"))

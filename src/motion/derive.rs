@@ -18,8 +18,8 @@ use glam::{Quat, UVec3, Vec3};
 
 use super::clip::{Action, Clip, ClipMeta};
 use super::ik;
+use crate::body::pose_scoring::{self, BodyPointSets, Candidate};
 use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton};
-use crate::gpu::kernels::pose_scoring::{self, BodyPointSets, Candidate};
 use crate::scene::SdfGrid;
 
 /// An axis-aligned box the derived motion rests on (seat or lying surface), in the clip's frame.

@@ -1,4 +1,5 @@
-//! Reading motion files: text with any encoding, the format from the extension, the ASF beside an AMC.
+//! Reading motion files, from a path or from bytes (the browser has no paths): text with any
+//! encoding, the format from the extension, the ASF beside an AMC.
 
 use std::path::{Path, PathBuf};
 
@@ -15,30 +16,71 @@ pub struct LoadOptions {
     pub amc_fps: Option<f32>,
 }
 
+/// A motion file in memory: the name it is known by (its extension gives the format; errors name
+/// it) and its bytes.
+#[derive(Clone, Copy, Debug)]
+pub struct FileBytes<'a> {
+    pub name: &'a str,
+    pub bytes: &'a [u8],
+}
+
+/// The extensions [`load_bytes`] reads as motion (an `.asf` only goes with an `.amc`).
+pub const MOTION_EXTENSIONS: [&str; 4] = ["bvh", "amc", "txt", "json"];
+
 /// Load a `.bvh`, an `.amc` (with its ASF) or a DeepMimic `.txt` / `.json` clip.
 pub fn load_source(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<SourceClip, MotionError> {
     let path = path.as_ref();
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    match ext.as_str() {
-        "bvh" => bvh::load_bvh_with_scale(path, opts.bvh_scale),
-        "amc" => {
-            let asf = match &opts.asf {
-                Some(a) => a.clone(),
-                None => find_asf(path).ok_or_else(|| {
-                    MotionError::invalid(
-                        &file_label(path),
-                        "no ASF skeleton found beside it (looked for <actor>.asf, e.g. HDM_bd.asf for HDM_bd_*.amc); pass --asf",
-                    )
-                })?,
-            };
-            amc::load_amc_with_fps(&asf, path, opts.amc_fps)
-        }
-        "txt" | "json" => deepmimic::load_deepmimic(path),
-        _ => Err(MotionError::invalid(
-            &file_label(path),
-            "unknown motion format: expected .bvh, .amc (with an .asf) or a DeepMimic .txt/.json",
-        )),
+    let label = file_label(path);
+    if !MOTION_EXTENSIONS.contains(&extension(&label).as_str()) {
+        return Err(unknown_format(&label));
     }
+    let bytes = std::fs::read(path).map_err(|e| MotionError::io(&label, e))?;
+    let asf = if extension(&label) == "amc" {
+        let asf = match &opts.asf {
+            Some(a) => a.clone(),
+            None => find_asf(path).ok_or_else(|| MotionError::invalid(&label, NO_ASF_BESIDE))?,
+        };
+        let asf_label = file_label(&asf);
+        Some((std::fs::read(&asf).map_err(|e| MotionError::io(&asf_label, e))?, asf_label))
+    } else {
+        None
+    };
+    let asf = asf.as_ref().map(|(bytes, name)| FileBytes { name, bytes });
+    load_bytes(FileBytes { name: &label, bytes: &bytes }, asf, opts)
+}
+
+/// [`load_source`] on bytes: `asf` is the skeleton an `.amc` needs (`opts.asf` is not read here).
+pub fn load_bytes(
+    file: FileBytes<'_>,
+    asf: Option<FileBytes<'_>>,
+    opts: &LoadOptions,
+) -> Result<SourceClip, MotionError> {
+    let text = decode_text(file.bytes);
+    let stem = file_stem(Path::new(file.name));
+    match extension(file.name).as_str() {
+        "bvh" => bvh::from_text(&text, &stem, file.name, opts.bvh_scale),
+        "amc" => {
+            let asf = asf.ok_or_else(|| MotionError::invalid(file.name, NO_ASF_GIVEN))?;
+            let skeleton = amc::parse_asf(&decode_text(asf.bytes), asf.name)?;
+            let fps = opts.amc_fps.or_else(|| amc::fps_from_name(&stem)).unwrap_or(amc::DEFAULT_FPS);
+            amc::parse_amc_labelled(&text, &stem, file.name, &skeleton, fps)
+        }
+        "txt" | "json" => deepmimic::parse_labelled(&text, &stem, file.name),
+        _ => Err(unknown_format(file.name)),
+    }
+}
+
+fn unknown_format(file: &str) -> MotionError {
+    MotionError::invalid(file, "unknown motion format: expected .bvh, .amc (with an .asf) or a DeepMimic .txt/.json")
+}
+
+const NO_ASF_BESIDE: &str =
+    "no ASF skeleton found beside it (looked for <actor>.asf, e.g. HDM_bd.asf for HDM_bd_*.amc); pass --asf";
+const NO_ASF_GIVEN: &str = "an AMC clip needs its ASF skeleton; pick the .asf together with the .amc";
+
+/// The lower-case extension of a file name ("" without one).
+pub fn extension(name: &str) -> String {
+    Path::new(name).extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase()
 }
 
 /// The ASF beside an AMC: the stem cut at each '_' from the right until `<prefix>.asf` exists, so
@@ -56,13 +98,15 @@ pub fn find_asf(amc: &Path) -> Option<PathBuf> {
     }
 }
 
-/// The file's text; bytes that are not UTF-8 (HDM05's comments are Latin-1) become U+FFFD.
+/// Bytes as text; what is not UTF-8 (HDM05's comments are Latin-1) becomes U+FFFD.
+fn decode_text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// The file's text, decoded as [`load_bytes`] decodes.
 pub(crate) fn read_text(path: &Path) -> Result<String, MotionError> {
     let bytes = std::fs::read(path).map_err(|e| MotionError::io(&file_label(path), e))?;
-    Ok(match String::from_utf8(bytes) {
-        Ok(s) => s,
-        Err(e) => String::from_utf8_lossy(e.as_bytes()).into_owned(),
-    })
+    Ok(decode_text(&bytes))
 }
 
 pub(crate) fn file_label(path: &Path) -> String {
@@ -89,5 +133,15 @@ mod tests {
         let e = load_source(dir.join("missing.bvh"), &LoadOptions::default()).unwrap_err();
         assert!(matches!(e, MotionError::Io { .. }), "{e}");
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn bytes_load_like_files_and_an_amc_without_asf_says_so() {
+        let bvh = "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n End Site\n {\n  OFFSET 0 10 0\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.0333333\n0 90 0 0 0 0\n";
+        let clip =
+            load_bytes(FileBytes { name: "mine.BVH", bytes: bvh.as_bytes() }, None, &LoadOptions::default()).unwrap();
+        assert_eq!(clip.name, "mine");
+        let e = load_bytes(FileBytes { name: "x_01.amc", bytes: b"1\n" }, None, &LoadOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("x_01.amc") && e.to_string().contains(".asf"), "{e}");
     }
 }

@@ -39,5 +39,5 @@ pub use deepmimic::{load_deepmimic, parse_deepmimic};
 pub use error::MotionError;
 pub use gltf_export::{GlbExportError, clip_to_glb};
 pub use gltf_import::{GlbImportError, glb_to_poses};
-pub use load::{LoadOptions, load_source};
+pub use load::{FileBytes, LoadOptions, load_bytes, load_source};
 pub use source::{SourceClip, SourceFormat, SourceJoint, SourceSkeleton};

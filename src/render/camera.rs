@@ -1,8 +1,8 @@
 //! Orbit camera: yaw/pitch/distance around a target, pan in the view plane, zoom toward the target.
 
 use glam::{
-    camera::rh::{proj::directx::perspective, view::look_at_mat4},
     Mat4, Vec2, Vec3,
+    camera::rh::{proj::directx::perspective, view::look_at_mat4},
 };
 
 use crate::scene::Aabb;

@@ -3,7 +3,7 @@
 //!
 //! Skinning runs on the GPU ([`GpuSkinning`], its output bound straight as the vertex buffer) once
 //! [`super::SceneRenderer::enable_gpu_skinning`] succeeded on a compute-capable device; otherwise, and
-//! for good after a GPU failure, on the CPU ([`skinning::cpu`]) with the vertices uploaded. WebGL2 has
+//! for good after a GPU failure, on the CPU ([`crate::body::skin_characters`]) with the vertices uploaded. WebGL2 has
 //! no compute, so the browser always takes the CPU path.
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -14,8 +14,9 @@ use glam::{Mat4, Vec3};
 use wgpu::util::DeviceExt;
 
 use super::{DEPTH_FORMAT, NO_OBJECT, Vertex};
+use crate::body::SkinnedVertex;
 use crate::body::{BodyModel, Joint, Pose};
-use crate::gpu::kernels::skinning::{self, GpuSkinning, SkinnedVertex};
+use crate::gpu::kernels::skinning::{self, GpuSkinning};
 use crate::gpu::{GpuContext, GpuError};
 
 /// Most characters one frame draws; more are ignored (with a log line).
@@ -152,7 +153,7 @@ impl CharacterRenderer {
                 module: &module,
                 entry_point: Some("vs_main"),
                 compilation_options: Default::default(),
-                buffers: &[Some(SkinnedVertex::layout()), Some(instance_layout)],
+                buffers: &[Some(skinning::vertex_layout()), Some(instance_layout)],
             },
             // The body is closed and wound counter-clockwise outwards (tests/character_render.rs).
             primitive: wgpu::PrimitiveState { cull_mode: Some(wgpu::Face::Back), ..Default::default() },
@@ -174,7 +175,7 @@ impl CharacterRenderer {
                 module: shadow_module,
                 entry_point: Some("vs_main"),
                 compilation_options: Default::default(),
-                buffers: &[Some(SkinnedVertex::layout())],
+                buffers: &[Some(skinning::vertex_layout())],
             },
             primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
             depth_stencil: Some(depth(wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 })),
@@ -254,7 +255,7 @@ impl CharacterRenderer {
         let mut state = self.state.lock().unwrap_or_else(PoisonError::into_inner);
         if state.last != skins {
             if !self.skin_on_gpu(&mut state, &skins) {
-                let vertices = skinning::cpu(self.model, &skins);
+                let vertices = crate::body::skin_characters(self.model, &skins);
                 queue.write_buffer(&self.cpu_vertices, 0, bytemuck::cast_slice(&vertices));
             }
             state.last = skins;

@@ -9,7 +9,7 @@
 use glam::{Vec2, Vec3};
 use serde::Serialize;
 
-use super::{bvh::SceneBvh, Aabb, Category, SceneObject};
+use super::{Aabb, Category, SceneObject, bvh::SceneBvh};
 
 const RASTER: f32 = 0.05;
 const JOIN_HEIGHT: f32 = 0.03;
@@ -109,11 +109,20 @@ pub fn analyse_object(object: &SceneObject, scene_bvh: &SceneBvh, floor: f32) ->
         Some(c) => (c, "name"),
         None => (category_from_shape(&surfaces, bounds, floor), "shape"),
     };
-    ObjectInfo { name: object.name.clone(), category, category_source, bounds, size: bounds.size(), affordances, surfaces }
+    ObjectInfo {
+        name: object.name.clone(),
+        category,
+        category_source,
+        bounds,
+        size: bounds.size(),
+        affordances,
+        surfaces,
+    }
 }
 
 fn category_from_shape(surfaces: &[SupportSurface], b: Aabb, floor: f32) -> Category {
-    let longest_seat = surfaces.iter().filter(|s| s.kind == SurfaceKind::Seat).map(|s| s.extent.max_element()).fold(0.0, f32::max);
+    let longest_seat =
+        surfaces.iter().filter(|s| s.kind == SurfaceKind::Seat).map(|s| s.extent.max_element()).fold(0.0, f32::max);
     let size = b.size();
     if surfaces.iter().any(|s| s.kind == SurfaceKind::Floor) && b.max.y - floor < 0.1 {
         Category::Floor
@@ -137,7 +146,8 @@ fn support_surfaces(own: &SceneBvh, scene: &SceneBvh, b: Aabb, floor: f32) -> Ve
     let nx = ((b.size().x / RASTER).ceil() as usize).max(1);
     let nz = ((b.size().z / RASTER).ceil() as usize).max(1);
     let top = b.max.y + 0.01;
-    let column = |i: usize, j: usize| Vec3::new(b.min.x + (i as f32 + 0.5) * RASTER, top, b.min.z + (j as f32 + 0.5) * RASTER);
+    let column =
+        |i: usize, j: usize| Vec3::new(b.min.x + (i as f32 + 0.5) * RASTER, top, b.min.z + (j as f32 + 0.5) * RASTER);
     // Every upward face per column, top down (a bunk bed has two lying surfaces in one column).
     let layers: Vec<Vec<f32>> = crate::par::map_range(nx * nz, |k| {
         let mut o = column(k % nx, k / nx);
@@ -156,7 +166,14 @@ fn support_surfaces(own: &SceneBvh, scene: &SceneBvh, b: Aabb, floor: f32) -> Ve
     });
 
     // Flood fill over (column, layer) nodes whose heights are within JOIN_HEIGHT of a neighbour's.
-    let node_base: Vec<usize> = layers.iter().scan(0, |acc, l| { let b = *acc; *acc += l.len(); Some(b) }).collect();
+    let node_base: Vec<usize> = layers
+        .iter()
+        .scan(0, |acc, l| {
+            let b = *acc;
+            *acc += l.len();
+            Some(b)
+        })
+        .collect();
     let total = layers.iter().map(Vec::len).sum();
     let mut label = vec![usize::MAX; total];
     let mut out: Vec<Vec<(usize, f32)>> = Vec::new();
@@ -173,10 +190,18 @@ fn support_surfaces(own: &SceneBvh, scene: &SceneBvh, b: Aabb, floor: f32) -> Ve
                 cells.push((k, h));
                 let (i, j) = (k % nx, k / nx);
                 let mut neighbours = Vec::with_capacity(4);
-                if i > 0 { neighbours.push(k - 1); }
-                if i + 1 < nx { neighbours.push(k + 1); }
-                if j > 0 { neighbours.push(k - nx); }
-                if j + 1 < nz { neighbours.push(k + nx); }
+                if i > 0 {
+                    neighbours.push(k - 1);
+                }
+                if i + 1 < nx {
+                    neighbours.push(k + 1);
+                }
+                if j > 0 {
+                    neighbours.push(k - nx);
+                }
+                if j + 1 < nz {
+                    neighbours.push(k + nx);
+                }
                 for n in neighbours {
                     for (l, &hn) in layers[n].iter().enumerate() {
                         if label[node_base[n] + l] == usize::MAX && (hn - h).abs() < JOIN_HEIGHT {

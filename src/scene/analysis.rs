@@ -9,12 +9,12 @@ use glam::{Vec2, Vec3};
 use serde::Serialize;
 
 use super::{
+    Scene, SceneError, SdfGrid,
     affordance::{self, ObjectInfo},
     bvh::SceneBvh,
     sdf_bake,
     units::FrameFix,
     walkable::{self, WalkableGrid, WalkableOptions},
-    Scene, SceneError, SdfGrid,
 };
 
 #[derive(Clone, Debug, Serialize)]

@@ -7,11 +7,11 @@
 
 use glam::{Vec3, Vec3A};
 use obvhs::{
+    BvhBuildParams,
     bvh2::{Bvh2, leaf_collapser::collapse, reinsertion::ReinsertionOptimizer},
     ploc::PlocBuilder,
     ray::{Ray, RayHit},
     triangle::Triangle,
-    BvhBuildParams,
 };
 
 use super::Scene;
@@ -49,10 +49,8 @@ impl SceneBvh {
     }
 
     pub fn from_triangles(tris: &[[Vec3; 3]], objects: &[usize]) -> SceneBvh {
-        let tris: Vec<Triangle> = tris
-            .iter()
-            .map(|t| Triangle { v0: t[0].into(), v1: t[1].into(), v2: t[2].into() })
-            .collect();
+        let tris: Vec<Triangle> =
+            tris.iter().map(|t| Triangle { v0: t[0].into(), v1: t[1].into(), v2: t[2].into() }).collect();
         if tris.is_empty() {
             return SceneBvh { bvh: Bvh2::default(), tris, object_of: Vec::new() };
         }
@@ -182,10 +180,12 @@ mod tests {
     fn random_soup(n: usize, seed: u64) -> Vec<[Vec3; 3]> {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let mut v = || Vec3::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
-        (0..n).map(|_| {
-            let c = v();
-            [c, c + v() * 0.2, c + v() * 0.2]
-        }).collect()
+        (0..n)
+            .map(|_| {
+                let c = v();
+                [c, c + v() * 0.2, c + v() * 0.2]
+            })
+            .collect()
     }
 
     #[test]
@@ -197,7 +197,9 @@ mod tests {
             let p = Vec3::new(rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0));
             let brute = soup
                 .iter()
-                .map(|t| (closest_on_triangle(p.into(), t[0].into(), t[1].into(), t[2].into()) - Vec3A::from(p)).length())
+                .map(|t| {
+                    (closest_on_triangle(p.into(), t[0].into(), t[1].into(), t[2].into()) - Vec3A::from(p)).length()
+                })
                 .fold(f32::MAX, f32::min);
             let got = bvh.closest(p, 100.0).expect("a hit").distance;
             assert!((got - brute).abs() < 1e-5, "{got} vs {brute}");

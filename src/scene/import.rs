@@ -8,11 +8,15 @@ use std::collections::HashMap;
 
 use base64::Engine;
 use glam::{Mat4, Vec3};
-use gltf::{accessor::{DataType, Dimensions}, mesh::Mode, Semantic};
+use gltf::{
+    Semantic,
+    accessor::{DataType, Dimensions},
+    mesh::Mode,
+};
 
 use super::{
-    units::{self, FrameFix, RawObject},
     Category, Mesh, Scene, SceneError, SceneObject,
+    units::{self, FrameFix, RawObject},
 };
 
 /// Files above this many triangles are refused rather than freezing the analysis.
@@ -60,7 +64,10 @@ fn import(
         return Err(SceneError::TooLarge { file: file.to_string(), triangles: declared, limit: MAX_TRIANGLES });
     }
 
-    let scene = gltf.default_scene().or_else(|| gltf.scenes().next()).ok_or_else(|| SceneError::NoMeshes { file: file.to_string() })?;
+    let scene = gltf
+        .default_scene()
+        .or_else(|| gltf.scenes().next())
+        .ok_or_else(|| SceneError::NoMeshes { file: file.to_string() })?;
     let mut roots: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
     // Descend through lone wrapper nodes without meshes.
     while roots.len() == 1 && roots[0].0.mesh().is_none() && roots[0].0.children().len() > 0 {
@@ -83,7 +90,8 @@ fn import(
     }
 
     let fix = fix.unwrap_or_else(|| {
-        let tris: Vec<Vec<[Vec3; 3]>> = raw.iter().map(|(_, ms)| ms.iter().flat_map(Mesh::triangles).collect()).collect();
+        let tris: Vec<Vec<[Vec3; 3]>> =
+            raw.iter().map(|(_, ms)| ms.iter().flat_map(Mesh::triangles).collect()).collect();
         let objs: Vec<RawObject> =
             raw.iter().zip(&tris).map(|((n, _), t)| RawObject { name: n, triangles: t }).collect();
         units::detect(&objs)
@@ -160,7 +168,8 @@ fn collect_meshes(
                 continue; // points and lines have no surface
             }
             let pos_acc = prim.get(&Semantic::Positions).ok_or_else(|| bad(format!("{what} has no POSITION")))?;
-            if pos_acc.dimensions() != Dimensions::Vec3 || pos_acc.data_type() != DataType::F32 || pos_acc.count() == 0 {
+            if pos_acc.dimensions() != Dimensions::Vec3 || pos_acc.data_type() != DataType::F32 || pos_acc.count() == 0
+            {
                 return Err(bad(format!("{what}: POSITION must be a non-empty float VEC3 accessor")));
             }
             let reader = prim.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
@@ -199,9 +208,9 @@ fn collect_meshes(
             if flips {
                 indices.chunks_exact_mut(3).for_each(|t| t.swap(1, 2));
             }
-            let normals: Option<Vec<Vec3>> = reader.read_normals().map(|ns| {
-                ns.map(|n| normal_matrix.transform_vector3(Vec3::from(n)).normalize_or(Vec3::Y)).collect()
-            });
+            let normals: Option<Vec<Vec3>> = reader
+                .read_normals()
+                .map(|ns| ns.map(|n| normal_matrix.transform_vector3(Vec3::from(n)).normalize_or(Vec3::Y)).collect());
             let color = prim.material().pbr_metallic_roughness().base_color_factor();
             let mut m = Mesh { positions, normals: Vec::new(), indices, color };
             match normals {

@@ -5,6 +5,7 @@
 
 pub mod affordance;
 pub mod analysis;
+pub mod bps;
 pub mod bvh;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod compose;
@@ -16,10 +17,11 @@ pub mod points;
 pub mod procedural;
 pub mod sdf;
 pub mod sdf_bake;
+pub mod sdf_sample;
 pub mod units;
 pub mod walkable;
 
-pub use analysis::{analyse, AnalysisOptions, SceneAnalysis};
+pub use analysis::{AnalysisOptions, SceneAnalysis, analyse};
 pub use error::SceneError;
 pub use sdf::SdfGrid;
 pub use walkable::WalkableGrid;
@@ -44,9 +46,9 @@ impl Mesh {
     }
 
     pub fn triangles(&self) -> impl Iterator<Item = [Vec3; 3]> + '_ {
-        self.indices.chunks_exact(3).map(|t| {
-            [self.positions[t[0] as usize], self.positions[t[1] as usize], self.positions[t[2] as usize]]
-        })
+        self.indices
+            .chunks_exact(3)
+            .map(|t| [self.positions[t[0] as usize], self.positions[t[1] as usize], self.positions[t[2] as usize]])
     }
 
     pub fn bounds(&self) -> Aabb {
@@ -135,10 +137,7 @@ impl Category {
             (&["shelf", "shelves", "bookcase", "cabinet", "drawer", "wardrobe"], Category::Shelf),
             (&["lamp", "light"], Category::Lamp),
         ];
-        TABLE
-            .iter()
-            .find(|(words, _)| words.iter().any(|w| lower.contains(w)))
-            .map(|&(_, c)| c)
+        TABLE.iter().find(|(words, _)| words.iter().any(|w| lower.contains(w))).map(|&(_, c)| c)
     }
 }
 

@@ -6,8 +6,7 @@ use rand::Rng;
 use super::Scene;
 
 /// Points per context, and the horizontal radius they are taken from (metres).
-pub const CONTEXT_POINTS: usize = 2048;
-pub const CONTEXT_RADIUS: f32 = 1.5;
+pub use crate::contract::{CONTEXT_POINTS, CONTEXT_RADIUS};
 
 /// Surface points of the scene, area-weighted, about `density` per m².
 pub fn surface_points(scene: &Scene, density: f32, rng: &mut impl Rng) -> Vec<Vec3> {

@@ -16,7 +16,7 @@
 
 use glam::{UVec3, Vec3};
 
-use super::{bvh::SceneBvh, SdfGrid};
+use super::{SdfGrid, bvh::SceneBvh};
 
 /// Distances beyond this are stored as this (BPS and scoring never need farther).
 pub const TRUNCATION: f32 = 2.0;
@@ -47,7 +47,8 @@ pub fn inside_votes(grid: &SdfGrid, triangles: &[[Vec3; 3]]) -> Vec<u8> {
             }
             let range = |p: [f32; 3], axis: usize, nudge: f32, n: usize| {
                 let lo = ((p.iter().copied().fold(f32::MAX, f32::min) - grid.origin[axis]) / grid.voxel - nudge).ceil();
-                let hi = ((p.iter().copied().fold(f32::MIN, f32::max) - grid.origin[axis]) / grid.voxel - nudge).floor();
+                let hi =
+                    ((p.iter().copied().fold(f32::MIN, f32::max) - grid.origin[axis]) / grid.voxel - nudge).floor();
                 (lo.max(0.0) as usize, (hi.min(n as f32 - 1.0)).max(-1.0) as i64)
             };
             let (iu0, iu1) = range(pu, u, NUDGE[0], nu);
@@ -131,7 +132,13 @@ mod tests {
     use super::*;
 
     fn box_tris(lo: Vec3, hi: Vec3, skip_top: bool) -> Vec<[Vec3; 3]> {
-        let c = |i: u32| Vec3::new(if i & 1 == 0 { lo.x } else { hi.x }, if i & 2 == 0 { lo.y } else { hi.y }, if i & 4 == 0 { lo.z } else { hi.z });
+        let c = |i: u32| {
+            Vec3::new(
+                if i & 1 == 0 { lo.x } else { hi.x },
+                if i & 2 == 0 { lo.y } else { hi.y },
+                if i & 4 == 0 { lo.z } else { hi.z },
+            )
+        };
         // Faces as corner quads (any winding: the sign method ignores orientation).
         let faces: [[u32; 4]; 6] = [[0, 1, 3, 2], [4, 5, 7, 6], [0, 1, 5, 4], [2, 3, 7, 6], [0, 2, 6, 4], [1, 3, 7, 5]];
         faces

@@ -16,6 +16,10 @@ pub const STEP_HEIGHT: f32 = 0.25;
 /// See [`WalkableGrid::open_spot_near`]: small, so a room's open middle is worth a few metres' walk
 /// from a point that falls in a doorway or between furniture.
 pub const OPEN_SPOT_DISTANCE_COST: f32 = 0.05;
+/// Free floor (metres) a default start spot should have around it.
+pub const SPOT_ROOM: f32 = 1.0;
+/// Default start spots keep at least this far apart (two bodies plus a step).
+pub const SPOT_SPACING: f32 = 1.0;
 
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct WalkableOptions {
@@ -113,6 +117,40 @@ impl WalkableGrid {
             .filter(|&k| self.walkable[k])
             .max_by(|&a, &b| score(a).total_cmp(&score(b)))
             .map(|k| self.cell_center(k % self.width, k / self.width))
+    }
+
+    /// A start spot per character: the `picked` one where there is one, else the walkable cell with
+    /// the most room (up to [`SPOT_ROOM`]) nearest `centre` (the trade [`Self::open_spot_near`] makes,
+    /// so the first character stands where it always did) at least [`SPOT_SPACING`] from the others.
+    pub fn start_spots(&self, centre: Vec3, picked: &[Option<Vec3>]) -> Vec<Vec3> {
+        let clearance = self.clearance_cells();
+        let mut cells: Vec<(f32, Vec3)> = (0..clearance.len())
+            .filter(|&k| self.walkable[k])
+            .map(|k| {
+                let c = self.cell_center(k % self.width, k / self.width);
+                let room = (clearance[k] as f32 * self.cell).min(SPOT_ROOM);
+                let away = Vec3::new(c.x - centre.x, 0.0, c.z - centre.z).length();
+                (room - OPEN_SPOT_DISTANCE_COST * away, c)
+            })
+            .collect();
+        cells.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut taken: Vec<Vec3> = picked.iter().flatten().copied().collect();
+        let free = |p: Vec3, taken: &[Vec3]| {
+            taken.iter().all(|q| Vec3::new(p.x - q.x, 0.0, p.z - q.z).length() >= SPOT_SPACING)
+        };
+        let fallback = Vec3::new(centre.x, self.floor_height, centre.z);
+        let mut out = Vec::with_capacity(picked.len());
+        for pick in picked {
+            let p = pick.unwrap_or_else(|| {
+                let best = cells.iter().find(|(_, c)| free(*c, &taken)).or(cells.first());
+                best.map_or(fallback, |(_, c)| *c)
+            });
+            if pick.is_none() {
+                taken.push(p);
+            }
+            out.push(p);
+        }
+        out
     }
 
     /// The heading (radians about +Y, 0 = +Z) of the straight walk of `distance` metres from `from`

@@ -13,17 +13,20 @@
 //!    penetration + staying near the initial placement; L-BFGS, 10 iterations, learning rate 1e-3.
 
 use glam::{Quat, Vec3};
-use rand::Rng;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
+use super::context::Context;
 use super::lbfgs;
+use super::networks::{self, PlaceQuery};
 use super::steps::{Step, StepAction};
+use crate::body::pose_scoring::{BodyPointSets, Candidate, PoseScore};
 use crate::body::{BodyModel, BodyPart, Pose};
-use crate::gpu::kernels::pose_scoring::{BodyPointSets, Candidate, PoseScore};
 use crate::scene::SceneAnalysis;
 use crate::scene::affordance::SurfaceKind;
 
-pub const HEADINGS: usize = 8;
+pub use crate::contract::HEADINGS;
 /// Cap on candidate positions (x 8 headings) so one dispatch stays small.
 const MAX_POSITIONS: usize = 400;
 
@@ -55,6 +58,56 @@ pub enum AnchorError {
     NoCandidates,
     #[error("the pose fits nowhere near the target: every candidate collides or misses contact (best: {best})")]
     NothingFits { best: String },
+    #[error("{last} ({tries} sampled poses tried)")]
+    NoPoseFits { last: Box<AnchorError>, tries: usize },
+    #[error("the pose network failed: {0}")]
+    Network(String),
+}
+
+/// Poses tried per step: when a sampled pose fits nowhere near the target, another is sampled.
+pub const POSE_TRIES: usize = 8;
+
+/// Stage: the anchor of `step`, for a pose sampled from the pose CVAE (another pose when one fits
+/// nowhere, up to [`POSE_TRIES`]): candidates scored in one batch, strategy S, the Place Refiner's
+/// offset, L-BFGS. Every random choice comes from `seed`.
+pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, AnchorError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let floor = ctx.analysis.floor.height;
+    let mut last = AnchorError::NoCandidates;
+    for _ in 0..POSE_TRIES {
+        let z = networks::latent(&mut rng);
+        let pose = ctx
+            .networks
+            .sample_poses(step.spec.action.pose_action(), &[z])
+            .map_err(|e| AnchorError::Network(e.to_string()))?
+            .remove(0);
+        let (sets, candidates) = candidates(ctx.model, ctx.analysis, step, &pose, &mut rng);
+        let scores = ctx.compute.pose_scores(&ctx.sdf, &sets, &candidates).await;
+        let refine_z = networks::latent(&mut rng);
+        let context_seed = rng.random::<u64>();
+        let refine = |c: &Candidate| {
+            let at = Vec3::from(c.translation);
+            let mut points_rng = ChaCha8Rng::seed_from_u64(context_seed);
+            let points = crate::scene::points::context(&ctx.cloud, at, floor, c.heading, &mut points_rng);
+            match ctx.networks.place_offsets(&[PlaceQuery { pose: &pose, points: &points }], &[refine_z]) {
+                // Candidate-frame offsets to world: rotate (dx, dz) by the candidate heading.
+                Ok(o) => {
+                    let (s, co) = c.heading.sin_cos();
+                    let (dx, dz) = (o[0][0], o[0][1]);
+                    [dx * co + dz * s, -dx * s + dz * co, o[0][2]]
+                }
+                Err(e) => {
+                    log::warn!("place refiner: {e}");
+                    [0.0; 3]
+                }
+            }
+        };
+        match choose(ctx.model, ctx.analysis, step, &pose, &candidates, &scores, Some(&refine), &mut rng) {
+            Ok(a) => return Ok(a),
+            Err(e) => last = e,
+        }
+    }
+    Err(AnchorError::NoPoseFits { last: Box::new(last), tries: POSE_TRIES })
 }
 
 /// The parts that must touch for an action.

@@ -3,8 +3,29 @@
 //! latent, another map, other paths. A* pays less for stepping the way people move there.
 
 use glam::{Vec2, Vec3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 
+use super::context::Context;
+use super::networks;
+use crate::contract::{BPS_COUNT, BPS_SEED};
+use crate::nn::NnError;
+use crate::scene::bps::BasisPoints;
 use crate::scene::{SceneAnalysis, WalkableGrid};
+
+/// Stage: the neural map of the scene for the latent drawn from `seed` (one latent per map): the BPS
+/// feature of every map cell in one batch, then the Mapper's direction distribution per cell.
+pub async fn neural_map(ctx: &Context<'_>, seed: u64) -> Result<NeuralMap, NnError> {
+    let (_, _, _, cells) = cells(&ctx.analysis.walkable);
+    let centres = bps_centres(&cells);
+    let basis = BasisPoints::new(BPS_SEED, BPS_COUNT);
+    let prepared = ctx.compute.prepare_basis(&basis).await;
+    let features = ctx.compute.bps(&ctx.sdf, &prepared, &centres).await;
+    crate::par::yield_now().await;
+    let z = networks::latent(&mut ChaCha8Rng::seed_from_u64(seed));
+    let distributions = ctx.networks.directions(&features, centres.len(), &z)?;
+    Ok(NeuralMap::new(ctx.analysis, &distributions))
+}
 
 /// Map cells are coarser than the walkable grid: the BPS cube is 2 m wide, so 0.2 m loses nothing.
 pub const MAP_CELL: f32 = 0.2;
@@ -50,7 +71,7 @@ pub fn cells(grid: &WalkableGrid) -> (usize, usize, Vec2, Vec<(usize, Vec3)>) {
 
 /// The BPS query centres of [`cells`]: 1 m above the floor (the cube spans floor to 2 m).
 pub fn bps_centres(cells: &[(usize, Vec3)]) -> Vec<Vec3> {
-    cells.iter().map(|(_, c)| *c + Vec3::Y * crate::gpu::kernels::bps::BPS_CUBE_HALF_EXTENT).collect()
+    cells.iter().map(|(_, c)| *c + Vec3::Y * crate::scene::bps::BPS_CUBE_HALF_EXTENT).collect()
 }
 
 impl NeuralMap {

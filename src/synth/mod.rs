@@ -1,13 +1,18 @@
-//! The paper's pipeline, one stage per file: steps (the action program), anchor, path, and the
-//! optimiser they share.
+//! The paper's pipeline, one public function per stage and file: [`anchor::place`],
+//! [`mapper::neural_map`], [`path::route`], [`motion::piece`], [`refine::refine`]; [`program`]
+//! sequences them for one character and [`take`] for several (re-plan, wait, metrics). [`steps`] is
+//! the action program, [`networks`] the trained decoders, [`samples`] the networks on their own.
 
 pub mod anchor;
+pub mod context;
 pub mod crowd;
 pub mod lbfgs;
 pub mod mapper;
+pub mod motion;
 pub mod networks;
 pub mod path;
 pub mod program;
 pub mod refine;
 pub mod samples;
 pub mod steps;
+pub mod take;

@@ -8,10 +8,8 @@ use crate::body::{JOINT_COUNT, NET_JOINTS, Pose, rot6d};
 use crate::motion::clip::Action;
 use crate::nn::{Backend, Model, NnError, Tensor};
 
-pub const LATENT: usize = 32;
-/// Frames the motion decoder makes after its start anchor.
-pub const PIECE_FRAMES: usize = 60;
-const FRAME_DIM: usize = 153;
+use crate::contract::MOTION_FRAME_DIM as FRAME_DIM;
+pub use crate::contract::{LATENT, PIECE_FRAMES};
 
 pub struct Networks {
     pose: Model,

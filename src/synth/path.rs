@@ -6,7 +6,9 @@ use std::collections::BinaryHeap;
 
 use glam::{Vec2, Vec3};
 
-use crate::scene::WalkableGrid;
+use super::mapper::NeuralMap;
+use crate::body::Pose;
+use crate::scene::{SceneAnalysis, WalkableGrid};
 
 pub type Cell = (usize, usize);
 
@@ -206,12 +208,7 @@ pub fn with_avoided(grid: &WalkableGrid, avoid: &[bool]) -> WalkableGrid {
 /// A natural route from `a` to `b`: A* over `grid` whose steps cost more against the neural map's
 /// likely directions (plain distance without a map), then smoothed. Not shortcut: the map's
 /// preferences are the point.
-pub fn plan(
-    grid: &WalkableGrid,
-    map: Option<&super::mapper::NeuralMap>,
-    a: Vec3,
-    b: Vec3,
-) -> Result<Vec<Vec3>, PathError> {
+pub fn plan(grid: &WalkableGrid, map: Option<&NeuralMap>, a: Vec3, b: Vec3) -> Result<Vec<Vec3>, PathError> {
     let cells = astar(grid, a, b, |(i, j), dir| map.map_or(1.0, |m| m.cost(grid.cell_center(i, j), dir)))?;
     let mut route = smooth(grid, &cells);
     // Start and end where asked, not at the cell centres.
@@ -220,6 +217,45 @@ pub fn plan(
     }
     if let Some(l) = route.last_mut() {
         *l = Vec3::new(b.x, l.y, b.z);
+    }
+    Ok(route)
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RouteError {
+    #[error("the anchor has no walkable floor within 1.6 m")]
+    NoFloorNear,
+    #[error("unreachable: {0}")]
+    Unreachable(#[from] PathError),
+}
+
+/// The floor point a route uses for a pose: its own root if walkable, else the nearest walkable
+/// cell within 1.6 m (a seated body's root is over the seat).
+pub fn floor_point(analysis: &SceneAnalysis, pose: &Pose) -> Option<Vec3> {
+    let p = Vec3::new(pose.root.x, analysis.floor.height, pose.root.z);
+    if analysis.walkable.is_walkable(p) {
+        return Some(p);
+    }
+    nearest_walkable(&analysis.walkable, p, 16).map(|(i, j)| analysis.walkable.cell_center(i, j))
+}
+
+/// Stage: the route from the pose `from` to the anchor pose `to` over `grid` (the walkable grid less
+/// the avoided cells), following `map` ([`plan`]). The last stretch leaves the grid for the anchor
+/// itself (onto a seat, a bed). Deterministic: the map carries the diversity.
+pub fn route(
+    analysis: &SceneAnalysis,
+    grid: &WalkableGrid,
+    map: Option<&NeuralMap>,
+    from: &Pose,
+    to: &Pose,
+) -> Result<Vec<Vec3>, RouteError> {
+    let (Some(a), Some(b)) = (floor_point(analysis, from), floor_point(analysis, to)) else {
+        return Err(RouteError::NoFloorNear);
+    };
+    let mut route = plan(grid, map, a, b)?;
+    let target = Vec3::new(to.root.x, analysis.floor.height, to.root.z);
+    if route.last().is_some_and(|l| l.distance(target) > 0.05) {
+        route.push(target);
     }
     Ok(route)
 }

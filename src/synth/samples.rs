@@ -6,8 +6,8 @@ use glam::Vec3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use super::motion::{piece, piece_path};
 use super::networks::{self, Networks};
-use super::program::piece_path;
 use crate::body::Pose;
 use crate::motion::clip::Action;
 use crate::nn::NnError;
@@ -51,12 +51,10 @@ pub fn motion_between(
     floor: f32,
     seed: u64,
 ) -> Result<Vec<Pose>, NnError> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let on_floor = |p: &Pose| Vec3::new(p.root.x, floor, p.root.z);
     let route = [on_floor(start), on_floor(end)];
     let length = route[0].distance(route[1]);
-    let path = piece_path(&route, 0.0, length, Some(end.heading()));
-    let frames = networks.motion(start, end, &path, &networks::latent(&mut rng))?;
+    let frames = piece(networks, start, end, &piece_path(&route, 0.0, length, Some(end.heading())), seed)?;
     Ok(std::iter::once(start.clone()).chain(frames).collect())
 }
 

@@ -115,13 +115,18 @@ pub enum ProgramError {
     PointNotWalkable { step: usize, text: String, x: f32, z: f32 },
 }
 
-/// Parses `action[@target]` steps separated by `;` or new lines.
+/// The programs of a take, one per character: `P1 | P2 | P3`, each trimmed.
+pub fn characters(text: &str) -> Vec<&str> {
+    text.split('|').map(str::trim).collect()
+}
+
 /// The programs of a programs file (`assets/rooms/*.programs`): one per line, `#` starts a comment,
 /// blank lines are skipped.
 pub fn program_lines(text: &str) -> Vec<&str> {
     text.lines().map(|l| l.split('#').next().unwrap_or("").trim()).filter(|l| !l.is_empty()).collect()
 }
 
+/// Parses `action[@target]` steps separated by `;` or new lines.
 pub fn parse(text: &str) -> Result<Vec<StepSpec>, ProgramError> {
     let mut steps = Vec::new();
     for raw in text.split([';', '\n']).map(str::trim).filter(|s| !s.is_empty()) {

@@ -26,15 +26,13 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from . import contract as C
 from .skeleton import Skeleton, heading_of_6d, rotate_6d_about_y, rotate_vec_about_y, wrap_angle
 
 SPLITS = {"train": 0, "val": 1, "test": 2}
-POSE_DIM = 151
-MOTION_FRAME_DIM = 153
-WINDOW = 61  # M = 60 synthesised frames after the start anchor
-CELL = 0.2
-HEADINGS = 8
-MAPPER_BINS = 16
+WINDOW = C.PIECE_FRAMES + 1  # the start anchor, then M = 60 synthesised frames
+POSE_DIM, MOTION_FRAME_DIM = C.POSE_DIM, C.MOTION_FRAME_DIM
+CELL, HEADINGS, MAPPER_BINS = C.CANDIDATE_CELL, C.HEADINGS, C.MAPPER_BINS
 FLOOR_Y = 0.0  # procedural rooms of the dataset have their floor at y = 0
 
 

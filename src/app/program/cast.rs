@@ -6,16 +6,11 @@ use glam::Vec3;
 use super::editor::ProgramEditor;
 use crate::render::characters::PALETTE;
 use crate::scene::SceneAnalysis;
-use crate::scene::walkable::OPEN_SPOT_DISTANCE_COST;
 
 /// As many characters as the palette has distinct colours.
 pub const MAX_CAST: usize = PALETTE.len();
 // Several characters at once is the point of the crowd planner: at least three.
 const _: () = assert!(MAX_CAST >= 3);
-/// Free floor (metres) a default start spot should have around it.
-const SPOT_ROOM: f32 = 1.0;
-/// Default start spots keep at least this far apart (two bodies plus a step).
-const SPOT_SPACING: f32 = 1.0;
 
 #[derive(Clone, Debug)]
 pub struct CastMember {
@@ -86,45 +81,18 @@ impl Cast {
         }
     }
 
-    /// Every member's start spot on the floor: the picked one, else the walkable cell with the most
-    /// room (up to a metre) nearest `centre` that is at least [`SPOT_SPACING`] from the others (the
-    /// trade `WalkableGrid::open_spot_near` makes, so the first character stands where it always did).
+    /// Every member's start spot on the floor: the picked one, else an open spot near `centre`
+    /// ([`WalkableGrid::start_spots`](crate::scene::WalkableGrid::start_spots)).
     pub fn start_spots(&self, analysis: &SceneAnalysis, centre: Vec3) -> Vec<Vec3> {
-        let grid = &analysis.walkable;
-        let clearance = grid.clearance_cells();
-        let mut cells: Vec<(f32, Vec3)> = (0..clearance.len())
-            .filter(|&k| grid.walkable[k])
-            .map(|k| {
-                let c = grid.cell_center(k % grid.width, k / grid.width);
-                let room = (clearance[k] as f32 * grid.cell).min(SPOT_ROOM);
-                let away = Vec3::new(c.x - centre.x, 0.0, c.z - centre.z).length();
-                (room - OPEN_SPOT_DISTANCE_COST * away, c)
-            })
-            .collect();
-        cells.sort_by(|a, b| b.0.total_cmp(&a.0));
-        let mut taken: Vec<Vec3> = self.members.iter().filter_map(|m| m.start).collect();
-        let free = |p: Vec3, taken: &[Vec3]| {
-            taken.iter().all(|q| Vec3::new(p.x - q.x, 0.0, p.z - q.z).length() >= SPOT_SPACING)
-        };
-        let fallback = Vec3::new(centre.x, analysis.floor.height, centre.z);
-        let mut out = Vec::with_capacity(self.members.len());
-        for m in &self.members {
-            let p = m.start.unwrap_or_else(|| {
-                let best = cells.iter().find(|(_, c)| free(*c, &taken)).or(cells.first());
-                best.map_or(fallback, |(_, c)| *c)
-            });
-            if m.start.is_none() {
-                taken.push(p);
-            }
-            out.push(p);
-        }
-        out
+        let picked: Vec<Option<Vec3>> = self.members.iter().map(|m| m.start).collect();
+        analysis.walkable.start_spots(centre, &picked)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::walkable::SPOT_SPACING;
 
     #[test]
     fn add_and_remove_keep_colours_distinct_and_someone_selected() {

@@ -24,6 +24,7 @@ use crate::body::{BodyModel, Pose};
 use crate::render::{CharacterDraw, Overlay};
 use crate::scene::{Scene, SceneAnalysis};
 use crate::synth::program;
+use crate::synth::take::CharacterProgram;
 use avoid::AvoidMask;
 use cast::Cast;
 use overlays::{OverlayInput, OverlayToggles};
@@ -31,7 +32,7 @@ use pick_menu::PendingPick;
 use runner::Runner;
 use takes::Takes;
 use timeline::Timeline;
-use work::{CharacterJob, Job};
+use work::Job;
 
 /// Brush radius bounds of the avoid painter (metres).
 pub const BRUSH_RANGE: std::ops::RangeInclusive<f32> = 0.1..=1.0;
@@ -73,8 +74,10 @@ pub struct ProgramState {
     pub seed: u64,
     /// Why Go could not start (shown under the button).
     pub notice: Option<String>,
-    /// The programs, spots and painted regions the listed takes were run with.
-    signature: Option<String>,
+    /// The programs and spots the listed takes were run with, and the painted regions' generation.
+    ran: Option<(String, u64)>,
+    /// What the last Go kept of the take before it (shown under the button).
+    pub kept: Option<String>,
     overlay: Option<(OverlayKey, Arc<Overlay>)>,
     spots: Option<(SpotsKey, Vec<Vec3>)>,
     /// Network samples that came back, for the clip browser to take.
@@ -99,7 +102,8 @@ impl ProgramState {
             show_metrics: false,
             seed: 0,
             notice: None,
-            signature: None,
+            ran: None,
+            kept: None,
             overlay: None,
             spots: None,
             samples: Vec::new(),
@@ -113,7 +117,8 @@ impl ProgramState {
         self.mask = AvoidMask::default();
         self.cast.forget_spots();
         self.pick = None;
-        self.signature = None;
+        self.ran = None;
+        self.kept = None;
         self.spots = None;
         self.overlay = None;
     }
@@ -184,22 +189,44 @@ impl ProgramState {
             .collect()
     }
 
-    /// What the takes are run with, to tell "another take" from a new program.
+    /// What the takes are run with (programs and spots), to tell "another take" or a re-plan of the
+    /// routes from a new program.
     fn signature(&self, spots: &[Vec3]) -> String {
         let programs: Vec<String> = self.cast.members.iter().map(|m| m.program.text.clone()).collect();
-        format!("{programs:?} {spots:?} {}", self.mask.generation)
+        format!("{programs:?} {spots:?}")
+    }
+
+    /// Whether the listed takes ran with these programs and spots, and with these painted regions.
+    fn same_programs(&mut self, analysis: &Arc<SceneAnalysis>, scene: &Scene) -> Option<bool> {
+        let spots = self.spots(analysis, scene);
+        let sig = self.signature(&spots);
+        let (ran, generation) = self.ran.as_ref()?;
+        (self.takes.finished().next().is_some() && *ran == sig).then_some(*generation == self.mask.generation)
     }
 
     /// Whether "Another take" would add to the listed takes (nothing changed since they ran).
     pub fn can_add_take(&mut self, analysis: &Arc<SceneAnalysis>, scene: &Scene) -> bool {
-        let spots = self.spots(analysis, scene);
-        self.takes.finished().next().is_some() && self.signature.as_deref() == Some(self.signature(&spots).as_str())
+        self.same_programs(analysis, scene) == Some(true)
+    }
+
+    /// Whether only the painted regions changed since the viewed take: Go then keeps its anchors and
+    /// neural maps and re-plans only the routes and the motion.
+    pub fn replans_routes(&mut self, analysis: &Arc<SceneAnalysis>, scene: &Scene) -> bool {
+        self.same_programs(analysis, scene) == Some(false) && self.takes.viewed().is_some_and(|t| t.finished)
     }
 
     /// Starts a take: Go (`another` false: the takes start over at `seed`) or "Another take" (the
-    /// next seed, the takes kept). A program that does not resolve stops it with a notice.
+    /// next seed, the takes kept). When only the painted regions changed, Go keeps the viewed take's
+    /// anchors and maps and re-plans the routes (its seed too). A program that does not resolve stops
+    /// it with a notice.
     pub fn go(&mut self, scene: &Arc<Scene>, analysis: &Arc<SceneAnalysis>, another: bool) {
         self.notice = None;
+        self.kept = None;
+        let replan = !another && self.replans_routes(analysis, scene);
+        let kept: Vec<Option<program::Plan>> = match self.takes.viewed() {
+            Some(t) if replan => t.characters.iter().map(|c| c.done().map(|d| d.result.plan.clone())).collect(),
+            _ => Vec::new(),
+        };
         if !self.runner.can_run() {
             self.notice = Some("the networks are not loaded".into());
             return;
@@ -219,23 +246,31 @@ impl ProgramState {
                     return;
                 }
             };
-            characters.push(CharacterJob { steps, start: start_pose(model, analysis, *spot) });
+            let keep = kept.get(characters.len()).cloned().flatten();
+            characters.push(CharacterProgram { steps, start: start_pose(model, analysis, *spot), keep });
         }
         if characters.iter().all(|c| c.steps.is_empty()) {
             self.notice = Some("no character has a step yet: click an object or the floor, or type a program".into());
             return;
         }
         let another = another && self.can_add_take(analysis, scene);
-        let seed = match self.takes.list.last() {
-            Some(t) if another => t.seed.wrapping_add(1),
+        let seed = match (self.takes.list.last(), self.takes.viewed()) {
+            (Some(t), _) if another => t.seed.wrapping_add(1),
+            (_, Some(t)) if replan => t.seed,
             _ => self.seed,
         };
+        if replan {
+            let n = self.takes.viewing + 1;
+            self.kept = Some(format!(
+                "kept the anchors and neural maps of take {n}; re-planned the routes and motion around the painted regions"
+            ));
+        }
         let avoid = self.mask.for_runner(&analysis.walkable);
         let n = characters.len();
         let (scene, analysis) = (scene.clone(), analysis.clone());
         let id = self.runner.submit(|id| Job { id, scene, analysis, characters, seed, avoid });
         self.takes.start(id, seed, n, another);
-        self.signature = Some(self.signature(&spots));
+        self.ran = Some((self.signature(&spots), self.mask.generation));
         self.timeline.rewind();
         self.timeline.playing = true;
     }

@@ -75,7 +75,7 @@ pub fn build(inp: &OverlayInput) -> Overlay {
     let floor = inp.analysis.floor.height;
     let results = |c: usize| inp.take.and_then(|t| t.characters.get(c)).and_then(|c| c.done()).map(|d| &d.result);
     if inp.toggles.map
-        && let Some(map) = results(inp.selected).and_then(|r| r.map.as_ref())
+        && let Some(map) = results(inp.selected).and_then(|r| Some(&r.plan.map))
     {
         let arrows = map.arrows(floor + MAP_LIFT);
         let (lo, hi) = arrows.iter().fold((f32::INFINITY, 0.0f32), |(lo, hi), a| (lo.min(a.2), hi.max(a.2)));
@@ -99,7 +99,7 @@ pub fn build(inp: &OverlayInput) -> Overlay {
             }
         }
         if inp.toggles.anchors {
-            for (_, a) in &r.anchors {
+            for (_, a) in r.anchors() {
                 let y = surface_under(inp.analysis, a.pose.root, 2.0) + MARK_LIFT;
                 let at = Vec3::new(a.pose.root.x, y, a.pose.root.z);
                 o.ring(at, 0.18, rgba(*color, 1.0));
@@ -110,7 +110,7 @@ pub fn build(inp: &OverlayInput) -> Overlay {
     }
     if inp.toggles.candidates
         && let (Some(r), Some(step)) = (results(inp.selected), inp.step)
-        && let Some((_, a)) = r.anchors.iter().find(|(i, _)| *i == step)
+        && let Some((_, a)) = r.anchors().iter().find(|(i, _)| *i == step)
     {
         candidates(&mut o, inp.analysis, a);
     }

@@ -254,9 +254,15 @@ fn run_section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
     let running = p.takes.in_flight().is_some();
     let can_run = p.runner.can_run();
     let another = p.can_add_take(&analysis, &scene);
+    let replan = p.replans_routes(&analysis, &scene);
     ui.horizontal(|ui| {
         let go = ui.add_enabled(can_run && !running, egui::Button::new(RichText::new("Go").strong()));
-        if go.on_hover_text("Run every character's program (from the seed)").clicked() {
+        let hint = if replan {
+            "Only the painted regions changed: keep the anchors and neural maps, re-plan the routes"
+        } else {
+            "Run every character's program (from the seed)"
+        };
+        if go.on_hover_text(hint).clicked() {
             p.go(&scene, &analysis, false);
         }
         let more = ui.add_enabled(can_run && !running && another, egui::Button::new("Another take"));
@@ -271,6 +277,9 @@ fn run_section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
     });
     if let Some(n) = &p.notice {
         ui.colored_label(ERROR, n.as_str());
+    }
+    if let Some(k) = &p.kept {
+        ui.weak(k.as_str());
     }
     let Some(take) = p.takes.list.last() else { return };
     if let Some(e) = &take.error {

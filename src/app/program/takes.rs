@@ -18,7 +18,7 @@ const DIVERSITY_K: usize = 20;
 pub struct TakeCharacter {
     /// The raw motion as it arrives, before the result.
     pub streamed: Vec<Pose>,
-    pub outcome: Option<Result<Box<CharacterTake>, String>>,
+    pub outcome: Option<Result<std::sync::Arc<CharacterTake>, String>>,
     pub metrics: Option<Box<CharacterMetrics>>,
     pub progress: Option<(Stage, f32)>,
 }

@@ -1,4 +1,5 @@
-//! `sdf_sample`: signed distance and its gradient at a batch of points.
+//! `sdf_sample` on the GPU: signed distance and its gradient at a batch of points; the sample type
+//! and the CPU twin are [`crate::scene::sdf_sample`].
 //!
 //! Value = [`SdfGrid::sample`], gradient = [`SdfGrid::gradient`] (central differences of half a
 //! voxel), on the GPU and in the CPU twin alike. The grid is uploaded once as a [`GpuSdf`], which the
@@ -12,21 +13,9 @@ use crate::gpu::dispatch::{self, WORKGROUP_SIZE};
 use crate::gpu::error::GpuError;
 use crate::gpu::kernels::Kernel;
 use crate::scene::SdfGrid;
+use crate::scene::sdf_sample::SdfSample;
 
 pub(crate) const SHADER: &str = include_str!("../../../shaders/sdf_sample.wgsl");
-
-/// Signed distance (metres, negative inside) and its gradient at one point.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct SdfSample {
-    pub value: f32,
-    pub gradient: [f32; 3],
-}
-
-/// CPU twin: [`SdfGrid::sample`] and [`SdfGrid::gradient`] at every point, in parallel.
-pub fn cpu(grid: &SdfGrid, points: &[Vec3]) -> Vec<SdfSample> {
-    crate::par::map(points, |&p| SdfSample { value: grid.sample(p), gradient: grid.gradient(p).to_array() })
-}
 
 /// The `SdfInfo` uniform of the WGSL (`vec3` + scalar pairs pack into 32 bytes).
 #[repr(C)]
@@ -77,7 +66,7 @@ struct Params {
 const POINT_BYTES: u64 = size_of::<Vec3>() as u64;
 const SAMPLE_BYTES: u64 = size_of::<SdfSample>() as u64;
 
-/// GPU version of [`cpu`], in chunks that fit the device's buffer limits.
+/// GPU version of [`crate::scene::sdf_sample::cpu`], in chunks that fit the device's buffer limits.
 pub async fn gpu(ctx: &GpuContext, sdf: &GpuSdf, points: &[Vec3]) -> Result<Vec<SdfSample>, GpuError> {
     const K: Kernel = Kernel::SdfSample;
     if points.is_empty() {

@@ -4,12 +4,12 @@
 //! joint ([`crate::body::Skeleton::skin_matrices`]). Output: per character every vertex's skinned
 //! position and normal as a [`SkinnedVertex`], character-major, in a buffer that is both a storage
 //! buffer and a VERTEX buffer, so a renderer can draw it without a round trip through the CPU.
-//! The twin is [`crate::body::skin_cpu`], character by character ([`cpu`]).
+//! The twin is [`crate::body::skin_characters`] ([`crate::body::skin_cpu`] character by character).
 
 use bytemuck::{Pod, Zeroable};
-use glam::{Mat4, Vec3};
+use glam::Mat4;
 
-use crate::body::{BodyModel, skin_cpu};
+use crate::body::{BodyModel, SkinnedVertex};
 use crate::gpu::context::GpuContext;
 use crate::gpu::dispatch::{self, WORKGROUP_SIZE};
 use crate::gpu::error::GpuError;
@@ -17,45 +17,17 @@ use crate::gpu::kernels::Kernel;
 
 pub(crate) const SHADER: &str = include_str!("../../../shaders/skinning.wgsl");
 
-/// One skinned vertex, the output's element (24 bytes, no padding).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct SkinnedVertex {
-    pub position: [f32; 3],
-    pub normal: [f32; 3],
-}
-
-impl SkinnedVertex {
-    /// Position at shader location 0, normal at location 1.
-    pub const ATTRIBUTES: [wgpu::VertexAttribute; 2] = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
-
-    /// How to bind [`GpuSkinning::output`] as a vertex buffer.
-    pub fn layout() -> wgpu::VertexBufferLayout<'static> {
-        wgpu::VertexBufferLayout {
-            array_stride: SKINNED_BYTES,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &Self::ATTRIBUTES,
-        }
+/// How to bind [`GpuSkinning::output`] as a vertex buffer: position at shader location 0, normal at 1.
+pub fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {
+    const ATTRIBUTES: [wgpu::VertexAttribute; 2] = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+    wgpu::VertexBufferLayout {
+        array_stride: SKINNED_BYTES,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &ATTRIBUTES,
     }
 }
 
 const SKINNED_BYTES: u64 = size_of::<SkinnedVertex>() as u64;
-
-/// CPU twin: `skins` holds `model.skeleton.len()` matrices per character; the result is
-/// character-major like the GPU output. A trailing partial set of matrices is ignored.
-pub fn cpu(model: &BodyModel, skins: &[Mat4]) -> Vec<SkinnedVertex> {
-    let joints = model.skeleton.len().max(1);
-    skins
-        .chunks_exact(joints)
-        .flat_map(|skin| {
-            let (positions, normals) = skin_cpu(model, skin);
-            positions
-                .into_iter()
-                .zip(normals)
-                .map(|(p, n): (Vec3, Vec3)| SkinnedVertex { position: p.to_array(), normal: n.to_array() })
-        })
-        .collect()
-}
 
 /// The WGSL `RestVertex`.
 #[repr(C)]
@@ -160,7 +132,7 @@ impl GpuSkinning {
     }
 
     /// The skinned meshes: character `c`'s vertices start at byte [`GpuSkinning::character_offset`];
-    /// bind with [`SkinnedVertex::layout`] and draw with the body's indices.
+    /// bind with [`vertex_layout`] and draw with the body's indices.
     pub fn output(&self) -> &wgpu::Buffer {
         &self.output
     }
@@ -239,7 +211,7 @@ impl GpuSkinning {
     }
 }
 
-/// GPU version of [`cpu`] in one call: upload, skin, read back.
+/// GPU version of [`crate::body::skin_characters`] in one call: upload, skin, read back.
 pub async fn gpu(ctx: &GpuContext, model: &BodyModel, skins: &[Mat4]) -> Result<Vec<SkinnedVertex>, GpuError> {
     let joints = model.skeleton.len().max(1);
     let characters = u32::try_from(skins.len() / joints).unwrap_or(u32::MAX);

@@ -7,8 +7,9 @@ import math
 import torch
 from torch import nn
 
+from ..contract import LATENT
+
 HIDDEN = 256
-LATENT = 32
 
 
 def mlp2(dim: int = HIDDEN, dropout: float = 0.0) -> nn.Sequential:

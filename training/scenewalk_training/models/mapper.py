@@ -13,10 +13,11 @@ import math
 import torch
 from torch import nn
 
+from ..contract import BPS_COUNT
 from ..data import MAPPER_BINS, direction_bins, soft_direction_target
 from .common import HIDDEN, LATENT, GaussianHead, kl_divergence, mlp2, reparameterise
 
-BPS_DIM = 10_000
+BPS_DIM = BPS_COUNT
 
 
 class Mapper(nn.Module):

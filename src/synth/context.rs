@@ -1,0 +1,39 @@
+//! What every stage of one program reads: the analysed scene, the body, the networks and the
+//! compute kernels, with the scene SDF uploaded once and the Place Refiner's scene points drawn once.
+
+use glam::Vec3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::networks::Networks;
+use crate::body::BodyModel;
+use crate::gpu::{Compute, PreparedSdf};
+use crate::scene::{Scene, SceneAnalysis};
+
+/// Surface points per square metre of scene the Place Refiner's context is drawn from.
+const CLOUD_DENSITY: f32 = 400.0;
+
+pub struct Context<'a> {
+    pub analysis: &'a SceneAnalysis,
+    pub model: &'a BodyModel,
+    pub networks: &'a Networks,
+    pub compute: &'a Compute,
+    /// The SDF, on the GPU when there is one, for every stage that samples it.
+    pub sdf: PreparedSdf<'a>,
+    /// Scene surface points, seeded by the scene alone so every program sees the same cloud.
+    pub cloud: Vec<Vec3>,
+}
+
+impl<'a> Context<'a> {
+    pub async fn prepare(
+        scene: &Scene,
+        analysis: &'a SceneAnalysis,
+        model: &'a BodyModel,
+        networks: &'a Networks,
+        compute: &'a Compute,
+    ) -> Context<'a> {
+        let sdf = compute.prepare_sdf(&analysis.sdf).await;
+        let cloud = crate::scene::points::surface_points(scene, CLOUD_DENSITY, &mut ChaCha8Rng::seed_from_u64(0));
+        Context { analysis, model, networks, compute, sdf, cloud }
+    }
+}

@@ -1,0 +1,89 @@
+//! The motion stage: a route cut into equal pieces of about [`PIECE_LENGTH`], an intermediate anchor
+//! (a walking pose from the pose CVAE) at each cut, and [`PIECE_FRAMES`] frames per piece from the
+//! transformer CVAE between consecutive anchors along the route.
+
+use glam::Vec3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::networks::{self, Networks, PIECE_FRAMES};
+use super::path;
+use super::steps::StepAction;
+use crate::body::Pose;
+use crate::motion::clip::Action;
+use crate::nn::NnError;
+
+/// Route length per 60-frame piece: about walking speed times two seconds.
+pub const PIECE_LENGTH: f32 = 2.0;
+/// Frames an anchor's pose is held once reached (sit, lie, ... for a second).
+pub const HOLD_FRAMES: usize = 30;
+
+/// Arc-length bounds of the pieces of `route`: as many as make pieces closest to [`PIECE_LENGTH`].
+pub fn pieces(route: &[Vec3]) -> Vec<(f32, f32)> {
+    let n = ((path::length(route) / PIECE_LENGTH).round() as usize).max(1);
+    path::split(route, n)
+}
+
+/// The path samples of one piece: 60 positions at equal arc length with the tangent's heading; the
+/// last piece turns to `end_heading` over its final third.
+pub fn piece_path(route: &[Vec3], s0: f32, s1: f32, end_heading: Option<f32>) -> Vec<(Vec3, f32)> {
+    (1..=PIECE_FRAMES)
+        .map(|k| {
+            let f = k as f32 / PIECE_FRAMES as f32;
+            let (p, d) = path::at_length(route, s0 + (s1 - s0) * f);
+            let mut o = d.x.atan2(d.z);
+            if let Some(h) = end_heading {
+                let w = ((f - 2.0 / 3.0) * 3.0).clamp(0.0, 1.0);
+                let diff = (h - o + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU) - std::f32::consts::PI;
+                o += diff * w;
+            }
+            (p, o)
+        })
+        .collect()
+}
+
+/// An intermediate anchor at arc length `s` of `route`: a walking pose sampled with `seed`, facing
+/// along the route, standing on the floor at `floor`.
+pub fn intermediate_anchor(
+    networks: &Networks,
+    route: &[Vec3],
+    s: f32,
+    floor: f32,
+    seed: u64,
+) -> Result<Pose, NnError> {
+    let z = networks::latent(&mut ChaCha8Rng::seed_from_u64(seed));
+    let p = networks.sample_poses(Action::Walk, &[z])?.remove(0);
+    let (at, dir) = path::at_length(route, s);
+    let mut p = p.with_heading(dir.x.atan2(dir.z));
+    p.root = Vec3::new(at.x, p.root.y + floor, at.z);
+    Ok(p)
+}
+
+/// Stage: one piece, [`PIECE_FRAMES`] frames after `start` that end at `end` along `samples`
+/// ([`piece_path`]), with the latent drawn from `seed`.
+pub fn piece(
+    networks: &Networks,
+    start: &Pose,
+    end: &Pose,
+    samples: &[(Vec3, f32)],
+    seed: u64,
+) -> Result<Vec<Pose>, NnError> {
+    let z = networks::latent(&mut ChaCha8Rng::seed_from_u64(seed));
+    networks.motion(start, end, samples, &z)
+}
+
+/// The label of a piece's arrival frames (its last third, when it ends at the step's anchor).
+pub fn arrival_label(action: StepAction) -> Action {
+    match action {
+        StepAction::Sit => Action::StandToSit,
+        StepAction::Lie => Action::StandToLie,
+        StepAction::Stand | StepAction::WalkTo => Action::WalkToStand,
+        StepAction::Squat => Action::Squat,
+        StepAction::Reach => Action::Reach,
+    }
+}
+
+/// Labels of a piece of `frames` frames: walking, then the arrival at the step when `last`.
+pub fn piece_labels(frames: usize, last: bool, action: StepAction) -> impl Iterator<Item = Action> {
+    (0..frames).map(move |f| if last && f * 3 >= frames * 2 { arrival_label(action) } else { Action::Walk })
+}

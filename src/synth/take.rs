@@ -1,0 +1,383 @@
+//! A take: every character's program in one scene, planned one after the other so that none walks
+//! through another ([`crowd`]: re-plan the routes around the conflicts, then wait), then each one's
+//! contacts and metrics. Everything is told through an event sink as it happens, so a UI can play a
+//! character's motion while the next one is planned; the CLI reads the returned [`Take`].
+
+use std::sync::Arc;
+
+use glam::Vec3;
+
+use super::crowd;
+use super::networks::Networks;
+use super::program::{self, Inputs, Plan, ProgramResult, RunError, Stage};
+use super::steps::Step;
+use crate::body::{BodyModel, Pose};
+use crate::eval::report::{self, BodyMetrics, Measured};
+use crate::gpu::Compute;
+use crate::motion::clip::Action;
+use crate::motion::feet;
+use crate::scene::{Scene, SceneAnalysis};
+
+/// Every n-th frame the motion metrics skin the full mesh for.
+const METRIC_STRIDE: usize = 5;
+/// Seeds of the characters of one take are this far apart, so two identical programs differ.
+const CHARACTER_SEED_STEP: u64 = 7919;
+
+pub struct CharacterProgram {
+    /// Empty: the character stands at its start.
+    pub steps: Vec<Step>,
+    pub start: Pose,
+    /// The anchors and the map of an earlier take of the same program: only the routes, the motion
+    /// and the refinement are made again (the avoided cells changed).
+    pub keep: Option<Plan>,
+}
+
+pub struct TakeInputs<'a> {
+    pub scene: &'a Scene,
+    pub analysis: &'a SceneAnalysis,
+    pub model: &'a BodyModel,
+    pub networks: &'a Networks,
+    pub compute: &'a Compute,
+    pub characters: &'a [CharacterProgram],
+    pub seed: u64,
+    /// Per walkable cell, painted by the user; empty: none.
+    pub avoid: &'a [bool],
+}
+
+/// One character's finished program in a take.
+#[derive(Clone)]
+pub struct CharacterTake {
+    /// Its motions (and step frames, labels) already include `delay`.
+    pub result: ProgramResult,
+    /// Frames it waited at its start for the others to pass.
+    pub delay: usize,
+    pub replans: usize,
+    /// Frames it still comes too close to someone after the re-plans and waits.
+    pub conflicts: usize,
+    /// Left, right foot planted per frame of the raw and of the refined motion (the contact discs).
+    pub contacts_raw: Vec<[bool; 2]>,
+    pub contacts_refined: Vec<[bool; 2]>,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct CharacterMetrics {
+    pub anchors: BodyMetrics,
+    pub raw: BodyMetrics,
+    pub refined: BodyMetrics,
+    pub skating_raw: f32,
+    pub skating_refined: f32,
+    pub reached: usize,
+    pub steps: usize,
+    /// Network joints per frame of the refined motion: APD's input across takes.
+    pub tracks: Vec<Vec<Vec3>>,
+    /// Anchor pose vectors: anchor diversity's input across takes.
+    pub anchor_vectors: Vec<Vec<f32>>,
+}
+
+pub enum TakeEvent {
+    Progress {
+        character: usize,
+        stage: Stage,
+        fraction: f32,
+    },
+    /// The motion made so far (raw), to play before the take is done.
+    Motion {
+        character: usize,
+        poses: Vec<Pose>,
+    },
+    /// A character's finished program, or why it has none.
+    Character {
+        character: usize,
+        outcome: Result<Arc<CharacterTake>, String>,
+    },
+    Metrics {
+        character: usize,
+        metrics: Box<CharacterMetrics>,
+    },
+}
+
+/// What [`run`] returns: per character its take (or why it has none) and its metrics.
+pub struct Take {
+    pub characters: Vec<(Result<Arc<CharacterTake>, String>, Option<CharacterMetrics>)>,
+}
+
+/// Shifts a finished program by `frames` of waiting at its start.
+fn delay(mut r: ProgramResult, frames: usize) -> ProgramResult {
+    if frames == 0 {
+        return r;
+    }
+    r.raw = crowd::delayed(&r.raw, frames);
+    r.refined = crowd::delayed(&r.refined, frames);
+    r.labels = std::iter::repeat_n(Action::Stand, frames).chain(r.labels).collect();
+    for s in &mut r.steps {
+        s.frame = s.frame.map(|f| f + frames);
+    }
+    r
+}
+
+/// One character's program, re-planned around the `placed` ones: the anchors and the map are made
+/// once (or kept), only the routes are planned again.
+async fn plan_around(
+    inp: &TakeInputs<'_>,
+    c: usize,
+    cp: &CharacterProgram,
+    placed: &[Vec<Pose>],
+    emit: &dyn Fn(TakeEvent),
+    cancelled: &dyn Fn() -> bool,
+) -> Result<(ProgramResult, usize), RunError> {
+    let seed = inp.seed.wrapping_add(c as u64 * CHARACTER_SEED_STEP);
+    let mut avoid = inp.avoid.to_vec();
+    fn inputs<'a>(inp: &TakeInputs<'a>, cp: &'a CharacterProgram, seed: u64, avoid: &'a [bool]) -> Inputs<'a> {
+        Inputs {
+            scene: inp.scene,
+            analysis: inp.analysis,
+            model: inp.model,
+            networks: inp.networks,
+            compute: inp.compute,
+            steps: &cp.steps,
+            start: cp.start.clone(),
+            seed,
+            avoid,
+        }
+    }
+    let progress =
+        |p: program::Progress| emit(TakeEvent::Progress { character: c, stage: p.stage, fraction: p.fraction });
+    let on_motion = |m: &[Pose]| emit(TakeEvent::Motion { character: c, poses: m.to_vec() });
+    let mut best = match &cp.keep {
+        Some(plan) => {
+            program::replan_routes(&inputs(inp, cp, seed, &avoid), plan.clone(), true, progress, cancelled, on_motion)
+                .await?
+        }
+        None => program::run(&inputs(inp, cp, seed, &avoid), progress, cancelled, on_motion).await?,
+    };
+    let mut replans = 0;
+    for _ in 0..crowd::REPLANS {
+        let clashes = crowd::conflicts(&best.refined, placed);
+        if clashes.is_empty() {
+            break;
+        }
+        let positions: Vec<Vec3> = clashes.iter().map(|(_, p)| *p).collect();
+        avoid = crowd::avoid_around(&inp.analysis.walkable, &avoid, &positions);
+        replans += 1;
+        let plan = best.plan.clone();
+        let result = match program::replan_routes(
+            &inputs(inp, cp, seed, &avoid),
+            plan,
+            best.kept_plan,
+            progress,
+            cancelled,
+            on_motion,
+        )
+        .await
+        {
+            Ok(r) => r,
+            Err(RunError::Cancelled) => return Err(RunError::Cancelled),
+            // A re-plan that fails keeps the plan before it.
+            Err(_) => break,
+        };
+        // Re-planning around someone must not cost a step the first plan reached.
+        if result.reached() < best.reached() {
+            break;
+        }
+        best = result;
+    }
+    Ok((best, replans))
+}
+
+/// Runs the take (see the module docs). `cancelled` is polled between units of work; a cancelled
+/// take returns [`RunError::Cancelled`], a character that fails is reported and the others go on.
+pub async fn run(
+    inp: &TakeInputs<'_>,
+    emit: &dyn Fn(TakeEvent),
+    cancelled: &dyn Fn() -> bool,
+) -> Result<Take, RunError> {
+    // The motions of the characters planned so far, as they will play: obstacles in time.
+    let mut placed: Vec<Vec<Pose>> = Vec::new();
+    let mut characters = Vec::new();
+    for (c, cp) in inp.characters.iter().enumerate() {
+        // On the web: let the page draw the last character's take before the next one starts.
+        crate::par::yield_now().await;
+        let fail = |why: String, placed: &mut Vec<Vec<Pose>>, characters: &mut Vec<_>| {
+            placed.push(vec![cp.start.clone()]);
+            emit(TakeEvent::Character { character: c, outcome: Err(why.clone()) });
+            characters.push((Err(why), None));
+        };
+        if cp.steps.is_empty() {
+            fail("no steps: it stands at its start".into(), &mut placed, &mut characters);
+            continue;
+        }
+        let (result, replans) = match plan_around(inp, c, cp, &placed, emit, cancelled).await {
+            Ok(r) => r,
+            Err(RunError::Cancelled) => return Err(RunError::Cancelled),
+            Err(e) => {
+                fail(e.to_string(), &mut placed, &mut characters);
+                continue;
+            }
+        };
+        // Still in someone's way: wait at the start, a second more per try.
+        let mut wait = 0;
+        while wait < crowd::MAX_WAITS * crowd::WAIT_FRAMES
+            && !crowd::conflicts(&crowd::delayed(&result.refined, wait), &placed).is_empty()
+        {
+            wait += crowd::WAIT_FRAMES;
+        }
+        let result = delay(result, wait);
+        let conflicts = crowd::conflicts(&result.refined, &placed).len();
+        placed.push(result.refined.clone());
+        let floor = inp.analysis.floor.height;
+        let take = Arc::new(CharacterTake {
+            contacts_raw: feet::on_floor(&inp.model.skeleton, &result.raw, floor).contacts(),
+            contacts_refined: feet::on_floor(&inp.model.skeleton, &result.refined, floor).contacts(),
+            result,
+            delay: wait,
+            replans,
+            conflicts,
+        });
+        // The take plays first; its metrics (the full mesh skinned at every 5th frame) follow.
+        emit(TakeEvent::Character { character: c, outcome: Ok(take.clone()) });
+        crate::par::yield_now().await;
+        let metrics = character_metrics(inp.model, inp.analysis, &measured(&take.result));
+        emit(TakeEvent::Metrics { character: c, metrics: Box::new(metrics.clone()) });
+        characters.push((Ok(take), Some(metrics)));
+        if cancelled() {
+            return Err(RunError::Cancelled);
+        }
+    }
+    Ok(Take { characters })
+}
+
+/// A program's result as the figures read it.
+pub fn measured(r: &ProgramResult) -> Measured<'_> {
+    Measured {
+        anchors: r.anchors().iter().map(|(_, a)| a.pose.clone()).collect(),
+        raw: &r.raw,
+        refined: &r.refined,
+        steps: r.steps.len(),
+        reached: r.reached(),
+        timings: &r.timings,
+    }
+}
+
+/// The paper's metrics of one character's take (DESIGN.md, "Metrics").
+pub fn character_metrics(model: &BodyModel, analysis: &SceneAnalysis, m: &Measured) -> CharacterMetrics {
+    CharacterMetrics {
+        anchors: report::body_metrics(model, analysis, &m.anchors, 1),
+        raw: report::body_metrics(model, analysis, m.raw, METRIC_STRIDE),
+        refined: report::body_metrics(model, analysis, m.refined, METRIC_STRIDE),
+        skating_raw: report::foot_skating(model, analysis, m.raw),
+        skating_refined: report::foot_skating(model, analysis, m.refined),
+        reached: m.reached,
+        steps: m.steps,
+        tracks: report::joint_tracks(model, m.refined),
+        anchor_vectors: m.anchors.iter().map(report::pose_vector).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::{Mutex, OnceLock};
+
+    use super::*;
+    use crate::nn::Backend;
+    use crate::scene::{AnalysisOptions, procedural};
+    use crate::synth::steps;
+
+    /// The default scene, its analysis and the networks, made once for the tests of this module.
+    fn fixture() -> &'static (Scene, SceneAnalysis, Networks) {
+        static F: OnceLock<(Scene, SceneAnalysis, Networks)> = OnceLock::new();
+        F.get_or_init(|| {
+            let scene = procedural::default_scene();
+            let analysis =
+                crate::scene::analyse(Arc::new(scene.clone()), AnalysisOptions::default(), |_| {}, || false).unwrap();
+            let networks = Networks::load(Backend::Tract).expect("models/ holds the trained networks");
+            (scene, analysis, networks)
+        })
+    }
+
+    fn programs(texts: &[&str], analysis: &SceneAnalysis, centre: Vec3) -> Vec<CharacterProgram> {
+        let spots = analysis.walkable.start_spots(centre, &vec![None; texts.len()]);
+        texts
+            .iter()
+            .zip(&spots)
+            .map(|(p, spot)| CharacterProgram {
+                steps: steps::resolve(&steps::parse(p).unwrap(), analysis).unwrap(),
+                start: program::standing_start(BodyModel::canonical(), analysis, *spot, 0.0).unwrap(),
+                keep: None,
+            })
+            .collect()
+    }
+
+    fn inputs<'a>(
+        f: &'a (Scene, SceneAnalysis, Networks),
+        compute: &'a Compute,
+        characters: &'a [CharacterProgram],
+        avoid: &'a [bool],
+    ) -> TakeInputs<'a> {
+        let (scene, analysis, networks) = f;
+        TakeInputs { scene, analysis, model: BodyModel::canonical(), networks, compute, characters, seed: 4, avoid }
+    }
+
+    /// Three characters with programs in one take: each reaches its steps, none ends up walking
+    /// through another (the re-plans and waits leave no conflicting frame), events come per character.
+    #[test]
+    fn three_characters_run_in_one_take_without_meeting() {
+        let f = fixture();
+        // No character's goal is beside another's (a body standing at table_1 may stand where chair_1's
+        // sitter must pass, and one that stays cannot be waited out).
+        let texts = ["sit@sofa_1; stand@shelf_1", "lie@bed_1; sit@chair_1", "stand@desk_1; sit@armchair_1"];
+        let characters = programs(&texts, &f.1, f.0.bounds().center());
+        let compute = Compute::cpu_only();
+        let events = Mutex::new(Vec::new());
+        let take = pollster::block_on(run(
+            &inputs(f, &compute, &characters, &[]),
+            &|e| events.lock().unwrap().push(e),
+            &|| false,
+        ))
+        .expect("the take runs");
+        assert_eq!(take.characters.len(), 3);
+        for (outcome, metrics) in &take.characters {
+            let t = outcome.as_ref().unwrap_or_else(|e| panic!("a character failed: {e}"));
+            assert!(t.result.steps.iter().all(|s| s.reached), "{:?}", t.result.steps);
+            assert_eq!(t.conflicts, 0, "frames too close to another character");
+            assert_eq!(t.contacts_refined.len(), t.result.refined.len());
+            assert!(metrics.as_ref().is_some_and(|m| m.reached == t.result.steps.len()));
+        }
+        let events = events.into_inner().unwrap();
+        assert_eq!(events.iter().filter(|e| matches!(e, TakeEvent::Character { outcome: Ok(_), .. })).count(), 3);
+        assert_eq!(events.iter().filter(|e| matches!(e, TakeEvent::Metrics { .. })).count(), 3);
+    }
+
+    /// A take that keeps an earlier plan (what the app does when the user paints a region to avoid)
+    /// has the same anchors and map, and its routes go around the painted cells.
+    #[test]
+    fn keeping_the_plan_replans_only_the_routes() {
+        let f = fixture();
+        let compute = Compute::cpu_only();
+        let mut characters = programs(&["sit@sofa_1; lie@bed_1"], &f.1, f.0.bounds().center());
+        let first = pollster::block_on(run(&inputs(f, &compute, &characters, &[]), &|_| {}, &|| false)).unwrap();
+        let first = first.characters[0].0.as_ref().unwrap().clone();
+        // Paint over the middle of the first route.
+        let grid = &f.1.walkable;
+        let route = &first.result.routes[0];
+        let mid = crate::synth::path::at_length(route, crate::synth::path::length(route) * 0.5).0;
+        let avoid = crowd::avoid_around(grid, &[], &[mid]);
+        characters[0].keep = Some(first.result.plan.clone());
+        let again = pollster::block_on(run(&inputs(f, &compute, &characters, &avoid), &|_| {}, &|| false)).unwrap();
+        let again = again.characters[0].0.as_ref().unwrap();
+        assert!(again.result.kept_plan);
+        let roots = |t: &CharacterTake| {
+            t.result.anchors().iter().map(|(i, a)| (*i, a.pose.root, a.pose.rotations.clone())).collect::<Vec<_>>()
+        };
+        assert_eq!(roots(again), roots(&first), "the anchors were kept");
+        assert_eq!(again.result.plan.map.probs, first.result.plan.map.probs, "the map was kept");
+        assert!(again.result.timings.iter().all(|(s, _)| *s != Stage::Anchors.name()), "{:?}", again.result.timings);
+        let crosses = |r: &[Vec3]| {
+            (0..=100).any(|k| {
+                let p = crate::synth::path::at_length(r, crate::synth::path::length(r) * k as f32 / 100.0).0;
+                grid.cell_of(p).is_some_and(|(i, j)| avoid[grid.index(i, j)])
+            })
+        };
+        assert!(crosses(route), "the painted region lies on the first route");
+        assert!(!crosses(&again.result.routes[0]), "the new route goes around it");
+    }
+}
