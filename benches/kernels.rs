@@ -119,7 +119,7 @@ fn kernels(c: &mut Criterion) {
     group.sample_size(10).throughput(Throughput::Elements(candidates.len() as u64 * 1500));
     if let (Some(ctx), Some(sdf)) = (&ctx, &gpu_sdf) {
         group.bench_function("gpu", |b| {
-            b.iter(|| block_on(pose_scoring::gpu(ctx, sdf, &sets, &candidates)).expect("pose_scoring"))
+            b.iter(|| block_on(pose_scoring::gpu(ctx, sdf, &sets, &candidates)).expect("pose_scoring"));
         });
     }
     group.bench_function("cpu_twin", |b| b.iter(|| body::pose_scoring::cpu(&grid, &sets, &candidates)));

@@ -2,17 +2,18 @@
 # THE test command: installs what is missing, then runs every test of the project.
 #
 #   1. scripts/install-deps.sh     apt packages, wasm32 target, wasm-bindgen-cli, npm ci, Python deps
-#   2. cargo test                  all Rust tests (dev profile, target/), on lavapipe: WGPU_BACKEND=vulkan
-#   3. web/build.sh                the wasm site (release, its own target dir target/wasm)
-#   4. node --test web/tests/      headless Chromium: WebGL2 app run + WebGPU kernel self-test
-#   5. pytest training/            when training/ exists
+#   2. scripts/check.sh            fmt --check, clippy -D warnings (native and wasm32), ruff on training/
+#   3. cargo test                  all Rust tests (dev profile, target/), on lavapipe: WGPU_BACKEND=vulkan
+#   4. web/build.sh                the wasm site (release, its own target dir target/wasm)
+#   5. node --test web/tests/      headless Chromium: WebGL2 app run + WebGPU kernel self-test
+#   6. pytest training/            when training/ exists
 #
 # Nothing is built twice: no native release build here, and the wasm build's own target dir keeps its
 # RUSTFLAGS from invalidating the native cache. A step that fails does not stop the steps that do not
 # depend on it; the exit status is non-zero if any step failed. The last line is the summary.
 #
 # Environment: CI=true (set by CI systems): cargo --locked, no colours. SCENEWALK_SKIP="web pytest"
-# (space-separated step names: cargo web browser pytest) skips steps and says so in the summary.
+# (space-separated step names: check cargo web browser pytest) skips steps and says so in the summary.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -94,6 +95,7 @@ if [ -z "${DISPLAY:-}" ] && [ -z "${WAYLAND_DISPLAY:-}" ] && command -v Xvfb >/d
   export DISPLAY=":$n"
 fi
 
+run_step check scripts/check.sh || true
 run_step cargo cargo test --no-fail-fast "${cargo_flags[@]}" || true
 
 web_ok=0

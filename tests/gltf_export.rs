@@ -86,7 +86,7 @@ fn broken_meshes_are_refused_with_a_reason() {
     scene.objects[0].meshes[0].indices.extend([0, 1]);
     match to_glb(&scene) {
         Err(SceneError::Export { reason }) => {
-            assert!(reason.contains("floor") && reason.contains("out of range"), "{reason}")
+            assert!(reason.contains("floor") && reason.contains("out of range"), "{reason}");
         }
         other => panic!("expected an export error, got {:?}", other.map(|b| b.len())),
     }

@@ -35,7 +35,9 @@ fn a_three_step_program_reaches_every_anchor_deterministically() {
     let json = dir.join("result.json");
     let out = scenewalk(&["generate", "--program", PROGRAM, "--seed", "3", "--out", json.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let take: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(take["characters"].as_array().map(Vec::len), Some(1), "{take}");
+    let v = &take["characters"][0];
     let steps = v["steps"].as_array().unwrap();
     assert_eq!(steps.len(), 3);
     for s in steps {
@@ -56,6 +58,35 @@ fn a_three_step_program_reaches_every_anchor_deterministically() {
         std::fs::read(p).unwrap()
     };
     assert_eq!(bvh("a.bvh"), bvh("b.bvh"), "same seed, same motion");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `P1 | P2` is a take of two characters: both run, the JSON reports both, `--out x.bvh` writes one
+/// file per character.
+#[test]
+fn a_two_character_take_runs_from_the_cli_and_reports_both() {
+    if !models_present() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("scenewalk-pipeline-two-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("take.json");
+    let program = "sit@sofa_1 | lie@bed_1; sit@chair_5";
+    let out = scenewalk(&["generate", "--program", program, "--seed", "2", "--out", json.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let take: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let characters = take["characters"].as_array().expect("a characters list");
+    assert_eq!(characters.len(), 2, "{take}");
+    for (c, want) in characters.iter().zip(["sit@sofa_1", "lie@bed_1; sit@chair_5"]) {
+        assert_eq!(c["program"], want);
+        let steps = c["steps"].as_array().unwrap();
+        assert!(steps.iter().all(|s| s["reached"] == true), "{c}");
+        assert_eq!(c["conflicting_frames"], 0, "{c}");
+    }
+    let bvh = dir.join("take.bvh");
+    let out = scenewalk(&["generate", "--program", program, "--seed", "2", "--out", bvh.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(dir.join("take_1.bvh").is_file() && dir.join("take_2.bvh").is_file());
     std::fs::remove_dir_all(&dir).ok();
 }
 

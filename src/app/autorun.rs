@@ -8,7 +8,7 @@ use serde::Serialize;
 use web_time::Instant;
 
 use super::SceneWalkApp;
-use super::program::runner::NetworksState;
+use super::director::runner::NetworksState;
 
 pub struct Autorun {
     pub program: String,
@@ -89,21 +89,21 @@ pub fn step(app: &mut SceneWalkApp) {
             let on_file = matches!(app.source, super::loader::SceneSource::File { .. });
             if app.loading.is_some()
                 || run.on_file != on_file
-                || matches!(app.program.runner.networks, NetworksState::Loading)
+                || matches!(app.director.runner.networks, NetworksState::Loading)
             {
                 return;
             }
             for (k, text) in crate::synth::steps::characters(&run.program).into_iter().enumerate() {
-                if k >= app.program.cast.members.len() && app.program.cast.add().is_none() {
+                if k >= app.director.cast.members.len() && app.director.cast.add().is_none() {
                     break;
                 }
-                let member = &mut app.program.cast.members[k];
+                let member = &mut app.director.cast.members[k];
                 member.program.text = text.to_owned();
                 member.program.text_edited();
             }
-            app.program.seed = run.seed;
-            app.program.go(&app.scene, &analysis, false);
-            match (&app.program.notice, app.program.takes.in_flight()) {
+            app.director.seed = run.seed;
+            app.director.go(&app.scene, &analysis, false);
+            match (&app.director.notice, app.director.takes.in_flight()) {
                 (None, Some(take)) => {
                     run.state = State::Running { job: take.job, since: Instant::now(), times: Times::default() }
                 }
@@ -117,9 +117,9 @@ pub fn step(app: &mut SceneWalkApp) {
             }
         }
         State::Running { job, since, times } => {
-            let Some(take) = app.program.takes.list.iter().find(|t| t.job == *job) else { return };
+            let Some(take) = app.director.takes.list.iter().find(|t| t.job == *job) else { return };
             let now = since.elapsed().as_secs_f64();
-            if times.networks_s.is_none() && matches!(app.program.runner.networks, NetworksState::Ready(_)) {
+            if times.networks_s.is_none() && matches!(app.director.runner.networks, NetworksState::Ready(_)) {
                 times.networks_s = Some(now);
             }
             if times.first_motion_s.is_none() && take.frames(false) > 1 {
@@ -140,10 +140,10 @@ pub fn step(app: &mut SceneWalkApp) {
 fn report(app: &SceneWalkApp, error: Option<String>, times: Times) -> String {
     let run = app.autorun.as_ref().expect("called while an autorun is set");
     let characters = app
-        .program
+        .director
         .takes
         .in_flight()
-        .or(app.program.takes.list.last())
+        .or(app.director.takes.list.last())
         .map(|take| {
             take.characters
                 .iter()
@@ -169,7 +169,7 @@ fn report(app: &SceneWalkApp, error: Option<String>, times: Times) -> String {
                 .collect()
         })
         .unwrap_or_default();
-    let networks = format!("{:?}", app.program.runner.networks);
+    let networks = format!("{:?}", app.director.runner.networks);
     let r =
         Report { program: &run.program, seed: run.seed, scene: &app.scene.name, networks, error, times, characters };
     serde_json::to_string(&r).unwrap_or_else(|e| format!("{{\"error\": \"report: {e}\"}}"))

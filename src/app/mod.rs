@@ -4,13 +4,18 @@
 mod autorun;
 mod clip_browser;
 mod clip_library;
+mod director;
 mod loader;
 mod motion_file;
+#[cfg(not(target_arch = "wasm32"))]
+mod native;
 mod network_samples;
 mod panels;
 mod playback;
-mod program;
 mod viewport;
+
+#[cfg(not(target_arch = "wasm32"))]
+pub use native::run_native;
 
 use std::sync::Arc;
 
@@ -22,9 +27,9 @@ use crate::{
     scene::{AnalysisOptions, Scene, SceneAnalysis, procedural::Layout, units::FrameFix},
 };
 use clip_library::ClipLibrary;
+use director::ProgramState;
 use loader::{LoadTask, SceneSource};
 use playback::Playback;
-use program::ProgramState;
 
 /// MSAA samples of the 3D viewport.
 const VIEWPORT_MSAA: u32 = 4;
@@ -60,7 +65,7 @@ pub struct SceneWalkApp {
     clip_filter: String,
     show_contacts: bool,
     /// The characters' action programs, their takes and overlays.
-    program: ProgramState,
+    director: ProgramState,
     show_program: bool,
     /// The clip browser's pose and motion samples from the networks.
     samples: network_samples::NetworkSamples,
@@ -109,7 +114,7 @@ impl SceneWalkApp {
             show_clips: false,
             clip_filter: String::new(),
             show_contacts: true,
-            program: ProgramState::new(cc.egui_ctx.clone(), compute_gpu(cc)),
+            director: ProgramState::new(cc.egui_ctx.clone(), compute_gpu(cc)),
             show_program: true,
             samples: Default::default(),
             autorun: None,
@@ -158,7 +163,7 @@ impl SceneWalkApp {
                 if new_file {
                     self.camera = OrbitCamera::framing(self.scene.bounds());
                 }
-                self.program.scene_changed();
+                self.director.scene_changed();
                 let spot = self.character_spot();
                 if let Some(p) = &mut self.playback {
                     p.place(spot);
@@ -200,15 +205,15 @@ impl SceneWalkApp {
         let Some(analysis) = self.analysis.clone() else { return Vec::new() };
         // The gallery stands around the first character's (cached) spot: searching the walkable grid
         // every frame would cost more than drawing.
-        if self.program.takes.viewed().is_none()
+        if self.director.takes.viewed().is_none()
             && self.samples.gallery.is_some()
-            && let Some(&spot) = self.program.spots(&analysis, &self.scene).first()
+            && let Some(&spot) = self.director.spots(&analysis, &self.scene).first()
             && let Some(gallery) = self.samples.gallery_characters(spot)
         {
             return gallery;
         }
-        let mut cast = self.program.characters(&analysis, &self.scene, self.show_contacts);
-        if self.program.takes.viewed().is_none()
+        let mut cast = self.director.characters(&analysis, &self.scene, self.show_contacts);
+        if self.director.takes.viewed().is_none()
             && let (Some(first), Some(p)) = (cast.first_mut(), &self.playback)
             && let Some(pose) = p.pose()
         {
@@ -265,7 +270,7 @@ impl eframe::App for SceneWalkApp {
                 ctx.request_repaint();
             }
         }
-        if self.program.update(dt / 1000.0) {
+        if self.director.update(dt / 1000.0) {
             ctx.request_repaint();
         }
         autorun::step(self);
@@ -277,10 +282,10 @@ impl eframe::App for SceneWalkApp {
         panels::status_bar(self, ui);
         panels::side_panel(self, ui);
         clip_browser::panel(self, ui);
-        program::panel::panel(self, ui);
+        director::panel::panel(self, ui);
         egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| viewport::show(self, ui));
-        program::pick_menu::show(self, &ctx);
-        program::metrics_panel::window(self, &ctx);
+        director::pick_menu::show(self, &ctx);
+        director::metrics_panel::window(self, &ctx);
         if self.loading.is_some() {
             ctx.request_repaint();
         }

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use glam::Vec3;
 
 use super::SceneWalkApp;
-use super::program::work::{SampleRequest, Samples};
+use super::director::work::{SampleRequest, Samples};
 use crate::body::{BodyModel, Pose};
 use crate::motion::clip::{Action, Clip, ClipMeta};
 use crate::motion::feet;
@@ -150,12 +150,12 @@ fn motion_clip(mut poses: Vec<Pose>, end_action: Action, distance: f32, turn: f3
 
 /// The "Network samples" section of the clip browser.
 pub fn section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
-    for answer in std::mem::take(&mut app.program.samples) {
+    for answer in std::mem::take(&mut app.director.samples) {
         if let Some(clip) = app.samples.receive(answer) {
             app.play(clip);
         }
     }
-    let ready = app.program.runner.can_run();
+    let ready = app.director.runner.can_run();
     let s = &mut app.samples;
     let (mut poses, mut motion) = (false, false);
     egui::CollapsingHeader::new("Network samples").default_open(true).show(ui, |ui| {
@@ -211,7 +211,7 @@ pub fn section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
                 ui.label("sampling…");
             });
         } else if !ready {
-            ui.weak(format!("networks: {}", networks_note(&app.program.runner.networks)));
+            ui.weak(format!("networks: {}", networks_note(&app.director.runner.networks)));
         }
         if let Some(e) = &s.error {
             ui.colored_label(egui::Color32::from_rgb(200, 40, 40), e.as_str());
@@ -220,7 +220,7 @@ pub fn section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
     if poses {
         let request = app.samples.request_poses();
         app.samples.seed += 1;
-        app.program.runner.sample(request);
+        app.director.runner.sample(request);
     }
     if motion {
         // The motion walks off where the room is open from the character's spot.
@@ -228,12 +228,12 @@ pub fn section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
         let heading = app.analysis.as_ref().map_or(0.0, |a| a.walkable.clear_heading(spot, app.samples.distance));
         let request = app.samples.request_motion(heading);
         app.samples.motion_seed += 1;
-        app.program.runner.sample(request);
+        app.director.runner.sample(request);
     }
 }
 
-fn networks_note(state: &super::program::runner::NetworksState) -> String {
-    use super::program::runner::NetworksState;
+fn networks_note(state: &super::director::runner::NetworksState) -> String {
+    use super::director::runner::NetworksState;
     match state {
         NetworksState::Loading => "loading…".into(),
         NetworksState::OnFirstUse => "load on first use".into(),

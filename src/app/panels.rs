@@ -90,7 +90,7 @@ pub fn menu_bar(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
                 ui.checkbox(&mut app.show_grid, "Floor grid");
                 ui.checkbox(&mut app.show_clips, "Clip browser");
                 ui.checkbox(&mut app.show_program, "Program panel");
-                ui.checkbox(&mut app.program.show_metrics, "Metrics");
+                ui.checkbox(&mut app.director.show_metrics, "Metrics");
             });
             ui.separator();
             ui.toggle_value(&mut app.show_clips, "Clips").on_hover_text("Browse and play motion clips");

@@ -5,7 +5,7 @@ use egui::{Sense, Vec2};
 use glam::{Vec2 as GVec2, Vec3};
 
 use super::SceneWalkApp;
-use super::program::pick_menu::{self, PendingPick, Picked};
+use super::director::pick_menu::{self, PendingPick, Picked};
 use crate::render::{FrameParams, OrbitCamera, Overlay, viewport::ViewportCallback};
 
 pub fn show(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
@@ -24,7 +24,7 @@ pub fn show(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
 
     // Left drag orbits (paints in paint mode), right or middle drag (or shift + left) pans, the wheel zooms.
     let shift = ui.input(|i| i.modifiers.shift);
-    let painting = app.show_program && app.program.painting && app.analysis.is_some();
+    let painting = app.show_program && app.director.painting && app.analysis.is_some();
     let delta = response.drag_delta();
     let primary = response.dragged_by(egui::PointerButton::Primary) || (painting && response.clicked());
     if primary && painting && !shift {
@@ -33,7 +33,7 @@ pub fn show(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
             if let Some(Picked::Floor(p)) = floor_point(app, hit, ray)
                 && let Some(a) = app.analysis.clone()
             {
-                app.program.paint(&a, p);
+                app.director.paint(&a, p);
             }
         }
     } else if response.dragged_by(egui::PointerButton::Primary) && !shift {
@@ -55,7 +55,7 @@ pub fn show(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
     app.hovered = response.hover_pos().and_then(|p| pick(app, p));
     if response.double_clicked() {
         app.camera = OrbitCamera::framing(app.scene.bounds());
-        app.program.pick = None;
+        app.director.pick = None;
     } else if response.clicked() && !painting {
         let pos = response.interact_pointer_pos();
         app.selected = pos.and_then(|p| pick(app, p));
@@ -69,7 +69,7 @@ pub fn show(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
             if let Some(Picked::Floor(_)) = target {
                 app.selected = None;
             }
-            app.program.pick = target.map(|target| PendingPick { pos, target });
+            app.director.pick = target.map(|target| PendingPick { pos, target });
         }
     }
     if ui.input(|i| i.key_pressed(egui::Key::F)) && !ui.ctx().egui_wants_keyboard_input() {
@@ -85,7 +85,7 @@ pub fn show(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
     let overlay = match (&app.analysis, app.show_program) {
         (Some(a), true) => {
             let a = a.clone();
-            app.program.overlay(&a, &app.scene)
+            app.director.overlay(&a, &app.scene)
         }
         _ => empty_overlay(),
     };
@@ -124,14 +124,14 @@ fn brush_outline(app: &SceneWalkApp, ui: &egui::Ui, rect: egui::Rect, c: Vec3) {
         let q = vp.project_point3(p);
         rect.min + egui::vec2((q.x * 0.5 + 0.5) * rect.width(), (0.5 - q.y * 0.5) * rect.height())
     };
-    let r = app.program.brush;
+    let r = app.director.brush;
     let points: Vec<egui::Pos2> = (0..=32)
         .map(|k| {
             let a = k as f32 / 32.0 * std::f32::consts::TAU;
             screen(c + Vec3::new(a.cos() * r, 0.0, a.sin() * r))
         })
         .collect();
-    let color = if app.program.erasing { egui::Color32::WHITE } else { egui::Color32::from_rgb(220, 30, 30) };
+    let color = if app.director.erasing { egui::Color32::WHITE } else { egui::Color32::from_rgb(220, 30, 30) };
     ui.painter().add(egui::Shape::line(points, egui::Stroke::new(1.5, color)));
 }
 

@@ -45,7 +45,7 @@ pub(crate) fn read_glb(bytes: &[u8]) -> Result<(Skeleton, RestMesh), BodyError> 
     let blob = gltf.blob.as_deref();
     let (mesh, skin) = gltf.nodes().find_map(|n| Some((n.mesh()?, n.skin()?))).ok_or(BodyError::NoSkinnedMesh)?;
 
-    let joints: Vec<gltf::Node> = skin.joints().collect();
+    let joints: Vec<gltf::Node<'_>> = skin.joints().collect();
     if joints.len() != JOINT_COUNT {
         return Err(BodyError::JointCount { found: joints.len(), expected: JOINT_COUNT });
     }
@@ -102,7 +102,7 @@ pub(crate) fn read_glb(bytes: &[u8]) -> Result<(Skeleton, RestMesh), BodyError> 
 }
 
 /// The GLB's own binary chunk; a body does not reference external buffers.
-fn bin_only<'s>(buffer: gltf::Buffer, blob: Option<&'s [u8]>) -> Option<&'s [u8]> {
+fn bin_only<'s>(buffer: gltf::Buffer<'_>, blob: Option<&'s [u8]>) -> Option<&'s [u8]> {
     match buffer.source() {
         gltf::buffer::Source::Bin => blob,
         gltf::buffer::Source::Uri(_) => None,
@@ -110,7 +110,7 @@ fn bin_only<'s>(buffer: gltf::Buffer, blob: Option<&'s [u8]>) -> Option<&'s [u8]
 }
 
 /// Each joint's parent node must be the canonical parent joint (the root: no parent at all).
-fn check_parents(gltf: &gltf::Gltf, joints: &[gltf::Node]) -> Result<(), BodyError> {
+fn check_parents(gltf: &gltf::Gltf, joints: &[gltf::Node<'_>]) -> Result<(), BodyError> {
     let mut parent_of = vec![None; gltf.nodes().len()];
     for node in gltf.nodes() {
         for child in node.children() {
@@ -149,7 +149,7 @@ fn end_site(node: Option<&NodeJson>, joint: &'static str) -> Result<Option<Vec3>
     }
 }
 
-fn read_mesh(mesh: &gltf::Mesh, blob: Option<&[u8]>) -> Result<RestMesh, BodyError> {
+fn read_mesh(mesh: &gltf::Mesh<'_>, blob: Option<&[u8]>) -> Result<RestMesh, BodyError> {
     let count = mesh.primitives().len();
     let (Some(primitive), 1) = (mesh.primitives().next(), count) else {
         return Err(BodyError::Topology(format!("{count} primitives, expected one")));

@@ -172,11 +172,7 @@ fn clip_of(result: &ProgramResult, name: &str) -> crate::motion::clip::Clip {
     }
 }
 
-fn character_json(
-    analysis: &SceneAnalysis,
-    text: &str,
-    outcome: &Result<Arc<CharacterTake>, String>,
-) -> serde_json::Value {
+fn character_json(analysis: &SceneAnalysis, text: &str, outcome: &take::Outcome) -> serde_json::Value {
     let model = BodyModel::canonical();
     let t = match outcome {
         Ok(t) => t,

@@ -183,7 +183,7 @@ pub fn main() -> anyhow::Result<()> {
     .init();
     let cli = Cli::parse();
     match cli.command.unwrap_or(Command::App { program: None, seed: 0, scene: None }) {
-        Command::App { program, seed, scene } => run_app(program.map(|p| (p, seed)), scene),
+        Command::App { program, seed, scene } => crate::app::run_native(program.map(|p| (p, seed)), scene),
         Command::Scene { command: SceneCommand::Export { seed, layout, out } } => {
             let scene = scene::procedural::generate(&RoomSpec { layout: layout.into(), seed });
             let bytes = scene::export::to_glb(&scene)?;
@@ -227,7 +227,7 @@ pub fn main() -> anyhow::Result<()> {
     }
 }
 
-fn print_summary(r: &scene::analysis::AnalysisReport) {
+fn print_summary(r: &scene::analysis::AnalysisReport<'_>) {
     println!("scene {}: {} triangles", r.scene, r.triangles);
     println!("frame: {}", r.frame.reason);
     println!("floor: {:.3} m ({:?}), walkable {:.1}%", r.floor.height, r.floor.source, r.walkable_fraction * 100.0);
@@ -272,30 +272,4 @@ fn render_png(scene: &Scene, out: &std::path::Path, size: [u32; 2]) -> anyhow::R
     image::save_buffer(out, &pixels, size[0], size[1], image::ColorType::Rgba8)?;
     println!("wrote {} on {}", out.display(), ctx.describe());
     Ok(())
-}
-
-fn run_app(autorun: Option<(String, u64)>, scene: Option<PathBuf>) -> anyhow::Result<()> {
-    let options = eframe::NativeOptions {
-        viewport: egui::ViewportBuilder::default()
-            .with_title("scenewalk")
-            .with_inner_size([1400.0, 900.0])
-            .with_drag_and_drop(true),
-        renderer: eframe::Renderer::Wgpu,
-        ..Default::default()
-    };
-    let start = move |cc: &eframe::CreationContext<'_>| -> Result<Box<dyn eframe::App>, _> {
-        let mut app = crate::app::SceneWalkApp::new(cc);
-        if let Some((program, seed)) = autorun {
-            app.set_autorun(program, seed, scene.is_some());
-        }
-        if let Some(path) = &scene {
-            let name =
-                path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
-            let bytes = std::fs::read(path).map_err(|e| e.to_string());
-            crate::app::SceneWalkApp::open_bytes(name, bytes, &cc.egui_ctx);
-        }
-        Ok(Box::new(app))
-    };
-    eframe::run_native("scenewalk", options, Box::new(start))
-        .map_err(|e| anyhow::anyhow!("the app failed to start: {e}"))
 }

@@ -98,9 +98,9 @@ impl ProgramMetrics {
         groups: &[Vec<Measured<'_>>],
         seconds_per_take: f64,
     ) -> ProgramMetrics {
-        let takes: Vec<&Measured> = groups.iter().flat_map(|g| g.iter()).collect();
+        let takes: Vec<&Measured<'_>> = groups.iter().flat_map(|g| g.iter()).collect();
         let n = takes.len().max(1) as f32;
-        let all = |f: &dyn Fn(&Measured) -> Vec<Pose>| takes.iter().flat_map(|r| f(r)).collect::<Vec<_>>();
+        let all = |f: &dyn Fn(&Measured<'_>) -> Vec<Pose>| takes.iter().flat_map(|r| f(r)).collect::<Vec<_>>();
         let anchors = all(&|r| r.anchors.clone());
         let vectors: Vec<Vec<f32>> = anchors.iter().map(pose_vector).collect();
         let diversity = metrics::diversity(&vectors, 20, 0);

@@ -124,7 +124,7 @@ struct Line<'a> {
     words: Vec<&'a str>,
 }
 
-fn numbers<const N: usize>(l: &Line, from: usize, file: &str) -> Result<[f32; N], MotionError> {
+fn numbers<const N: usize>(l: &Line<'_>, from: usize, file: &str) -> Result<[f32; N], MotionError> {
     let mut out = [0.0; N];
     for (k, v) in out.iter_mut().enumerate() {
         let w = l
@@ -141,7 +141,7 @@ fn numbers<const N: usize>(l: &Line, from: usize, file: &str) -> Result<[f32; N]
 /// Parse an ASF skeleton; `file` names the errors.
 pub fn parse_asf(text: &str, file: &str) -> Result<AsfSkeleton, MotionError> {
     // Group lines by section; '#' starts a comment.
-    let mut sections: HashMap<String, Vec<Line>> = HashMap::new();
+    let mut sections: HashMap<String, Vec<Line<'_>>> = HashMap::new();
     let mut current: Option<String> = None;
     let mut name = String::new();
     for (i, raw) in text.lines().enumerate() {
@@ -247,7 +247,7 @@ impl OpenBone {
     }
 }
 
-fn parse_bonedata(lines: &[Line], file: &str, angle: &dyn Fn(Vec3) -> Vec3) -> Result<Vec<AsfBone>, MotionError> {
+fn parse_bonedata(lines: &[Line<'_>], file: &str, angle: &dyn Fn(Vec3) -> Vec3) -> Result<Vec<AsfBone>, MotionError> {
     let mut bones: Vec<AsfBone> = Vec::new();
     let mut open: Option<OpenBone> = None;
     for l in lines {
@@ -307,7 +307,7 @@ fn parse_bonedata(lines: &[Line], file: &str, angle: &dyn Fn(Vec3) -> Vec3) -> R
 }
 
 /// Set parents from :hierarchy and order the bones depth first from the root.
-fn link_hierarchy(bones: Vec<AsfBone>, lines: &[Line], file: &str) -> Result<Vec<AsfBone>, MotionError> {
+fn link_hierarchy(bones: Vec<AsfBone>, lines: &[Line<'_>], file: &str) -> Result<Vec<AsfBone>, MotionError> {
     let index: HashMap<&str, usize> = bones.iter().enumerate().map(|(i, b)| (b.name.as_str(), i)).collect();
     // children[0] is the root's, children[i + 1] bone i's.
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); bones.len() + 1];

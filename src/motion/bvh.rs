@@ -122,7 +122,7 @@ fn parse_in_file_units(text: &str, name: &str, file: &str) -> Result<SourceClip,
         .iter()
         .position(|l| l.split_whitespace().next() == Some("MOTION"))
         .ok_or_else(|| MotionError::parse(file, lines.len(), "no MOTION section (is the file truncated?)"))?;
-    let tokens: Vec<Token> = lines[..motion_at]
+    let tokens: Vec<Token<'_>> = lines[..motion_at]
         .iter()
         .enumerate()
         .flat_map(|(i, l)| l.split_whitespace().map(move |t| Token { text: t, line: i + 1 }))
@@ -163,7 +163,7 @@ fn parse_in_file_units(text: &str, name: &str, file: &str) -> Result<SourceClip,
     })
 }
 
-fn parse_hierarchy(tokens: &[Token], file: &str, motion_line: usize) -> Result<Hierarchy, MotionError> {
+fn parse_hierarchy(tokens: &[Token<'_>], file: &str, motion_line: usize) -> Result<Hierarchy, MotionError> {
     let mut it = tokens.iter();
     match it.next() {
         Some(t) if t.text == "HIERARCHY" => {}
@@ -270,12 +270,12 @@ fn next_token<'t, 'a>(
     it: &mut std::slice::Iter<'t, Token<'a>>,
     file: &str,
     what: &str,
-    after: &Token,
+    after: &Token<'_>,
 ) -> Result<&'t Token<'a>, MotionError> {
     it.next().ok_or_else(|| MotionError::parse(file, after.line, format!("expected {what} after '{}'", after.text)))
 }
 
-fn number(t: &Token, file: &str) -> Result<f32, MotionError> {
+fn number(t: &Token<'_>, file: &str) -> Result<f32, MotionError> {
     match t.text.parse::<f32>() {
         Ok(v) if v.is_finite() => Ok(v),
         Ok(_) => Err(MotionError::parse(file, t.line, format!("'{}' is not a finite number", t.text))),

@@ -144,7 +144,7 @@ fn breathing(skel: &Skeleton, pose: &mut Pose, t: usize, amplitude_deg: f32) {
 /// `poses` turned by `turn` about the vertical and moved so the first frame's root is over the origin.
 fn turned(poses: &[Pose], turn: f32) -> Vec<Pose> {
     let Some(first) = poses.first() else { return Vec::new() };
-    let start = glam::Quat::from_rotation_y(turn) * first.root;
+    let start = Quat::from_rotation_y(turn) * first.root;
     poses
         .iter()
         .map(|p| {

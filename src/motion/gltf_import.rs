@@ -29,13 +29,13 @@ pub fn glb_to_poses(bytes: &[u8]) -> Result<(Vec<String>, Vec<Pose>), GlbImportE
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| GlbImportError::Parse(e.to_string()))?;
     let blob = gltf.blob.as_deref().unwrap_or(&[]);
     let skin = gltf.nodes().find_map(|n| n.mesh().and(n.skin())).or_else(|| gltf.skins().next());
-    let joints: Vec<gltf::Node> = skin.ok_or(GlbImportError::NoSkin)?.joints().collect();
+    let joints: Vec<gltf::Node<'_>> = skin.ok_or(GlbImportError::NoSkin)?.joints().collect();
     if joints.is_empty() {
         return Err(GlbImportError::NoSkin);
     }
     let names: Vec<String> =
         joints.iter().map(|n| n.name().map_or_else(|| format!("node{}", n.index()), str::to_owned)).collect();
-    let joint_of = |node: &gltf::Node| joints.iter().position(|j| j.index() == node.index());
+    let joint_of = |node: &gltf::Node<'_>| joints.iter().position(|j| j.index() == node.index());
 
     let animation = gltf
         .animations()
@@ -151,7 +151,7 @@ fn key_times<'a>(tracks: impl Iterator<Item = &'a Vec<f32>>) -> Vec<f32> {
     times
 }
 
-fn read_rotations(channel: &gltf::animation::Channel, blob: &[u8]) -> Result<Track<Quat>, String> {
+fn read_rotations(channel: &gltf::animation::Channel<'_>, blob: &[u8]) -> Result<Track<Quat>, String> {
     let allowed = [DataType::F32, DataType::I8, DataType::U8, DataType::I16, DataType::U16];
     let times = read_times(channel, blob, Dimensions::Vec4, &allowed)?;
     let reader = channel.reader(|b| bin_only(b, blob));
@@ -165,7 +165,7 @@ fn read_rotations(channel: &gltf::animation::Channel, blob: &[u8]) -> Result<Tra
     track(channel, times, values)
 }
 
-fn read_translations(channel: &gltf::animation::Channel, blob: &[u8]) -> Result<Track<Vec3>, String> {
+fn read_translations(channel: &gltf::animation::Channel<'_>, blob: &[u8]) -> Result<Track<Vec3>, String> {
     let times = read_times(channel, blob, Dimensions::Vec3, &[DataType::F32])?;
     let reader = channel.reader(|b| bin_only(b, blob));
     let Some(gltf::animation::util::ReadOutputs::Translations(translations)) = reader.read_outputs() else {
@@ -180,7 +180,7 @@ fn read_translations(channel: &gltf::animation::Channel, blob: &[u8]) -> Result<
 
 /// The channel's key times, after checking both of its accessors can be read as glTF says.
 fn read_times(
-    channel: &gltf::animation::Channel,
+    channel: &gltf::animation::Channel<'_>,
     blob: &[u8],
     output: Dimensions,
     output_types: &[DataType],
@@ -196,7 +196,7 @@ fn read_times(
     Ok(times)
 }
 
-fn track<T>(channel: &gltf::animation::Channel, times: Vec<f32>, values: Vec<T>) -> Result<Track<T>, String> {
+fn track<T>(channel: &gltf::animation::Channel<'_>, times: Vec<f32>, values: Vec<T>) -> Result<Track<T>, String> {
     let interpolation = channel.sampler().interpolation();
     let per_key = if interpolation == Interpolation::CubicSpline { 3 } else { 1 };
     if values.len() != times.len() * per_key {
@@ -208,7 +208,7 @@ fn track<T>(channel: &gltf::animation::Channel, times: Vec<f32>, values: Vec<T>)
 /// What the gltf crate's readers assume (and would panic or misread on otherwise): a dense accessor of
 /// the expected shape whose data lies inside the GLB's binary chunk.
 fn check_accessor(
-    accessor: &gltf::Accessor,
+    accessor: &gltf::Accessor<'_>,
     blob: &[u8],
     dimensions: Dimensions,
     types: &[DataType],
@@ -241,7 +241,7 @@ fn check_accessor(
 }
 
 /// The GLB's own binary chunk; external buffers are not read.
-fn bin_only<'s>(buffer: gltf::Buffer, blob: &'s [u8]) -> Option<&'s [u8]> {
+fn bin_only<'s>(buffer: gltf::Buffer<'_>, blob: &'s [u8]) -> Option<&'s [u8]> {
     match buffer.source() {
         gltf::buffer::Source::Bin => Some(blob),
         gltf::buffer::Source::Uri(_) => None,

@@ -10,6 +10,7 @@ pub mod camera;
 pub mod characters;
 pub mod offscreen;
 pub mod overlay;
+mod passes;
 pub mod viewport;
 
 use bytemuck::{Pod, Zeroable};
@@ -147,207 +148,22 @@ pub struct SceneRenderer {
 impl SceneRenderer {
     /// `msaa` samples for the offscreen target (1 for golden images).
     pub fn new(device: &wgpu::Device, msaa: u32) -> SceneRenderer {
-        let shader = |label, src: &str| {
-            device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(label),
-                source: wgpu::ShaderSource::Wgsl(src.into()),
-            })
-        };
-        let lit_module = shader("scene.wgsl", &crate::gpu::shader::resolve(include_str!("../../shaders/scene.wgsl")));
-        let shadow_module = shader("shadow.wgsl", include_str!("../../shaders/shadow.wgsl"));
-        let grid_module = shader("grid.wgsl", include_str!("../../shaders/grid.wgsl"));
-
-        let uniform = |label, size: usize| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: size as u64,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            })
-        };
-        let frame_buffer = uniform("frame uniform", size_of::<FrameUniform>());
-        let light_buffer = uniform("light uniform", 64);
-        let grid_buffer = uniform("grid uniform", size_of::<GridUniform>());
-
-        let shadow_tex = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("shadow map"),
-            size: wgpu::Extent3d { width: SHADOW_SIZE, height: SHADOW_SIZE, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: DEPTH_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
-        let shadow_view = shadow_tex.create_view(&Default::default());
-        let shadow_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("shadow sampler"),
-            compare: Some(wgpu::CompareFunction::LessEqual),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            ..Default::default()
-        });
-
-        let uniform_entry = |binding, visibility| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
-        let vf = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
-        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("frame layout"),
-            entries: &[
-                uniform_entry(0, vf),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Depth,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
-                    count: None,
-                },
-            ],
-        });
-        let single_layout = |label| {
-            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some(label),
-                entries: &[uniform_entry(0, vf)],
-            })
-        };
-        let light_layout = single_layout("light layout");
-        let grid_layout = single_layout("grid layout");
-        let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("frame group"),
-            layout: &frame_layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: frame_buffer.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&shadow_view) },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&shadow_sampler) },
-            ],
-        });
-        let single_group = |layout: &wgpu::BindGroupLayout, buffer: &wgpu::Buffer| {
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: None,
-                layout,
-                entries: &[wgpu::BindGroupEntry { binding: 0, resource: buffer.as_entire_binding() }],
-            })
-        };
-        let light_group = single_group(&light_layout, &light_buffer);
-        let grid_group = single_group(&grid_layout, &grid_buffer);
-
-        let layout = |groups: &[Option<&wgpu::BindGroupLayout>]| {
-            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: None,
-                bind_group_layouts: groups,
-                immediate_size: 0,
-            })
-        };
-        let vertex_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 3 => Uint32];
-        let vertex_layout = wgpu::VertexBufferLayout {
-            array_stride: size_of::<Vertex>() as u64,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &vertex_attrs,
-        };
-        let depth = |write: bool, bias: wgpu::DepthBiasState| wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
-            depth_write_enabled: Some(write),
-            depth_compare: Some(wgpu::CompareFunction::LessEqual),
-            stencil: Default::default(),
-            bias,
-        };
-        let multisample = wgpu::MultisampleState { count: msaa.max(1), ..Default::default() };
-
-        let lit = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("lit"),
-            layout: Some(&layout(&[Some(&frame_layout)])),
-            vertex: wgpu::VertexState {
-                module: &lit_module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(vertex_layout.clone())],
-            },
-            // Imported scenes mix windings and open meshes: draw both sides.
-            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
-            depth_stencil: Some(depth(true, Default::default())),
-            multisample,
-            fragment: Some(wgpu::FragmentState {
-                module: &lit_module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(COLOR_FORMAT.into())],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        let shadow = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("shadow"),
-            layout: Some(&layout(&[Some(&light_layout)])),
-            vertex: wgpu::VertexState {
-                module: &shadow_module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(vertex_layout)],
-            },
-            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
-            depth_stencil: Some(depth(true, wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 })),
-            multisample: Default::default(),
-            fragment: None,
-            multiview_mask: None,
-            cache: None,
-        });
-        let grid = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("grid"),
-            layout: Some(&layout(&[Some(&grid_layout)])),
-            vertex: wgpu::VertexState {
-                module: &grid_module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: Default::default(),
-            depth_stencil: Some(depth(false, Default::default())),
-            multisample,
-            fragment: Some(wgpu::FragmentState {
-                module: &grid_module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: COLOR_FORMAT,
-                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-
-        let characters = CharacterRenderer::new(device, &frame_layout, &light_layout, &shadow_module, msaa);
-        let overlay = OverlayRenderer::new(device, &frame_layout, msaa);
+        let b = passes::Bindings::new(device);
+        let shadow_module = passes::shader(device, "shadow.wgsl", include_str!("../../shaders/shadow.wgsl"));
+        let characters = CharacterRenderer::new(device, &b.frame_layout, &b.light_layout, &shadow_module, msaa);
+        let overlay = OverlayRenderer::new(device, &b.frame_layout, msaa);
         SceneRenderer {
             msaa: msaa.max(1),
-            lit,
-            shadow,
-            grid,
-            frame_buffer,
-            light_buffer,
-            grid_buffer,
-            frame_group,
-            light_group,
-            grid_group,
-            shadow_view,
+            lit: passes::lit(device, &b.frame_layout, msaa),
+            shadow: passes::shadow(device, &b.light_layout, &shadow_module),
+            grid: passes::grid(device, &b.grid_layout, msaa),
+            frame_buffer: b.frame_buffer,
+            light_buffer: b.light_buffer,
+            grid_buffer: b.grid_buffer,
+            frame_group: b.frame_group,
+            light_group: b.light_group,
+            grid_group: b.grid_group,
+            shadow_view: b.shadow_view,
             scene: None,
             characters,
             overlay,

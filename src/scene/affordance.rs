@@ -9,7 +9,7 @@
 use glam::{Vec2, Vec3};
 use serde::Serialize;
 
-use super::{Aabb, Category, SceneObject, bvh::SceneBvh};
+use super::{Aabb, Category, SceneObject, accel::SceneBvh};
 
 const RASTER: f32 = 0.05;
 const JOIN_HEIGHT: f32 = 0.03;

@@ -10,8 +10,8 @@ use serde::Serialize;
 
 use super::{
     Scene, SceneError, SdfGrid,
+    accel::SceneBvh,
     affordance::{self, ObjectInfo},
-    bvh::SceneBvh,
     sdf_bake,
     units::FrameFix,
     walkable::{self, WalkableGrid, WalkableOptions},

@@ -49,7 +49,7 @@ fn import(
     name: &str,
     file: &str,
     fix: Option<FrameFix>,
-    external: &ExternalLoader,
+    external: &ExternalLoader<'_>,
 ) -> Result<Scene, SceneError> {
     let parse = |reason: String| SceneError::Parse { file: file.to_string(), reason };
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| parse(e.to_string()))?;
@@ -68,7 +68,7 @@ fn import(
         .default_scene()
         .or_else(|| gltf.scenes().next())
         .ok_or_else(|| SceneError::NoMeshes { file: file.to_string() })?;
-    let mut roots: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
+    let mut roots: Vec<(gltf::Node<'_>, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
     // Descend through lone wrapper nodes without meshes.
     while roots.len() == 1 && roots[0].0.mesh().is_none() && roots[0].0.children().len() > 0 {
         let (node, parent) = roots.pop().expect("one root");
@@ -92,7 +92,7 @@ fn import(
     let fix = fix.unwrap_or_else(|| {
         let tris: Vec<Vec<[Vec3; 3]>> =
             raw.iter().map(|(_, ms)| ms.iter().flat_map(Mesh::triangles).collect()).collect();
-        let objs: Vec<RawObject> =
+        let objs: Vec<RawObject<'_>> =
             raw.iter().zip(&tris).map(|((n, _), t)| RawObject { name: n, triangles: t }).collect();
         units::detect(&objs)
     });
@@ -126,7 +126,7 @@ fn unique_name(label: &str, used: &mut HashMap<String, usize>) -> String {
     if *n == 1 { base } else { format!("{base}_{n}") }
 }
 
-fn load_buffers(gltf: &gltf::Gltf, external: &ExternalLoader) -> Result<Vec<Vec<u8>>, String> {
+fn load_buffers(gltf: &gltf::Gltf, external: &ExternalLoader<'_>) -> Result<Vec<Vec<u8>>, String> {
     gltf.buffers()
         .map(|b| {
             let data = match b.source() {
@@ -150,7 +150,7 @@ fn load_buffers(gltf: &gltf::Gltf, external: &ExternalLoader) -> Result<Vec<Vec<
 }
 
 fn collect_meshes(
-    node: &gltf::Node,
+    node: &gltf::Node<'_>,
     parent: Mat4,
     buffers: &[Vec<u8>],
     file: &str,

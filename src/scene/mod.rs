@@ -3,10 +3,10 @@
 //! Everything in a [`Scene`] is already in world space (node transforms and the unit / up-axis fix
 //! applied), so analysis, rendering and the GPU kernels never see glTF conventions.
 
+pub mod accel;
 pub mod affordance;
 pub mod analysis;
 pub mod bps;
-pub mod bvh;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod compose;
 pub mod error;

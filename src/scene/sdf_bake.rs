@@ -16,7 +16,7 @@
 
 use glam::{UVec3, Vec3};
 
-use super::{SdfGrid, bvh::SceneBvh};
+use super::{SdfGrid, accel::SceneBvh};
 
 /// Distances beyond this are stored as this (BPS and scoring never need farther).
 pub const TRUNCATION: f32 = 2.0;

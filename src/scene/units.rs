@@ -84,7 +84,7 @@ const UNITS: &[(f32, &str)] = &[
 ];
 
 /// Detect the up axis, then the scale, of raw geometry.
-pub fn detect(objects: &[RawObject]) -> FrameFix {
+pub fn detect(objects: &[RawObject<'_>]) -> FrameFix {
     let up = detect_up(objects);
     let fix = FrameFix { up, scale: 1.0, source: Source::Detected, reason: String::new() };
     let to_y_up = fix.matrix();
@@ -124,7 +124,7 @@ pub fn detect(objects: &[RawObject]) -> FrameFix {
     }
 }
 
-fn detect_up(objects: &[RawObject]) -> UpAxis {
+fn detect_up(objects: &[RawObject<'_>]) -> UpAxis {
     let facing = |t: &[Vec3; 3], axis: usize| {
         let n = (t[1] - t[0]).cross(t[2] - t[0]);
         (n[axis] / n.length().max(1e-12), 0.5 * n.length())

@@ -8,7 +8,7 @@
 use glam::{Vec2, Vec3};
 use serde::Serialize;
 
-use super::{SdfGrid, bvh::SceneBvh};
+use super::{SdfGrid, accel::SceneBvh};
 
 /// Obstacles lower than this (rugs, thresholds) do not block walking.
 pub const STEP_HEIGHT: f32 = 0.25;
@@ -61,7 +61,7 @@ impl WalkableGrid {
         let f = (Vec2::new(p.x, p.z) - self.origin) / self.cell + Vec2::splat(0.5);
         let (i, j) = (f.x.floor(), f.y.floor());
         (i >= 0.0 && j >= 0.0 && (i as usize) < self.width && (j as usize) < self.depth)
-            .then(|| (i as usize, j as usize))
+            .then_some((i as usize, j as usize))
     }
 
     pub fn is_walkable(&self, p: Vec3) -> bool {

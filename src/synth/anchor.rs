@@ -320,6 +320,9 @@ fn objective(
     (value, grad.to_vec())
 }
 
+/// The Place Refiner's offset (dx, dz, dheading in the world) for a drawn candidate.
+pub type Refiner<'a> = dyn Fn(&Candidate) -> [f32; 3] + 'a;
+
 /// Places `pose` for `step`: scores candidates (`scores` from one pose_scoring dispatch of
 /// [`candidates`]), draws one by strategy S, applies `refine`'s offset, optimises.
 #[allow(clippy::too_many_arguments)]
@@ -330,7 +333,7 @@ pub fn choose(
     pose: &Pose,
     candidates: &[Candidate],
     scores: &[PoseScore],
-    refine: Option<&dyn Fn(&Candidate) -> [f32; 3]>,
+    refine: Option<&Refiner<'_>>,
     rng: &mut impl Rng,
 ) -> Result<Anchor, AnchorError> {
     if candidates.is_empty() {

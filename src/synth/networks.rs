@@ -85,7 +85,7 @@ fn run_batched(model: &Model, inputs: &[(&str, usize, Vec<f32>)], count: usize) 
 #[cfg(target_arch = "wasm32")]
 async fn fetched(
     (label, card, file): &(String, String, String),
-    onnx: impl std::future::Future<Output = Result<Vec<u8>, String>>,
+    onnx: impl Future<Output = Result<Vec<u8>, String>>,
     backend: Backend,
     started: web_time::Instant,
 ) -> Result<Model, NnError> {
@@ -173,7 +173,7 @@ impl Networks {
     }
 
     /// Offsets (dx, dz in the candidate frame, dheading) for each query.
-    pub fn place_offsets(&self, queries: &[PlaceQuery], zs: &[[f32; LATENT]]) -> Result<Vec<[f32; 3]>, NnError> {
+    pub fn place_offsets(&self, queries: &[PlaceQuery<'_>], zs: &[[f32; LATENT]]) -> Result<Vec<[f32; 3]>, NnError> {
         let n = queries.len();
         let z: Vec<f32> = zs.iter().flatten().copied().collect();
         let rot: Vec<f32> = queries.iter().flat_map(|q| rot_rows(&q.pose.with_heading(0.0))).collect();

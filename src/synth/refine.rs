@@ -293,8 +293,8 @@ mod tests {
     #[test]
     fn near_point_culling_does_not_change_the_objective() {
         let (model, a) = (BodyModel::canonical(), scene());
-        let poses = into_sofa(&model, a);
-        let frames: Vec<Frame> = poses.iter().map(|p| frame(&model, p)).collect();
+        let poses = into_sofa(model, a);
+        let frames: Vec<Frame> = poses.iter().map(|p| frame(model, p)).collect();
         let contacts = vec![[true, false]; poses.len()];
         let o = RefineOptions::default();
         let every = |f: &Frame| Near { at: [0.0; 4], points: (0..f.local.len() as u32).collect() };
@@ -314,8 +314,8 @@ mod tests {
     #[test]
     fn gradient_matches_finite_differences() {
         let (model, a) = (BodyModel::canonical(), scene());
-        let poses = into_sofa(&model, a);
-        let frames: Vec<Frame> = poses.iter().map(|p| frame(&model, p)).collect();
+        let poses = into_sofa(model, a);
+        let frames: Vec<Frame> = poses.iter().map(|p| frame(model, p)).collect();
         let contacts = vec![[true, true]; poses.len()];
         let o = RefineOptions::default();
         let mut near: Vec<Near> = frames.iter().map(|f| f.near(a, &[0.0; 4])).collect();
@@ -338,7 +338,7 @@ mod tests {
         let (model, a) = (BodyModel::canonical(), scene());
         // In the open, 8 cm too low.
         let open = a.walkable.open_spot_near(a.walkable.cell_center(0, 0), 1.0).unwrap();
-        let mut poses: Vec<Pose> = into_sofa(&model, a)
+        let mut poses: Vec<Pose> = into_sofa(model, a)
             .into_iter()
             .map(|mut p| {
                 p.root = Vec3::new(open.x, p.root.y - 0.08, open.z);
@@ -351,7 +351,7 @@ mod tests {
         };
         let before = lowest(&poses);
         let contacts = vec![[true, true]; poses.len()];
-        let report = refine(&model, a, &mut poses, &contacts, &RefineOptions::default());
+        let report = refine(model, a, &mut poses, &contacts, &RefineOptions::default());
         assert!(report.losses.last().unwrap() < &(0.2 * report.losses[0]), "{:?}", report.losses);
         assert!(lowest(&poses) > before + 0.05, "lowest joint {before} -> {}", lowest(&poses));
     }

@@ -88,7 +88,7 @@ pub enum TakeEvent {
     /// A character's finished program, or why it has none.
     Character {
         character: usize,
-        outcome: Result<Arc<CharacterTake>, String>,
+        outcome: Outcome,
     },
     Metrics {
         character: usize,
@@ -96,9 +96,12 @@ pub enum TakeEvent {
     },
 }
 
-/// What [`run`] returns: per character its take (or why it has none) and its metrics.
+/// One character's finished program, or why it has none.
+pub type Outcome = Result<Arc<CharacterTake>, String>;
+
+/// What [`run`] returns: per character its outcome and, when it has a take, its metrics.
 pub struct Take {
-    pub characters: Vec<(Result<Arc<CharacterTake>, String>, Option<CharacterMetrics>)>,
+    pub characters: Vec<(Outcome, Option<CharacterMetrics>)>,
 }
 
 /// Shifts a finished program by `frames` of waiting at its start.
@@ -259,7 +262,7 @@ pub fn measured(r: &ProgramResult) -> Measured<'_> {
 }
 
 /// The paper's metrics of one character's take (DESIGN.md, "Metrics").
-pub fn character_metrics(model: &BodyModel, analysis: &SceneAnalysis, m: &Measured) -> CharacterMetrics {
+pub fn character_metrics(model: &BodyModel, analysis: &SceneAnalysis, m: &Measured<'_>) -> CharacterMetrics {
     CharacterMetrics {
         anchors: report::body_metrics(model, analysis, &m.anchors, 1),
         raw: report::body_metrics(model, analysis, m.raw, METRIC_STRIDE),

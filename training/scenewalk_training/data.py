@@ -46,7 +46,7 @@ class Stats:
     std: np.ndarray
 
     @staticmethod
-    def of(x: np.ndarray, floor: float = 1e-3) -> "Stats":
+    def of(x: np.ndarray, floor: float = 1e-3) -> Stats:
         x = x.reshape(-1, x.shape[-1]).astype(np.float64)
         return Stats(x.mean(0).astype(np.float32), np.maximum(x.std(0), floor).astype(np.float32))
 
@@ -54,7 +54,7 @@ class Stats:
         return {"mean": [float(v) for v in self.mean], "std": [float(v) for v in self.std]}
 
     @staticmethod
-    def from_dict(d: dict) -> "Stats":
+    def from_dict(d: dict) -> Stats:
         return Stats(np.asarray(d["mean"], np.float32), np.asarray(d["std"], np.float32))
 
 

@@ -96,7 +96,10 @@ def motion_metrics(m, ds: D.Dataset, windows: int, seed: int, samples: int) -> d
     fn = m.norm(frames)
     for b in range(B):
         z = torch.randn(samples, m.latent, generator=g)
-        rep = lambda t: t[b : b + 1].expand(samples, *t.shape[1:])
+
+        def rep(t: torch.Tensor, b: int = b) -> torch.Tensor:
+            return t[b : b + 1].expand(samples, *t.shape[1:])
+
         pred = m.decode(z, rep(fn[:, 0]), rep(fn[:, -1]), rep(path)) * m.std + m.mean
         j = fk(pred[..., :150].reshape(samples, 60, 25, 6), pred[..., 150:153]).numpy()
         gen.append(j)

@@ -32,7 +32,7 @@ class Skeleton:
     fps: float
 
     @staticmethod
-    def load(path: str | Path) -> "Skeleton":
+    def load(path: str | Path) -> Skeleton:
         s = json.loads(Path(path).read_text())
         parents = [-1 if p is None else int(p) for p in s["parents"]]
         return Skeleton(
@@ -110,7 +110,7 @@ class ForwardKinematics(torch.nn.Module):
         self.parents = skel.net_parents
         offs = skel.offsets[skel.net_joints].copy()
         # Net joints whose parent chain passes through non-net joints: none in this rig (checked).
-        for k, j in enumerate(skel.net_joints):
+        for j in skel.net_joints:
             p = skel.parents[j]
             assert p < 0 or p in skel.net_joints, f"joint {skel.names[j]} hangs off a non-network joint"
         self.register_buffer("offsets", torch.from_numpy(offs))

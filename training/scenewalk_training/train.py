@@ -25,7 +25,7 @@ import torch
 from . import data as D
 from .models import Mapper, MotionCVAE, PlaceRefiner, PoseCVAE
 from .models.common import kl_divergence
-from .skeleton import FEET, ForwardKinematics, heading_of_6d, rot6d_to_matrix
+from .skeleton import FEET, ForwardKinematics, heading_of_6d
 
 NETS = ("pose", "place", "mapper", "motion")
 RESUMABLE = {"threads", "epoch_size", "lr"}

@@ -69,10 +69,10 @@ def parse_bvh(text):
             i += 1
         else:
             i += 1  # HIERARCHY
-    lines = [l for l in motion.strip().splitlines() if l.strip()]
+    lines = [line for line in motion.strip().splitlines() if line.strip()]
     n_frames = int(lines[0].split(":")[1])
     frame_time = float(lines[1].split(":")[1])
-    table = np.array([[float(v) for v in l.split()] for l in lines[2 : 2 + n_frames]])
+    table = np.array([[float(v) for v in line.split()] for line in lines[2 : 2 + n_frames]])
     return joints, 1.0 / frame_time, table
 
 

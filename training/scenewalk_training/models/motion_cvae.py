@@ -24,7 +24,7 @@ import torch
 from torch import nn
 
 from ..data import MOTION_FRAME_DIM, WINDOW
-from .common import HIDDEN, LATENT, GaussianHead, kl_divergence, reparameterise, sinusoidal
+from .common import HIDDEN, LATENT, GaussianHead, reparameterise, sinusoidal
 
 FRAMES = WINDOW - 1  # M = 60
 PATH_DIM = 4

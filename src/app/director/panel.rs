@@ -38,21 +38,21 @@ pub fn panel(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
                 if ui.small_button("Close").clicked() {
                     app.show_program = false;
                 }
-                ui.toggle_value(&mut app.program.show_metrics, "Metrics");
+                ui.toggle_value(&mut app.director.show_metrics, "Metrics");
             });
         });
         egui::ScrollArea::vertical().id_salt("program scroll").show(ui, |ui| {
-            networks_line(&app.program, ui);
+            networks_line(&app.director, ui);
             ui.separator();
-            cast_section(&mut app.program, ui);
+            cast_section(&mut app.director, ui);
             ui.separator();
             steps_section(app, ui);
             ui.separator();
             run_section(app, ui);
             ui.separator();
-            timeline_section(&mut app.program, &mut app.show_contacts, ui);
+            timeline_section(&mut app.director, &mut app.show_contacts, ui);
             ui.separator();
-            overlay_section(&mut app.program, ui);
+            overlay_section(&mut app.director, ui);
         });
     });
 }
@@ -152,7 +152,7 @@ impl StepEdit {
 
 fn steps_section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
     let analysis = app.analysis.clone();
-    let p = &mut app.program;
+    let p = &mut app.director;
     let who = p.cast.selected().name.clone();
     ui.strong(format!("{who}'s steps"));
     let outcome = p.takes.viewed().and_then(|t| t.characters.get(p.cast.selected)).and_then(|c| c.done());
@@ -250,7 +250,7 @@ fn run_section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
         ui.weak("Programs run once the scene is analysed.");
         return;
     };
-    let p = &mut app.program;
+    let p = &mut app.director;
     let running = p.takes.in_flight().is_some();
     let can_run = p.runner.can_run();
     let another = p.can_add_take(&analysis, &scene);

@@ -68,7 +68,7 @@ pub enum Event {
     Character {
         job: u64,
         character: usize,
-        outcome: Result<Arc<CharacterTake>, String>,
+        outcome: take::Outcome,
     },
     Metrics {
         job: u64,

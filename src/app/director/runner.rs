@@ -27,6 +27,11 @@ pub enum NetworksState {
 
 type Inbox = Arc<Mutex<Vec<Event>>>;
 
+/// On the web: the networks once the first task has loaded them (or why it could not).
+#[cfg(target_arch = "wasm32")]
+type WebNetworks =
+    std::rc::Rc<std::cell::RefCell<Option<Result<std::rc::Rc<crate::synth::networks::Networks>, String>>>>;
+
 /// Pushes events and wakes the UI.
 #[derive(Clone)]
 struct Sink {
@@ -52,7 +57,7 @@ pub struct Runner {
     #[cfg(not(target_arch = "wasm32"))]
     jobs: Option<std::sync::mpsc::Sender<Task>>,
     #[cfg(target_arch = "wasm32")]
-    loaded: std::rc::Rc<std::cell::RefCell<Option<Result<std::rc::Rc<crate::synth::networks::Networks>, String>>>>,
+    loaded: WebNetworks,
 }
 
 impl Runner {

@@ -51,12 +51,12 @@ fn phrase(action: StepAction) -> &'static str {
 }
 
 pub fn show(app: &mut SceneWalkApp, ctx: &egui::Context) {
-    let Some(pick) = app.program.pick else { return };
+    let Some(pick) = app.director.pick else { return };
     if ctx.input(|i| i.key_pressed(egui::Key::Escape)) {
-        app.program.pick = None;
+        app.director.pick = None;
         return;
     }
-    let who = app.program.cast.selected().name.clone();
+    let who = app.director.cast.selected().name.clone();
     let mut chosen: Option<StepSpec> = None;
     let mut start_here = None;
     let mut close = false;
@@ -112,16 +112,16 @@ pub fn show(app: &mut SceneWalkApp, ctx: &egui::Context) {
         i.pointer.any_pressed() && i.pointer.press_origin().is_some_and(|p| !area.response.rect.contains(p))
     });
     if let Some(spec) = chosen {
-        let m = app.program.cast.selected_mut();
+        let m = app.director.cast.selected_mut();
         m.program.push(spec);
-        app.program.selected_step = Some(m.program.steps().len() - 1);
+        app.director.selected_step = Some(m.program.steps().len() - 1);
         close = true;
     }
     if let Some(p) = start_here {
-        app.program.cast.selected_mut().start = Some(p);
+        app.director.cast.selected_mut().start = Some(p);
         close = true;
     }
     if close || pressed_outside {
-        app.program.pick = None;
+        app.director.pick = None;
     }
 }

@@ -70,12 +70,12 @@ fn facing(heading: f32) -> Vec2 {
     Vec2::new(heading.sin(), heading.cos())
 }
 
-pub fn build(inp: &OverlayInput) -> Overlay {
+pub fn build(inp: &OverlayInput<'_>) -> Overlay {
     let mut o = Overlay::default();
     let floor = inp.analysis.floor.height;
     let results = |c: usize| inp.take.and_then(|t| t.characters.get(c)).and_then(|c| c.done()).map(|d| &d.result);
     if inp.toggles.map
-        && let Some(map) = results(inp.selected).and_then(|r| Some(&r.plan.map))
+        && let Some(map) = results(inp.selected).map(|r| &r.plan.map)
     {
         let arrows = map.arrows(floor + MAP_LIFT);
         let (lo, hi) = arrows.iter().fold((f32::INFINITY, 0.0f32), |(lo, hi), a| (lo.min(a.2), hi.max(a.2)));

@@ -19,11 +19,11 @@ fn plot<'a>(id: &str) -> Plot<'a> {
 }
 
 pub fn window(app: &mut SceneWalkApp, ctx: &egui::Context) {
-    let mut open = app.program.show_metrics;
+    let mut open = app.director.show_metrics;
     egui::Window::new("Metrics").open(&mut open).default_width(420.0).default_height(560.0).show(ctx, |ui| {
-        egui::ScrollArea::vertical().show(ui, |ui| contents(&mut app.program, ui));
+        egui::ScrollArea::vertical().show(ui, |ui| contents(&mut app.director, ui));
     });
-    app.program.show_metrics = open;
+    app.director.show_metrics = open;
 }
 
 /// One series per take: `(take number, value)` for the takes that have metrics.
@@ -39,7 +39,7 @@ fn series(p: &ProgramState, f: impl Fn(&super::work::CharacterMetrics) -> f32) -
 }
 
 /// A line with markers (one take is one point).
-fn pair(plot: &mut egui_plot::PlotUi, name: &str, pts: Vec<[f64; 2]>, color: Color32, dashed: bool) {
+fn pair(plot: &mut egui_plot::PlotUi<'_>, name: &str, pts: Vec<[f64; 2]>, color: Color32, dashed: bool) {
     let mut line = Line::new(name, PlotPoints::from(pts.clone())).color(color);
     if dashed {
         line = line.style(egui_plot::LineStyle::dashed_loose());

@@ -1,4 +1,4 @@
-//! Action programs in the app: a cast of characters, each with a program edited in the Program
+//! Directing takes in the app: a cast of characters, each with an action program edited in the Program
 //! panel or by clicking the view; Go runs them on the worker ([`runner`], [`work`]); the takes play
 //! on one timeline; overlays and the metrics panel look inside.
 //!
