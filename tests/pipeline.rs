@@ -1,6 +1,7 @@
 //! The whole pipeline from the CLI on the default scene: a 3-step program reaches every anchor,
-//! bodies stay out of the furniture and touch what they use, nothing is NaN, the same seed gives the
-//! same bytes; bad programs are errors that name the step, never panics.
+//! bodies stay out of the furniture and touch what they use, each step looks right to a person
+//! (`eval::judge`), nothing is NaN, the same seed gives the same bytes; bad programs are errors that
+//! name the step, never panics.
 
 use std::process::Command;
 
@@ -50,6 +51,14 @@ fn a_three_step_program_reaches_every_anchor_deterministically() {
     let m = &v["motion_refined"];
     assert!(m["non_collision"].as_f64().unwrap() >= MOTION_NON_COLLISION, "motion: {m}");
     assert!(v["frames"].as_u64().unwrap() > 100);
+    // As a person sees it: on the sofa's seat with a foot down, flat on the bed, standing at the table.
+    let judged = v["judged"].as_array().unwrap();
+    for (j, (expect, object)) in judged.iter().zip([("sit", "sofa_1"), ("lie", "bed_1"), ("stand", "table_1")]) {
+        assert_eq!(j["expect"], expect);
+        assert_eq!(j["object"], object, "{j}");
+        assert_eq!(j["right"], true, "{j}");
+    }
+    assert_eq!(v["figures"]["bind_pose_frames"], 0, "no frame in the bind pose");
 
     let bvh = |name: &str| {
         let p = dir.join(name);

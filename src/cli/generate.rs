@@ -36,6 +36,12 @@ pub struct ProgramArgs {
     /// Run the compute kernels on the GPU (software Vulkan is slower than the CPU twins).
     #[arg(long)]
     gpu: bool,
+    /// `eval`: the motion data folder whose val walking clips the figures are shown beside.
+    #[arg(long, default_value = "../shared/data")]
+    data: PathBuf,
+    /// `eval`: how many real val walking clips to measure (0: none).
+    #[arg(long, default_value_t = 12)]
+    real_clips: usize,
 }
 
 /// One line of programs: its text and per character the resolved steps.
@@ -172,7 +178,12 @@ fn clip_of(result: &ProgramResult, name: &str) -> crate::motion::clip::Clip {
     }
 }
 
-fn character_json(analysis: &SceneAnalysis, text: &str, outcome: &take::Outcome) -> serde_json::Value {
+fn character_json(
+    analysis: &SceneAnalysis,
+    text: &str,
+    steps: &[steps::Step],
+    outcome: &take::Outcome,
+) -> serde_json::Value {
     let model = BodyModel::canonical();
     let t = match outcome {
         Ok(t) => t,
@@ -180,7 +191,16 @@ fn character_json(analysis: &SceneAnalysis, text: &str, outcome: &take::Outcome)
     };
     let result = &t.result;
     let anchors: Vec<_> = result.anchors().iter().map(|(_, a)| a.pose.clone()).collect();
+    let m = take::measured(result, steps);
     json!({
+        "judged": report::judge_steps(model, analysis, &m, &result.refined),
+        "judged_raw": report::judge_steps(model, analysis, &m, &result.raw),
+        "judged_anchors": result.anchors().iter().map(|(i, a)| {
+            let s = &steps[*i];
+            crate::eval::judge::judge_step(model, analysis, s.spec.action.expect(), &s.objects, &a.pose)
+        }).collect::<Vec<_>>(),
+        "figures": crate::eval::judge::motion_figures(&model.skeleton, &result.refined, analysis.floor.height),
+        "figures_raw": crate::eval::judge::motion_figures(&model.skeleton, &result.raw, analysis.floor.height),
         "program": text,
         "steps": result.steps,
         "anchors": result.anchors().iter().map(|(i, a)| json!({
@@ -231,8 +251,13 @@ pub fn generate(args: &ProgramArgs, out: &Path) -> anyhow::Result<()> {
     let model = BodyModel::canonical();
     let mut written = Vec::new();
     if ext == "json" {
-        let characters: Vec<_> =
-            take.characters.iter().zip(&texts).map(|((o, _), t)| character_json(&p.analysis, t, o)).collect();
+        let characters: Vec<_> = take
+            .characters
+            .iter()
+            .zip(&texts)
+            .zip(&program.characters)
+            .map(|(((o, _), t), s)| character_json(&p.analysis, t, s, o))
+            .collect();
         let v = json!({ "program": program.text, "seed": args.seed, "scene": p.scene.name, "characters": characters });
         std::fs::write(out, serde_json::to_vec_pretty(&v)?).with_context(|| format!("writing {}", out.display()))?;
         written.push(out.to_path_buf());
@@ -293,11 +318,22 @@ pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow
     let slices: Vec<(&TakeProgram, &[Take])> = p.programs.iter().zip(groups.iter().map(Vec::as_slice)).collect();
     let m = report::ProgramMetrics::of_takes(model, &p.analysis, &measured_groups(&slices), seconds);
     println!("{}", m.table());
+    let real = real_figures(args);
+    if let Some(r) = &real {
+        println!(
+            "{}",
+            report::figures_table(&[
+                ("generated w/o opt", &m.figures_raw),
+                ("generated w/ opt", &m.figures_refined),
+                ("real val walks", r)
+            ])
+        );
+    }
     if let Some(path) = json_out {
         let programs: Vec<&str> = p.programs.iter().map(|t| t.text.as_str()).collect();
         let v = json!({
             "scene": p.scene.name, "programs": programs, "takes_per_program": takes.max(1), "first_seed": args.seed,
-            "metrics": m, "per_program": per_program,
+            "metrics": m, "per_program": per_program, "real_val_walks": real,
         });
         std::fs::write(path, serde_json::to_vec_pretty(&v)?).with_context(|| format!("writing {}", path.display()))?;
     }
@@ -311,7 +347,7 @@ fn measured_groups<'a>(programs: &[(&TakeProgram, &'a [Take])]) -> Vec<Vec<repor
     for (program, takes) in programs {
         for (c, steps) in program.characters.iter().enumerate() {
             let group = takes.iter().filter_map(|t| t.characters.get(c)).map(|(outcome, _)| match outcome {
-                Ok(t) => take::measured(&t.result),
+                Ok(t) => take::measured(&t.result, steps),
                 Err(_) => report::Measured {
                     anchors: Vec::new(),
                     raw: &[],
@@ -319,10 +355,36 @@ fn measured_groups<'a>(programs: &[(&TakeProgram, &'a [Take])]) -> Vec<Vec<repor
                     steps: steps.len(),
                     reached: 0,
                     timings: &[],
+                    judged: steps
+                        .iter()
+                        .map(|s| report::JudgeAt {
+                            expect: s.spec.action.expect(),
+                            targets: s.objects.clone(),
+                            frame: None,
+                        })
+                        .collect(),
                 },
             });
             out.push(group.collect());
         }
     }
     out
+}
+
+/// The walking figures of the real val clips (`dataset::reference`), or `None` (and why, on stderr)
+/// when there are none to read.
+fn real_figures(args: &ProgramArgs) -> Option<crate::eval::judge::MotionFigures> {
+    if args.real_clips == 0 {
+        return None;
+    }
+    let model = BodyModel::canonical();
+    let clips = crate::dataset::reference::val_walks(model, &args.data, args.real_clips);
+    if clips.is_empty() {
+        eprintln!("no real val walking clips under {}: the real column is left out (--data)", args.data.display());
+        return None;
+    }
+    let per: Vec<_> =
+        clips.iter().map(|c| crate::eval::judge::motion_figures(&model.skeleton, &c.poses, 0.0)).collect();
+    eprintln!("real val walks: {} clips", per.len());
+    Some(crate::eval::judge::pooled(&per))
 }

@@ -3,6 +3,7 @@
 
 pub mod library;
 pub mod npy;
+pub mod reference;
 pub mod sources;
 pub mod write;
 

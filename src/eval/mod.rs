@@ -1,4 +1,5 @@
 //! Metrics and reports (DESIGN.md, "Metrics").
 
+pub mod judge;
 pub mod metrics;
 pub mod report;

@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 
+use super::judge::{self, Expect, MotionFigures, StepJudgement};
 use super::metrics;
 use crate::body::{BodyModel, NET_JOINTS, Pose, rot6d, skin_cpu};
 use crate::motion::feet;
@@ -69,6 +70,80 @@ pub struct Measured<'a> {
     pub reached: usize,
     /// (stage, seconds).
     pub timings: &'a [(&'static str, f64)],
+    /// Per step what it asks, the objects it named and the frame its pose is reached at (`None`:
+    /// not reached, which a person sees as wrong).
+    pub judged: Vec<JudgeAt>,
+}
+
+/// Where and how to judge one step of a take.
+#[derive(Clone, Debug)]
+pub struct JudgeAt {
+    pub expect: Expect,
+    pub targets: Vec<usize>,
+    pub frame: Option<usize>,
+}
+
+/// Each step of `m` judged on `poses` (its raw or refined motion); `None` for a step not reached.
+pub fn judge_steps(
+    model: &BodyModel,
+    analysis: &SceneAnalysis,
+    m: &Measured<'_>,
+    poses: &[Pose],
+) -> Vec<Option<StepJudgement>> {
+    m.judged
+        .iter()
+        .map(|j| {
+            let pose = poses.get(j.frame?)?;
+            Some(judge::judge_step(model, analysis, j.expect, &j.targets, pose))
+        })
+        .collect()
+}
+
+/// Right steps of one kind over all of that kind.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct Rate {
+    pub right: usize,
+    pub of: usize,
+}
+
+impl Rate {
+    pub fn fraction(&self) -> f32 {
+        if self.of == 0 { f32::NAN } else { self.right as f32 / self.of as f32 }
+    }
+
+    fn cell(&self) -> String {
+        if self.of == 0 {
+            "-".into()
+        } else {
+            format!("{:.1}% ({} of {})", 100.0 * self.fraction(), self.right, self.of)
+        }
+    }
+}
+
+/// Per kind of step, how many a person would call right.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct StepRates {
+    pub sit: Rate,
+    pub lie: Rate,
+    pub stand: Rate,
+    pub other: Rate,
+}
+
+impl StepRates {
+    pub fn of(judged: impl IntoIterator<Item = (Expect, bool)>) -> StepRates {
+        let mut r = StepRates::default();
+        for (e, right) in judged {
+            let rate = match e {
+                Expect::Sit => &mut r.sit,
+                Expect::Lie => &mut r.lie,
+                Expect::Stand => &mut r.stand,
+                Expect::Walk | Expect::Squat | Expect::Reach => &mut r.other,
+            };
+            rate.of += 1;
+            rate.right += usize::from(right);
+        }
+        r
+    }
 }
 
 #[derive(Clone, Debug, Default, Serialize)]
@@ -86,6 +161,14 @@ pub struct ProgramMetrics {
     /// Mean seconds per stage over the takes.
     pub timings: Vec<(String, f64)>,
     pub seconds_per_take: f64,
+    /// The steps as a person sees them, on the played (refined) motion and on the raw one.
+    pub steps_refined: StepRates,
+    pub steps_raw: StepRates,
+    /// The walking figures of the motions, pooled (`judge::pooled`).
+    pub figures_raw: MotionFigures,
+    pub figures_refined: MotionFigures,
+    /// What each step used (object name, or "-"), over every take: `(object, count)`.
+    pub objects_used: Vec<(String, usize)>,
 }
 
 impl ProgramMetrics {
@@ -121,7 +204,46 @@ impl ProgramMetrics {
                 None => timings.push((stage.to_string(), v / n as f64)),
             }
         }
+        let judge_all = |refined: bool| {
+            let per: Vec<Vec<(Expect, Option<StepJudgement>)>> = crate::par::map(&takes, |m| {
+                m.judged
+                    .iter()
+                    .map(|j| j.expect)
+                    .zip(judge_steps(model, analysis, m, if refined { m.refined } else { m.raw }))
+                    .collect()
+            });
+            per.into_iter().flatten().collect::<Vec<_>>()
+        };
+        let refined_judged = judge_all(true);
+        let raw_judged = judge_all(false);
+        let rates = |j: &[(Expect, Option<StepJudgement>)]| {
+            StepRates::of(j.iter().map(|(e, s)| (*e, s.as_ref().is_some_and(|s| s.right))))
+        };
+        let mut objects_used: Vec<(String, usize)> = Vec::new();
+        for (e, s) in &refined_judged {
+            let name = format!(
+                "{}: {}",
+                format!("{e:?}").to_lowercase(),
+                s.as_ref().and_then(|s| s.object.clone()).unwrap_or("-".into())
+            );
+            match objects_used.iter_mut().find(|(n, _)| *n == name) {
+                Some((_, c)) => *c += 1,
+                None => objects_used.push((name, 1)),
+            }
+        }
+        objects_used.sort();
+        let figures = |refined: bool| {
+            let per = crate::par::map(&takes, |m| {
+                judge::motion_figures(&model.skeleton, if refined { m.refined } else { m.raw }, analysis.floor.height)
+            });
+            judge::pooled(&per)
+        };
         ProgramMetrics {
+            steps_refined: rates(&refined_judged),
+            steps_raw: rates(&raw_judged),
+            figures_raw: figures(false),
+            figures_refined: figures(true),
+            objects_used,
             takes: takes.len(),
             steps_reached: reached as f32 / steps.max(1) as f32,
             anchors: body_metrics(model, analysis, &anchors, 1),
@@ -157,6 +279,37 @@ impl ProgramMetrics {
             row(&format!("time: {s} (s)"), format!("{v:.3}"));
         }
         row("time per take (s)", format!("{:.2}", self.seconds_per_take));
+        for (name, raw, refined) in [
+            ("sits right", self.steps_raw.sit, self.steps_refined.sit),
+            ("lies right", self.steps_raw.lie, self.steps_refined.lie),
+            ("stands right", self.steps_raw.stand, self.steps_refined.stand),
+            ("squats, reaches, walks right", self.steps_raw.other, self.steps_refined.other),
+        ] {
+            row(&format!("{name} w/o opt"), raw.cell());
+            row(&format!("{name} w/ opt"), refined.cell());
+        }
+        t.push_str(&figures_table(&[("w/o opt", &self.figures_raw), ("w/ opt", &self.figures_refined)]));
         t
     }
+}
+
+/// The walking figures side by side (generated without and with optimisation, real clips, ...).
+pub fn figures_table(columns: &[(&str, &MotionFigures)]) -> String {
+    let heads: Vec<&str> = columns.iter().map(|(h, _)| *h).collect();
+    let mut t = format!("\n| motion | {} |\n|---|{}\n", heads.join(" | "), "---:|".repeat(columns.len()));
+    type Cell<'a> = &'a dyn Fn(&MotionFigures) -> String;
+    let rows: [(&str, Cell<'_>); 7] = [
+        ("cadence while walking (steps/s)", &|f| format!("{:.2}", f.cadence)),
+        ("left/right alternation", &|f| format!("{:.2}", f.alternation)),
+        ("median near-floor foot slide (cm/frame)", &|f| format!("{:.2}", f.median_slide_cm)),
+        ("largest joint jump per frame (m)", &|f| format!("{:.3}", f.max_joint_jump)),
+        ("largest root speed jump (m/s)", &|f| format!("{:.3}", f.max_root_speed_jump)),
+        ("frames in the bind pose", &|f| f.bind_pose_frames.to_string()),
+        ("walking seconds", &|f| format!("{:.1}", f.walking_s)),
+    ];
+    for (name, cell) in rows {
+        let cells: Vec<String> = columns.iter().map(|(_, f)| cell(f)).collect();
+        t.push_str(&format!("| {name} | {} |\n", cells.join(" | ")));
+    }
+    t
 }

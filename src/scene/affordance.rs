@@ -79,6 +79,15 @@ pub struct ObjectInfo {
     pub surfaces: Vec<SupportSurface>,
 }
 
+/// Whether a person would sit on `s` of `o` as on a seat: a seat-kind surface, or a sofa's long
+/// cushion (a lying surface at seat height); never a bed's, whose edge is only a seat when there is
+/// nothing else.
+pub fn is_seat(o: &ObjectInfo, s: &SupportSurface) -> bool {
+    o.category != Category::Bed
+        && (s.kind == SurfaceKind::Seat
+            || (s.kind == SurfaceKind::Lying && (0.3..=0.7).contains(&s.height_above_floor)))
+}
+
 pub fn analyse_object(object: &SceneObject, scene_bvh: &SceneBvh, floor: f32) -> ObjectInfo {
     let bounds = object.bounds();
     let tris: Vec<[Vec3; 3]> = object.meshes.iter().flat_map(|m| m.triangles()).collect();

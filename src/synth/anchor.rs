@@ -22,9 +22,9 @@ use super::lbfgs;
 use super::networks::{self, PlaceQuery};
 use super::steps::{Step, StepAction};
 use crate::body::pose_scoring::{BodyPointSets, Candidate, PoseScore};
-use crate::body::{BodyModel, BodyPart, Pose};
+use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton};
 use crate::scene::SceneAnalysis;
-use crate::scene::affordance::SurfaceKind;
+use crate::scene::affordance::{SupportSurface, SurfaceKind, is_seat};
 
 pub use crate::contract::HEADINGS;
 /// Cap on candidate positions (x 8 headings) so one dispatch stays small.
@@ -62,6 +62,19 @@ pub enum AnchorError {
     NoPoseFits { last: Box<AnchorError>, tries: usize },
     #[error("the pose network failed: {0}")]
     Network(String),
+    #[error("the pose network gave no pose a person would {0} in")]
+    PoseUnfit(&'static str),
+}
+
+/// Whether a sampled pose is one of its action at all: a lying torso within 30 degrees of
+/// horizontal (the pose CVAE's lie samples are often half upright). Other actions take any sample.
+pub fn suits(skel: &Skeleton, action: StepAction, pose: &Pose) -> bool {
+    if action != StepAction::Lie {
+        return true;
+    }
+    let j = skel.joint_positions(pose);
+    let d = j[Joint::Neck as usize] - j[Joint::Hips as usize];
+    (d.y.abs() / d.length().max(1e-6)).asin() <= crate::eval::judge::LIE_TILT
 }
 
 /// Poses tried per step: when a sampled pose fits nowhere near the target, another is sampled.
@@ -81,6 +94,10 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
             .sample_poses(step.spec.action.pose_action(), &[z])
             .map_err(|e| AnchorError::Network(e.to_string()))?
             .remove(0);
+        if !suits(&ctx.model.skeleton, step.spec.action, &pose) {
+            last = AnchorError::PoseUnfit(step.spec.action.name());
+            continue;
+        }
         let (sets, candidates) = candidates(ctx.model, ctx.analysis, step, &pose, &mut rng);
         let scores = ctx.compute.pose_scores(&ctx.sdf, &sets, &candidates).await;
         let refine_z = networks::latent(&mut rng);
@@ -136,14 +153,9 @@ fn support_height(action: StepAction, local: &[(Vec3, u32)]) -> f32 {
     let parts: Vec<u32> = match action {
         // A reaching body stands: its feet carry it.
         StepAction::Reach => contact_parts(StepAction::Stand).iter().map(|p| *p as u32).collect(),
-        // A lying body rests on whichever of back, buttocks, head and thighs is lowest (feet, hands
-        // and calves may hang over an edge).
-        StepAction::Lie => {
-            [BodyPart::Back, BodyPart::Pelvis, BodyPart::Head, BodyPart::LeftThigh, BodyPart::RightThigh]
-                .iter()
-                .map(|p| *p as u32)
-                .collect()
-        }
+        // A lying body rests on its back and buttocks (a lower head or thigh then presses into the
+        // mattress, which the scoring weighs; resting on those would leave the back in the air).
+        StepAction::Lie => [BodyPart::Back, BodyPart::Pelvis].iter().map(|p| *p as u32).collect(),
         a => contact_parts(a).iter().map(|p| *p as u32).collect(),
     };
     local.iter().filter(|(_, l)| parts.contains(l)).map(|(p, _)| p.y).fold(f32::INFINITY, f32::min)
@@ -158,11 +170,13 @@ fn positions(analysis: &SceneAnalysis, step: &Step, rng: &mut impl Rng) -> Vec<V
     for &i in &step.objects {
         let o = &analysis.objects[i];
         if on_surfaces {
-            let kinds: &[SurfaceKind] = match step.spec.action {
-                StepAction::Sit => &[SurfaceKind::Seat, SurfaceKind::Lying],
-                _ => &[SurfaceKind::Lying],
+            // Its seats where the object has some; a bed's edge (its lying surface) where it has not.
+            let has_seat = o.surfaces.iter().any(|s| is_seat(o, s));
+            let usable = |s: &SupportSurface| match step.spec.action {
+                StepAction::Sit if has_seat => is_seat(o, s),
+                _ => s.kind == SurfaceKind::Lying,
             };
-            for s in o.surfaces.iter().filter(|s| kinds.contains(&s.kind)) {
+            for s in o.surfaces.iter().filter(|s| usable(s)) {
                 let (nx, nz) = ((s.extent.x / 0.1).ceil() as usize, (s.extent.y / 0.1).ceil() as usize);
                 for a in 0..=nx {
                     for b in 0..=nz {
@@ -236,6 +250,46 @@ pub fn candidates(
         }
     }
     (sets, out)
+}
+
+/// Strategy S for lying, beyond contact: the share of the body over the step's lying surfaces (a
+/// person lies on the bed, not across its edge with the legs in the air), as a weight that is 0 under
+/// half and 1 when all of the body is over it.
+fn lying_cover(analysis: &SceneAnalysis, step: &Step, local: &[(Vec3, u32)], c: &Candidate) -> f32 {
+    let surfaces: Vec<&SupportSurface> = step
+        .objects
+        .iter()
+        .flat_map(|&i| analysis.objects[i].surfaces.iter())
+        .filter(|s| s.kind == SurfaceKind::Lying)
+        .collect();
+    // Every 8th point is plenty for a share.
+    let sample: Vec<Vec3> = local.iter().step_by(8).map(|(p, _)| c.world_point(*p)).collect();
+    let over = |p: &Vec3| {
+        surfaces
+            .iter()
+            .any(|s| (p.x - s.center.x).abs() <= s.extent.x * 0.5 && (p.z - s.center.z).abs() <= s.extent.y * 0.5)
+    };
+    let share = sample.iter().filter(|p| over(p)).count() as f32 / sample.len().max(1) as f32;
+    ((share - 0.5) * 2.0).clamp(0.0, 1.0)
+}
+
+/// Strategy S for reaching: the SDF contact of a hand may be with anything (the floor, a wall); the
+/// hand should be at the step's object. 1 within 2 cm of one of its boxes, falling off over 5 cm, 0
+/// beyond 30 cm.
+fn reach_closeness(analysis: &SceneAnalysis, step: &Step, local: &[(Vec3, u32)], c: &Candidate) -> f32 {
+    let hands = [BodyPart::LeftHand as u32, BodyPart::RightHand as u32];
+    let d = local
+        .iter()
+        .filter(|(_, l)| hands.contains(l))
+        .map(|(p, _)| {
+            let p = c.world_point(*p);
+            let to_box = |o: &crate::scene::affordance::ObjectInfo| {
+                (o.bounds.min - p).max(p - o.bounds.max).max(Vec3::ZERO).length()
+            };
+            step.objects.iter().map(|&i| to_box(&analysis.objects[i])).fold(f32::INFINITY, f32::min)
+        })
+        .fold(f32::INFINITY, f32::min);
+    if d > 0.3 { 0.0 } else { (-(d - 0.02).max(0.0) / 0.05).exp() }
 }
 
 /// Strategy S's weight of a scored candidate.
@@ -320,6 +374,20 @@ fn objective(
     (value, grad.to_vec())
 }
 
+/// A seated pose's feet put down on the floor in front of the seat: each ankle goes to its standing
+/// height below its knee (shins upright, as people sit), as far as the leg reaches. A sampled sit pose
+/// carries its own leg angles, which rarely match the seat's height.
+pub fn plant_feet(skel: &Skeleton, analysis: &SceneAnalysis, pose: &mut Pose) {
+    let rest = skel.rest_positions();
+    let forward = Quat::from_rotation_y(pose.heading()) * Vec3::Z;
+    for (left, knee, ankle) in [(true, Joint::LeftLeg, Joint::LeftFoot), (false, Joint::RightLeg, Joint::RightFoot)] {
+        let a = ankle as usize;
+        let at = skel.joint_positions(pose)[knee as usize];
+        let target = Vec3::new(at.x, analysis.floor.height + rest[a].y, at.z);
+        crate::motion::ik::reach_ankle_towards(skel, pose, left, target, Some(forward));
+    }
+}
+
 /// The Place Refiner's offset (dx, dz, dheading in the world) for a drawn candidate.
 pub type Refiner<'a> = dyn Fn(&Candidate) -> [f32; 3] + 'a;
 
@@ -341,7 +409,16 @@ pub fn choose(
     }
     let action = step.spec.action;
     let n = model.points.len();
-    let weights: Vec<f32> = scores.iter().map(|s| weight(action, s, n)).collect();
+    let mut weights: Vec<f32> = scores.iter().map(|s| weight(action, s, n)).collect();
+    if matches!(action, StepAction::Lie | StepAction::Reach) && !step.objects.is_empty() {
+        let local = model.point_set(pose);
+        for (w, c) in weights.iter_mut().zip(candidates) {
+            *w *= match action {
+                StepAction::Lie => lying_cover(analysis, step, &local, c),
+                _ => reach_closeness(analysis, step, &local, c),
+            };
+        }
+    }
     let scored: Vec<Scored> = candidates
         .iter()
         .zip(scores)
@@ -377,5 +454,61 @@ pub fn choose(
     // placement's translation, raised by its own height.
     let mut placed = pose.with_heading(x[3]);
     placed.root = Vec3::new(x[0], x[1] + pose.root.y, x[2]);
+    if action == StepAction::Sit {
+        plant_feet(&model.skeleton, analysis, &mut placed);
+    }
     Ok(Anchor { pose: placed, candidates: scored, chosen, refined, optimisation })
+}
+
+#[cfg(test)]
+mod tests {
+    use std::f32::consts::FRAC_PI_2;
+    use std::sync::Arc;
+
+    use super::*;
+    use crate::scene::{AnalysisOptions, procedural};
+
+    /// A seated shape: thighs forward, shins straight on from them, so the feet stick out in the air.
+    fn seated(skel: &Skeleton, pelvis_height: f32) -> Pose {
+        let mut p = Pose::rest(skel);
+        for j in [Joint::LeftUpLeg, Joint::RightUpLeg] {
+            p.rotations[j as usize] = Quat::from_rotation_x(-FRAC_PI_2);
+        }
+        p.root.y = pelvis_height;
+        p
+    }
+
+    #[test]
+    fn a_seated_pose_gets_its_feet_on_the_floor() {
+        let skel = Skeleton::canonical();
+        let a =
+            crate::scene::analyse(Arc::new(procedural::default_scene()), AnalysisOptions::default(), |_| {}, || false)
+                .unwrap();
+        let c = a.walkable.cell_center(a.walkable.width / 2, a.walkable.depth / 2);
+        let mut p = seated(skel, a.floor.height + 0.5);
+        p.root.x = c.x;
+        p.root.z = c.z;
+        let before = skel.joint_positions(&p);
+        plant_feet(skel, &a, &mut p);
+        let after = skel.joint_positions(&p);
+        let rest = skel.rest_positions();
+        for ankle in [Joint::LeftFoot, Joint::RightFoot] {
+            let k = ankle as usize;
+            assert!(before[k].y - a.floor.height > 0.3, "the test pose's feet start in the air");
+            assert!((after[k].y - (a.floor.height + rest[k].y)).abs() < 0.02, "{ankle:?} at {}", after[k].y);
+        }
+        // The hips did not move: only the legs bent.
+        assert!(after[Joint::Hips as usize].abs_diff_eq(before[Joint::Hips as usize], 1e-5));
+    }
+
+    #[test]
+    fn only_a_flat_torso_suits_lying() {
+        let skel = Skeleton::canonical();
+        let upright = Pose::rest(skel);
+        assert!(!suits(skel, StepAction::Lie, &upright));
+        assert!(suits(skel, StepAction::Sit, &upright));
+        let mut flat = upright.clone();
+        flat.rotations[0] = Quat::from_rotation_x(-FRAC_PI_2);
+        assert!(suits(skel, StepAction::Lie, &flat));
+    }
 }

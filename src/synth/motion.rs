@@ -59,6 +59,15 @@ pub fn intermediate_anchor(
     Ok(p)
 }
 
+/// The pose a program starts from: a standing pose of the pose CVAE (seeded by `seed`) where `at`
+/// stands and facing as it faces, so no take starts in the bind pose.
+pub fn standing_at(networks: &Networks, at: &Pose, floor: f32, seed: u64) -> Result<Pose, NnError> {
+    let z = networks::latent(&mut ChaCha8Rng::seed_from_u64(seed));
+    let mut p = networks.sample_poses(Action::Stand, &[z])?.remove(0).with_heading(at.heading());
+    p.root = Vec3::new(at.root.x, p.root.y + floor, at.root.z);
+    Ok(p)
+}
+
 /// Stage: one piece, [`PIECE_FRAMES`] frames after `start` that end at `end` along `samples`
 /// ([`piece_path`]), with the latent drawn from `seed`.
 pub fn piece(
@@ -70,6 +79,25 @@ pub fn piece(
 ) -> Result<Vec<Pose>, NnError> {
     let z = networks::latent(&mut ChaCha8Rng::seed_from_u64(seed));
     networks.motion(start, end, samples, &z)
+}
+
+/// Frames over which a step's last piece blends into its anchor pose.
+pub const LANDING_FRAMES: usize = 15;
+
+/// `frames` (a step's last piece) eased into `anchor` over their last [`LANDING_FRAMES`]: the motion
+/// network's last frame only approximates its end anchor, and the anchor is what was placed against
+/// the scene (buttocks on the seat, feet down), so the held pose is the anchor itself.
+pub fn land(frames: &mut [Pose], anchor: &Pose) {
+    let n = frames.len();
+    let k = LANDING_FRAMES.min(n);
+    for (i, p) in frames[n - k..].iter_mut().enumerate() {
+        let t = (i + 1) as f32 / k as f32;
+        let w = t * t * (3.0 - 2.0 * t);
+        p.root = p.root.lerp(anchor.root, w);
+        for (q, a) in p.rotations.iter_mut().zip(&anchor.rotations) {
+            *q = q.slerp(*a, w).normalize();
+        }
+    }
 }
 
 /// The label of a piece's arrival frames (its last third, when it ends at the step's anchor).

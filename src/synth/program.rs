@@ -232,15 +232,18 @@ async fn walk(
         path::with_avoided(&inp.analysis.walkable, inp.avoid)
     };
     let floor = inp.analysis.floor.height;
-    let mut poses: Vec<Pose> = vec![inp.start.clone()];
+    let start = motion::standing_at(inp.networks, &inp.start, floor, stage_seed(inp.seed, Stage::Motion, u64::MAX))?;
+    let mut poses: Vec<Pose> = vec![start.clone()];
     let mut labels: Vec<Action> = vec![Action::Stand];
     let mut routes = Vec::new();
+    // Per frame, whether it holds a step's anchor (the refinement keeps those where they are).
+    let mut anchored: Vec<bool> = Vec::new();
     let (mut path_seconds, motion_started) = (0.0, web_time::Instant::now());
     let legs = plan.anchors.len().max(1) as f32;
     for (leg, (step_index, anchor)) in plan.anchors.iter().enumerate() {
         m.check(Stage::Motion, leg as f32 / legs)?;
         let t0 = web_time::Instant::now();
-        let current = poses.last().cloned().unwrap_or_else(|| inp.start.clone());
+        let current = poses.last().cloned().unwrap_or_else(|| start.clone());
         let route = path::route(inp.analysis, &grid, Some(&plan.map), &current, &anchor.pose);
         path_seconds += t0.elapsed().as_secs_f64();
         let route = match route {
@@ -255,14 +258,17 @@ async fn walk(
         for (k, (s0, s1)) in bounds.iter().enumerate() {
             let last = k + 1 == bounds.len();
             let seed = stage_seed(inp.seed, Stage::Motion, (leg as u64) << 16 | k as u64);
-            let start = poses.last().cloned().unwrap_or_else(|| inp.start.clone());
+            let from = poses.last().cloned().unwrap_or_else(|| start.clone());
             let end = if last {
                 anchor.pose.clone()
             } else {
                 motion::intermediate_anchor(inp.networks, &route, *s1, floor, seed ^ 1)?
             };
             let samples = motion::piece_path(&route, *s0, *s1, last.then(|| anchor.pose.heading()));
-            let frames = motion::piece(inp.networks, &start, &end, &samples, seed)?;
+            let mut frames = motion::piece(inp.networks, &from, &end, &samples, seed)?;
+            if last {
+                motion::land(&mut frames, &anchor.pose);
+            }
             labels.extend(motion::piece_labels(frames.len(), last, action));
             poses.extend(frames);
             on_motion(&poses);
@@ -271,7 +277,9 @@ async fn walk(
         }
         reports[*step_index].frame = Some(poses.len());
         reports[*step_index].reached = true;
-        let held = poses.last().cloned().unwrap_or_else(|| anchor.pose.clone());
+        anchored.resize(poses.len(), false);
+        anchored.extend(std::iter::repeat_n(true, HOLD_FRAMES));
+        let held = anchor.pose.clone();
         poses.extend(std::iter::repeat_n(held, HOLD_FRAMES));
         labels.extend(std::iter::repeat_n(action.pose_action(), HOLD_FRAMES));
         on_motion(&poses);
@@ -291,7 +299,8 @@ async fn walk(
     let t0 = web_time::Instant::now();
     let mut refined = poses.clone();
     let contacts = feet::on_floor(&inp.model.skeleton, &refined, floor).contacts();
-    let report = refine::refine(inp.model, inp.analysis, &mut refined, &contacts, &RefineOptions::default());
+    anchored.resize(poses.len(), false);
+    let report = refine::refine(inp.model, inp.analysis, &mut refined, &contacts, &anchored, &RefineOptions::default());
     timings.push((Stage::Refine.name(), t0.elapsed().as_secs_f64()));
     (m.progress)(Progress { stage: Stage::Refine, fraction: 1.0 });
     Ok(ProgramResult { steps: reports, plan, routes, raw: poses, refined, labels, refine: report, timings, kept_plan })

@@ -21,6 +21,9 @@ pub struct RefineOptions {
     pub foot_floor: f32,
     pub foot_slide: f32,
     pub smooth: f32,
+    /// Weight of keeping the anchored frames (a step's held pose) where the anchor placing put them:
+    /// it already weighed contact against penetration for that pose, with the seat or bed it uses.
+    pub anchor: f32,
 }
 
 impl Default for RefineOptions {
@@ -32,6 +35,7 @@ impl Default for RefineOptions {
             foot_floor: 10.0,
             foot_slide: 10.0,
             smooth: 100.0,
+            anchor: 100.0,
         }
     }
 }
@@ -220,6 +224,16 @@ fn objective(
     (value, g)
 }
 
+/// The anchored frames' term: `weight` times their squared corrections.
+fn hold_anchors(value: &mut f32, g: &mut [f32], anchored: &[bool], weight: f32, x: &[f32]) {
+    for (t, _) in anchored.iter().enumerate().filter(|(_, a)| **a) {
+        for k in 4 * t..(4 * t + 4).min(x.len()) {
+            *value += weight * x[k] * x[k];
+            g[k] += 2.0 * weight * x[k];
+        }
+    }
+}
+
 fn frame(model: &BodyModel, pose: &Pose) -> Frame {
     let local = model.point_set(pose);
     let feet = local
@@ -237,6 +251,7 @@ pub fn refine(
     analysis: &SceneAnalysis,
     poses: &mut [Pose],
     contacts: &[[bool; 2]],
+    anchored: &[bool],
     o: &RefineOptions,
 ) -> RefineReport {
     if poses.is_empty() {
@@ -248,11 +263,14 @@ pub fn refine(
     let mut adam = Adam { m: vec![0.0; x.len()], v: vec![0.0; x.len()], t: 0 };
     let mut losses = Vec::with_capacity(o.iterations + 1);
     for _ in 0..o.iterations {
-        let (value, g) = objective(analysis, &frames, &mut near, contacts, o, &x);
+        let (mut value, mut g) = objective(analysis, &frames, &mut near, contacts, o, &x);
+        hold_anchors(&mut value, &mut g, anchored, o.anchor, &x);
         losses.push(value);
         adam.step(&mut x, &g, o.lr);
     }
-    losses.push(objective(analysis, &frames, &mut near, contacts, o, &x).0);
+    let (mut last, mut g) = objective(analysis, &frames, &mut near, contacts, o, &x);
+    hold_anchors(&mut last, &mut g, anchored, o.anchor, &x);
+    losses.push(last);
     for (t, p) in poses.iter_mut().enumerate() {
         let turned = p.with_heading(frames[t].heading + x[4 * t + 3]);
         *p = Pose { root: p.root + Vec3::new(x[4 * t], x[4 * t + 1], x[4 * t + 2]), rotations: turned.rotations };
@@ -351,7 +369,7 @@ mod tests {
         };
         let before = lowest(&poses);
         let contacts = vec![[true, true]; poses.len()];
-        let report = refine(model, a, &mut poses, &contacts, &RefineOptions::default());
+        let report = refine(model, a, &mut poses, &contacts, &[], &RefineOptions::default());
         assert!(report.losses.last().unwrap() < &(0.2 * report.losses[0]), "{:?}", report.losses);
         assert!(lowest(&poses) > before + 0.05, "lowest joint {before} -> {}", lowest(&poses));
     }

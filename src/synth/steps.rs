@@ -1,12 +1,13 @@
 //! Action programs: steps such as `sit@sofa_1; lie@bed; stand@(1.2,0.4)` (a bare `sit` means anywhere
 //! that affords it), parsed, and resolved against a scene's objects and affordances.
 
+use crate::eval::judge::Expect;
 use glam::Vec3;
 use serde::Serialize;
 
 use crate::motion::clip::Action;
-use crate::scene::SceneAnalysis;
-use crate::scene::affordance::{Affordance, ObjectInfo};
+use crate::scene::affordance::{Affordance, ObjectInfo, is_seat};
+use crate::scene::{Category, SceneAnalysis};
 
 /// What a step asks the character to do.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -55,6 +56,18 @@ impl StepAction {
             StepAction::Squat => Action::Squat,
             StepAction::Reach => Action::Reach,
             StepAction::Stand | StepAction::WalkTo => Action::Stand,
+        }
+    }
+
+    /// What a person watching expects of the body at this step (`eval::judge`).
+    pub fn expect(self) -> Expect {
+        match self {
+            StepAction::Sit => Expect::Sit,
+            StepAction::Lie => Expect::Lie,
+            StepAction::Stand => Expect::Stand,
+            StepAction::WalkTo => Expect::Walk,
+            StepAction::Squat => Expect::Squat,
+            StepAction::Reach => Expect::Reach,
         }
     }
 
@@ -230,7 +243,9 @@ pub fn resolve_one(step: usize, spec: &StepSpec, analysis: &SceneAnalysis) -> Re
             let objects: Vec<usize> = if need == Affordance::StandOn {
                 Vec::new()
             } else {
-                (0..analysis.objects.len()).filter(|&i| analysis.objects[i].affordances.contains(&need)).collect()
+                let affording: Vec<usize> =
+                    (0..analysis.objects.len()).filter(|&i| analysis.objects[i].affordances.contains(&need)).collect();
+                preferred(analysis, spec.action, affording)
             };
             if need != Affordance::StandOn && objects.is_empty() {
                 return Err(ProgramError::NothingAffords { step, text, action: spec.action.name() });
@@ -238,6 +253,24 @@ pub fn resolve_one(step: usize, spec: &StepSpec, analysis: &SceneAnalysis) -> Re
             Ok(Step { spec: spec.clone(), objects, point: None })
         }
     }
+}
+
+/// Of the objects affording a bare step's action, the ones a person would pick: a seat (a surface of
+/// seat kind: chairs, sofas, stools) to sit on rather than a bed's edge, a bed to lie on rather than a
+/// sofa; all of them when none is of the preferred kind.
+fn preferred(analysis: &SceneAnalysis, action: StepAction, affording: Vec<usize>) -> Vec<usize> {
+    let best: Vec<usize> = match action {
+        StepAction::Sit => affording
+            .iter()
+            .copied()
+            .filter(|&i| analysis.objects[i].surfaces.iter().any(|s| is_seat(&analysis.objects[i], s)))
+            .collect(),
+        StepAction::Lie => {
+            affording.iter().copied().filter(|&i| analysis.objects[i].category == Category::Bed).collect()
+        }
+        _ => Vec::new(),
+    };
+    if best.is_empty() { affording } else { best }
 }
 
 #[cfg(test)]
@@ -269,5 +302,21 @@ mod tests {
         assert!(matches!(parse("stand@(1,)"), Err(ProgramError::BadTarget { step: 1, .. })));
         assert!(matches!(parse("stand@(1,2"), Err(ProgramError::BadTarget { .. })));
         assert!(matches!(parse("sit@{x}"), Err(ProgramError::BadTarget { .. })));
+    }
+
+    /// A bare `sit` goes to the seats (chairs, sofa, armchair, stool), never the bed; a bare `lie` to
+    /// the bed, not the sofa.
+    #[test]
+    fn bare_steps_prefer_seats_to_sit_and_beds_to_lie() {
+        let scene = std::sync::Arc::new(crate::scene::procedural::default_scene());
+        let a = crate::scene::analyse(scene, Default::default(), |_| {}, || false).unwrap();
+        let names = |text: &str| -> Vec<String> {
+            let step = resolve(&parse(text).unwrap(), &a).unwrap().remove(0);
+            step.objects.iter().map(|&i| a.objects[i].name.clone()).collect()
+        };
+        let sit = names("sit");
+        assert!(sit.contains(&"sofa_1".to_string()) && sit.contains(&"chair_1".to_string()), "{sit:?}");
+        assert!(!sit.contains(&"bed_1".to_string()), "{sit:?}");
+        assert_eq!(names("lie"), vec!["bed_1".to_string()]);
     }
 }

@@ -12,7 +12,8 @@ use super::networks::Networks;
 use super::program::{self, Inputs, Plan, ProgramResult, RunError, Stage};
 use super::steps::Step;
 use crate::body::{BodyModel, Pose};
-use crate::eval::report::{self, BodyMetrics, Measured};
+use crate::eval::judge::{self, MotionFigures, StepJudgement};
+use crate::eval::report::{self, BodyMetrics, JudgeAt, Measured};
 use crate::gpu::Compute;
 use crate::motion::clip::Action;
 use crate::motion::feet;
@@ -72,6 +73,10 @@ pub struct CharacterMetrics {
     pub tracks: Vec<Vec<Vec3>>,
     /// Anchor pose vectors: anchor diversity's input across takes.
     pub anchor_vectors: Vec<Vec<f32>>,
+    /// Each step as a person sees it on the played motion (`None`: not reached).
+    pub judgements: Vec<Option<StepJudgement>>,
+    /// The walking figures of the played motion.
+    pub figures: MotionFigures,
 }
 
 pub enum TakeEvent {
@@ -239,7 +244,7 @@ pub async fn run(
         // The take plays first; its metrics (the full mesh skinned at every 5th frame) follow.
         emit(TakeEvent::Character { character: c, outcome: Ok(take.clone()) });
         crate::par::yield_now().await;
-        let metrics = character_metrics(inp.model, inp.analysis, &measured(&take.result));
+        let metrics = character_metrics(inp.model, inp.analysis, &measured(&take.result, &cp.steps));
         emit(TakeEvent::Metrics { character: c, metrics: Box::new(metrics.clone()) });
         characters.push((Ok(take), Some(metrics)));
         if cancelled() {
@@ -249,8 +254,8 @@ pub async fn run(
     Ok(Take { characters })
 }
 
-/// A program's result as the figures read it.
-pub fn measured(r: &ProgramResult) -> Measured<'_> {
+/// A program's result (of `steps`) as the figures read it.
+pub fn measured<'a>(r: &'a ProgramResult, steps: &[Step]) -> Measured<'a> {
     Measured {
         anchors: r.anchors().iter().map(|(_, a)| a.pose.clone()).collect(),
         raw: &r.raw,
@@ -258,6 +263,15 @@ pub fn measured(r: &ProgramResult) -> Measured<'_> {
         steps: r.steps.len(),
         reached: r.reached(),
         timings: &r.timings,
+        judged: steps
+            .iter()
+            .zip(&r.steps)
+            .map(|(s, report)| JudgeAt {
+                expect: s.spec.action.expect(),
+                targets: s.objects.clone(),
+                frame: report.frame.filter(|_| report.reached),
+            })
+            .collect(),
     }
 }
 
@@ -273,6 +287,8 @@ pub fn character_metrics(model: &BodyModel, analysis: &SceneAnalysis, m: &Measur
         steps: m.steps,
         tracks: report::joint_tracks(model, m.refined),
         anchor_vectors: m.anchors.iter().map(report::pose_vector).collect(),
+        judgements: report::judge_steps(model, analysis, m, m.refined),
+        figures: judge::motion_figures(&model.skeleton, m.refined, analysis.floor.height),
     }
 }
 

@@ -124,6 +124,33 @@ fn contents(p: &mut ProgramState, ui: &mut egui::Ui) {
         ));
     }
 
+    if let Some(m) = p.takes.viewed().and_then(|t| t.characters.get(p.cast.selected)).and_then(|c| c.metrics.as_deref())
+    {
+        ui.strong("As a person sees it");
+        for (k, j) in m.judgements.iter().enumerate() {
+            let text = match j {
+                Some(j) if j.right => {
+                    format!("step {}: {:?} on {} — right", k + 1, j.expect, j.object.as_deref().unwrap_or("-"))
+                }
+                Some(j) => format!(
+                    "step {}: {:?} on {} — {}",
+                    k + 1,
+                    j.expect,
+                    j.object.as_deref().unwrap_or("-"),
+                    j.why.join("; ")
+                ),
+                None => format!("step {}: not reached", k + 1),
+            };
+            let ok = j.as_ref().is_some_and(|j| j.right);
+            ui.colored_label(if ok { REFINED } else { RAW }, text);
+        }
+        let f = &m.figures;
+        ui.label(format!(
+            "walking {:.1} s: cadence {:.2} steps/s, alternation {:.2}; median foot slide {:.2} cm/frame; largest joint jump {:.2} m; {} bind-pose frames",
+            f.walking_s, f.cadence, f.alternation, f.median_slide_cm, f.max_joint_jump, f.bind_pose_frames
+        ));
+    }
+
     ui.separator();
     ui.strong("Diversity over the takes");
     if across.takes < 2 {

@@ -1,0 +1,489 @@
+//! What a person watching sees (DESIGN.md, "Metrics"): each step judged at the frame its pose is
+//! reached, from the skinned body points against the scene, and each motion judged as walking.
+//!
+//! Per step, the rules (tolerances in metres):
+//! - **sit** is right when the pelvis is over a *seat* ([`is_seat`]: not a bed's or a table's) of an object
+//!   that affords sitting, the lowest buttock point is within [`TOUCH`] above it (and not more than
+//!   [`SUNK`] below), and a foot point is within [`FOOT_DOWN`] of the floor;
+//! - **lie** is right when the torso (hips to neck) is within [`LIE_TILT`] of horizontal, at least half
+//!   of the body points are over a lying surface of one object that affords lying, and the back or
+//!   pelvis touches it (within [`TOUCH`]);
+//! - **stand** / **walk** are right when both feet are within [`FOOT_DOWN`] of the floor and the torso
+//!   is within [`UPRIGHT_TILT`] of vertical; **squat** when the feet are down and the pelvis is under
+//!   [`SQUAT_PELVIS`] above the floor; **reach** when the feet are down and a hand is within [`REACH`]
+//!   of the target object's box.
+//!
+//! Every step reports the object it used: the one whose surface the pelvis is over, else the nearest.
+//!
+//! Per motion: stepping cadence over the walking frames (root faster than [`WALKING_SPEED`]) and the
+//! left/right alternation of the foot strikes; the median slide of near-floor feet (the median: the
+//! mean is dominated by swing frames); the largest per-frame jump of a joint relative to the root; the
+//! largest change of root speed between frames; and the frames in the bind pose.
+
+use glam::{Quat, Vec3};
+use serde::Serialize;
+
+use crate::body::pose_scoring::Candidate;
+use crate::body::{BodyModel, BodyPart, Joint, NET_JOINTS, Pose, Skeleton};
+use crate::motion::feet::{self, NEAR_FLOOR};
+use crate::scene::SceneAnalysis;
+use crate::scene::affordance::{Affordance, ObjectInfo, SupportSurface, SurfaceKind, is_seat};
+
+/// A body part touches a surface when its lowest point is at most this far above it.
+pub const TOUCH: f32 = 0.03;
+/// ... and at most this far below it (deeper is sitting in the cushion, then through it).
+pub const SUNK: f32 = 0.05;
+/// A foot is down when its lowest point is within this of the floor.
+pub const FOOT_DOWN: f32 = 0.05;
+/// Largest torso tilt from horizontal of a lying body (radians, 30 degrees).
+pub const LIE_TILT: f32 = std::f32::consts::PI / 6.0;
+/// Largest torso tilt from vertical of a standing body (radians, 20 degrees).
+pub const UPRIGHT_TILT: f32 = std::f32::consts::PI / 9.0;
+/// Highest pelvis above the floor of a squat.
+pub const SQUAT_PELVIS: f32 = 0.65;
+/// Farthest a reaching hand may be from the target's box.
+pub const REACH: f32 = 0.10;
+/// Surfaces count as under a point this far beyond their rectangle.
+const OVER_MARGIN: f32 = 0.05;
+/// Frames a foot must be off the floor before its landing counts as a step (0.13 s; a swing lasts
+/// about 0.4 s).
+const MIN_SWING: usize = 4;
+/// Root speed (m/s) above which a frame is walking.
+pub const WALKING_SPEED: f32 = 0.3;
+
+/// What a step asks of the body (the program's action, without the pipeline's types).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Expect {
+    Sit,
+    Lie,
+    Stand,
+    Walk,
+    Squat,
+    Reach,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct StepJudgement {
+    pub expect: Expect,
+    pub right: bool,
+    /// The object the step used (the pelvis is over one of its surfaces, else the nearest), and its
+    /// category.
+    pub object: Option<String>,
+    pub category: Option<String>,
+    /// Why it is wrong, in words; empty when right.
+    pub why: Vec<String>,
+    /// Torso tilt from horizontal, degrees.
+    pub torso_tilt_deg: f32,
+    /// Lowest foot point above the floor.
+    pub foot_gap: f32,
+    /// Lowest buttock (sit) or back (lie) point above the surface used.
+    pub surface_gap: Option<f32>,
+}
+
+/// The body points of `pose` in the world, with their parts.
+fn world_points(model: &BodyModel, pose: &Pose) -> Vec<(Vec3, BodyPart)> {
+    let placement = Candidate { set: 0, heading: pose.heading(), translation: [pose.root.x, 0.0, pose.root.z] };
+    model
+        .point_set(pose)
+        .into_iter()
+        .map(|(p, label)| (placement.world_point(p), BodyPart::ALL[label as usize]))
+        .collect()
+}
+
+fn lowest(points: &[(Vec3, BodyPart)], parts: &[BodyPart]) -> f32 {
+    points.iter().filter(|(_, part)| parts.contains(part)).map(|(p, _)| p.y).fold(f32::INFINITY, f32::min)
+}
+
+fn over(s: &SupportSurface, p: Vec3) -> bool {
+    (p.x - s.center.x).abs() <= s.extent.x * 0.5 + OVER_MARGIN
+        && (p.z - s.center.z).abs() <= s.extent.y * 0.5 + OVER_MARGIN
+}
+
+/// The highest seat ([`is_seat`]) of a sit-affording object under `p`, not above it.
+fn seat_under(analysis: &SceneAnalysis, p: Vec3) -> Option<(&ObjectInfo, &SupportSurface)> {
+    analysis
+        .objects
+        .iter()
+        .filter(|o| o.affordances.contains(&Affordance::Sit))
+        .flat_map(|o| o.surfaces.iter().map(move |s| (o, s)))
+        .filter(|(o, s)| is_seat(o, s) && over(s, p) && s.height <= p.y + OVER_MARGIN)
+        .max_by(|a, b| a.1.height.total_cmp(&b.1.height))
+}
+
+/// Horizontal distance from `p` to an object's box.
+fn box_distance(o: &ObjectInfo, p: Vec3) -> f32 {
+    let dx = (o.bounds.min.x - p.x).max(p.x - o.bounds.max.x).max(0.0);
+    let dz = (o.bounds.min.z - p.z).max(p.z - o.bounds.max.z).max(0.0);
+    (dx * dx + dz * dz).sqrt()
+}
+
+/// The object whose non-floor surface is under `p`, else the nearest non-floor object.
+fn object_at(analysis: &SceneAnalysis, p: Vec3) -> Option<&ObjectInfo> {
+    let furniture = || analysis.objects.iter().filter(|o| !o.affordances.contains(&Affordance::StandOn));
+    furniture()
+        .filter(|o| o.surfaces.iter().any(|s| s.kind != SurfaceKind::Floor && over(s, p) && s.height <= p.y))
+        .max_by(|a, b| a.bounds.max.y.total_cmp(&b.bounds.max.y))
+        .or_else(|| furniture().min_by(|a, b| box_distance(a, p).total_cmp(&box_distance(b, p))))
+}
+
+/// Tilt of the torso (hips to neck) from the horizontal plane, radians.
+fn torso_tilt(skel: &Skeleton, pose: &Pose) -> f32 {
+    let j = skel.joint_positions(pose);
+    let d = j[Joint::Neck as usize] - j[Joint::Hips as usize];
+    (d.y.abs() / d.length().max(1e-6)).asin()
+}
+
+/// Judges the pose of a step that asks for `expect`; `targets` are the objects the step named (the
+/// reach target's box).
+pub fn judge_step(
+    model: &BodyModel,
+    analysis: &SceneAnalysis,
+    expect: Expect,
+    targets: &[usize],
+    pose: &Pose,
+) -> StepJudgement {
+    let floor = analysis.floor.height;
+    let points = world_points(model, pose);
+    let joints = model.skeleton.joint_positions(pose);
+    let pelvis = joints[Joint::Hips as usize];
+    let feet = [BodyPart::LeftFoot, BodyPart::RightFoot];
+    let foot_gap = lowest(&points, &feet) - floor;
+    let both_feet = lowest(&points, &feet[..1]).max(lowest(&points, &feet[1..])) - floor;
+    let tilt = torso_tilt(&model.skeleton, pose);
+    let mut why = Vec::new();
+    let mut surface_gap = None;
+    let mut used = object_at(analysis, pelvis);
+    match expect {
+        Expect::Sit => {
+            match seat_under(analysis, pelvis) {
+                Some((o, s)) => {
+                    used = Some(o);
+                    let gap = lowest(&points, &[BodyPart::Pelvis]) - s.height;
+                    surface_gap = Some(gap);
+                    if gap > TOUCH {
+                        why.push(format!("the buttocks hover {:.0} cm above the seat", gap * 100.0));
+                    } else if gap < -SUNK {
+                        why.push(format!("the buttocks sink {:.0} cm into the seat", -gap * 100.0));
+                    }
+                }
+                None => why.push("the pelvis is over no seat".into()),
+            }
+            if foot_gap > FOOT_DOWN {
+                why.push(format!("no foot on the floor (lowest {:.0} cm up)", foot_gap * 100.0));
+            }
+        }
+        Expect::Lie => {
+            if tilt > LIE_TILT {
+                why.push(format!("the torso is {:.0} degrees from horizontal", tilt.to_degrees()));
+            }
+            let beds = analysis.objects.iter().filter(|o| o.affordances.contains(&Affordance::Lie));
+            let share = |o: &ObjectInfo| {
+                let on = |p: Vec3| o.surfaces.iter().any(|s| s.kind == SurfaceKind::Lying && over(s, p));
+                points.iter().filter(|(p, _)| on(*p)).count() as f32 / points.len().max(1) as f32
+            };
+            match beds.map(|o| (o, share(o))).max_by(|a, b| a.1.total_cmp(&b.1)) {
+                Some((o, f)) if f >= 0.5 => {
+                    used = Some(o);
+                    let top = o.surfaces.iter().filter(|s| s.kind == SurfaceKind::Lying).map(|s| s.height);
+                    let top = top.fold(f32::NEG_INFINITY, f32::max);
+                    let gap = lowest(&points, &[BodyPart::Back, BodyPart::Pelvis]) - top;
+                    surface_gap = Some(gap);
+                    if gap > TOUCH {
+                        why.push(format!("the back hovers {:.0} cm above the bed", gap * 100.0));
+                    }
+                }
+                Some((_, f)) => why.push(format!("only {:.0}% of the body is over a lying surface", f * 100.0)),
+                None => why.push("nothing in the scene affords lying".into()),
+            }
+        }
+        Expect::Stand | Expect::Walk | Expect::Squat | Expect::Reach => {
+            if both_feet > FOOT_DOWN {
+                why.push(format!("a foot is {:.0} cm off the floor", both_feet * 100.0));
+            }
+            let from_vertical = std::f32::consts::FRAC_PI_2 - tilt;
+            if matches!(expect, Expect::Stand | Expect::Walk) && from_vertical > UPRIGHT_TILT {
+                why.push(format!("the torso leans {:.0} degrees", from_vertical.to_degrees()));
+            }
+            if expect == Expect::Squat && pelvis.y - floor > SQUAT_PELVIS {
+                why.push(format!("the pelvis is {:.2} m up: not a squat", pelvis.y - floor));
+            }
+            // Of the step's objects, the one the hands are nearest (a bare reach may touch any).
+            let hand_to = |o: &ObjectInfo| {
+                let hands = points.iter().filter(|(_, p)| matches!(p, BodyPart::LeftHand | BodyPart::RightHand));
+                hands.map(|(p, _)| box_distance_3d(o, *p)).fold(f32::INFINITY, f32::min)
+            };
+            let nearest = targets
+                .iter()
+                .filter_map(|&i| analysis.objects.get(i))
+                .map(|o| (o, hand_to(o)))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((o, d)) = nearest {
+                used = Some(o);
+                if expect == Expect::Reach && d > REACH {
+                    why.push(format!("no hand within {:.0} cm of {} ({:.0} cm)", REACH * 100.0, o.name, d * 100.0));
+                }
+            }
+        }
+    }
+    StepJudgement {
+        expect,
+        right: why.is_empty(),
+        object: used.map(|o| o.name.clone()),
+        category: used.map(|o| format!("{:?}", o.category).to_lowercase()),
+        why,
+        torso_tilt_deg: tilt.to_degrees(),
+        foot_gap,
+        surface_gap,
+    }
+}
+
+fn box_distance_3d(o: &ObjectInfo, p: Vec3) -> f32 {
+    (o.bounds.min - p).max(p - o.bounds.max).max(Vec3::ZERO).length()
+}
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct MotionFigures {
+    pub frames: usize,
+    /// Seconds with the root faster than [`WALKING_SPEED`].
+    pub walking_s: f32,
+    /// Foot strikes per second while walking.
+    pub cadence: f32,
+    /// Share of consecutive strikes made by the other foot (1: left, right, left, ...).
+    pub alternation: f32,
+    /// Median horizontal travel of near-floor foot points, cm per 30 fps frame.
+    pub median_slide_cm: f32,
+    /// Largest per-frame move of a joint relative to the root, metres.
+    pub max_joint_jump: f32,
+    /// Largest change of horizontal root speed between frames, m/s.
+    pub max_root_speed_jump: f32,
+    /// Frames whose network joints are all at their bind rotations.
+    pub bind_pose_frames: usize,
+}
+
+/// The per-motion figures of `poses` (30 fps) on a floor at height `floor`.
+pub fn motion_figures(skel: &Skeleton, poses: &[Pose], floor: f32) -> MotionFigures {
+    let fps = crate::motion::clip::FPS;
+    let n = poses.len();
+    if n < 2 {
+        return MotionFigures { frames: n, ..Default::default() };
+    }
+    let joints: Vec<Vec<Vec3>> = poses.iter().map(|p| skel.joint_positions(p)).collect();
+    let speed: Vec<f32> = (0..n)
+        .map(|t| {
+            let (a, b) = if t + 1 < n { (t, t + 1) } else { (t - 1, t) };
+            let d = poses[b].root - poses[a].root;
+            (d.x * d.x + d.z * d.z).sqrt() * fps
+        })
+        .collect();
+    // A frame walks when the root speed, smoothed over a third of a second, is a walk's.
+    let walking: Vec<bool> = (0..n)
+        .map(|t| {
+            let w = &speed[t.saturating_sub(5)..(t + 6).min(n)];
+            w.iter().sum::<f32>() / w.len() as f32 > WALKING_SPEED
+        })
+        .collect();
+    let tracks = feet::on_floor(skel, poses, floor);
+    let contacts = tracks.contacts();
+    // A strike is a foot landing after a swing of at least MIN_SWING frames (a flicker of the contact
+    // test while the foot rolls is no step).
+    let mut strikes: Vec<usize> = Vec::new();
+    let mut airborne = [0usize; 2];
+    for t in 1..n {
+        for side in 0..2 {
+            if contacts[t][side] {
+                if walking[t] && !contacts[t - 1][side] && airborne[side] >= MIN_SWING {
+                    strikes.push(side);
+                }
+                airborne[side] = 0;
+            } else {
+                airborne[side] += 1;
+            }
+        }
+    }
+    let walking_s = walking.iter().filter(|&&w| w).count() as f32 / fps;
+    let alternation = if strikes.len() > 1 {
+        strikes.windows(2).filter(|w| w[0] != w[1]).count() as f32 / (strikes.len() - 1) as f32
+    } else {
+        0.0
+    };
+    let mut slides: Vec<f32> = Vec::new();
+    for t in 0..n - 1 {
+        for k in 0..4 {
+            let h = |t: usize| tracks.points[t][k].y - tracks.planted_height[k];
+            if h(t) < NEAR_FLOOR && h(t + 1) < NEAR_FLOOR {
+                let d = tracks.points[t + 1][k] - tracks.points[t][k];
+                slides.push(100.0 * (d.x * d.x + d.z * d.z).sqrt());
+            }
+        }
+    }
+    let mut max_joint_jump = 0.0f32;
+    for t in 1..n {
+        let (root0, root1) = (joints[t - 1][0], joints[t][0]);
+        for j in 1..joints[t].len() {
+            max_joint_jump = max_joint_jump.max(((joints[t][j] - root1) - (joints[t - 1][j] - root0)).length());
+        }
+    }
+    let max_root_speed_jump = speed.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f32::max);
+    let bind = |p: &Pose| NET_JOINTS.iter().skip(1).all(|&j| p.rotations[j].angle_between(Quat::IDENTITY) < 1e-3);
+    MotionFigures {
+        frames: n,
+        walking_s,
+        cadence: if walking_s > 0.0 { strikes.len() as f32 / walking_s } else { 0.0 },
+        alternation,
+        median_slide_cm: median(&mut slides),
+        max_joint_jump,
+        max_root_speed_jump,
+        bind_pose_frames: poses.iter().filter(|p| bind(p)).count(),
+    }
+}
+
+fn median(v: &mut [f32]) -> f32 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f32::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Figures of several motions: cadence and alternation over the motions that walk, the slide's
+/// median over the motions' medians, the largest jumps of any, bind frames summed.
+pub fn pooled(figures: &[MotionFigures]) -> MotionFigures {
+    let walkers: Vec<&MotionFigures> = figures.iter().filter(|f| f.walking_s > 1.0).collect();
+    let mean = |f: &dyn Fn(&MotionFigures) -> f32| {
+        if walkers.is_empty() { 0.0 } else { walkers.iter().map(|m| f(m)).sum::<f32>() / walkers.len() as f32 }
+    };
+    let mut slides: Vec<f32> = figures.iter().map(|f| f.median_slide_cm).collect();
+    MotionFigures {
+        frames: figures.iter().map(|f| f.frames).sum(),
+        walking_s: figures.iter().map(|f| f.walking_s).sum(),
+        cadence: mean(&|f| f.cadence),
+        alternation: mean(&|f| f.alternation),
+        median_slide_cm: median(&mut slides),
+        max_joint_jump: figures.iter().map(|f| f.max_joint_jump).fold(0.0, f32::max),
+        max_root_speed_jump: figures.iter().map(|f| f.max_root_speed_jump).fold(0.0, f32::max),
+        bind_pose_frames: figures.iter().map(|f| f.bind_pose_frames).sum(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_gliding_rest_pose_has_no_steps_and_every_frame_in_bind_pose() {
+        let skel = Skeleton::canonical();
+        let glide: Vec<Pose> = (0..90)
+            .map(|t| {
+                let mut p = Pose::rest(skel);
+                p.root.z += 1.2 * t as f32 / 30.0;
+                p
+            })
+            .collect();
+        let f = motion_figures(skel, &glide, 0.0);
+        assert_eq!(f.bind_pose_frames, 90);
+        assert!(f.walking_s > 2.0, "{f:?}");
+        assert_eq!(f.cadence, 0.0, "{f:?}");
+        assert!((f.median_slide_cm - 4.0).abs() < 0.1, "a 1.2 m/s glide slides 4 cm a frame: {f:?}");
+    }
+
+    #[test]
+    fn a_pop_is_a_joint_jump() {
+        let skel = Skeleton::canonical();
+        let mut poses = vec![Pose::rest(skel); 30];
+        poses[15].rotations[Joint::LeftArm as usize] = Quat::from_rotation_z(2.5);
+        assert!(motion_figures(skel, &poses, 0.0).max_joint_jump > 0.4);
+    }
+}
+
+#[cfg(test)]
+mod step_tests {
+    use std::sync::{Arc, OnceLock};
+
+    use super::*;
+    use crate::scene::{AnalysisOptions, procedural};
+
+    fn scene() -> &'static SceneAnalysis {
+        static A: OnceLock<SceneAnalysis> = OnceLock::new();
+        A.get_or_init(|| {
+            crate::scene::analyse(Arc::new(procedural::default_scene()), AnalysisOptions::default(), |_| {}, || false)
+                .unwrap()
+        })
+    }
+
+    fn object<'a>(a: &'a SceneAnalysis, name: &str) -> (usize, &'a ObjectInfo) {
+        a.objects.iter().enumerate().find(|(_, o)| o.name == name).unwrap()
+    }
+
+    /// `pose` moved so its lowest point of `parts` is at height `y` over (x, z).
+    fn resting(model: &BodyModel, mut pose: Pose, x: f32, z: f32, parts: &[BodyPart], y: f32) -> Pose {
+        pose.root.x = x;
+        pose.root.z = z;
+        let low = lowest(&world_points(model, &pose), parts);
+        pose.root.y += y - low;
+        pose
+    }
+
+    #[test]
+    fn standing_on_the_floor_is_right_and_floating_is_not() {
+        let (model, a) = (BodyModel::canonical(), scene());
+        let feet = [BodyPart::LeftFoot, BodyPart::RightFoot];
+        let c = a.walkable.cell_center(a.walkable.width / 2, a.walkable.depth / 2);
+        let stand = resting(model, Pose::rest(&model.skeleton), c.x, c.z, &feet, a.floor.height);
+        assert!(judge_step(model, a, Expect::Stand, &[], &stand).right);
+        let mut up = stand.clone();
+        up.root.y += 0.3;
+        let j = judge_step(model, a, Expect::Stand, &[], &up);
+        assert!(!j.right && j.why[0].contains("off the floor"), "{j:?}");
+    }
+
+    #[test]
+    fn a_sit_needs_the_seat_under_the_buttocks_and_a_foot_down() {
+        let (model, a) = (BodyModel::canonical(), scene());
+        let (_, chair) = object(a, "chair_2");
+        let seat = chair.surfaces.iter().find(|s| s.kind == SurfaceKind::Seat).unwrap();
+        // Standing upright over the chair: buttocks far above the seat, feet on it, not the floor.
+        let stand = resting(
+            model,
+            Pose::rest(&model.skeleton),
+            seat.center.x,
+            seat.center.z,
+            &[BodyPart::Pelvis],
+            seat.height + 0.4,
+        );
+        let j = judge_step(model, a, Expect::Sit, &[], &stand);
+        assert!(!j.right && j.object.as_deref() == Some("chair_2"), "{j:?}");
+        assert!(j.why.iter().any(|w| w.contains("hover")) && j.why.iter().any(|w| w.contains("no foot")), "{j:?}");
+        // In mid-air beside the table: over no seat at all.
+        let (_, table) = object(a, "table_1");
+        let c = table.bounds.center();
+        let air = resting(model, Pose::rest(&model.skeleton), c.x, c.z, &[BodyPart::Pelvis], 0.45);
+        let j = judge_step(model, a, Expect::Sit, &[], &air);
+        assert!(!j.right && j.why.iter().any(|w| w.contains("no seat")), "{j:?}");
+    }
+
+    #[test]
+    fn a_lie_is_flat_on_the_bed_and_touching_it() {
+        let (model, a) = (BodyModel::canonical(), scene());
+        let (_, bed) = object(a, "bed_1");
+        let top = bed.surfaces.iter().find(|s| s.kind == SurfaceKind::Lying).unwrap();
+        // On the back, head towards -x or +x along the bed's long side.
+        let mut flat = Pose::rest(&model.skeleton);
+        flat.rotations[0] =
+            Quat::from_rotation_z(std::f32::consts::FRAC_PI_2) * Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2);
+        let back = [BodyPart::Back, BodyPart::Pelvis];
+        let mut on = resting(model, flat, top.center.x, top.center.z, &back, top.height);
+        // Centre the body over the surface.
+        let pts = world_points(model, &on);
+        let mid = pts.iter().map(|(p, _)| *p).sum::<Vec3>() / pts.len() as f32;
+        on.root += Vec3::new(top.center.x - mid.x, 0.0, top.center.z - mid.z);
+        let j = judge_step(model, a, Expect::Lie, &[], &on);
+        assert!(j.right && j.object.as_deref() == Some("bed_1"), "{j:?}");
+        let mut hovering = on.clone();
+        hovering.root.y += 0.15;
+        assert!(!judge_step(model, a, Expect::Lie, &[], &hovering).right);
+        let upright = resting(model, Pose::rest(&model.skeleton), top.center.x, top.center.z, &back, top.height);
+        let j = judge_step(model, a, Expect::Lie, &[], &upright);
+        assert!(!j.right && j.why[0].contains("from horizontal"), "{j:?}");
+    }
+}
