@@ -3,7 +3,7 @@
 //!
 //! Per step, the rules (tolerances in metres):
 //! - **sit** is right when the pelvis is over a *seat* ([`is_seat`]: not a bed's or a table's) of an object
-//!   that affords sitting, the lowest buttock point is within [`TOUCH`] above it (and not more than
+//!   that affords sitting (or over the object the step named: `sit@bed` may sit on the bed's edge), the lowest buttock point is within [`TOUCH`] above it (and not more than
 //!   [`SUNK`] below), and a foot point is within [`FOOT_DOWN`] of the floor;
 //! - **lie** is right when the torso (hips to neck) is within [`LIE_TILT`] of horizontal, at least half
 //!   of the body points are over a lying surface of one object that affords lying, and the back or
@@ -100,14 +100,23 @@ fn over(s: &SupportSurface, p: Vec3) -> bool {
         && (p.z - s.center.z).abs() <= s.extent.y * 0.5 + OVER_MARGIN
 }
 
-/// The highest seat ([`is_seat`]) of a sit-affording object under `p`, not above it.
-fn seat_under(analysis: &SceneAnalysis, p: Vec3) -> Option<(&ObjectInfo, &SupportSurface)> {
+/// The highest seat under `p`, not above it: a seat ([`is_seat`]) of a sit-affording object, or any
+/// seat or lying surface of an object the step named (a bed's edge, when asked to sit on the bed).
+fn seat_under<'a>(
+    analysis: &'a SceneAnalysis,
+    targets: &[usize],
+    p: Vec3,
+) -> Option<(&'a ObjectInfo, &'a SupportSurface)> {
+    let named = |o: &ObjectInfo| targets.iter().any(|&i| std::ptr::eq(&analysis.objects[i], o));
+    let sittable = |o: &ObjectInfo, s: &SupportSurface| {
+        is_seat(o, s) || (named(o) && matches!(s.kind, SurfaceKind::Seat | SurfaceKind::Lying))
+    };
     analysis
         .objects
         .iter()
         .filter(|o| o.affordances.contains(&Affordance::Sit))
         .flat_map(|o| o.surfaces.iter().map(move |s| (o, s)))
-        .filter(|(o, s)| is_seat(o, s) && over(s, p) && s.height <= p.y + OVER_MARGIN)
+        .filter(|(o, s)| sittable(o, s) && over(s, p) && s.height <= p.y + OVER_MARGIN)
         .max_by(|a, b| a.1.height.total_cmp(&b.1.height))
 }
 
@@ -128,7 +137,7 @@ fn object_at(analysis: &SceneAnalysis, p: Vec3) -> Option<&ObjectInfo> {
 }
 
 /// Tilt of the torso (hips to neck) from the horizontal plane, radians.
-fn torso_tilt(skel: &Skeleton, pose: &Pose) -> f32 {
+pub fn torso_tilt(skel: &Skeleton, pose: &Pose) -> f32 {
     let j = skel.joint_positions(pose);
     let d = j[Joint::Neck as usize] - j[Joint::Hips as usize];
     (d.y.abs() / d.length().max(1e-6)).asin()
@@ -156,7 +165,7 @@ pub fn judge_step(
     let mut used = object_at(analysis, pelvis);
     match expect {
         Expect::Sit => {
-            match seat_under(analysis, pelvis) {
+            match seat_under(analysis, targets, pelvis) {
                 Some((o, s)) => {
                     used = Some(o);
                     let gap = lowest(&points, &[BodyPart::Pelvis]) - s.height;

@@ -62,19 +62,19 @@ pub enum AnchorError {
     NoPoseFits { last: Box<AnchorError>, tries: usize },
     #[error("the pose network failed: {0}")]
     Network(String),
-    #[error("the pose network gave no pose a person would {0} in")]
-    PoseUnfit(&'static str),
 }
 
-/// Whether a sampled pose is one of its action at all: a lying torso within 30 degrees of
-/// horizontal (the pose CVAE's lie samples are often half upright). Other actions take any sample.
+/// Whether a sampled pose is one of its action at all (the pose CVAE's samples are often half of
+/// it): a lying torso within 30 degrees of horizontal, a squatting pelvis low enough. Other actions
+/// take any sample.
 pub fn suits(skel: &Skeleton, action: StepAction, pose: &Pose) -> bool {
-    if action != StepAction::Lie {
-        return true;
+    use crate::eval::judge::{LIE_TILT, SQUAT_PELVIS, torso_tilt};
+    match action {
+        StepAction::Lie => torso_tilt(skel, pose) <= LIE_TILT,
+        // Sampled poses stand on y = 0 with the root at the pelvis.
+        StepAction::Squat => pose.root.y <= SQUAT_PELVIS,
+        _ => true,
     }
-    let j = skel.joint_positions(pose);
-    let d = j[Joint::Neck as usize] - j[Joint::Hips as usize];
-    (d.y.abs() / d.length().max(1e-6)).asin() <= crate::eval::judge::LIE_TILT
 }
 
 /// Poses tried per step: when a sampled pose fits nowhere near the target, another is sampled.
@@ -87,15 +87,15 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let floor = ctx.analysis.floor.height;
     let mut last = AnchorError::NoCandidates;
-    for _ in 0..POSE_TRIES {
+    for attempt in 0..POSE_TRIES {
         let z = networks::latent(&mut rng);
         let pose = ctx
             .networks
             .sample_poses(step.spec.action.pose_action(), &[z])
             .map_err(|e| AnchorError::Network(e.to_string()))?
             .remove(0);
-        if !suits(&ctx.model.skeleton, step.spec.action, &pose) {
-            last = AnchorError::PoseUnfit(step.spec.action.name());
+        // An unsuitable sample is drawn again; the last try takes what it gets rather than fail.
+        if attempt + 1 < POSE_TRIES && !suits(&ctx.model.skeleton, step.spec.action, &pose) {
             continue;
         }
         let (sets, candidates) = candidates(ctx.model, ctx.analysis, step, &pose, &mut rng);
