@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The pipeline's figures on the default apartment and on the rooms furnished from
 # ../shared/data/furniture (assets/rooms/*.json): each room's 20 programs (assets/rooms/*.programs)
-# x 3 seeds, through `scenewalk eval`. Tables on stdout, JSON in target/bench/.
+# x 3 seeds, through `scenewalk eval`, and on the same rooms with every object named node_N
+# (`scene compose --strip-names`) with 20 programs of bare actions (assets/rooms/bare.programs).
+# Tables on stdout, JSON in target/bench/.
 #   scripts/bench-rooms.sh [--data ../shared/data] [--takes 3] [--gpu]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -29,4 +31,9 @@ for plan in assets/rooms/quaternius_*.json; do
   name="$(basename "$plan" .json)"
   "$bin" scene compose "$plan" --data "$data" --out "target/rooms/$name.glb"
   run "$name" "assets/rooms/$name.programs" "target/rooms/$name.glb"
+done
+for plan in assets/rooms/quaternius_*.json; do
+  name="$(basename "$plan" .json)_stripped"
+  "$bin" scene compose "$plan" --data "$data" --strip-names --out "target/rooms/$name.glb"
+  run "$name" assets/rooms/bare.programs "target/rooms/$name.glb"
 done

@@ -95,3 +95,17 @@ fn bad_plans_are_refused_with_the_reason() {
         .is_err()
     );
 }
+
+/// The bare-action programs of the stripped rooms name no object: every target comes from what the
+/// geometry affords.
+#[test]
+fn bare_programs_name_no_object() {
+    let text = std::fs::read_to_string(root().join("assets/rooms/bare.programs")).unwrap();
+    let lines = steps::program_lines(&text);
+    assert_eq!(lines.len(), 20);
+    for line in lines {
+        let specs = steps::parse(line).unwrap_or_else(|e| panic!("'{line}': {e}"));
+        assert_eq!(specs.len(), 3, "'{line}'");
+        assert!(specs.iter().all(|s| s.target == steps::TargetSpec::Anywhere), "'{line}'");
+    }
+}

@@ -10,6 +10,7 @@ use serde_json::json;
 
 use super::{LayoutArg, SceneInput};
 use crate::body::BodyModel;
+use crate::eval::judge::Expect;
 use crate::eval::report;
 use crate::gpu::{Compute, GpuContext};
 use crate::nn::Backend;
@@ -48,6 +49,9 @@ pub struct ProgramArgs {
 struct TakeProgram {
     text: String,
     characters: Vec<Vec<steps::Step>>,
+    /// A line of a programs file that does not resolve in the scene (nothing affords a step): why,
+    /// and per character what its steps ask. `eval` counts its steps as not done and goes on.
+    unresolved: Option<(String, Vec<Vec<Expect>>)>,
 }
 
 struct Prepared {
@@ -78,8 +82,22 @@ fn prepare(args: &ProgramArgs) -> anyhow::Result<Prepared> {
                     let steps = steps::parse(p).and_then(|specs| steps::resolve(&specs, &analysis));
                     steps.with_context(|| format!("program '{p}' (character {})", c + 1))
                 })
-                .collect::<anyhow::Result<Vec<_>>>()?;
-            Ok(TakeProgram { text, characters })
+                .collect::<anyhow::Result<Vec<_>>>();
+            match characters {
+                Ok(characters) => Ok(TakeProgram { text, characters, unresolved: None }),
+                // One program of a file that asks what the scene does not afford is a result, not an
+                // end: the other programs still run.
+                Err(e) if args.programs.is_some() => {
+                    let expects = steps::characters(&text)
+                        .into_iter()
+                        .map(|p| {
+                            steps::parse(p).map(|s| s.iter().map(|s| s.action.expect()).collect()).unwrap_or_default()
+                        })
+                        .collect();
+                    Ok(TakeProgram { text, characters: Vec::new(), unresolved: Some((format!("{e:#}"), expects)) })
+                }
+                Err(e) => Err(e),
+            }
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     let networks = Networks::load(Backend::default_native()).context("loading the networks from models/")?;
@@ -297,6 +315,12 @@ pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow
     let started = web_time::Instant::now();
     for program in &p.programs {
         let program_started = web_time::Instant::now();
+        if let Some((why, _)) = &program.unresolved {
+            eprintln!("{}: not run, its steps count as not done: {why}", program.text);
+            per_program.push(json!({ "program": program.text, "error": why }));
+            groups.push(Vec::new());
+            continue;
+        }
         let group = (0..takes.max(1))
             .map(|k| run_take(&p, program, args.seed + k as u64))
             .collect::<anyhow::Result<Vec<_>>>()?;
@@ -305,7 +329,7 @@ pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow
             let m = report::ProgramMetrics::of_takes(
                 model,
                 &p.analysis,
-                &measured_groups(&[(program, group.as_slice())]),
+                &measured_groups(&[(program, group.as_slice())], takes.max(1)),
                 seconds,
             );
             eprintln!("{}: {:.0}% of steps, {seconds:.2} s per take", program.text, m.steps_reached * 100.0);
@@ -316,7 +340,7 @@ pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow
     let takes_run: usize = groups.iter().map(Vec::len).sum();
     let seconds = started.elapsed().as_secs_f64() / takes_run as f64;
     let slices: Vec<(&TakeProgram, &[Take])> = p.programs.iter().zip(groups.iter().map(Vec::as_slice)).collect();
-    let m = report::ProgramMetrics::of_takes(model, &p.analysis, &measured_groups(&slices), seconds);
+    let m = report::ProgramMetrics::of_takes(model, &p.analysis, &measured_groups(&slices, takes.max(1)), seconds);
     println!("{}", m.table());
     let real = real_figures(args);
     if let Some(r) = &real {
@@ -342,28 +366,29 @@ pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow
 
 /// The figures' groups: per program and character, that character in each take (APD compares one
 /// character's takes with each other); a character that failed counts its steps as not reached.
-fn measured_groups<'a>(programs: &[(&TakeProgram, &'a [Take])]) -> Vec<Vec<report::Measured<'a>>> {
+fn measured_groups<'a>(programs: &[(&TakeProgram, &'a [Take])], takes_each: usize) -> Vec<Vec<report::Measured<'a>>> {
+    let failed = |expects: Vec<Expect>| report::Measured {
+        anchors: Vec::new(),
+        raw: &[],
+        refined: &[],
+        steps: expects.len(),
+        reached: 0,
+        timings: &[],
+        judged: expects
+            .into_iter()
+            .map(|expect| report::JudgeAt { expect, targets: Vec::new(), frame: None })
+            .collect(),
+    };
     let mut out = Vec::new();
     for (program, takes) in programs {
+        if let Some((_, expects)) = &program.unresolved {
+            out.extend(expects.iter().map(|e| (0..takes_each).map(|_| failed(e.clone())).collect()));
+            continue;
+        }
         for (c, steps) in program.characters.iter().enumerate() {
             let group = takes.iter().filter_map(|t| t.characters.get(c)).map(|(outcome, _)| match outcome {
                 Ok(t) => take::measured(&t.result, steps),
-                Err(_) => report::Measured {
-                    anchors: Vec::new(),
-                    raw: &[],
-                    refined: &[],
-                    steps: steps.len(),
-                    reached: 0,
-                    timings: &[],
-                    judged: steps
-                        .iter()
-                        .map(|s| report::JudgeAt {
-                            expect: s.spec.action.expect(),
-                            targets: s.objects.clone(),
-                            frame: None,
-                        })
-                        .collect(),
-                },
+                Err(_) => failed(steps.iter().map(|s| s.spec.action.expect()).collect()),
             });
             out.push(group.collect());
         }

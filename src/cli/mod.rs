@@ -99,6 +99,10 @@ enum SceneCommand {
         data: PathBuf,
         #[arg(long)]
         out: PathBuf,
+        /// Name every object `node_N` (as many exports and scans arrive), so the analysis must tell
+        /// seats, beds and tables from their shapes alone; programs then use bare actions.
+        #[arg(long)]
+        strip_names: bool,
     },
     /// Analyse a scene: units and up axis, floor, walkable area, objects and their affordances.
     Analyse {
@@ -191,9 +195,15 @@ pub fn main() -> anyhow::Result<()> {
             println!("wrote {} ({} objects, {} triangles)", out.display(), scene.objects.len(), scene.triangle_count());
             Ok(())
         }
-        Command::Scene { command: SceneCommand::Compose { plan, data, out } } => {
+        Command::Scene { command: SceneCommand::Compose { plan, data, out, strip_names } } => {
             let plan = scene::compose::load_plan(&plan)?;
-            let scene = scene::compose::compose(&plan, &data.join("furniture/quaternius-house-interior"))?;
+            let mut scene = scene::compose::compose(&plan, &data.join("furniture/quaternius-house-interior"))?;
+            if strip_names {
+                for (i, o) in scene.objects.iter_mut().enumerate() {
+                    o.name = format!("node_{i}");
+                    o.name_category = None;
+                }
+            }
             std::fs::write(&out, scene::export::to_glb(&scene)?)
                 .with_context(|| format!("writing {}", out.display()))?;
             println!("wrote {} ({} objects, {} triangles)", out.display(), scene.objects.len(), scene.triangle_count());

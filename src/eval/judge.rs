@@ -362,7 +362,8 @@ pub fn pooled(figures: &[MotionFigures]) -> MotionFigures {
     let mean = |f: &dyn Fn(&MotionFigures) -> f32| {
         if walkers.is_empty() { 0.0 } else { walkers.iter().map(|m| f(m)).sum::<f32>() / walkers.len() as f32 }
     };
-    let mut slides: Vec<f32> = figures.iter().map(|f| f.median_slide_cm).collect();
+    // Motions that never moved (a take whose program could not run) have no slide to speak of.
+    let mut slides: Vec<f32> = figures.iter().filter(|f| f.frames > 1).map(|f| f.median_slide_cm).collect();
     MotionFigures {
         frames: figures.iter().map(|f| f.frames).sum(),
         walking_s: figures.iter().map(|f| f.walking_s).sum(),
