@@ -150,6 +150,8 @@ fn run_take(p: &Prepared, program: &TakeProgram, seed: u64) -> anyhow::Result<Ta
         characters: &characters,
         seed,
         avoid: &[],
+        // generate and eval compute their own figures from the results.
+        metrics: false,
     };
     let take = pollster::block_on(take::run(&inputs, &|_| {}, &|| false))?;
     for (c, (outcome, _)) in take.characters.iter().enumerate() {

@@ -220,7 +220,7 @@ pub fn judge_step(
             // Of the step's objects, the one the hands are nearest (a bare reach may touch any).
             let hand_to = |o: &ObjectInfo| {
                 let hands = points.iter().filter(|(_, p)| matches!(p, BodyPart::LeftHand | BodyPart::RightHand));
-                hands.map(|(p, _)| box_distance_3d(o, *p)).fold(f32::INFINITY, f32::min)
+                hands.map(|(p, _)| o.box_distance(*p)).fold(f32::INFINITY, f32::min)
             };
             let nearest = targets
                 .iter()
@@ -245,10 +245,6 @@ pub fn judge_step(
         foot_gap,
         surface_gap,
     }
-}
-
-fn box_distance_3d(o: &ObjectInfo, p: Vec3) -> f32 {
-    (o.bounds.min - p).max(p - o.bounds.max).max(Vec3::ZERO).length()
 }
 
 #[derive(Clone, Debug, Default, Serialize)]

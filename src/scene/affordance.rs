@@ -79,6 +79,21 @@ pub struct ObjectInfo {
     pub surfaces: Vec<SupportSurface>,
 }
 
+impl SupportSurface {
+    /// Whether the point's (x, z) lies over the surface's rectangle grown by `margin`.
+    pub fn covers(&self, p: Vec3, margin: f32) -> bool {
+        (p.x - self.center.x).abs() <= self.extent.x * 0.5 + margin
+            && (p.z - self.center.z).abs() <= self.extent.y * 0.5 + margin
+    }
+}
+
+impl ObjectInfo {
+    /// Distance from `p` to the object's bounding box (0 inside).
+    pub fn box_distance(&self, p: Vec3) -> f32 {
+        (self.bounds.min - p).max(p - self.bounds.max).max(Vec3::ZERO).length()
+    }
+}
+
 /// Whether a person would sit on `s` of `o` as on a seat: a seat-kind surface, or a sofa's long
 /// cushion (a lying surface at seat height); never a bed's, whose edge is only a seat when there is
 /// nothing else.

@@ -264,11 +264,7 @@ fn lying_cover(analysis: &SceneAnalysis, step: &Step, local: &[(Vec3, u32)], c: 
         .collect();
     // Every 8th point is plenty for a share.
     let sample: Vec<Vec3> = local.iter().step_by(8).map(|(p, _)| c.world_point(*p)).collect();
-    let over = |p: &Vec3| {
-        surfaces
-            .iter()
-            .any(|s| (p.x - s.center.x).abs() <= s.extent.x * 0.5 && (p.z - s.center.z).abs() <= s.extent.y * 0.5)
-    };
+    let over = |p: &Vec3| surfaces.iter().any(|s| s.covers(*p, 0.0));
     let share = sample.iter().filter(|p| over(p)).count() as f32 / sample.len().max(1) as f32;
     ((share - 0.5) * 2.0).clamp(0.0, 1.0)
 }
@@ -283,10 +279,7 @@ fn reach_closeness(analysis: &SceneAnalysis, step: &Step, local: &[(Vec3, u32)],
         .filter(|(_, l)| hands.contains(l))
         .map(|(p, _)| {
             let p = c.world_point(*p);
-            let to_box = |o: &crate::scene::affordance::ObjectInfo| {
-                (o.bounds.min - p).max(p - o.bounds.max).max(Vec3::ZERO).length()
-            };
-            step.objects.iter().map(|&i| to_box(&analysis.objects[i])).fold(f32::INFINITY, f32::min)
+            step.objects.iter().map(|&i| analysis.objects[i].box_distance(p)).fold(f32::INFINITY, f32::min)
         })
         .fold(f32::INFINITY, f32::min);
     if d > 0.3 { 0.0 } else { (-(d - 0.02).max(0.0) / 0.05).exp() }

@@ -43,6 +43,9 @@ pub struct TakeInputs<'a> {
     pub seed: u64,
     /// Per walkable cell, painted by the user; empty: none.
     pub avoid: &'a [bool],
+    /// Compute each character's metrics (the full mesh skinned every 5th frame) after its take; off
+    /// for callers that pool their own figures over many takes (`eval`).
+    pub metrics: bool,
 }
 
 /// One character's finished program in a take.
@@ -244,9 +247,12 @@ pub async fn run(
         // The take plays first; its metrics (the full mesh skinned at every 5th frame) follow.
         emit(TakeEvent::Character { character: c, outcome: Ok(take.clone()) });
         crate::par::yield_now().await;
-        let metrics = character_metrics(inp.model, inp.analysis, &measured(&take.result, &cp.steps));
-        emit(TakeEvent::Metrics { character: c, metrics: Box::new(metrics.clone()) });
-        characters.push((Ok(take), Some(metrics)));
+        let metrics =
+            inp.metrics.then(|| character_metrics(inp.model, inp.analysis, &measured(&take.result, &cp.steps)));
+        if let Some(m) = &metrics {
+            emit(TakeEvent::Metrics { character: c, metrics: Box::new(m.clone()) });
+        }
+        characters.push((Ok(take), metrics));
         if cancelled() {
             return Err(RunError::Cancelled);
         }
@@ -333,7 +339,17 @@ mod tests {
         avoid: &'a [bool],
     ) -> TakeInputs<'a> {
         let (scene, analysis, networks) = f;
-        TakeInputs { scene, analysis, model: BodyModel::canonical(), networks, compute, characters, seed: 4, avoid }
+        TakeInputs {
+            scene,
+            analysis,
+            model: BodyModel::canonical(),
+            networks,
+            compute,
+            characters,
+            seed: 4,
+            avoid,
+            metrics: true,
+        }
     }
 
     /// Three characters with programs in one take: each reaches its steps, none ends up walking

@@ -123,6 +123,7 @@ pub async fn run_job(
         characters: &job.characters,
         seed: job.seed,
         avoid: &job.avoid,
+        metrics: true,
     };
     let id = job.id;
     let error = match take::run(&inputs, &|e| emit(Event::of_take(id, e)), cancelled).await {
