@@ -3,28 +3,29 @@
 # ../shared/data/furniture (assets/rooms/*.json): each room's 20 programs (assets/rooms/*.programs)
 # x 3 seeds, through `scenewalk eval`, and on the same rooms with every object named node_N
 # (`scene compose --strip-names`) with 20 programs of bare actions (assets/rooms/bare.programs).
-# Tables on stdout, JSON in target/bench/.
-#   scripts/bench-rooms.sh [--data ../shared/data] [--takes 3] [--gpu]
+# Tables on stdout, JSON in target/bench/<base>/.
+#   scripts/bench-rooms.sh [--data ../shared/data] [--takes 3] [--gpu] [--base matching|network]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-data=../shared/data takes=3 extra=()
+data=../shared/data takes=3 base=matching extra=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --data) data="$2"; shift 2 ;;
     --takes) takes="$2"; shift 2 ;;
     --gpu) extra+=(--gpu); shift ;;
+    --base) base="$2"; shift 2 ;;
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
 done
 cargo build --quiet
 bin=target/debug/scenewalk
-mkdir -p target/rooms target/bench
+mkdir -p target/rooms "target/bench/$base"
 run() { # NAME PROGRAMS [SCENE]
   local name="$1" programs="$2" scene=()
   [ $# -gt 2 ] && scene=(--scene "$3")
   echo "## $name"
-  "$bin" eval "${scene[@]}" --programs "$programs" --takes "$takes" --json "target/bench/$name.json" "${extra[@]}"
+  "$bin" eval "${scene[@]}" --programs "$programs" --takes "$takes" --base "$base" --json "target/bench/$base/$name.json" "${extra[@]}"
 }
 run default assets/rooms/default.programs
 for plan in assets/rooms/quaternius_*.json; do

@@ -3,7 +3,7 @@
 #   cargo build --release --lib --target wasm32-unknown-unknown   (own target dir: target/wasm)
 #   wasm-bindgen --target web --no-typescript --out-dir web/dist
 #   (wasm-opt -O2 when binaryen is installed and SCENEWALK_WASM_OPT is not 0)
-#   cp web/index.html web/dist/, models/*.onnx + *.json to web/dist/models/ (fetched on first use)
+#   cp web/index.html web/dist/, models/*.onnx + *.json and matching.bin to web/dist/models/ (fetched on first use)
 # Then: node web/serve.mjs  ->  http://127.0.0.1:8080/
 #
 # Environment:
@@ -80,6 +80,12 @@ for card in "$root"/models/*.json; do
   onnx="${card%.json}.onnx"
   [ -f "$onnx" ] && cp "$card" "$onnx" "$dist/models/"
 done
+# The motion-matching database (not a network: a file of clips the walker searches).
+if [ -f "$root/models/matching.bin" ]; then
+  cp "$root/models/matching.bin" "$root/models/matching.json" "$dist/models/"
+else
+  log "warning: no models/matching.bin: the site will say the matching database is missing"
+fi
 
 size=$(stat -c %s "$bg")
 gz=$(gzip -c "$bg" | wc -c)

@@ -29,6 +29,13 @@ impl Pose {
         f.x.atan2(f.z)
     }
 
+    /// Yaw the body faces, `atan2(x, z)` like [`Pose::heading`], from the Hips' left-right (+X) axis:
+    /// it stays horizontal when the body lies on its back or bends forward, where the Hips' +Z does not.
+    pub fn facing(&self) -> f32 {
+        let x = self.root_rotation() * Vec3::X;
+        (-x.z).atan2(x.x)
+    }
+
     /// The whole pose turned by `angle` about the world +Y axis through the origin (root position and
     /// root rotation): apply to every frame of a clip to rotate the clip.
     pub fn rotate_about_y(&self, angle: f32) -> Pose {
@@ -57,6 +64,21 @@ mod tests {
 
     fn wrap(a: f32) -> f32 {
         (a + PI).rem_euclid(2.0 * PI) - PI
+    }
+
+    #[test]
+    fn facing_is_the_heading_upright_and_stays_defined_lying_on_the_back() {
+        let rest = Pose::rest(Skeleton::canonical());
+        for k in -6..=6 {
+            let a = k as f32 * 0.5;
+            let turned = rest.rotate_about_y(a);
+            assert!(wrap(turned.facing() - a).abs() < 1e-4, "{a}: {}", turned.facing());
+            assert!(wrap(turned.facing() - turned.heading()).abs() < 1e-4);
+            // On its back: the Hips' +Z points up, so heading says nothing; facing still does.
+            let mut lying = turned.clone();
+            lying.rotations[0] = Quat::from_rotation_y(a) * Quat::from_rotation_x(-PI / 2.0);
+            assert!(wrap(lying.facing() - a).abs() < 1e-4, "{a}: {}", lying.facing());
+        }
     }
 
     #[test]

@@ -28,6 +28,13 @@ pub enum DatasetCommand {
         #[arg(long, default_value_t = 3)]
         per_surface: usize,
     },
+    /// Only the motion-matching database (matching.bin + matching.json), from the clips it uses.
+    Matching {
+        #[arg(long, default_value = "../shared/data")]
+        data: PathBuf,
+        #[arg(long, default_value = "models")]
+        out: PathBuf,
+    },
 }
 
 pub fn run(command: DatasetCommand) -> anyhow::Result<()> {
@@ -45,6 +52,19 @@ pub fn run(command: DatasetCommand) -> anyhow::Result<()> {
                 summary.frames,
                 summary.failures,
                 summary.seconds
+            );
+            Ok(())
+        }
+        DatasetCommand::Matching { data, out } => {
+            let started = web_time::Instant::now();
+            let db = dataset::matching::build_only(&data, &out)?;
+            println!(
+                "wrote {} ({} frames of {} clips, {:.1} MB) in {:.1} s",
+                out.join("matching.bin").display(),
+                db.len(),
+                db.clips.len(),
+                db.to_bytes().len() as f64 / 1e6,
+                started.elapsed().as_secs_f64()
             );
             Ok(())
         }

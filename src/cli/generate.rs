@@ -16,7 +16,7 @@ use crate::gpu::{Compute, GpuContext};
 use crate::nn::Backend;
 use crate::scene::{self, AnalysisOptions, Scene, SceneAnalysis};
 use crate::synth::networks::Networks;
-use crate::synth::program::{self, ProgramResult};
+use crate::synth::program::{self, MotionBase, ProgramResult};
 use crate::synth::steps;
 use crate::synth::take::{self, CharacterProgram, CharacterTake, Take, TakeInputs};
 
@@ -43,6 +43,41 @@ pub struct ProgramArgs {
     /// `eval`: how many real val walking clips to measure (0: none).
     #[arg(long, default_value_t = 12)]
     real_clips: usize,
+    /// Where the walking comes from: motion matching over the real clips, or the paper's networks.
+    #[arg(long, value_enum, default_value_t = BaseArg::Matching)]
+    base: BaseArg,
+    /// Walking style per character ("elderly | any"; one style for all when there is one): a
+    /// Bandai-Namco style of the matching database, or "any".
+    #[arg(long, default_value = "any")]
+    style: String,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum BaseArg {
+    Matching,
+    Network,
+}
+
+impl From<BaseArg> for MotionBase {
+    fn from(b: BaseArg) -> MotionBase {
+        match b {
+            BaseArg::Matching => MotionBase::Matching,
+            BaseArg::Network => MotionBase::Network,
+        }
+    }
+}
+
+/// The styles of `--style`, checked against the database's.
+fn styles(text: &str, networks: &Networks) -> anyhow::Result<Vec<Option<String>>> {
+    let known = networks.matching().styles();
+    steps::characters(text)
+        .into_iter()
+        .map(|s| match s.trim() {
+            "" | "any" => Ok(None),
+            s if known.iter().any(|k| k == s) => Ok(Some(s.to_string())),
+            s => bail!("unknown style `{s}`: the matching database has {} (or any)", known.join(", ")),
+        })
+        .collect()
 }
 
 /// One line of programs: its text and per character the resolved steps.
@@ -60,6 +95,8 @@ struct Prepared {
     programs: Vec<TakeProgram>,
     networks: Networks,
     compute: Compute,
+    base: MotionBase,
+    styles: Vec<Option<String>>,
 }
 
 fn prepare(args: &ProgramArgs) -> anyhow::Result<Prepared> {
@@ -112,7 +149,8 @@ fn prepare(args: &ProgramArgs) -> anyhow::Result<Prepared> {
     } else {
         Compute::cpu_only()
     };
-    Ok(Prepared { scene, analysis, programs, networks, compute })
+    let styles = styles(&args.style, &networks)?;
+    Ok(Prepared { scene, analysis, programs, networks, compute, base: args.base.into(), styles })
 }
 
 /// The programs of a programs file ([`steps::program_lines`]).
@@ -135,10 +173,12 @@ fn run_take(p: &Prepared, program: &TakeProgram, seed: u64) -> anyhow::Result<Ta
         .characters
         .iter()
         .zip(spots)
-        .map(|(steps, spot)| {
+        .enumerate()
+        .map(|(c, (steps, spot))| {
             let start = program::standing_start(model, &p.analysis, spot, 0.0)
                 .context("the scene has no walkable floor to start on")?;
-            Ok(CharacterProgram { steps: steps.clone(), start, keep: None })
+            let style = p.styles.get(c).or(p.styles.last()).cloned().flatten();
+            Ok(CharacterProgram { steps: steps.clone(), start, keep: None, style })
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     let inputs = TakeInputs {
@@ -152,6 +192,7 @@ fn run_take(p: &Prepared, program: &TakeProgram, seed: u64) -> anyhow::Result<Ta
         avoid: &[],
         // generate and eval compute their own figures from the results.
         metrics: false,
+        base: p.base,
     };
     let take = pollster::block_on(take::run(&inputs, &|_| {}, &|| false))?;
     for (c, (outcome, _)) in take.characters.iter().enumerate() {
@@ -230,6 +271,7 @@ fn character_json(
         "frames": result.refined.len(),
         "waited_frames": t.delay,
         "replans": t.replans,
+        "style": result.style,
         "conflicting_frames": t.conflicts,
         "anchor_metrics": report::body_metrics(model, analysis, &anchors, 1),
         "motion_raw": report::body_metrics(model, analysis, &result.raw, 5),

@@ -2,6 +2,7 @@
 //! written as NumPy arrays, plus the scene-interaction samples (`scenewalk dataset build`).
 
 pub mod library;
+pub mod matching;
 pub mod npy;
 pub mod reference;
 pub mod sources;
@@ -56,6 +57,8 @@ pub fn build(opts: &BuildOptions, mut progress: impl FnMut(&str)) -> Result<Buil
     let (entries, failures) = library::build(model, &files);
     progress(&format!("writing {} clips", entries.len()));
     let frames = write::write_motion(&opts.out, &model.skeleton, &entries).map_err(write_err)?;
+    progress("building the motion-matching database");
+    let db = matching::write(&opts.out, model, &entries).map_err(write_err)?;
     progress(&format!("populating {} rooms", opts.interaction.rooms));
     let inter = interaction::build(&opts.out.join("interaction"), model, &entries, &opts.interaction, &mut progress)
         .map_err(write_err)?;
@@ -71,6 +74,11 @@ pub fn build(opts: &BuildOptions, mut progress: impl FnMut(&str)) -> Result<Buil
         inter.mean_colliding_fraction * 100.0,
         inter.pieces,
         inter.seconds
+    ));
+    markdown.push_str(&format!(
+        "\n## Motion-matching database\n\n{} frames of {} clips in `matching.bin` (copy it and `matching.json` into `models/`).\n",
+        db.len(),
+        db.clips.len()
     ));
     write::write_json(&opts.out.join("summary.json"), &json).map_err(write_err)?;
     std::fs::write(opts.out.join("summary.md"), &markdown).map_err(write_err)?;

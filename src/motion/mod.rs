@@ -24,12 +24,15 @@ pub mod feet;
 pub mod gltf_export;
 pub mod gltf_import;
 pub mod ik;
+pub mod inertialize;
 pub mod label;
 pub mod load;
+pub mod matching;
 pub mod resample;
 pub mod retarget;
 pub mod rigs;
 pub mod source;
+pub mod stops;
 
 pub use amc::{load_amc, load_amc_with_fps, parse_amc, parse_asf};
 pub use bvh::{load_bvh, load_bvh_with_scale, parse_bvh};

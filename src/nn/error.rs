@@ -4,6 +4,10 @@ use thiserror::Error;
 
 #[derive(Debug, Error)]
 pub enum NnError {
+    /// The motion-matching database beside the models (its own reader's message).
+    #[error("{0}")]
+    Matching(String),
+
     #[error("{path}: {source}")]
     Io { path: String, source: std::io::Error },
 

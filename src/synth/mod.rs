@@ -8,6 +8,7 @@ pub mod context;
 pub mod crowd;
 pub mod lbfgs;
 pub mod mapper;
+pub mod matching;
 pub mod motion;
 pub mod networks;
 pub mod path;

@@ -1,11 +1,14 @@
 //! The four trained decoders (models/*.onnx with their cards) behind typed calls: tensors in the
-//! layouts the model cards name, converted from and to poses here and nowhere else.
+//! layouts the model cards name, converted from and to poses here and nowhere else; and the
+//! motion-matching database (models/matching.bin), the other thing made from the data that every
+//! take needs.
 
 use glam::{Quat, Vec3};
 use rand::Rng;
 
 use crate::body::{JOINT_COUNT, NET_JOINTS, Pose, rot6d};
 use crate::motion::clip::Action;
+use crate::motion::matching::MatchingDb;
 use crate::nn::{Backend, Model, NnError, Tensor};
 
 use crate::contract::MOTION_FRAME_DIM as FRAME_DIM;
@@ -20,6 +23,15 @@ pub struct Networks {
     /// program); `None` where they are absent (the web fetches only the four above).
     pose_one: Option<Model>,
     place_one: Option<Model>,
+    matching: MatchingDb,
+}
+
+/// The database file beside the models.
+pub const MATCHING_FILE: &str = "matching.bin";
+
+fn read_matching(bytes: &[u8], file: &str) -> Result<MatchingDb, NnError> {
+    MatchingDb::from_bytes(crate::body::Skeleton::canonical(), bytes, file)
+        .map_err(|e| NnError::Matching(e.to_string()))
 }
 
 /// `wide`, or `one` for a single row when there is one.
@@ -119,6 +131,12 @@ impl Networks {
             motion: Model::named("motion", backend)?,
             pose_one: optional("pose_b1")?,
             place_one: optional("place_refiner_b1")?,
+            matching: {
+                let path = crate::nn::models_dir().join(MATCHING_FILE);
+                let bytes =
+                    std::fs::read(&path).map_err(|source| NnError::Io { path: path.display().to_string(), source })?;
+                read_matching(&bytes, &path.display().to_string())?
+            },
         })
     }
 
@@ -140,15 +158,27 @@ impl Networks {
             *card = (label, text, file);
         }
         let [pose, place, mapper, motion] = cards.each_ref().map(|(_, _, file)| crate::fetch::bytes(file));
+        let matching_url = format!("models/{MATCHING_FILE}");
+        let matching = crate::fetch::bytes(&matching_url);
         let ready = |k: usize, onnx| fetched(&cards[k], onnx, backend, started);
+        let pose = ready(0, pose).await?;
+        let bytes = matching.await.map_err(|reason| NnError::Fetch { url: matching_url.clone(), reason })?;
+        let matching = read_matching(&bytes, &matching_url)?;
+        crate::par::yield_now().await;
         Ok(Networks {
-            pose: ready(0, pose).await?,
+            pose,
             place: ready(1, place).await?,
             mapper: ready(2, mapper).await?,
             motion: ready(3, motion).await?,
             pose_one: None,
             place_one: None,
+            matching,
         })
+    }
+
+    /// The motion-matching database.
+    pub fn matching(&self) -> &MatchingDb {
+        &self.matching
     }
 
     /// The pose model's action order (its card's `actions`).

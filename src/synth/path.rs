@@ -179,6 +179,36 @@ pub fn at_length(path: &[Vec3], s: f32) -> (Vec3, Vec3) {
     (path.last().copied().unwrap_or(Vec3::ZERO), dir)
 }
 
+/// Arc length of the point of `path` nearest `p` on the floor, among the stretch from 0.5 m before
+/// `from` to 2 m after it, so that progress along a route that passes near itself does not jump.
+pub fn project(path: &[Vec3], p: Vec3, from: f32) -> f32 {
+    project_within(path, p, from - 0.5, from + 2.0)
+}
+
+/// Arc length of the point of `path` nearest `p` on the floor, anywhere along it.
+pub fn project_all(path: &[Vec3], p: Vec3) -> f32 {
+    project_within(path, p, f32::NEG_INFINITY, f32::INFINITY)
+}
+
+fn project_within(path: &[Vec3], p: Vec3, lo: f32, hi: f32) -> f32 {
+    let mut best = (f32::INFINITY, lo.max(0.0));
+    let mut s0 = 0.0;
+    for w in path.windows(2) {
+        let len = w[0].distance(w[1]);
+        if len > 1e-6 && s0 + len >= lo && s0 <= hi {
+            let d = w[1] - w[0];
+            let t = ((p - w[0]).dot(d) / (len * len)).clamp(0.0, 1.0);
+            let q = w[0] + d * t;
+            let dist = Vec3::new(q.x - p.x, 0.0, q.z - p.z).length();
+            if dist < best.0 {
+                best = (dist, s0 + t * len);
+            }
+        }
+        s0 += len;
+    }
+    best.1
+}
+
 /// Resampled every 10 cm and smoothed by a moving average over +-0.4 m, each point moved only where
 /// it stays walkable: corners of the cell path become curves people walk.
 pub fn smooth(grid: &WalkableGrid, route: &[Vec3]) -> Vec<Vec3> {

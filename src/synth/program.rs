@@ -15,15 +15,16 @@ use serde::Serialize;
 use super::anchor::{self, Anchor};
 use super::context::Context;
 use super::mapper::{self, NeuralMap};
+use super::matching::{self, Walker};
 use super::motion::{self, HOLD_FRAMES};
-use super::path;
+use super::path::{self, RouteError};
 use super::refine::{self, RefineOptions, RefineReport};
-use super::steps::Step;
+use super::steps::{Step, StepAction};
 use crate::body::{BodyModel, Pose};
 use crate::gpu::Compute;
 use crate::motion::clip::Action;
-use crate::motion::feet;
-use crate::scene::{Scene, SceneAnalysis};
+use crate::motion::{feet, ik};
+use crate::scene::{Scene, SceneAnalysis, WalkableGrid};
 
 use super::networks::Networks;
 
@@ -59,6 +60,28 @@ pub fn stage_seed(seed: u64, stage: Stage, index: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
     z ^ (z >> 31)
+}
+
+/// Where the frames between anchors come from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionBase {
+    /// Motion matching over the real clips ([`matching`]), entries into and exits from the held
+    /// poses on real and derived transition clips.
+    #[default]
+    Matching,
+    /// The paper's pipeline as trained here: intermediate anchors from the pose CVAE and 60-frame
+    /// pieces from the transformer CVAE ([`motion::piece`]).
+    Network,
+}
+
+impl MotionBase {
+    pub fn name(self) -> &'static str {
+        match self {
+            MotionBase::Matching => "matching",
+            MotionBase::Network => "network",
+        }
+    }
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -103,6 +126,8 @@ pub struct ProgramResult {
     pub timings: Vec<(&'static str, f64)>,
     /// Whether the anchors and the map came from an earlier run.
     pub kept_plan: bool,
+    /// The walking style the matching base played (the one asked for, or drawn for "any").
+    pub style: Option<String>,
 }
 
 impl ProgramResult {
@@ -137,6 +162,9 @@ pub struct Inputs<'a> {
     pub seed: u64,
     /// Walkable cells the user painted to avoid (empty: none).
     pub avoid: &'a [bool],
+    pub base: MotionBase,
+    /// The walking style of the matching base's clips (`None`: any).
+    pub style: Option<&'a str>,
 }
 
 /// Progress reports and the cancellation check of one run.
@@ -233,61 +261,74 @@ async fn walk(
     };
     let floor = inp.analysis.floor.height;
     let start = motion::standing_at(inp.networks, &inp.start, floor, stage_seed(inp.seed, Stage::Motion, u64::MAX))?;
-    let mut poses: Vec<Pose> = vec![start.clone()];
-    let mut labels: Vec<Action> = vec![Action::Stand];
+    let mut out = Motion { poses: vec![start.clone()], labels: vec![Action::Stand] };
     let mut routes = Vec::new();
     // Per frame, whether it holds a step's anchor (the refinement keeps those where they are).
     let mut anchored: Vec<bool> = Vec::new();
+    // The anchor the character holds now and its action (the matching base leaves it on a clip).
+    let mut held: Option<(StepAction, Pose)> = None;
+    let style = match inp.base {
+        MotionBase::Matching => inp.style.map(str::to_string).or_else(|| {
+            matching::any_style(inp.networks.matching(), stage_seed(inp.seed, Stage::Motion, u64::MAX - 1))
+        }),
+        MotionBase::Network => None,
+    };
     let (mut path_seconds, motion_started) = (0.0, web_time::Instant::now());
     let legs = plan.anchors.len().max(1) as f32;
     for (leg, (step_index, anchor)) in plan.anchors.iter().enumerate() {
         m.check(Stage::Motion, leg as f32 / legs)?;
+        let action = inp.steps[*step_index].spec.action;
+        let seed = stage_seed(inp.seed, Stage::Motion, (leg as u64) << 16);
         let t0 = web_time::Instant::now();
-        let current = poses.last().cloned().unwrap_or_else(|| start.clone());
-        let route = path::route(inp.analysis, &grid, Some(&plan.map), &current, &anchor.pose);
-        path_seconds += t0.elapsed().as_secs_f64();
-        let route = match route {
+        let leg_result = match inp.base {
+            MotionBase::Network => {
+                let current = out.poses.last().cloned().unwrap_or_else(|| start.clone());
+                let route = path::route(inp.analysis, &grid, Some(&plan.map), &current, &anchor.pose);
+                path_seconds += t0.elapsed().as_secs_f64();
+                match route {
+                    Ok(route) => {
+                        network_leg(inp, &route, anchor, action, leg, &mut out, &mut on_motion, &mut m).await?;
+                        Ok(route)
+                    }
+                    Err(e) => Err(e),
+                }
+            }
+            MotionBase::Matching => {
+                let r =
+                    matching_leg(inp, &grid, &plan.map, anchor, action, held.take(), style.as_deref(), &mut out, seed);
+                on_motion(&out.poses);
+                crate::par::yield_now().await;
+                r
+            }
+        };
+        let route = match leg_result {
             Ok(r) => r,
             Err(e) => {
                 reports[*step_index].error = Some(e.to_string());
                 continue;
             }
         };
-        let action = inp.steps[*step_index].spec.action;
-        let bounds = motion::pieces(&route);
-        for (k, (s0, s1)) in bounds.iter().enumerate() {
-            let last = k + 1 == bounds.len();
-            let seed = stage_seed(inp.seed, Stage::Motion, (leg as u64) << 16 | k as u64);
-            let from = poses.last().cloned().unwrap_or_else(|| start.clone());
-            let end = if last {
-                anchor.pose.clone()
-            } else {
-                motion::intermediate_anchor(inp.networks, &route, *s1, floor, seed ^ 1)?
-            };
-            let samples = motion::piece_path(&route, *s0, *s1, last.then(|| anchor.pose.heading()));
-            let mut frames = motion::piece(inp.networks, &from, &end, &samples, seed)?;
-            if last {
-                motion::land(&mut frames, &anchor.pose);
-            }
-            labels.extend(motion::piece_labels(frames.len(), last, action));
-            poses.extend(frames);
-            on_motion(&poses);
-            crate::par::yield_now().await;
-            m.check(Stage::Motion, (leg as f32 + (k + 1) as f32 / bounds.len() as f32) / legs)?;
-        }
-        reports[*step_index].frame = Some(poses.len());
+        reports[*step_index].frame = Some(out.poses.len());
         reports[*step_index].reached = true;
-        anchored.resize(poses.len(), false);
+        anchored.resize(out.poses.len(), false);
         anchored.extend(std::iter::repeat_n(true, HOLD_FRAMES));
-        let held = anchor.pose.clone();
-        poses.extend(std::iter::repeat_n(held, HOLD_FRAMES));
-        labels.extend(std::iter::repeat_n(action.pose_action(), HOLD_FRAMES));
-        on_motion(&poses);
+        out.poses.extend(std::iter::repeat_n(anchor.pose.clone(), HOLD_FRAMES));
+        out.labels.extend(std::iter::repeat_n(action.pose_action(), HOLD_FRAMES));
+        held = Some((action, anchor.pose.clone()));
+        on_motion(&out.poses);
         routes.push(route);
+    }
+    let Motion { mut poses, labels } = out;
+    if inp.base == MotionBase::Matching {
+        // Planted feet stay where they were put down (the pull towards the route and the blends into
+        // the anchors would otherwise let them creep).
+        let tracks = feet::on_floor(&inp.model.skeleton, &poses, floor);
+        ik::lock_feet(&inp.model.skeleton, &mut poses, &tracks, 3);
     }
     // Route planning ran inside the motion loop: report it apart, not twice.
     timings.push((Stage::Paths.name(), path_seconds));
-    timings.push((Stage::Motion.name(), motion_started.elapsed().as_secs_f64() - path_seconds));
+    let motion_seconds = motion_started.elapsed().as_secs_f64() - path_seconds;
+    timings.push((Stage::Motion.name(), motion_seconds));
     if !reports.iter().any(|r| r.reached) {
         let why: Vec<String> =
             reports.iter().map(|r| format!("{}: {}", r.step, r.error.as_deref().unwrap_or("?"))).collect();
@@ -303,7 +344,132 @@ async fn walk(
     let report = refine::refine(inp.model, inp.analysis, &mut refined, &contacts, &anchored, &RefineOptions::default());
     timings.push((Stage::Refine.name(), t0.elapsed().as_secs_f64()));
     (m.progress)(Progress { stage: Stage::Refine, fraction: 1.0 });
-    Ok(ProgramResult { steps: reports, plan, routes, raw: poses, refined, labels, refine: report, timings, kept_plan })
+    Ok(ProgramResult {
+        steps: reports,
+        plan,
+        routes,
+        raw: poses,
+        refined,
+        labels,
+        refine: report,
+        timings,
+        kept_plan,
+        style,
+    })
+}
+
+/// The motion made so far and its per-frame labels.
+struct Motion {
+    poses: Vec<Pose>,
+    labels: Vec<Action>,
+}
+
+impl Motion {
+    /// The last two frames (the same one twice at the start).
+    fn shown(&self) -> (&Pose, &Pose) {
+        let n = self.poses.len();
+        (&self.poses[n.saturating_sub(2)], &self.poses[n - 1])
+    }
+
+    fn extend(&mut self, (poses, labels): (Vec<Pose>, Vec<Action>)) {
+        self.poses.extend(poses);
+        self.labels.extend(labels);
+    }
+}
+
+/// One leg of the network base: the route's pieces with intermediate anchors, 60 frames each.
+#[allow(clippy::too_many_arguments)]
+async fn network_leg<P: FnMut(Progress), C: Fn() -> bool>(
+    inp: &Inputs<'_>,
+    route: &[Vec3],
+    anchor: &Anchor,
+    action: StepAction,
+    leg: usize,
+    out: &mut Motion,
+    on_motion: &mut impl FnMut(&[Pose]),
+    m: &mut Monitor<'_, P, C>,
+) -> Result<(), RunError> {
+    let floor = inp.analysis.floor.height;
+    let bounds = motion::pieces(route);
+    let legs = inp.steps.len().max(1) as f32;
+    for (k, (s0, s1)) in bounds.iter().enumerate() {
+        let last = k + 1 == bounds.len();
+        let seed = stage_seed(inp.seed, Stage::Motion, (leg as u64) << 16 | k as u64);
+        let from = out.poses[out.poses.len() - 1].clone();
+        let end = if last {
+            anchor.pose.clone()
+        } else {
+            motion::intermediate_anchor(inp.networks, route, *s1, floor, seed ^ 1)?
+        };
+        let samples = motion::piece_path(route, *s0, *s1, last.then(|| anchor.pose.heading()));
+        let mut frames = motion::piece(inp.networks, &from, &end, &samples, seed)?;
+        if last {
+            motion::land(&mut frames, &anchor.pose);
+        }
+        out.labels.extend(motion::piece_labels(frames.len(), last, action));
+        out.poses.extend(frames);
+        on_motion(&out.poses);
+        crate::par::yield_now().await;
+        m.check(Stage::Motion, (leg as f32 + (k + 1) as f32 / bounds.len() as f32) / legs)?;
+    }
+    Ok(())
+}
+
+/// One leg of the matching base: out of the pose held (its exit clip), along the route to where the
+/// entry clip into the anchor starts (the anchor itself when there is none or that spot cannot be
+/// reached), into the anchor; returns the route.
+#[allow(clippy::too_many_arguments)]
+fn matching_leg(
+    inp: &Inputs<'_>,
+    grid: &WalkableGrid,
+    map: &NeuralMap,
+    anchor: &Anchor,
+    action: StepAction,
+    held: Option<(StepAction, Pose)>,
+    style: Option<&str>,
+    out: &mut Motion,
+    seed: u64,
+) -> Result<Vec<Vec3>, RouteError> {
+    let db = inp.networks.matching();
+    let skel = &inp.model.skeleton;
+    let floor = inp.analysis.floor.height;
+    if let Some((was, pose)) = held
+        && let Some(exit) = matching::exit(db, skel, &pose, was, floor, seed ^ 2)
+    {
+        let (before, shown) = out.shown();
+        let frames = exit.play(db, before, shown, floor);
+        out.extend(frames);
+    }
+    let entry = matching::entry(db, skel, &anchor.pose, action, floor, seed ^ 3);
+    // The entry's start, when a body can stand there: the route goes there instead.
+    let entry_start = entry.as_ref().map(|e| e.start(db, floor)).filter(|(p, _)| grid.is_walkable(*p));
+    let current = out.poses[out.poses.len() - 1].clone();
+    let route = match entry_start {
+        Some((p, yaw)) => {
+            let mut goal = current.with_heading(yaw);
+            goal.root = Vec3::new(p.x, current.root.y, p.z);
+            path::route(inp.analysis, grid, Some(map), &current, &goal)
+                .or_else(|_| path::route(inp.analysis, grid, Some(map), &current, &anchor.pose))?
+        }
+        None => path::route(inp.analysis, grid, Some(map), &current, &anchor.pose)?,
+    };
+    let end_yaw = entry_start.map_or(anchor.pose.facing(), |(_, yaw)| yaw);
+    let leg_start = out.poses.len();
+    let (before, shown) = out.shown();
+    if let Some(mut walker) = Walker::new(db, skel, style, before, shown, floor) {
+        let (poses, labels, _) = walker.walk(&route, Some(end_yaw));
+        out.extend((poses, labels));
+    }
+    match entry {
+        Some(e) => {
+            let (before, shown) = out.shown();
+            let (mut poses, labels) = e.play(db, before, shown, floor);
+            motion::land(&mut poses, &anchor.pose);
+            out.extend((poses, labels));
+        }
+        None => motion::land(&mut out.poses[leg_start..], &anchor.pose),
+    }
+    Ok(route)
 }
 
 /// A standing start for a character: the rest pose on the walkable cell nearest `near`.

@@ -9,7 +9,7 @@ use glam::Vec3;
 
 use super::crowd;
 use super::networks::Networks;
-use super::program::{self, Inputs, Plan, ProgramResult, RunError, Stage};
+use super::program::{self, Inputs, MotionBase, Plan, ProgramResult, RunError, Stage};
 use super::steps::Step;
 use crate::body::{BodyModel, Pose};
 use crate::eval::judge::{self, MotionFigures, StepJudgement};
@@ -31,6 +31,8 @@ pub struct CharacterProgram {
     /// The anchors and the map of an earlier take of the same program: only the routes, the motion
     /// and the refinement are made again (the avoided cells changed).
     pub keep: Option<Plan>,
+    /// Walking style of the matching base (a Bandai-Namco style name); `None`: any.
+    pub style: Option<String>,
 }
 
 pub struct TakeInputs<'a> {
@@ -46,6 +48,7 @@ pub struct TakeInputs<'a> {
     /// Compute each character's metrics (the full mesh skinned every 5th frame) after its take; off
     /// for callers that pool their own figures over many takes (`eval`).
     pub metrics: bool,
+    pub base: MotionBase,
 }
 
 /// One character's finished program in a take.
@@ -149,6 +152,8 @@ async fn plan_around(
             start: cp.start.clone(),
             seed,
             avoid,
+            base: inp.base,
+            style: cp.style.as_deref(),
         }
     }
     let progress =
@@ -328,6 +333,7 @@ mod tests {
                 steps: steps::resolve(&steps::parse(p).unwrap(), analysis).unwrap(),
                 start: program::standing_start(BodyModel::canonical(), analysis, *spot, 0.0).unwrap(),
                 keep: None,
+                style: None,
             })
             .collect()
     }
@@ -349,6 +355,7 @@ mod tests {
             seed: 4,
             avoid,
             metrics: true,
+            base: MotionBase::default(),
         }
     }
 

@@ -20,6 +20,8 @@ pub struct CastMember {
     /// A floor point the user picked; `None`: a default spot.
     pub start: Option<Vec3>,
     pub program: ProgramEditor,
+    /// Walking style (a style of the matching database); `None`: any.
+    pub style: Option<String>,
 }
 
 #[derive(Clone, Debug)]
@@ -52,6 +54,7 @@ impl Cast {
             color,
             start: None,
             program: ProgramEditor::default(),
+            style: None,
         });
         self.selected = self.members.len() - 1;
         Some(self.selected)

@@ -23,7 +23,7 @@ use glam::Vec3;
 use crate::body::{BodyModel, Pose};
 use crate::render::{CharacterDraw, Overlay};
 use crate::scene::{Scene, SceneAnalysis};
-use crate::synth::program;
+use crate::synth::program::{self, MotionBase};
 use crate::synth::take::CharacterProgram;
 use avoid::AvoidMask;
 use cast::Cast;
@@ -60,6 +60,8 @@ pub struct ProgramState {
     pub timeline: Timeline,
     /// Play the post-optimised motion (else the networks' raw one).
     pub optimised: bool,
+    /// Where the walking comes from (matching, or the paper's networks).
+    pub base: MotionBase,
     pub toggles: OverlayToggles,
     /// The step of the selected character whose anchor candidates the overlay shows.
     pub selected_step: Option<usize>,
@@ -92,6 +94,7 @@ impl ProgramState {
             takes: Takes::default(),
             timeline: Timeline::default(),
             optimised: true,
+            base: Default::default(),
             toggles: OverlayToggles::default(),
             selected_step: None,
             mask: AvoidMask::default(),
@@ -247,7 +250,8 @@ impl ProgramState {
                 }
             };
             let keep = kept.get(characters.len()).cloned().flatten();
-            characters.push(CharacterProgram { steps, start: start_pose(model, analysis, *spot), keep });
+            let style = m.style.clone();
+            characters.push(CharacterProgram { steps, start: start_pose(model, analysis, *spot), keep, style });
         }
         if characters.iter().all(|c| c.steps.is_empty()) {
             self.notice = Some("no character has a step yet: click an object or the floor, or type a program".into());
@@ -268,7 +272,8 @@ impl ProgramState {
         let avoid = self.mask.for_runner(&analysis.walkable);
         let n = characters.len();
         let (scene, analysis) = (scene.clone(), analysis.clone());
-        let id = self.runner.submit(|id| Job { id, scene, analysis, characters, seed, avoid });
+        let base = self.base;
+        let id = self.runner.submit(|id| Job { id, scene, analysis, characters, seed, avoid, base });
         self.takes.start(id, seed, n, another);
         self.ran = Some((self.signature(&spots), self.mask.generation));
         self.timeline.rewind();

@@ -101,11 +101,26 @@ fn cast_section(p: &mut ProgramState, ui: &mut egui::Ui) {
             p.selected_step = None;
         }
     });
+    let styles = p.runner.styles.clone();
     let m = p.cast.selected_mut();
     ui.horizontal(|ui| {
         ui.label("Name");
         ui.text_edit_singleline(&mut m.name);
     });
+    ui.horizontal(|ui| {
+        ui.label("Walks");
+        egui::ComboBox::from_id_salt("walking style").selected_text(m.style.as_deref().unwrap_or("any style")).show_ui(
+            ui,
+            |ui| {
+                ui.selectable_value(&mut m.style, None, "any style");
+                for s in &styles {
+                    ui.selectable_value(&mut m.style, Some(s.clone()), s);
+                }
+            },
+        );
+    })
+    .response
+    .on_hover_text("The Bandai-Namco walking style of the clips this character walks on (matching base).");
     ui.horizontal(|ui| match m.start {
         Some(s) => {
             ui.label(format!("starts at ({:.2}, {:.2})", s.x, s.z));
@@ -256,6 +271,15 @@ fn run_section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
     let another = p.can_add_take(&analysis, &scene);
     let replan = p.replans_routes(&analysis, &scene);
     ui.horizontal(|ui| {
+        use crate::synth::program::MotionBase;
+        ui.label("Walking from");
+        ui.selectable_value(&mut p.base, MotionBase::Matching, "real clips (matching)").on_hover_text(
+            "Motion matching over the Bandai-Namco clips, entries into sits and lies on transition clips",
+        );
+        ui.selectable_value(&mut p.base, MotionBase::Network, "networks")
+            .on_hover_text("The paper's transformer CVAE between intermediate anchors, as trained here");
+    });
+    ui.horizontal(|ui| {
         let go = ui.add_enabled(can_run && !running, egui::Button::new(RichText::new("Go").strong()));
         let hint = if replan {
             "Only the painted regions changed: keep the anchors and neural maps, re-plan the routes"
@@ -299,6 +323,9 @@ fn run_section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
                     }
                     if t.replans > 0 {
                         s += &format!(", re-planned {}×", t.replans);
+                    }
+                    if let Some(style) = &t.result.style {
+                        s += &format!(", walks {style}");
                     }
                     ui.label(s);
                     if t.conflicts > 0 {

@@ -49,6 +49,8 @@ impl Sink {
 pub struct Runner {
     sink: Sink,
     pub networks: NetworksState,
+    /// The matching database's walking styles (empty until it is loaded).
+    pub styles: Vec<String>,
     /// Jobs with an id up to this one are cancelled.
     cancelled: Arc<AtomicU64>,
     next_id: u64,
@@ -76,13 +78,21 @@ impl Runner {
                 Ok(_) => (NetworksState::Loading, Some(tx)),
                 Err(e) => (NetworksState::Missing(format!("could not start the worker thread: {e}")), None),
             };
-            Runner { sink, networks, cancelled, next_id: 1, running: None, jobs }
+            Runner { sink, networks, styles: Vec::new(), cancelled, next_id: 1, running: None, jobs }
         }
         #[cfg(target_arch = "wasm32")]
         {
             let _ = gpu;
             let networks = NetworksState::OnFirstUse;
-            Runner { sink, networks, cancelled, next_id: 1, running: None, loaded: Default::default() }
+            Runner {
+                sink,
+                networks,
+                styles: Vec::new(),
+                cancelled,
+                next_id: 1,
+                running: None,
+                loaded: Default::default(),
+            }
         }
     }
 
@@ -137,6 +147,7 @@ impl Runner {
             match &e {
                 Event::Networks(Ok(backend)) => self.networks = NetworksState::Ready(backend.clone()),
                 Event::Networks(Err(why)) => self.networks = NetworksState::Missing(why.clone()),
+                Event::Styles(styles) => self.styles = styles.clone(),
                 Event::Finished { job, .. } if Some(*job) == self.running => self.running = None,
                 _ => {}
             }
@@ -168,6 +179,9 @@ impl Runner {
                         .map(Rc::new)
                         .map_err(|e| e.to_string());
                     sink.emit(Event::Networks(r.as_ref().map(|_| "tract".to_string()).map_err(Clone::clone)));
+                    if let Ok(n) = &r {
+                        sink.emit(Event::Styles(n.matching().styles()));
+                    }
                     *loaded.borrow_mut() = Some(r);
                 }
             }
@@ -203,6 +217,9 @@ fn native_worker(
     let backend = crate::nn::Backend::default_native();
     let networks = crate::synth::networks::Networks::load(backend).map_err(|e| e.to_string());
     sink.emit(Event::Networks(networks.as_ref().map(|_| backend.name().to_string()).map_err(Clone::clone)));
+    if let Ok(n) = &networks {
+        sink.emit(Event::Styles(n.matching().styles()));
+    }
     let compute = gpu.map_or_else(crate::gpu::Compute::cpu_only, crate::gpu::Compute::with_gpu);
     while let Ok(first) = rx.recv() {
         let mut take = None;

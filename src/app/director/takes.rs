@@ -172,7 +172,7 @@ impl Takes {
                     c.progress = None;
                 }
             }
-            Event::Networks(_) | Event::Samples(_) => {}
+            Event::Networks(_) | Event::Styles(_) | Event::Samples(_) => {}
         }
     }
 

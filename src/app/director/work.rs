@@ -25,6 +25,7 @@ pub struct Job {
     pub seed: u64,
     /// Per walkable cell, painted by the user; empty: none.
     pub avoid: Vec<bool>,
+    pub base: crate::synth::program::MotionBase,
 }
 
 /// Network samples for the clip browser: they run on the same worker (and networks) as the takes,
@@ -53,6 +54,8 @@ pub enum Task {
 pub enum Event {
     /// The networks loaded (the runtime's name) or could not (why).
     Networks(Result<String, String>),
+    /// The walking styles of the matching database, once it is loaded.
+    Styles(Vec<String>),
     Progress {
         job: u64,
         character: usize,
@@ -87,7 +90,7 @@ impl Event {
     /// The job an event belongs to (`None` for the networks).
     pub fn job(&self) -> Option<u64> {
         match self {
-            Event::Networks(_) | Event::Samples(_) => None,
+            Event::Networks(_) | Event::Styles(_) | Event::Samples(_) => None,
             Event::Progress { job, .. }
             | Event::Motion { job, .. }
             | Event::Character { job, .. }
@@ -124,6 +127,7 @@ pub async fn run_job(
         seed: job.seed,
         avoid: &job.avoid,
         metrics: true,
+        base: job.base,
     };
     let id = job.id;
     let error = match take::run(&inputs, &|e| emit(Event::of_take(id, e)), cancelled).await {

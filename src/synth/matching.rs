@@ -1,0 +1,718 @@
+//! The motion-matching base: the character walks its route on real clips ([`Walker`]), then enters the
+//! step's pose on a real or derived transition clip warped onto the anchor ([`entry`]), and leaves it
+//! again the same way ([`exit`]). Jumps between clips are inertialised; feet are locked afterwards by
+//! the program ([`crate::motion::ik::lock_feet`]).
+//!
+//! The walker follows the route the way game characters follow a path: the clip's own root motion
+//! moves the body (so the feet do not slide), the search every [`SEARCH_EVERY`] frames picks the clip
+//! frame whose future trajectory best matches the route ahead, and a small pull per frame keeps the
+//! body on the route where the clip drifts off it.
+
+use glam::{Quat, Vec3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::path;
+use super::steps::StepAction;
+use crate::body::{Joint, Pose, Skeleton};
+use crate::motion::clip::{Action, FPS};
+use crate::motion::inertialize::{Inertializer, angular_velocity};
+use crate::motion::matching::features::{self, Future};
+use crate::motion::matching::search::{self, Candidates};
+use crate::motion::matching::{DbClip, HORIZONS, MatchingDb};
+
+/// Frames between searches (Clavet 2016: every few frames is enough and keeps clips playing).
+pub const SEARCH_EVERY: usize = 10;
+/// A search landing within this many frames of the frame playing on is not a jump.
+const SAME_PLACE: usize = 4;
+/// A jump must lower the cost by this factor over playing on (against flicker between near-equal frames).
+const JUMP_GAIN: f32 = 0.7;
+/// Pull towards the route per frame (fraction of the lateral error) and its cap (m per frame).
+const PULL: f32 = 0.08;
+const PULL_MAX: f32 = 0.01;
+/// Turn towards the route per frame while walking (fraction of the error) and its cap (radians).
+const STEER: f32 = 0.06;
+const STEER_MAX: f32 = 0.03;
+/// Arrived: within this of the route's end (m) and slower than [`STOPPED`] (m/s).
+const ARRIVED: f32 = 0.15;
+const STOPPED: f32 = 0.3;
+/// Slower than this (m/s) the body stands (the label's own threshold, `motion::label`).
+const STILL: f32 = 0.15;
+/// Walks a route gets before the leg goes on from wherever the body stands.
+const TRIES: usize = 3;
+/// Frames standing still after which a stop has played out.
+const STILL_FRAMES: usize = 10;
+/// Entry and exit clips: held frames searched for the best match to the anchor.
+const HOLD_SEARCH: usize = 45;
+/// Fewest frames of an entry clip (the last [`super::motion::LANDING_FRAMES`] blend into the anchor).
+const MIN_SEGMENT: usize = 24;
+/// Decay per frame of the root velocity offset after a jump (half-life about 0.1 s).
+const VELOCITY_DECAY: f32 = 0.8;
+
+fn wrap(a: f32) -> f32 {
+    (a + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU) - std::f32::consts::PI
+}
+
+fn smoothstep(x: f32) -> f32 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
+fn flat(v: Vec3) -> Vec3 {
+    Vec3::new(v.x, 0.0, v.z)
+}
+
+/// Whether a clip may be played for a character of `style` (`None`: any).
+fn style_ok(style: Option<&str>, clip_style: Option<&str>) -> bool {
+    style.is_none_or(|s| clip_style == Some(s))
+}
+
+/// The style a character of "any" style walks in, drawn by `seed`: one style for the whole take,
+/// because switching between styles mid-walk is what makes feet slide (0.30 cm/frame median on a
+/// curved route against 0.08-0.09 within one style, `scratch` figures in the closing note).
+pub fn any_style(db: &MatchingDb, seed: u64) -> Option<String> {
+    let styles = db.styles();
+    (!styles.is_empty()).then(|| styles[ChaCha8Rng::seed_from_u64(seed).random_range(0..styles.len())].clone())
+}
+
+/// What a search looks among: the locomotion frames (jumping only when it pays), the same always
+/// jumping (the clip ran out), or the starts.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Set {
+    Locomotion,
+    Forced,
+    Starting,
+}
+
+/// Labels the walker plays: walking on the way (it stops only by braking, it starts only from the
+/// starts), slowing and standing over the last stretch, standing and starting out of a stand.
+const LOCOMOTION: [Action; 1] = [Action::Walk];
+const STOPPING: [Action; 2] = [Action::WalkToStand, Action::Stand];
+const STARTING: [Action; 2] = [Action::Stand, Action::StandToWalk];
+/// Weight of a stop's length error (per m squared) against the feature distance when braking.
+const STOP_WEIGHT: f32 = 40.0;
+
+/// How far frame `f` goes on before its clip stands still (m on the floor).
+fn rest_distance(db: &MatchingDb, f: usize) -> f32 {
+    let end = db.clip_of(f).range().end;
+    let mut t = f;
+    while t + 1 < end && !(db.labels[t] == Action::Stand && flat(db.root[t + 1] - db.root[t]).length() * FPS < 0.1) {
+        t += 1;
+    }
+    flat(db.root[t] - db.root[f]).length()
+}
+
+/// Plays the database along routes for one character.
+pub struct Walker<'a> {
+    db: &'a MatchingDb,
+    skel: &'a Skeleton,
+    candidates: Candidates,
+    /// The frames of slowing down and standing with the distance each goes on to rest, searched alone
+    /// over the last stretch of a route so that the body stops at its end instead of walking past it.
+    stopping: Vec<(usize, f32)>,
+    /// How far before the end braking starts (m): a typical stop's length in this style.
+    brake_at: f32,
+    /// Over the last stretch: search only `stopping`.
+    braking: bool,
+    /// The standing and starting frames of the clips that start walking, searched alone when the
+    /// body stands with a way still to go (a stop's own standing frames lead nowhere).
+    starting: Candidates,
+    /// Playing a start out (until it walks).
+    rising: bool,
+    /// Frames the body has stood still.
+    standing: usize,
+    frame: usize,
+    /// The body's place on the floor and its facing.
+    pos: Vec3,
+    yaw: f32,
+    floor: f32,
+    inert: Inertializer,
+    /// World root step (m per frame) and yaw step offsets left from the last jump.
+    step_offset: (Vec3, f32),
+    prev: Pose,
+    cur: Pose,
+    /// Walking speed of the style (m/s): how far ahead along the route the trajectory query looks.
+    speed: f32,
+    since_search: usize,
+    progress: f32,
+}
+
+impl<'a> Walker<'a> {
+    /// A walker of `style` (or any when that style has no clips) starting from `shown`, the pose on
+    /// screen now (after `before`, the one before it).
+    pub fn new(
+        db: &'a MatchingDb,
+        skel: &'a Skeleton,
+        style: Option<&str>,
+        before: &Pose,
+        shown: &Pose,
+        floor: f32,
+    ) -> Option<Walker<'a>> {
+        let walking = |c: &DbClip| c.content.starts_with("walk");
+        let styled = db.clips.iter().any(|c| walking(c) && style_ok(style, c.style.as_deref()));
+        let ok = |c: &DbClip| walking(c) && (!styled || style_ok(style, c.style.as_deref()));
+        let candidates = Candidates::new(db, &LOCOMOTION, ok);
+        let starts_walking = |c: &DbClip| c.range().any(|t| db.labels[t] == Action::StandToWalk);
+        let starting = Candidates::new(db, &STARTING, |c| ok(c) && starts_walking(c));
+        let stopping = Candidates::new(db, &STOPPING, ok);
+        let rest: Vec<(usize, f32)> = stopping.frames().map(|f| (f, rest_distance(db, f))).collect();
+        // Start braking where a typical stop (from its first slowing frame) would end.
+        let mut stops: Vec<f32> = rest
+            .iter()
+            .filter(|(f, _)| *f > 0 && db.labels[*f] == Action::WalkToStand && db.labels[*f - 1] == Action::Walk)
+            .map(|(_, d)| *d)
+            .collect();
+        stops.sort_by(f32::total_cmp);
+        let brake_at = stops.get(stops.len() / 2).copied().unwrap_or(0.8).max(0.3);
+        let mut speeds: Vec<f32> = candidates
+            .frames()
+            .filter(|&f| db.labels[f] == Action::Walk && db.has_next(f))
+            .map(|f| flat(db.root[f + 1] - db.root[f]).length() * FPS)
+            .collect();
+        speeds.sort_by(f32::total_cmp);
+        let speed = speeds.get(speeds.len() / 2).copied().unwrap_or(1.2).clamp(0.6, 1.8);
+        let first = candidates.frames().next()?;
+        let mut w = Walker {
+            db,
+            skel,
+            candidates,
+            starting,
+            stopping: rest,
+            brake_at,
+            braking: false,
+            rising: false,
+            standing: 0,
+            frame: first,
+            pos: Vec3::new(shown.root.x, floor, shown.root.z),
+            yaw: shown.facing(),
+            floor,
+            inert: Inertializer::default(),
+            step_offset: (Vec3::ZERO, 0.0),
+            prev: before.clone(),
+            cur: shown.clone(),
+            speed,
+            since_search: 0,
+            progress: 0.0,
+        };
+        // Standing where it is: the best frame to stand still from, jumped to from `shown`.
+        let here: Future = [(w.pos, w.yaw); 3];
+        w.search_in(&here, if w.starting.is_empty() { Set::Forced } else { Set::Starting });
+        Some(w)
+    }
+
+    /// The pose of database frame `f` placed where the walker is.
+    fn placed(&self, f: usize) -> Pose {
+        let mut p = self.db.pose(f);
+        p.rotations[0] = Quat::from_rotation_y(wrap(self.yaw - self.db.facing[f])) * p.rotations[0];
+        p.root = Vec3::new(self.pos.x, self.db.root[f].y + self.floor, self.pos.z);
+        p
+    }
+
+    /// Root step of database frame `f` to the next, in the walker's world (m per frame), and its yaw step.
+    fn clip_step(&self, f: usize) -> (Vec3, f32) {
+        let g = if self.db.has_next(f) { f + 1 } else { f };
+        let local = Quat::from_rotation_y(-self.db.facing[f]) * flat(self.db.root[g] - self.db.root[f]);
+        (Quat::from_rotation_y(self.yaw) * local, wrap(self.db.facing[g] - self.db.facing[f]))
+    }
+
+    fn velocities(&self, a: &Pose, b: &Pose) -> Vec<Vec3> {
+        a.rotations.iter().zip(&b.rotations).map(|(x, y)| angular_velocity(*x, *y, 1.0 / FPS)).collect()
+    }
+
+    /// Searches `future` and jumps when the best frame is elsewhere (always when `force`).
+    fn search(&mut self, future: &Future, force: bool) {
+        self.search_in(future, if force { Set::Forced } else { Set::Locomotion });
+    }
+
+    fn search_in(&mut self, future: &Future, set: Set) {
+        self.since_search = 0;
+        let force = set != Set::Locomotion;
+        let q = self.db.normalise(&features::raw(self.skel, &self.prev, &self.cur, future));
+        let candidates = if set == Set::Starting { &self.starting } else { &self.candidates };
+        let Some((best, best_cost)) = candidates.nearest(self.db, &q) else { return };
+        let next = self.frame + 1;
+        let playing_on = self.db.has_next(self.frame) && self.db.searchable(next);
+        if !force && playing_on {
+            let same_clip = self.db.clip_of(best).start == self.db.clip_of(self.frame).start;
+            if same_clip && best.abs_diff(next) <= SAME_PLACE {
+                return;
+            }
+            if best_cost > search::cost(self.db, next, &q) * JUMP_GAIN {
+                return;
+            }
+        }
+        self.jump(best);
+    }
+
+    /// The stop whose pose and trajectory match and whose way to rest is nearest `left` (m).
+    fn brake(&mut self, future: &Future, left: f32) {
+        self.since_search = 0;
+        let q = self.db.normalise(&features::raw(self.skel, &self.prev, &self.cur, future));
+        let cost = |&(f, rest): &(usize, f32)| search::cost(self.db, f, &q) + STOP_WEIGHT * (rest - left).powi(2);
+        if let Some(&(best, _)) = self.stopping.iter().min_by(|a, b| cost(a).total_cmp(&cost(b))) {
+            self.jump(best);
+        }
+    }
+
+    /// Jumps to `best`: the pose and velocities on screen become offsets that decay into the new clip.
+    fn jump(&mut self, best: usize) {
+        let target = self.placed(best);
+        let before = if best > self.db.clip_of(best).start { best - 1 } else { best };
+        let target_prev = self.placed(before);
+        let shown_vel = self.velocities(&self.prev, &self.cur);
+        let target_vel = self.velocities(&target_prev, &target);
+        let heights = [(self.cur.root.y - self.prev.root.y) * FPS, (target.root.y - target_prev.root.y) * FPS];
+        self.inert.start(&self.cur, &shown_vel, &target, &target_vel, heights);
+        let shown_step = flat(self.cur.root - self.prev.root);
+        let shown_turn = wrap(self.cur.facing() - self.prev.facing());
+        self.frame = best;
+        let (step, turn) = self.clip_step(best);
+        self.step_offset = (shown_step - step, wrap(shown_turn - turn));
+    }
+
+    /// Where the route wants the body over the next second: `progress` plus the walking speed times
+    /// each horizon, facing along the route (the end facing is for the entry or the landing to turn
+    /// to: walking clips turn only by walking that way).
+    fn wanted(&self, route: &[Vec3], end_yaw: Option<f32>) -> Future {
+        let len = path::length(route);
+        HORIZONS.map(|h| {
+            let s = (self.progress + self.speed * h as f32 / FPS).min(len);
+            let (p, d) = path::at_length(route, s);
+            // Past the end (a short way left), the body faces where it is to end up facing.
+            let along = if s >= len - 1e-3 { end_yaw.unwrap_or(d.x.atan2(d.z)) } else { d.x.atan2(d.z) };
+            (p, along)
+        })
+    }
+
+    /// One frame along `route`; returns the pose.
+    fn step(&mut self, route: &[Vec3], end_yaw: Option<f32>) -> Pose {
+        let left = path::length(route) - self.progress;
+        // Playing on must stay in locomotion (a clip may go on into something else).
+        let stuck = !self.db.has_next(self.frame)
+            || self.db.labels[self.frame + 1].is_transition() && !self.rising && !self.braking;
+        // Braking needs walking speed: from standing, a short way is walked by a start first.
+        let speed = flat(self.cur.root - self.prev.root).length() * FPS;
+        let moving = speed > STOPPED;
+        self.standing = if speed < STILL { self.standing + 1 } else { 0 };
+        if !self.braking && moving && left < self.brake_at {
+            // One search among the stops, then that stop plays out (searching on would start new ones).
+            self.braking = true;
+            let future = self.wanted(route, end_yaw);
+            self.brake(&future, left);
+        } else if !self.braking
+            && !self.rising
+            && self.standing > 4
+            && left > 2.0 * ARRIVED
+            && !self.starting.is_empty()
+        {
+            // Standing with a way to go: one search among the starts, played out until it walks.
+            self.rising = true;
+            let future = self.wanted(route, end_yaw);
+            self.search_in(&future, Set::Starting);
+        } else if self.rising && self.db.labels[self.frame] == Action::Walk {
+            self.rising = false;
+        } else if !self.braking && !self.rising && (self.since_search >= SEARCH_EVERY || stuck) {
+            let future = self.wanted(route, end_yaw);
+            self.search(&future, stuck);
+        }
+        let (step, turn) = self.clip_step(self.frame);
+        self.pos += step + self.step_offset.0;
+        self.yaw = wrap(self.yaw + turn + self.step_offset.1);
+        self.step_offset.0 *= VELOCITY_DECAY;
+        self.step_offset.1 *= VELOCITY_DECAY;
+        if self.db.has_next(self.frame) {
+            self.frame += 1;
+        }
+        // Stay on the route: pull sideways towards it, steer along it while walking.
+        self.progress = path::project(route, self.pos, self.progress);
+        let (on, dir) = path::at_length(route, self.progress);
+        let off = flat(on - self.pos);
+        let lateral = off - dir * off.dot(dir);
+        self.pos += (lateral * PULL).clamp_length_max(PULL_MAX);
+        let walking = step.length() * FPS > STOPPED;
+        if walking {
+            let (ahead, _) = path::at_length(route, self.progress + 0.5);
+            let to = flat(ahead - self.pos);
+            if to.length() > 0.05 {
+                let err = wrap(to.x.atan2(to.z) - self.yaw);
+                self.yaw = wrap(self.yaw + (err * STEER).clamp(-STEER_MAX, STEER_MAX));
+            }
+        }
+        self.inert.step(1.0 / FPS);
+        let mut out = self.placed(self.frame);
+        self.inert.apply(&mut out);
+        self.prev = std::mem::replace(&mut self.cur, out.clone());
+        self.since_search += 1;
+        out
+    }
+
+    /// Walks `route` to its end and stops there (facing towards `end_yaw` where given); the frames and
+    /// their labels, and whether it got there. A stop that came to rest short of the end walks on
+    /// from where it stands, up to [`TRIES`] times.
+    pub fn walk(&mut self, route: &[Vec3], end_yaw: Option<f32>) -> (Vec<Pose>, Vec<Action>, bool) {
+        let (mut poses, mut labels) = (Vec::new(), Vec::new());
+        for _ in 0..TRIES {
+            let (p, l, arrived) = self.walk_once(route, end_yaw);
+            poses.extend(p);
+            labels.extend(l);
+            if arrived {
+                return (poses, labels, true);
+            }
+        }
+        (poses, labels, false)
+    }
+
+    /// One walk to the end of `route`: gives up after twice the time walking it should take, or when
+    /// a stop has come to rest (`true` when that is near the end).
+    fn walk_once(&mut self, route: &[Vec3], end_yaw: Option<f32>) -> (Vec<Pose>, Vec<Action>, bool) {
+        self.progress = path::project_all(route, self.pos);
+        self.braking = false;
+        self.rising = false;
+        let len = path::length(route);
+        let budget = ((2.0 * len / self.speed + 3.0) * FPS) as usize;
+        let (mut poses, mut labels) = (Vec::new(), Vec::new());
+        let mut still = 0;
+        for _ in 0..budget {
+            poses.push(self.step(route, end_yaw));
+            labels.push(self.db.labels[self.frame]);
+            let left = flat(*route.last().unwrap_or(&self.pos) - self.pos).length();
+            let speed = flat(self.cur.root - self.prev.root).length() * FPS;
+            still = if speed < STOPPED { still + 1 } else { 0 };
+            if left < ARRIVED && still > 0 && poses.len() > SEARCH_EVERY {
+                return (poses, labels, true);
+            }
+            // The stop has played out: what is left of the way is for the entry or the landing.
+            let stopped = still > STILL_FRAMES || !self.db.has_next(self.frame);
+            if self.braking && stopped {
+                return (poses, labels, left < 3.0 * ARRIVED);
+            }
+        }
+        (poses, labels, false)
+    }
+
+    /// One search as the walk makes it (for the benchmark): the route's wanted future from where the
+    /// walker is, matched against every candidate.
+    pub fn search_once(&mut self, route: &[Vec3]) -> usize {
+        let future = self.wanted(route, None);
+        self.search(&future, false);
+        self.frame
+    }
+}
+
+/// The label an action's anchor pose holds, `None` for the standing actions (no entry clip).
+fn held_label(action: StepAction) -> Option<Action> {
+    match action {
+        StepAction::Sit => Some(Action::Sit),
+        StepAction::Lie => Some(Action::Lie),
+        StepAction::Squat => Some(Action::Squat),
+        StepAction::Reach => Some(Action::Reach),
+        StepAction::Stand | StepAction::WalkTo => None,
+    }
+}
+
+/// How far two poses are apart in body shape: root-relative positions of the head, hands, knees and
+/// feet with both facing +Z (metres, mean), plus half the root height difference.
+fn shape_distance(skel: &Skeleton, a: &Pose, a_floor: f32, b: &Pose, b_floor: f32) -> f32 {
+    const JOINTS: [Joint; 7] = [
+        Joint::Head,
+        Joint::LeftHand,
+        Joint::RightHand,
+        Joint::LeftLeg,
+        Joint::RightLeg,
+        Joint::LeftFoot,
+        Joint::RightFoot,
+    ];
+    let local = |p: &Pose| {
+        let j = skel.joint_positions(p);
+        let q = Quat::from_rotation_y(-p.facing());
+        JOINTS.map(|k| q * (j[k as usize] - p.root))
+    };
+    let (la, lb) = (local(a), local(b));
+    let joints = la.iter().zip(&lb).map(|(x, y)| x.distance(*y)).sum::<f32>() / JOINTS.len() as f32;
+    joints + 0.5 * ((a.root.y - a_floor) - (b.root.y - b_floor)).abs()
+}
+
+/// A database segment placed in the scene: frames `first..=last`, turned by `turn` about +Y and
+/// shifted by `shift` on the floor.
+#[derive(Clone, Debug)]
+pub struct Placed {
+    pub first: usize,
+    pub last: usize,
+    turn: f32,
+    shift: Vec3,
+    /// Root height offset at the first and the last frame (the scene's surface against the clip's).
+    lift: [f32; 2],
+}
+
+impl Placed {
+    fn aligned(db: &MatchingDb, first: usize, last: usize, at: usize, pose: &Pose, floor: f32) -> Placed {
+        let turn = wrap(pose.facing() - db.facing[at]);
+        let shift = flat(pose.root - Quat::from_rotation_y(turn) * db.root[at]);
+        let lift = pose.root.y - floor - db.root[at].y;
+        let lift = if at == last { [0.0, lift] } else { [lift, 0.0] };
+        Placed { first, last, turn, shift, lift }
+    }
+
+    /// The floor point and facing the segment starts at.
+    pub fn start(&self, db: &MatchingDb, floor: f32) -> (Vec3, f32) {
+        let p = Quat::from_rotation_y(self.turn) * db.root[self.first] + self.shift;
+        (Vec3::new(p.x, floor, p.z), wrap(db.facing[self.first] + self.turn))
+    }
+
+    /// Plays the segment after `before`, `shown` (the poses on screen): the start's difference from
+    /// `shown` in place and facing fades out over the segment, the joints are inertialised.
+    pub fn play(&self, db: &MatchingDb, before: &Pose, shown: &Pose, floor: f32) -> (Vec<Pose>, Vec<Action>) {
+        let (start, start_yaw) = self.start(db, floor);
+        let d_pos = flat(shown.root - start);
+        let d_yaw = wrap(shown.facing() - start_yaw);
+        let n = (self.last - self.first).max(1) as f32;
+        let frame = |i: usize| {
+            let u = (i - self.first) as f32 / n;
+            let w = 1.0 - smoothstep(u);
+            let turn = Quat::from_rotation_y(self.turn + d_yaw * w);
+            let mut p = db.pose(i);
+            p.rotations[0] = turn * p.rotations[0];
+            let pivot = db.root[self.first];
+            let at = Quat::from_rotation_y(self.turn) * pivot + self.shift + d_pos * w;
+            let r = turn * (db.root[i] - pivot);
+            let lift = self.lift[0] + (self.lift[1] - self.lift[0]) * smoothstep(u);
+            p.root = Vec3::new(at.x + r.x, db.root[i].y + floor + lift, at.z + r.z);
+            p
+        };
+        let mut inert = Inertializer::default();
+        let first = frame(self.first);
+        let zero = vec![Vec3::ZERO; first.rotations.len()];
+        let shown_vel: Vec<Vec3> =
+            before.rotations.iter().zip(&shown.rotations).map(|(a, b)| angular_velocity(*a, *b, 1.0 / FPS)).collect();
+        inert.start(shown, &shown_vel, &first, &zero, [(shown.root.y - before.root.y) * FPS, 0.0]);
+        let (mut poses, mut labels) = (Vec::new(), Vec::new());
+        for i in self.first + 1..=self.last {
+            inert.step(1.0 / FPS);
+            let mut p = frame(i);
+            inert.apply(&mut p);
+            poses.push(p);
+            labels.push(db.labels[i]);
+        }
+        (poses, labels)
+    }
+}
+
+/// Runs of `label` in the clips of `db` (frame ranges).
+fn runs(db: &MatchingDb, label: Action) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    for c in &db.clips {
+        let r = c.range();
+        let mut t = r.start;
+        while t < r.end {
+            if db.labels[t] == label {
+                let s = t;
+                while t < r.end && db.labels[t] == label {
+                    t += 1;
+                }
+                out.push(s..t);
+            } else {
+                t += 1;
+            }
+        }
+    }
+    out
+}
+
+/// Where a run of a held label settles: its lowest root for the actions that go down (sit, lie,
+/// squat), its highest wrist for a reach.
+fn bottom(db: &MatchingDb, r: &std::ops::Range<usize>, label: Action) -> usize {
+    let skel = Skeleton::canonical();
+    let key = |t: usize| match label {
+        Action::Reach => {
+            let j = skel.joint_positions(&db.pose(t));
+            -(j[Joint::LeftHand as usize].y.max(j[Joint::RightHand as usize].y))
+        }
+        _ => db.root[t].y,
+    };
+    r.clone().min_by(|&a, &b| key(a).total_cmp(&key(b))).unwrap_or(r.start)
+}
+
+/// Picks one of the best few (cost, value) by `seed`: the same anchor gets different clips.
+fn pick<T>(mut options: Vec<(f32, T)>, seed: u64) -> Option<T> {
+    options.sort_by(|a, b| a.0.total_cmp(&b.0));
+    options.truncate(3);
+    if options.is_empty() {
+        return None;
+    }
+    let k = ChaCha8Rng::seed_from_u64(seed).random_range(0..options.len());
+    Some(options.swap_remove(k).1)
+}
+
+/// The clip into `anchor` (a pose of `action`): per run of the held label, the frame among its first
+/// [`HOLD_SEARCH`] (up to where it settles, [`bottom`]) nearest the anchor in shape, with the standing frame before the
+/// run as the start; placed so that it ends on the anchor. `None` for standing actions or when the
+/// database has no such clip.
+pub fn entry(
+    db: &MatchingDb,
+    skel: &Skeleton,
+    anchor: &Pose,
+    action: StepAction,
+    floor: f32,
+    seed: u64,
+) -> Option<Placed> {
+    let label = held_label(action)?;
+    let mut options = Vec::new();
+    for run in runs(db, label) {
+        let clip = db.clip_of(run.start).range();
+        let Some(first) = (clip.start..run.start).rev().find(|&t| db.labels[t] == Action::Stand) else { continue };
+        let end = bottom(db, &run, label).min(run.start + HOLD_SEARCH);
+        let best = (run.start..=end)
+            .map(|t| (shape_distance(skel, &db.pose(t), 0.0, anchor, floor), t))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some((cost, last)) = best {
+            // Long enough to blend into the anchor: earlier standing frames lead in.
+            let first = first.min(last.saturating_sub(MIN_SEGMENT)).max(clip.start);
+            options.push((cost, (first, last)));
+        }
+    }
+    let (first, last) = pick(options, seed)?;
+    Some(Placed::aligned(db, first, last, last, anchor, floor))
+}
+
+/// The clip out of `held` (the anchor pose of `action`) back to standing: per run of the held label
+/// followed by standing, the frame among its last [`HOLD_SEARCH`] (from where it settles) nearest `held`,
+/// up to the first standing frame after it; placed so that it starts on `held`.
+pub fn exit(
+    db: &MatchingDb,
+    skel: &Skeleton,
+    held: &Pose,
+    action: StepAction,
+    floor: f32,
+    seed: u64,
+) -> Option<Placed> {
+    let label = held_label(action)?;
+    let mut options = Vec::new();
+    for run in runs(db, label) {
+        let clip = db.clip_of(run.start).range();
+        let Some(last) = (run.end..clip.end).find(|&t| db.labels[t] == Action::Stand) else { continue };
+        let last = (last + SEARCH_EVERY).min(clip.end - 1);
+        let from = bottom(db, &run, label).max(run.end.saturating_sub(HOLD_SEARCH)).min(run.end - 1);
+        let best = (from..run.end)
+            .map(|t| (shape_distance(skel, &db.pose(t), 0.0, held, floor), t))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some((cost, first)) = best {
+            options.push((cost, (first, last)));
+        }
+    }
+    let (first, last) = pick(options, seed)?;
+    Some(Placed::aligned(db, first, last, first, held, floor))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eval::judge::motion_figures;
+    use crate::motion::{feet, ik};
+
+    fn db() -> MatchingDb {
+        let path = crate::nn::models_dir().join(super::super::networks::MATCHING_FILE);
+        MatchingDb::load(Skeleton::canonical(), &path).expect("models/ holds the matching database")
+    }
+
+    /// Walks `route` from a rest pose at its start, feet locked as the program does.
+    fn walked(db: &MatchingDb, route: &[Vec3], style: Option<&str>) -> (Vec<Pose>, bool) {
+        let skel = Skeleton::canonical();
+        let mut start = Pose::rest(skel);
+        start.root = Vec3::new(route[0].x, start.root.y, route[0].z);
+        let mut w = Walker::new(db, skel, style, &start, &start, 0.0).unwrap();
+        let (mut poses, _, arrived) = w.walk(route, None);
+        let tracks = feet::on_floor(skel, &poses, 0.0);
+        ik::lock_feet(skel, &mut poses, &tracks, 3);
+        (poses, arrived)
+    }
+
+    #[test]
+    fn the_walker_steps_along_a_turning_route_like_the_real_clips() {
+        let db = db();
+        let route = [Vec3::ZERO, Vec3::new(0.0, 0.0, 4.0), Vec3::new(3.0, 0.0, 4.0)];
+        // One style, as a program plays it (mixing styles mid-walk is what slides).
+        let (poses, arrived) = walked(&db, &route, Some("normal"));
+        assert!(arrived, "stops at the end of the route");
+        let end = poses.last().unwrap().root;
+        assert!(Vec3::new(end.x - 3.0, 0.0, end.z - 4.0).length() < 0.3, "ends at the route's end: {end}");
+        let mut s = 0.0;
+        let mut worst = 0.0f32;
+        for p in &poses {
+            s = path::project(&route, p.root, s);
+            let (on, _) = path::at_length(&route, s);
+            worst = worst.max(Vec3::new(on.x - p.root.x, 0.0, on.z - p.root.z).length());
+        }
+        assert!(worst < 0.35, "stays near the route: {worst}");
+        let f = motion_figures(Skeleton::canonical(), &poses, 0.0);
+        // Real val walks: 1.55-2.31 steps/s, median slide 0.04 cm/frame, joint jumps up to 0.24 m.
+        assert!((1.4..2.5).contains(&f.cadence), "{f:?}");
+        assert!(f.alternation > 0.8, "{f:?}");
+        assert!(f.median_slide_cm < 0.2, "{f:?}");
+        assert!(f.max_joint_jump < 0.3, "{f:?}");
+        assert_eq!(f.bind_pose_frames, 0);
+    }
+
+    #[test]
+    fn the_committed_database_is_the_one_its_card_describes() {
+        use sha2::Digest;
+        let dir = crate::nn::models_dir();
+        let bytes = std::fs::read(dir.join("matching.bin")).unwrap();
+        let card: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("matching.json")).unwrap()).unwrap();
+        assert_eq!(card["sha256"].as_str().unwrap(), format!("{:x}", sha2::Sha256::digest(&bytes)));
+        let db = db();
+        assert_eq!(card["frames"].as_u64().unwrap() as usize, db.len());
+        assert!(
+            card["licence"].to_string().contains("CC BY-NC 4.0")
+                && card["licence"].to_string().contains("CC BY-SA 3.0")
+        );
+        // Every held action has clips into it and out of it; the walking styles are all there.
+        for label in [Action::Sit, Action::Lie, Action::Squat, Action::Reach] {
+            assert!(!runs(&db, label).is_empty(), "{label:?}");
+        }
+        assert_eq!(db.styles().len(), 7, "{:?}", db.styles());
+        assert!(db.clips.iter().all(|c| !c.name.is_empty()));
+    }
+
+    #[test]
+    fn a_style_walks_on_its_own_clips_and_an_unknown_one_on_any() {
+        let db = db();
+        let skel = Skeleton::canonical();
+        let start = Pose::rest(skel);
+        for style in db.styles() {
+            let w = Walker::new(&db, skel, Some(&style), &start, &start, 0.0).unwrap();
+            assert!(w.candidates.frames().all(|f| db.clip_of(f).style.as_deref() == Some(style.as_str())));
+        }
+        let any = Walker::new(&db, skel, Some("no such style"), &start, &start, 0.0).unwrap();
+        assert!(any.candidates.len() > 1000);
+    }
+
+    #[test]
+    fn entries_end_on_the_anchor_and_exits_start_on_it() {
+        let db = db();
+        let skel = Skeleton::canonical();
+        // A seated pose: the last frame of the database's first sit entry, placed somewhere else.
+        for (action, label) in [(StepAction::Sit, Action::Sit), (StepAction::Lie, Action::Lie)] {
+            let run = runs(&db, label).remove(0);
+            let mut anchor = db.pose(run.start).rotate_about_y(1.0);
+            anchor.root += Vec3::new(2.0, 0.1, -1.0);
+            let floor = 0.0;
+            let e = entry(&db, skel, &anchor, action, floor, 3).expect("an entry clip");
+            let (start, yaw) = e.start(&db, floor);
+            let mut shown = db.pose(e.first).with_heading(yaw);
+            shown.root = Vec3::new(start.x, shown.root.y, start.z);
+            let (poses, labels) = e.play(&db, &shown, &shown, floor);
+            let last = poses.last().unwrap();
+            assert!(
+                last.root.distance(anchor.root) < 0.15,
+                "{action:?}: ends {} from the anchor",
+                last.root.distance(anchor.root)
+            );
+            assert!(labels.contains(&label));
+            let x = exit(&db, skel, &anchor, action, floor, 3).expect("an exit clip");
+            let (poses, labels) = x.play(&db, &anchor, &anchor, floor);
+            assert!(poses[0].root.distance(anchor.root) < 0.1, "{action:?}: the exit starts on the anchor");
+            assert_eq!(labels.last(), Some(&Action::Stand), "{action:?}: and ends standing");
+        }
+    }
+}
