@@ -3,11 +3,11 @@
 #
 #   1. cargo fmt --check                                   rustfmt.toml's style
 #   2. cargo clippy --all-targets -- -D warnings           the lint set of Cargo.toml's [lints], natively
-#   3. cargo clippy --lib --target wasm32-unknown-unknown  the browser build type-checks and lints clean
-#   4. ruff check training                                 training/pyproject.toml's [tool.ruff] set
+#   3. ruff check training                                 training/pyproject.toml's [tool.ruff] set
 #
-# The wasm check shares web/build.sh's target dir and RUSTFLAGS, so neither invalidates the other's
-# cache. Environment: CI=true adds --locked; SCENEWALK_VENV as in install-deps.sh.
+# The wasm32 code is held warning-free by web/build.sh (its build denies warnings): a wasm32 clippy
+# of its own re-checked every dependency for that target and cost a cold CI run about 4 minutes.
+# Environment: CI=true adds --locked; SCENEWALK_VENV as in install-deps.sh.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -24,11 +24,6 @@ cargo fmt --check
 
 step "cargo clippy --all-targets -- -D warnings"
 cargo clippy --all-targets "${locked[@]}" -- -D warnings
-
-step "cargo clippy --lib --target wasm32-unknown-unknown -- -D warnings"
-env -u CARGO_ENCODED_RUSTFLAGS RUSTFLAGS="-C target-feature=+simd128" \
-  CARGO_TARGET_DIR="${SCENEWALK_WASM_TARGET_DIR:-$root/target/wasm}" \
-  cargo clippy --lib --target wasm32-unknown-unknown "${locked[@]}" -- -D warnings
 
 venv="${SCENEWALK_VENV:-$root/.venv}"
 step "ruff check training"

@@ -91,7 +91,9 @@ wb_want="$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); p
 wb_have="$(wasm-bindgen --version 2>/dev/null | awk '{ print $2 }' || true)"
 if [ "$wb_have" != "$wb_want" ]; then
   log "cargo install wasm-bindgen-cli --version $wb_want (have: ${wb_have:-none}; takes 4-7 min on 2 cores)"
-  cargo install wasm-bindgen-cli --version "$wb_want" --force
+  # A lighter release profile: the tool runs for seconds per build, its compile took 7 minutes.
+  CARGO_PROFILE_RELEASE_LTO=false CARGO_PROFILE_RELEASE_CODEGEN_UNITS=16 CARGO_PROFILE_RELEASE_OPT_LEVEL=1 \
+    cargo install wasm-bindgen-cli --version "$wb_want" --force
 fi
 
 # --- npm packages of web/ ---------------------------------------------------------------------------

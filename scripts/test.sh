@@ -2,7 +2,7 @@
 # THE test command: installs what is missing, then runs every test of the project.
 #
 #   1. scripts/install-deps.sh     apt packages, wasm32 target, wasm-bindgen-cli, npm ci, Python deps
-#   2. scripts/check.sh            fmt --check, clippy -D warnings (native and wasm32), ruff on training/
+#   2. scripts/check.sh            fmt --check, clippy -D warnings, ruff on training/
 #   3. cargo test                  all Rust tests (dev profile, target/), on lavapipe: WGPU_BACKEND=vulkan
 #   4. web/build.sh                the wasm site (release, its own target dir target/wasm)
 #   5. node --test web/tests/      headless Chromium: WebGL2 app run + WebGPU kernel self-test

@@ -57,6 +57,19 @@ fn a_small_build_is_fast_complete_and_has_disjoint_splits() {
         total += c["frames"].as_u64().unwrap() as usize;
     }
     assert_eq!(total, frames);
+    // The motion-matching database of the same build: train clips only, each derived one says so.
+    let db = scenewalk::motion::matching::MatchingDb::load(
+        scenewalk::body::Skeleton::canonical(),
+        &out.join("matching.bin"),
+    )
+    .unwrap();
+    assert!(db.len() > 0 && out.join("matching.json").is_file());
+    let train: Vec<&str> = clips.iter().filter(|c| c["split"] == "train").filter_map(|c| c["name"].as_str()).collect();
+    for c in &db.clips {
+        let source = train.iter().any(|t| c.name.starts_with(t));
+        assert!(source, "{} is not from a train clip", c.name);
+        assert!(c.derived.is_some() || !c.name.contains("_stop") && !c.name.contains("_start"), "{}", c.name);
+    }
     let splits: HashSet<&String> = split_of.values().collect();
     assert_eq!(splits.len(), 3, "the subset must have train, val and test material");
 

@@ -39,7 +39,8 @@ command -v wasm-bindgen >/dev/null || die "wasm-bindgen not found: cargo install
 have="$(wasm-bindgen --version | awk '{ print $2 }')"
 [ "$have" = "$want" ] || die "wasm-bindgen $have installed but Cargo.lock has $want: cargo install wasm-bindgen-cli --version $want --force"
 
-rustflags="-C target-feature=+simd128${SCENEWALK_WASM_RUSTFLAGS:+ $SCENEWALK_WASM_RUSTFLAGS}"
+# -D warnings: the wasm32-only code has no other lint gate (dependencies' lints are capped by cargo).
+rustflags="-C target-feature=+simd128 -D warnings${SCENEWALK_WASM_RUSTFLAGS:+ $SCENEWALK_WASM_RUSTFLAGS}"
 log "cargo build --profile $profile --lib --target wasm32-unknown-unknown (RUSTFLAGS='$rustflags', target dir $target_dir)"
 start=$SECONDS
 (

@@ -9,7 +9,8 @@
 //!    the scene there, `exp(-contact / 3 cm) * exp(-penetration / 1 cm)` (zero when deeper than 10 cm
 //!    or no contact part within 15 cm), and one is drawn by weight: plausible and diverse.
 //! 3. The Place Refiner's offsets (delta translation, delta heading), when a refiner is given.
-//! 4. Optimisation of supplement 1.3 over (x, y, z, heading): contact of the action's parts + SDF
+//! 4. Optimisation of supplement 1.3 over (x, y, z, heading): contact of the action's parts (for a sit
+//!    also the feet's floor contact) + SDF
 //!    penetration + staying near the initial placement; L-BFGS, 10 iterations, learning rate 1e-3.
 
 use glam::{Quat, Vec3};
@@ -313,11 +314,16 @@ pub fn draw(weights: &[f32], rng: &mut impl Rng) -> Option<usize> {
         .or(Some(weights.len() - 1))
 }
 
-/// The objective of supplement 1.3 at placement `x` = (tx, ty, tz, heading) and its gradient.
+/// Weight of the feet's floor contact in a sit's objective (against 1 for the buttocks on the seat).
+const FEET_ON_FLOOR: f32 = 0.5;
+
+/// The objective of supplement 1.3 at placement `x` = (tx, ty, tz, heading) and its gradient, with
+/// the floor contact of the `feet` parts (a sit's: buttocks on the seat and feet on the floor).
 fn objective(
     analysis: &SceneAnalysis,
     local: &[(Vec3, u32)],
     parts: &[u32],
+    feet: &[u32],
     x0: &[f32; 4],
     x: &[f32],
 ) -> (f32, Vec<f32>) {
@@ -329,6 +335,7 @@ fn objective(
     // Penetration: mean squared depth over all points.
     let n = local.len().max(1) as f32;
     let mut best: Vec<(f32, Vec3, Vec3)> = vec![(f32::INFINITY, Vec3::ZERO, Vec3::ZERO); parts.len()];
+    let mut lowest_foot = f32::INFINITY;
     for (q, label) in local {
         let p = r * *q + t;
         let d = analysis.sdf.sample(p);
@@ -348,6 +355,14 @@ fn objective(
         {
             best[i] = (d, p, dp_dh);
         }
+        if feet.contains(label) {
+            lowest_foot = lowest_foot.min(p.y - analysis.floor.height);
+        }
+    }
+    // Feet on the floor: the lowest foot point's height (its gradient is along ty only).
+    if lowest_foot.is_finite() {
+        value += FEET_ON_FLOOR * lowest_foot * lowest_foot;
+        grad[1] += FEET_ON_FLOOR * 2.0 * lowest_foot;
     }
     // Contact: each part's closest point onto the surface.
     for (d, p, dp_dh) in best.into_iter().filter(|b| b.0.is_finite()) {
@@ -442,7 +457,12 @@ pub fn choose(
     let local = model.point_set(pose);
     let parts: Vec<u32> = contact_parts(action).iter().map(|p| *p as u32).collect();
     let mut x = x0.to_vec();
-    let optimisation = lbfgs::minimise(&mut x, 10, 1e-3, |x| objective(analysis, &local, &parts, &x0, x));
+    let feet: Vec<u32> = if action == StepAction::Sit {
+        [BodyPart::LeftFoot, BodyPart::RightFoot].iter().map(|p| *p as u32).collect()
+    } else {
+        Vec::new()
+    };
+    let optimisation = lbfgs::minimise(&mut x, 10, 1e-3, |x| objective(analysis, &local, &parts, &feet, &x0, x));
     // The body frame of `point_set` has the root over its origin, so the root lands on the
     // placement's translation, raised by its own height.
     let mut placed = pose.with_heading(x[3]);

@@ -44,6 +44,8 @@ const TRIES: usize = 3;
 const STILL_FRAMES: usize = 10;
 /// Entry and exit clips: held frames searched for the best match to the anchor.
 const HOLD_SEARCH: usize = 45;
+/// Most turn per frame (radians) an entry or exit clip takes on top of its own; more turns on the spot first.
+const MAX_TURN: f32 = 0.05;
 /// Fewest frames of an entry clip (the last [`super::motion::LANDING_FRAMES`] blend into the anchor).
 const MIN_SEGMENT: usize = 24;
 /// Decay per frame of the root velocity offset after a jump (half-life about 0.1 s).
@@ -399,6 +401,25 @@ impl<'a> Walker<'a> {
     }
 }
 
+/// The arm joints (shoulders to hands; the fingers keep their rest pose).
+const ARMS: [Joint; 8] = [
+    Joint::LeftShoulder,
+    Joint::LeftArm,
+    Joint::LeftForeArm,
+    Joint::LeftHand,
+    Joint::RightShoulder,
+    Joint::RightArm,
+    Joint::RightForeArm,
+    Joint::RightHand,
+];
+
+/// `pose` with the arms of `from` (local rotations: the arms hang from the pose's own shoulders).
+pub fn take_arms(pose: &mut Pose, from: &Pose) {
+    for j in ARMS {
+        pose.rotations[j as usize] = from.rotations[j as usize];
+    }
+}
+
 /// The label an action's anchor pose holds, `None` for the standing actions (no entry clip).
 fn held_label(action: StepAction) -> Option<Action> {
     match action {
@@ -464,8 +485,26 @@ impl Placed {
     pub fn play(&self, db: &MatchingDb, before: &Pose, shown: &Pose, floor: f32) -> (Vec<Pose>, Vec<Action>) {
         let (start, start_yaw) = self.start(db, floor);
         let d_pos = flat(shown.root - start);
-        let d_yaw = wrap(shown.facing() - start_yaw);
         let n = (self.last - self.first).max(1) as f32;
+        // More turn than the clip can take without spinning: first turn on the spot (walking clips do
+        // not turn in place, so the body can arrive facing away from where the clip starts).
+        let total = wrap(shown.facing() - start_yaw);
+        let excess = (total.abs() - MAX_TURN * n).max(0.0) * total.signum();
+        let pivot = (excess.abs() / MAX_TURN).ceil() as usize;
+        let turned: Vec<Pose> = (1..=pivot)
+            .map(|k| {
+                let mut p = shown.rotate_about_y(-excess * smoothstep(k as f32 / pivot as f32));
+                p.root = shown.root;
+                p
+            })
+            .collect();
+        let d_yaw = total - excess;
+        // What the clip starts from: the end of the turn, if any.
+        let (before, shown) = match turned.len() {
+            0 => (before, shown),
+            1 => (shown, &turned[0]),
+            k => (&turned[k - 2], &turned[k - 1]),
+        };
         let frame = |i: usize| {
             let u = (i - self.first) as f32 / n;
             let w = 1.0 - smoothstep(u);
@@ -485,7 +524,8 @@ impl Placed {
         let shown_vel: Vec<Vec3> =
             before.rotations.iter().zip(&shown.rotations).map(|(a, b)| angular_velocity(*a, *b, 1.0 / FPS)).collect();
         inert.start(shown, &shown_vel, &first, &zero, [(shown.root.y - before.root.y) * FPS, 0.0]);
-        let (mut poses, mut labels) = (Vec::new(), Vec::new());
+        let mut labels = vec![Action::Stand; turned.len()];
+        let mut poses = turned.clone();
         for i in self.first + 1..=self.last {
             inert.step(1.0 / FPS);
             let mut p = frame(i);
@@ -567,7 +607,9 @@ pub fn entry(
         if let Some((cost, last)) = best {
             // Long enough to blend into the anchor: earlier standing frames lead in.
             let first = first.min(last.saturating_sub(MIN_SEGMENT)).max(clip.start);
-            options.push((cost, (first, last)));
+            if last - first >= MIN_SEGMENT {
+                options.push((cost, (first, last)));
+            }
         }
     }
     let (first, last) = pick(options, seed)?;
@@ -703,6 +745,18 @@ mod tests {
             shown.root = Vec3::new(start.x, shown.root.y, start.z);
             let (poses, labels) = e.play(&db, &shown, &shown, floor);
             let last = poses.last().unwrap();
+            // Arriving facing the other way, the body turns on the spot first instead of spinning.
+            let away = shown.rotate_about_y(3.0);
+            let away = Pose { root: shown.root, ..away };
+            let (turning, _) = e.play(&db, &away, &away, floor);
+            assert!(turning.len() > poses.len());
+            let fastest = std::iter::once(&away)
+                .chain(&turning)
+                .collect::<Vec<_>>()
+                .windows(2)
+                .map(|w| wrap(w[1].facing() - w[0].facing()).abs())
+                .fold(0.0f32, f32::max);
+            assert!(fastest < 0.2, "{action:?}: turns {fastest} rad in a frame");
             assert!(
                 last.root.distance(anchor.root) < 0.15,
                 "{action:?}: ends {} from the anchor",

@@ -288,7 +288,7 @@ async fn walk(
                 match route {
                     Ok(route) => {
                         network_leg(inp, &route, anchor, action, leg, &mut out, &mut on_motion, &mut m).await?;
-                        Ok(route)
+                        Ok((route, anchor.pose.clone()))
                     }
                     Err(e) => Err(e),
                 }
@@ -301,7 +301,7 @@ async fn walk(
                 r
             }
         };
-        let route = match leg_result {
+        let (route, pose) = match leg_result {
             Ok(r) => r,
             Err(e) => {
                 reports[*step_index].error = Some(e.to_string());
@@ -312,18 +312,16 @@ async fn walk(
         reports[*step_index].reached = true;
         anchored.resize(out.poses.len(), false);
         anchored.extend(std::iter::repeat_n(true, HOLD_FRAMES));
-        out.poses.extend(std::iter::repeat_n(anchor.pose.clone(), HOLD_FRAMES));
+        out.poses.extend(std::iter::repeat_n(pose.clone(), HOLD_FRAMES));
         out.labels.extend(std::iter::repeat_n(action.pose_action(), HOLD_FRAMES));
-        held = Some((action, anchor.pose.clone()));
+        held = Some((action, pose));
         on_motion(&out.poses);
         routes.push(route);
     }
     let Motion { mut poses, labels } = out;
+    anchored.resize(poses.len(), false);
     if inp.base == MotionBase::Matching {
-        // Planted feet stay where they were put down (the pull towards the route and the blends into
-        // the anchors would otherwise let them creep).
-        let tracks = feet::on_floor(&inp.model.skeleton, &poses, floor);
-        ik::lock_feet(&inp.model.skeleton, &mut poses, &tracks, 3);
+        lock_between_anchors(&inp.model.skeleton, &mut poses, &anchored, floor);
     }
     // Route planning ran inside the motion loop: report it apart, not twice.
     timings.push((Stage::Paths.name(), path_seconds));
@@ -340,7 +338,6 @@ async fn walk(
     let t0 = web_time::Instant::now();
     let mut refined = poses.clone();
     let contacts = feet::on_floor(&inp.model.skeleton, &refined, floor).contacts();
-    anchored.resize(poses.len(), false);
     let report = refine::refine(inp.model, inp.analysis, &mut refined, &contacts, &anchored, &RefineOptions::default());
     timings.push((Stage::Refine.name(), t0.elapsed().as_secs_f64()));
     (m.progress)(Progress { stage: Stage::Refine, fraction: 1.0 });
@@ -356,6 +353,25 @@ async fn walk(
         kept_plan,
         style,
     })
+}
+
+/// Planted feet stay where they were put down (the pull towards the route and the warps into the
+/// anchors would otherwise let them creep), between the held anchors: a held pose is where the
+/// placing put it, and so are the frames landing in it (the last [`motion::LANDING_FRAMES`]).
+fn lock_between_anchors(skel: &crate::body::Skeleton, poses: &mut [Pose], anchored: &[bool], floor: f32) {
+    let mut start = 0;
+    while start < poses.len() {
+        if anchored[start] {
+            start += 1;
+            continue;
+        }
+        let end = (start..poses.len()).find(|&t| anchored[t]).unwrap_or(poses.len());
+        let free = if end < poses.len() { end.saturating_sub(motion::LANDING_FRAMES).max(start) } else { end };
+        let span = &mut poses[start..free];
+        let tracks = feet::on_floor(skel, span, floor);
+        ik::lock_feet(skel, span, &tracks, 3);
+        start = end;
+    }
 }
 
 /// The motion made so far and its per-frame labels.
@@ -417,7 +433,9 @@ async fn network_leg<P: FnMut(Progress), C: Fn() -> bool>(
 
 /// One leg of the matching base: out of the pose held (its exit clip), along the route to where the
 /// entry clip into the anchor starts (the anchor itself when there is none or that spot cannot be
-/// reached), into the anchor; returns the route.
+/// reached), into the anchor; returns the route and the pose to hold: the anchor, with the arms of
+/// the entry clip's last frame where the action does not use the hands (the pose CVAE's arms are its
+/// weakest part, a real clip's are real).
 #[allow(clippy::too_many_arguments)]
 fn matching_leg(
     inp: &Inputs<'_>,
@@ -429,7 +447,7 @@ fn matching_leg(
     style: Option<&str>,
     out: &mut Motion,
     seed: u64,
-) -> Result<Vec<Vec3>, RouteError> {
+) -> Result<(Vec<Vec3>, Pose), RouteError> {
     let db = inp.networks.matching();
     let skel = &inp.model.skeleton;
     let floor = inp.analysis.floor.height;
@@ -460,16 +478,26 @@ fn matching_leg(
         let (poses, labels, _) = walker.walk(&route, Some(end_yaw));
         out.extend((poses, labels));
     }
-    match entry {
+    let held = match entry {
         Some(e) => {
             let (before, shown) = out.shown();
             let (mut poses, labels) = e.play(db, before, shown, floor);
-            motion::land(&mut poses, &anchor.pose);
+            let mut held = anchor.pose.clone();
+            if let Some(last) = poses.last()
+                && action != StepAction::Reach
+            {
+                matching::take_arms(&mut held, last);
+            }
+            motion::land(&mut poses, &held);
             out.extend((poses, labels));
+            held
         }
-        None => motion::land(&mut out.poses[leg_start..], &anchor.pose),
-    }
-    Ok(route)
+        None => {
+            motion::land(&mut out.poses[leg_start..], &anchor.pose);
+            anchor.pose.clone()
+        }
+    };
+    Ok((route, held))
 }
 
 /// A standing start for a character: the rest pose on the walkable cell nearest `near`.
