@@ -51,7 +51,8 @@ const MIN_SEGMENT: usize = 24;
 /// Decay per frame of the root velocity offset after a jump (half-life about 0.1 s).
 const VELOCITY_DECAY: f32 = 0.8;
 
-fn wrap(a: f32) -> f32 {
+/// `a` wrapped into [-pi, pi).
+pub fn wrap(a: f32) -> f32 {
     (a + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU) - std::f32::consts::PI
 }
 
@@ -490,14 +491,7 @@ impl Placed {
         // not turn in place, so the body can arrive facing away from where the clip starts).
         let total = wrap(shown.facing() - start_yaw);
         let excess = (total.abs() - MAX_TURN * n).max(0.0) * total.signum();
-        let pivot = (excess.abs() / MAX_TURN).ceil() as usize;
-        let turned: Vec<Pose> = (1..=pivot)
-            .map(|k| {
-                let mut p = shown.rotate_about_y(-excess * smoothstep(k as f32 / pivot as f32));
-                p.root = shown.root;
-                p
-            })
-            .collect();
+        let turned = turn_on_spot(shown, -excess);
         let d_yaw = total - excess;
         // What the clip starts from: the end of the turn, if any.
         let (before, shown) = match turned.len() {
@@ -535,6 +529,19 @@ impl Placed {
         }
         (poses, labels)
     }
+}
+
+/// `shown` turned by `angle` about its root's vertical, at most [`MAX_TURN`] per frame, eased in and
+/// out: the frames of the turn (none for no turn).
+pub fn turn_on_spot(shown: &Pose, angle: f32) -> Vec<Pose> {
+    let frames = (angle.abs() / MAX_TURN).ceil() as usize;
+    (1..=frames)
+        .map(|k| {
+            let mut p = shown.rotate_about_y(angle * smoothstep(k as f32 / frames as f32));
+            p.root = shown.root;
+            p
+        })
+        .collect()
 }
 
 /// Runs of `label` in the clips of `db` (frame ranges).

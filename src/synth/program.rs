@@ -493,6 +493,10 @@ fn matching_leg(
             held
         }
         None => {
+            // Turned towards the anchor on the spot first, so the landing does not spin the body.
+            let (_, shown) = out.shown();
+            let turn = matching::turn_on_spot(shown, matching::wrap(anchor.pose.facing() - shown.facing()));
+            out.extend((turn.clone(), vec![Action::Stand; turn.len()]));
             motion::land(&mut out.poses[leg_start..], &anchor.pose);
             anchor.pose.clone()
         }
