@@ -63,7 +63,7 @@ fn a_small_build_is_fast_complete_and_has_disjoint_splits() {
         &out.join("matching.bin"),
     )
     .unwrap();
-    assert!(db.len() > 0 && out.join("matching.json").is_file());
+    assert!(!db.is_empty() && out.join("matching.json").is_file());
     let train: Vec<&str> = clips.iter().filter(|c| c["split"] == "train").filter_map(|c| c["name"].as_str()).collect();
     for c in &db.clips {
         let source = train.iter().any(|t| c.name.starts_with(t));

@@ -82,7 +82,8 @@ impl Inertializer {
     }
 
     /// The largest rotation offset left (radians).
-    pub fn remaining(&self) -> f32 {
+    #[cfg(test)]
+    fn remaining(&self) -> f32 {
         self.rot.iter().map(|(o, _)| o.length()).fold(self.height.0.abs(), f32::max)
     }
 }

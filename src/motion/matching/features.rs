@@ -135,8 +135,4 @@ impl Table {
     pub fn normalise(&self, raw: &[f32; FEATURE_DIM]) -> [f32; FEATURE_DIM] {
         std::array::from_fn(|i| (raw[i] - self.mean[i]) * self.scale[i])
     }
-
-    pub fn rows(&self) -> &[f32] {
-        &self.rows
-    }
 }
