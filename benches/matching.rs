@@ -1,4 +1,4 @@
-//! Cost of the motion-matching base per character: one search over the locomotion frames of
+//! Cost of the motion-matching base per character: one search over the walking frames of
 //! `models/matching.bin`, and one walked frame (a search every `SEARCH_EVERY` frames, playback,
 //! inertialisation and the pull towards the route in between). `cargo bench --bench matching`.
 //! The wasm32 figure comes from `tools/nn-wasm-bench` (`run.sh` prints it beside the decoders').
@@ -9,7 +9,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Vec3;
 use scenewalk::body::{Pose, Skeleton};
 use scenewalk::motion::matching::MatchingDb;
-use scenewalk::synth::matching::Walker;
+use scenewalk::synth::matching::{Locomotion, Walker};
 
 fn bench_matching(c: &mut Criterion) {
     let skel = Skeleton::canonical();
@@ -18,16 +18,17 @@ fn bench_matching(c: &mut Criterion) {
     let mut group = c.benchmark_group("matching");
     group.sample_size(20).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
     let start = Pose::rest(skel);
+    let loco = Locomotion::new(&db, None);
     let route = [Vec3::ZERO, Vec3::new(0.0, 0.0, 6.0), Vec3::new(4.0, 0.0, 6.0)];
     group.bench_function("search", |b| {
-        let mut w = Walker::new(&db, skel, None, &start, &start, 0.0).unwrap();
+        let mut w = Walker::new(&db, skel, &loco, &start, &start, 0.0).unwrap();
         b.iter(|| w.search_once(&route));
     });
     // A whole walk, reported per frame it makes.
-    let frames = Walker::new(&db, skel, None, &start, &start, 0.0).unwrap().walk(&route, None).0.len();
+    let frames = Walker::new(&db, skel, &loco, &start, &start, 0.0).unwrap().walk(&route, None).0.len();
     group.throughput(criterion::Throughput::Elements(frames as u64));
     group.bench_function("walk_per_frame", |b| {
-        b.iter(|| Walker::new(&db, skel, None, &start, &start, 0.0).unwrap().walk(&route, None));
+        b.iter(|| Walker::new(&db, skel, &loco, &start, &start, 0.0).unwrap().walk(&route, None));
     });
     group.finish();
 }

@@ -63,7 +63,7 @@ pub fn run(command: DatasetCommand) -> anyhow::Result<()> {
                 out.join("matching.bin").display(),
                 db.len(),
                 db.clips.len(),
-                db.to_bytes().len() as f64 / 1e6,
+                std::fs::metadata(out.join("matching.bin")).map_or(0, |m| m.len()) as f64 / 1e6,
                 started.elapsed().as_secs_f64()
             );
             Ok(())

@@ -90,6 +90,22 @@ pub struct ClipMeta {
     pub derived: Option<String>,
 }
 
+#[cfg(test)]
+impl ClipMeta {
+    /// Provenance of a clip a test makes up.
+    pub fn made_up(style: &str) -> ClipMeta {
+        ClipMeta {
+            dataset: "test".into(),
+            files: vec![],
+            performer: "p".into(),
+            style: Some(style.into()),
+            content: "walk".into(),
+            licence: "test".into(),
+            derived: None,
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct Clip {
     pub name: String,

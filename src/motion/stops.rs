@@ -176,15 +176,7 @@ mod tests {
                 p
             })
             .collect();
-        let meta = ClipMeta {
-            dataset: "test".into(),
-            files: vec![],
-            performer: "p".into(),
-            style: Some("normal".into()),
-            content: "walk".into(),
-            licence: "test".into(),
-            derived: None,
-        };
+        let meta = ClipMeta::made_up("normal");
         let n = poses.len();
         Clip { name: "w".into(), meta, poses, labels: vec![Action::Walk; n], contacts: vec![[true; 2]; n] }
     }

@@ -105,21 +105,58 @@ fn rest_distance(db: &MatchingDb, f: usize) -> f32 {
     flat(db.root[t] - db.root[f]).length()
 }
 
-/// Plays the database along routes for one character.
-pub struct Walker<'a> {
-    db: &'a MatchingDb,
-    skel: &'a Skeleton,
+/// What a walker of one style searches among, made once per character and program (not per leg).
+pub struct Locomotion {
     candidates: Candidates,
     /// The frames of slowing down and standing with the distance each goes on to rest, searched alone
     /// over the last stretch of a route so that the body stops at its end instead of walking past it.
     stopping: Vec<(usize, f32)>,
     /// How far before the end braking starts (m): a typical stop's length in this style.
     brake_at: f32,
-    /// Over the last stretch: search only `stopping`.
-    braking: bool,
     /// The standing and starting frames of the clips that start walking, searched alone when the
     /// body stands with a way still to go (a stop's own standing frames lead nowhere).
     starting: Candidates,
+    /// Walking speed of the style (m/s): how far ahead along the route the trajectory query looks.
+    speed: f32,
+}
+
+impl Locomotion {
+    /// The frames of `style` (or any when that style has no clips).
+    pub fn new(db: &MatchingDb, style: Option<&str>) -> Locomotion {
+        let walking = |c: &DbClip| c.content.starts_with("walk");
+        let styled = db.clips.iter().any(|c| walking(c) && style_ok(style, c.style.as_deref()));
+        let ok = |c: &DbClip| walking(c) && (!styled || style_ok(style, c.style.as_deref()));
+        let candidates = Candidates::new(db, &LOCOMOTION, ok);
+        let starts_walking = |c: &DbClip| c.range().any(|t| db.labels[t] == Action::StandToWalk);
+        let starting = Candidates::new(db, &STARTING, |c| ok(c) && starts_walking(c));
+        let stopping: Vec<(usize, f32)> =
+            Candidates::new(db, &STOPPING, ok).frames().map(|f| (f, rest_distance(db, f))).collect();
+        // Start braking where a typical stop (from its first slowing frame) would end.
+        let mut stops: Vec<f32> = stopping
+            .iter()
+            .filter(|(f, _)| *f > 0 && db.labels[*f] == Action::WalkToStand && db.labels[*f - 1] == Action::Walk)
+            .map(|(_, d)| *d)
+            .collect();
+        stops.sort_by(f32::total_cmp);
+        let brake_at = stops.get(stops.len() / 2).copied().unwrap_or(0.8).max(0.3);
+        let mut speeds: Vec<f32> = candidates
+            .frames()
+            .filter(|&f| db.labels[f] == Action::Walk && db.has_next(f))
+            .map(|f| flat(db.root[f + 1] - db.root[f]).length() * FPS)
+            .collect();
+        speeds.sort_by(f32::total_cmp);
+        let speed = speeds.get(speeds.len() / 2).copied().unwrap_or(1.2).clamp(0.6, 1.8);
+        Locomotion { candidates, stopping, brake_at, starting, speed }
+    }
+}
+
+/// Plays the database along routes for one character.
+pub struct Walker<'a> {
+    db: &'a MatchingDb,
+    skel: &'a Skeleton,
+    loco: &'a Locomotion,
+    /// Over the last stretch: search only the stops.
+    braking: bool,
     /// Playing a start out (until it walks).
     rising: bool,
     /// Frames the body has stood still.
@@ -134,54 +171,26 @@ pub struct Walker<'a> {
     step_offset: (Vec3, f32),
     prev: Pose,
     cur: Pose,
-    /// Walking speed of the style (m/s): how far ahead along the route the trajectory query looks.
-    speed: f32,
     since_search: usize,
     progress: f32,
 }
 
 impl<'a> Walker<'a> {
-    /// A walker of `style` (or any when that style has no clips) starting from `shown`, the pose on
-    /// screen now (after `before`, the one before it).
+    /// A walker on `loco` starting from `shown`, the pose on screen now (after `before`, the one
+    /// before it); `None` when `loco` has no frames.
     pub fn new(
         db: &'a MatchingDb,
         skel: &'a Skeleton,
-        style: Option<&str>,
+        loco: &'a Locomotion,
         before: &Pose,
         shown: &Pose,
         floor: f32,
     ) -> Option<Walker<'a>> {
-        let walking = |c: &DbClip| c.content.starts_with("walk");
-        let styled = db.clips.iter().any(|c| walking(c) && style_ok(style, c.style.as_deref()));
-        let ok = |c: &DbClip| walking(c) && (!styled || style_ok(style, c.style.as_deref()));
-        let candidates = Candidates::new(db, &LOCOMOTION, ok);
-        let starts_walking = |c: &DbClip| c.range().any(|t| db.labels[t] == Action::StandToWalk);
-        let starting = Candidates::new(db, &STARTING, |c| ok(c) && starts_walking(c));
-        let stopping = Candidates::new(db, &STOPPING, ok);
-        let rest: Vec<(usize, f32)> = stopping.frames().map(|f| (f, rest_distance(db, f))).collect();
-        // Start braking where a typical stop (from its first slowing frame) would end.
-        let mut stops: Vec<f32> = rest
-            .iter()
-            .filter(|(f, _)| *f > 0 && db.labels[*f] == Action::WalkToStand && db.labels[*f - 1] == Action::Walk)
-            .map(|(_, d)| *d)
-            .collect();
-        stops.sort_by(f32::total_cmp);
-        let brake_at = stops.get(stops.len() / 2).copied().unwrap_or(0.8).max(0.3);
-        let mut speeds: Vec<f32> = candidates
-            .frames()
-            .filter(|&f| db.labels[f] == Action::Walk && db.has_next(f))
-            .map(|f| flat(db.root[f + 1] - db.root[f]).length() * FPS)
-            .collect();
-        speeds.sort_by(f32::total_cmp);
-        let speed = speeds.get(speeds.len() / 2).copied().unwrap_or(1.2).clamp(0.6, 1.8);
-        let first = candidates.frames().next()?;
+        let first = loco.candidates.frames().next()?;
         let mut w = Walker {
             db,
             skel,
-            candidates,
-            starting,
-            stopping: rest,
-            brake_at,
+            loco,
             braking: false,
             rising: false,
             standing: 0,
@@ -193,13 +202,12 @@ impl<'a> Walker<'a> {
             step_offset: (Vec3::ZERO, 0.0),
             prev: before.clone(),
             cur: shown.clone(),
-            speed,
             since_search: 0,
             progress: 0.0,
         };
         // Standing where it is: the best frame to stand still from, jumped to from `shown`.
         let here: Future = [(w.pos, w.yaw); 3];
-        w.search_in(&here, if w.starting.is_empty() { Set::Forced } else { Set::Starting });
+        w.search_in(&here, if loco.starting.is_empty() { Set::Forced } else { Set::Starting });
         Some(w)
     }
 
@@ -231,7 +239,7 @@ impl<'a> Walker<'a> {
         self.since_search = 0;
         let force = set != Set::Locomotion;
         let q = self.db.normalise(&features::raw(self.skel, &self.prev, &self.cur, future));
-        let candidates = if set == Set::Starting { &self.starting } else { &self.candidates };
+        let candidates = if set == Set::Starting { &self.loco.starting } else { &self.loco.candidates };
         let Some((best, best_cost)) = candidates.nearest(self.db, &q) else { return };
         let next = self.frame + 1;
         let playing_on = self.db.has_next(self.frame) && self.db.searchable(next);
@@ -252,7 +260,7 @@ impl<'a> Walker<'a> {
         self.since_search = 0;
         let q = self.db.normalise(&features::raw(self.skel, &self.prev, &self.cur, future));
         let cost = |&(f, rest): &(usize, f32)| search::cost(self.db, f, &q) + STOP_WEIGHT * (rest - left).powi(2);
-        if let Some(&(best, _)) = self.stopping.iter().min_by(|a, b| cost(a).total_cmp(&cost(b))) {
+        if let Some(&(best, _)) = self.loco.stopping.iter().min_by(|a, b| cost(a).total_cmp(&cost(b))) {
             self.jump(best);
         }
     }
@@ -279,7 +287,7 @@ impl<'a> Walker<'a> {
     fn wanted(&self, route: &[Vec3], end_yaw: Option<f32>) -> Future {
         let len = path::length(route);
         HORIZONS.map(|h| {
-            let s = (self.progress + self.speed * h as f32 / FPS).min(len);
+            let s = (self.progress + self.loco.speed * h as f32 / FPS).min(len);
             let (p, d) = path::at_length(route, s);
             // Past the end (a short way left), the body faces where it is to end up facing.
             let along = if s >= len - 1e-3 { end_yaw.unwrap_or(d.x.atan2(d.z)) } else { d.x.atan2(d.z) };
@@ -297,7 +305,7 @@ impl<'a> Walker<'a> {
         let speed = flat(self.cur.root - self.prev.root).length() * FPS;
         let moving = speed > STOPPED;
         self.standing = if speed < STILL { self.standing + 1 } else { 0 };
-        if !self.braking && moving && left < self.brake_at {
+        if !self.braking && moving && left < self.loco.brake_at {
             // One search among the stops, then that stop plays out (searching on would start new ones).
             self.braking = true;
             let future = self.wanted(route, end_yaw);
@@ -306,7 +314,7 @@ impl<'a> Walker<'a> {
             && !self.rising
             && self.standing > 4
             && left > 2.0 * ARRIVED
-            && !self.starting.is_empty()
+            && !self.loco.starting.is_empty()
         {
             // Standing with a way to go: one search among the starts, played out until it walks.
             self.rising = true;
@@ -372,7 +380,7 @@ impl<'a> Walker<'a> {
         self.braking = false;
         self.rising = false;
         let len = path::length(route);
-        let budget = ((2.0 * len / self.speed + 3.0) * FPS) as usize;
+        let budget = ((2.0 * len / self.loco.speed + 3.0) * FPS) as usize;
         let (mut poses, mut labels) = (Vec::new(), Vec::new());
         let mut still = 0;
         for _ in 0..budget {
@@ -432,9 +440,9 @@ fn held_label(action: StepAction) -> Option<Action> {
     }
 }
 
-/// How far two poses are apart in body shape: root-relative positions of the head, hands, knees and
-/// feet with both facing +Z (metres, mean), plus half the root height difference.
-fn shape_distance(skel: &Skeleton, a: &Pose, a_floor: f32, b: &Pose, b_floor: f32) -> f32 {
+/// A body's shape for [`nearest_in_shape`]: root-relative positions of the head, hands, knees and
+/// feet with the body facing +Z, and the root's height over the floor.
+fn shape(skel: &Skeleton, p: &Pose, floor: f32) -> ([Vec3; 7], f32) {
     const JOINTS: [Joint; 7] = [
         Joint::Head,
         Joint::LeftHand,
@@ -444,14 +452,28 @@ fn shape_distance(skel: &Skeleton, a: &Pose, a_floor: f32, b: &Pose, b_floor: f3
         Joint::LeftFoot,
         Joint::RightFoot,
     ];
-    let local = |p: &Pose| {
-        let j = skel.joint_positions(p);
-        let q = Quat::from_rotation_y(-p.facing());
-        JOINTS.map(|k| q * (j[k as usize] - p.root))
-    };
-    let (la, lb) = (local(a), local(b));
-    let joints = la.iter().zip(&lb).map(|(x, y)| x.distance(*y)).sum::<f32>() / JOINTS.len() as f32;
-    joints + 0.5 * ((a.root.y - a_floor) - (b.root.y - b_floor)).abs()
+    let j = skel.joint_positions(p);
+    let q = Quat::from_rotation_y(-p.facing());
+    (JOINTS.map(|k| q * (j[k as usize] - p.root)), p.root.y - floor)
+}
+
+/// The frame of `frames` nearest `target` (on a floor at `floor`) in body shape, and how far: the
+/// mean distance of the shape's joints plus half the root height difference (metres).
+fn nearest_in_shape(
+    db: &MatchingDb,
+    skel: &Skeleton,
+    frames: impl Iterator<Item = usize>,
+    target: &Pose,
+    floor: f32,
+) -> Option<(f32, usize)> {
+    let (want, height) = shape(skel, target, floor);
+    frames
+        .map(|t| {
+            let (got, h) = shape(skel, &db.pose(t), 0.0);
+            let joints = got.iter().zip(&want).map(|(a, b)| a.distance(*b)).sum::<f32>() / got.len() as f32;
+            (joints + 0.5 * (h - height).abs(), t)
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
 }
 
 /// A database segment placed in the scene: frames `first..=last`, turned by `turn` about +Y and
@@ -567,8 +589,7 @@ fn runs(db: &MatchingDb, label: Action) -> Vec<std::ops::Range<usize>> {
 
 /// Where a run of a held label settles: its lowest root for the actions that go down (sit, lie,
 /// squat), its highest wrist for a reach.
-fn bottom(db: &MatchingDb, r: &std::ops::Range<usize>, label: Action) -> usize {
-    let skel = Skeleton::canonical();
+fn bottom(db: &MatchingDb, skel: &Skeleton, r: &std::ops::Range<usize>, label: Action) -> usize {
     let key = |t: usize| match label {
         Action::Reach => {
             let j = skel.joint_positions(&db.pose(t));
@@ -607,11 +628,8 @@ pub fn entry(
     for run in runs(db, label) {
         let clip = db.clip_of(run.start).range();
         let Some(first) = (clip.start..run.start).rev().find(|&t| db.labels[t] == Action::Stand) else { continue };
-        let end = bottom(db, &run, label).min(run.start + HOLD_SEARCH);
-        let best = (run.start..=end)
-            .map(|t| (shape_distance(skel, &db.pose(t), 0.0, anchor, floor), t))
-            .min_by(|a, b| a.0.total_cmp(&b.0));
-        if let Some((cost, last)) = best {
+        let end = bottom(db, skel, &run, label).min(run.start + HOLD_SEARCH);
+        if let Some((cost, last)) = nearest_in_shape(db, skel, run.start..=end, anchor, floor) {
             // Long enough to blend into the anchor: earlier standing frames lead in.
             let first = first.min(last.saturating_sub(MIN_SEGMENT)).max(clip.start);
             if last - first >= MIN_SEGMENT {
@@ -640,11 +658,8 @@ pub fn exit(
         let clip = db.clip_of(run.start).range();
         let Some(last) = (run.end..clip.end).find(|&t| db.labels[t] == Action::Stand) else { continue };
         let last = (last + SEARCH_EVERY).min(clip.end - 1);
-        let from = bottom(db, &run, label).max(run.end.saturating_sub(HOLD_SEARCH)).min(run.end - 1);
-        let best = (from..run.end)
-            .map(|t| (shape_distance(skel, &db.pose(t), 0.0, held, floor), t))
-            .min_by(|a, b| a.0.total_cmp(&b.0));
-        if let Some((cost, first)) = best {
+        let from = bottom(db, skel, &run, label).max(run.end.saturating_sub(HOLD_SEARCH)).min(run.end - 1);
+        if let Some((cost, first)) = nearest_in_shape(db, skel, from..run.end, held, floor) {
             options.push((cost, (first, last)));
         }
     }
@@ -668,7 +683,8 @@ mod tests {
         let skel = Skeleton::canonical();
         let mut start = Pose::rest(skel);
         start.root = Vec3::new(route[0].x, start.root.y, route[0].z);
-        let mut w = Walker::new(db, skel, style, &start, &start, 0.0).unwrap();
+        let loco = Locomotion::new(db, style);
+        let mut w = Walker::new(db, skel, &loco, &start, &start, 0.0).unwrap();
         let (mut poses, _, arrived) = w.walk(route, None);
         let tracks = feet::on_floor(skel, &poses, 0.0);
         ik::lock_feet(skel, &mut poses, &tracks, 3);
@@ -729,10 +745,11 @@ mod tests {
         let skel = Skeleton::canonical();
         let start = Pose::rest(skel);
         for style in db.styles() {
-            let w = Walker::new(&db, skel, Some(&style), &start, &start, 0.0).unwrap();
-            assert!(w.candidates.frames().all(|f| db.clip_of(f).style.as_deref() == Some(style.as_str())));
+            let loco = Locomotion::new(&db, Some(&style));
+            assert!(Walker::new(&db, skel, &loco, &start, &start, 0.0).is_some());
+            assert!(loco.candidates.frames().all(|f| db.clip_of(f).style.as_deref() == Some(style.as_str())));
         }
-        let any = Walker::new(&db, skel, Some("no such style"), &start, &start, 0.0).unwrap();
+        let any = Locomotion::new(&db, Some("no such style"));
         assert!(any.candidates.len() > 1000);
     }
 

@@ -273,6 +273,8 @@ async fn walk(
         }),
         MotionBase::Network => None,
     };
+    let loco = (inp.base == MotionBase::Matching)
+        .then(|| matching::Locomotion::new(inp.networks.matching(), style.as_deref()));
     let (mut path_seconds, motion_started) = (0.0, web_time::Instant::now());
     let legs = plan.anchors.len().max(1) as f32;
     for (leg, (step_index, anchor)) in plan.anchors.iter().enumerate() {
@@ -294,8 +296,7 @@ async fn walk(
                 }
             }
             MotionBase::Matching => {
-                let r =
-                    matching_leg(inp, &grid, &plan.map, anchor, action, held.take(), style.as_deref(), &mut out, seed);
+                let r = matching_leg(inp, &grid, &plan.map, anchor, action, held.take(), loco.as_ref(), &mut out, seed);
                 on_motion(&out.poses);
                 crate::par::yield_now().await;
                 r
@@ -444,7 +445,7 @@ fn matching_leg(
     anchor: &Anchor,
     action: StepAction,
     held: Option<(StepAction, Pose)>,
-    style: Option<&str>,
+    loco: Option<&matching::Locomotion>,
     out: &mut Motion,
     seed: u64,
 ) -> Result<(Vec<Vec3>, Pose), RouteError> {
@@ -474,7 +475,7 @@ fn matching_leg(
     let end_yaw = entry_start.map_or(anchor.pose.facing(), |(_, yaw)| yaw);
     let leg_start = out.poses.len();
     let (before, shown) = out.shown();
-    if let Some(mut walker) = Walker::new(db, skel, style, before, shown, floor) {
+    if let Some(mut walker) = loco.and_then(|l| Walker::new(db, skel, l, before, shown, floor)) {
         let (poses, labels, _) = walker.walk(&route, Some(end_yaw));
         out.extend((poses, labels));
     }

@@ -220,15 +220,7 @@ mod tests {
             .collect();
         let mut labels = vec![Action::Walk; n];
         labels[n - 1] = Action::Stand;
-        let meta = ClipMeta {
-            dataset: "test".into(),
-            files: vec![],
-            performer: "p".into(),
-            style: Some("normal".into()),
-            content: "walk".into(),
-            licence: "test".into(),
-            derived: None,
-        };
+        let meta = ClipMeta::made_up("normal");
         Clip { name: name.into(), meta, poses, labels, contacts: vec![[true, false]; n] }
     }
 
