@@ -20,10 +20,42 @@ fn analyse_json_reports_frame_floor_and_objects() {
     for o in objects {
         for s in o["surfaces"].as_array().unwrap() {
             assert!(
-                s["height"].is_number() && s["center"].is_array() && s["extent"].is_array() && s["kind"].is_string()
+                s["height"].is_number()
+                    && s["center"].is_array()
+                    && s["rect"]["size"].is_array()
+                    && s["kind"].is_string()
+                    && s["why"].is_string()
             );
         }
     }
+}
+
+#[test]
+fn labels_correct_the_analysis() {
+    let dir = std::env::temp_dir().join(format!("sw-cli-labels-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let labels = dir.join("room.labels.json");
+    std::fs::write(
+        &labels,
+        r#"{"objects": {"sofa_1": {"category": "bed", "affordances": ["lie", "obstacle"]}, "nope": {}}}"#,
+    )
+    .unwrap();
+    let out = scenewalk(&["scene", "analyse", "--json", "--voxel", "0.08", "--labels", labels.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let sofa = v["objects"].as_array().unwrap().iter().find(|o| o["name"] == "sofa_1").expect("sofa_1");
+    assert_eq!((sofa["category"].as_str(), sofa["category_source"].as_str()), (Some("bed"), Some("user")));
+    assert_eq!(sofa["affordances"], serde_json::json!(["lie", "obstacle"]));
+    assert!(
+        v["warnings"].as_array().unwrap().iter().any(|w| w.as_str().unwrap().contains("'nope'")),
+        "{}",
+        v["warnings"]
+    );
+    std::fs::write(&labels, r#"{"objects": {"sofa_1": {"category": "spaceship"}}}"#).unwrap();
+    let out = scenewalk(&["scene", "analyse", "--labels", labels.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("spaceship"), "{}", String::from_utf8_lossy(&out.stderr));
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -218,9 +218,6 @@ fn object_details(ui: &mut egui::Ui, o: &ObjectInfo) {
     let affords: Vec<&str> = o.affordances.iter().map(|a| a.label()).collect();
     ui.label(format!("affords: {}", if affords.is_empty() { "nothing".to_string() } else { affords.join(", ") }));
     for s in &o.surfaces {
-        ui.label(format!(
-            "· {:?} surface at {:.2} m, {:.2} × {:.2} m, {:.2} m free above",
-            s.kind, s.height_above_floor, s.extent.x, s.extent.y, s.free_above
-        ));
+        ui.label(format!("· {:?} surface, {:.2} m free above: {}", s.kind, s.free_above, s.why));
     }
 }

@@ -25,6 +25,9 @@ pub struct ProgramArgs {
     /// The scene (.glb / .gltf); without it, the default generated apartment.
     #[arg(long)]
     scene: Option<PathBuf>,
+    /// Corrections of the scene's analysis; by default its sidecar `<scene>.labels.json`.
+    #[arg(long)]
+    labels: Option<PathBuf>,
     /// Steps such as "sit@sofa_1; lie@bed; stand@(1.2,0.4)"; a bare action means anywhere.
     /// "P1 | P2 | P3" gives each character its own program.
     #[arg(long, required_unless_present = "programs", conflicts_with = "programs")]
@@ -100,10 +103,18 @@ struct Prepared {
 }
 
 fn prepare(args: &ProgramArgs) -> anyhow::Result<Prepared> {
-    let input = SceneInput { file: args.scene.clone(), layout: LayoutArg::Apartment, seed: 0, up: None, scale: None };
+    let input = SceneInput {
+        file: args.scene.clone(),
+        layout: LayoutArg::Apartment,
+        seed: 0,
+        up: None,
+        scale: None,
+        labels: args.labels.clone(),
+    };
     let scene = input.load()?;
-    let analysis = scene::analyse(Arc::new(scene.clone()), AnalysisOptions::default(), |_| {}, || false)
+    let mut analysis = scene::analyse(Arc::new(scene.clone()), AnalysisOptions::default(), |_| {}, || false)
         .with_context(|| format!("analysing {}", scene.name))?;
+    super::apply_labels(&mut analysis, input.file.as_deref(), input.labels.as_deref())?;
     let texts = match (&args.program, &args.programs) {
         (Some(text), _) => vec![text.clone()],
         (None, Some(path)) => program_lines(path)?,

@@ -1,6 +1,9 @@
 //! The command line: the desktop app by default, subcommands for headless work.
 
-use std::{path::PathBuf, sync::Arc};
+use std::{
+    path::{Path, PathBuf},
+    sync::Arc,
+};
 
 use anyhow::{Context as _, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -10,7 +13,7 @@ mod generate;
 mod motion;
 
 use crate::scene::{
-    self, AnalysisOptions, Scene,
+    self, AnalysisOptions, Scene, SceneAnalysis,
     procedural::{Layout, RoomSpec},
     units::{FrameFix, UpAxis},
 };
@@ -131,6 +134,10 @@ struct SceneInput {
     /// Override the detected scale of a file (metres per file unit).
     #[arg(long)]
     scale: Option<f32>,
+    /// Corrections of the analysis (categories, affordances); by default the file's sidecar
+    /// `<file>.labels.json` where there is one.
+    #[arg(long)]
+    labels: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -180,6 +187,22 @@ impl SceneInput {
     }
 }
 
+/// Applies the user's corrections to an analysis: `labels` if given, else the scene file's sidecar
+/// where it exists. Labels naming no object are warned about, never fatal.
+fn apply_labels(analysis: &mut SceneAnalysis, file: Option<&Path>, labels: Option<&Path>) -> anyhow::Result<()> {
+    let path = match (labels, file) {
+        (Some(p), _) => p.to_path_buf(),
+        (None, Some(f)) if scene::labels::sidecar(f).is_file() => scene::labels::sidecar(f),
+        _ => return Ok(()),
+    };
+    let labels = scene::labels::Labels::load(&path)?;
+    for w in labels.apply(analysis) {
+        log::warn!("{}: {w}", path.display());
+    }
+    log::info!("applied {} object labels from {}", labels.objects.len(), path.display());
+    Ok(())
+}
+
 pub fn main() -> anyhow::Result<()> {
     env_logger::Builder::from_env(
         env_logger::Env::default().default_filter_or("info,wgpu_core=warn,wgpu_hal=warn,naga=warn"),
@@ -215,12 +238,13 @@ pub fn main() -> anyhow::Result<()> {
             }
             let scene = Arc::new(input.load()?);
             let opts = AnalysisOptions { voxel, ..Default::default() };
-            let analysis = scene::analyse(
+            let mut analysis = scene::analyse(
                 scene.clone(),
                 opts,
                 |p| log::debug!("{}: {:.0}%", p.stage, p.fraction * 100.0),
                 || false,
             )?;
+            apply_labels(&mut analysis, input.file.as_deref(), input.labels.as_deref())?;
             let report = analysis.report(&scene);
             if json {
                 println!("{}", serde_json::to_string_pretty(&report)?);

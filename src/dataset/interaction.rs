@@ -278,12 +278,9 @@ fn surface_candidates(
         let mut cands = Vec::new();
         for s in o.surfaces.iter().filter(|s| s.kind == kind) {
             for _ in 0..per {
-                let p = s.center
-                    + Vec3::new(
-                        rng.random_range(-0.5..0.5) * s.extent.x,
-                        0.0,
-                        rng.random_range(-0.5..0.5) * s.extent.y,
-                    );
+                let (u, v) = (rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5));
+                let q = s.rect.point(u, v);
+                let p = Vec3::new(q.x, s.height, q.y);
                 let hs: Vec<f32> = headings(rng).collect();
                 for h in hs {
                     cands.push(Candidate { set: 0, heading: h, translation: [p.x, s.height, p.z] });

@@ -96,8 +96,7 @@ fn lowest(points: &[(Vec3, BodyPart)], parts: &[BodyPart]) -> f32 {
 }
 
 fn over(s: &SupportSurface, p: Vec3) -> bool {
-    (p.x - s.center.x).abs() <= s.extent.x * 0.5 + OVER_MARGIN
-        && (p.z - s.center.z).abs() <= s.extent.y * 0.5 + OVER_MARGIN
+    s.covers(p, OVER_MARGIN)
 }
 
 /// The highest seat under `p`, not above it: a seat ([`is_seat`]) of a sit-affording object, or any

@@ -1,21 +1,29 @@
-//! Horizontal support surfaces of each object and the actions they afford, from geometry first.
+//! What each object's surfaces afford a body, from geometry alone; a name only confirms.
 //!
-//! Each object is seen from above on a 5 cm raster: rays down through its own triangles find every
-//! upward-facing face per column (up to four layers: a bunk bed has two); neighbouring faces within
-//! 3 cm of height join into one surface. A surface's height above the floor, its extent and the free space above it (a ray up
-//! through the whole scene) decide what it is: a seat, a lying surface, a table top, a standing
-//! surface. The node name only names the category when the geometry leaves it open.
+//! [`surfaces::regions`] measures every upward-facing region of an object; the rules here turn those
+//! measurements into kinds a body can use, in order (each names the furniture it keeps apart, as
+//! measured on the Quaternius pack, `tests/affordance_corpus.rs`):
+//! 1. **Floor**: within 5 cm of the floor and larger than 0.5 m² (carpets).
+//! 2. **Lying** (a bed): 0.25-0.9 m up, at least 1.6 x 0.8 m and 1.2 m², filling 60 % of its
+//!    rectangle, 40 cm free above, and *solid beneath*: no knee space under a thin top. The last rule
+//!    keeps dining and coffee tables of bed size off the lying list.
+//! 3. **Seat**: 0.3-0.75 m up, at least 25 cm across, filling half its rectangle (not a bathtub's rim),
+//!    45 cm free above, with room for the legs beyond one edge, and either a backrest beyond another
+//!    (chairs, sofas, toilets) or, without one, a small open top on legs (a stool: at most 50 cm
+//!    across). Solid boxes without a back (night stands, drawers) and wide tops on legs (coffee
+//!    tables) are not seats; a seat walled on both sides must be 45 cm wide (not a shelf's box).
+//! 4. A **sofa's lying run**: a seat, or seats of one object at one height whose cushions join
+//!    (within 20 cm), at least 1.5 x 0.45 m; a sofa is lain on when a room has no bed.
+//! 5. **Table**: 0.35-1.3 m up, at least 25 cm across and 0.1 m², filling half its rectangle; hands
+//!    rest or reach there.
 
 use glam::{Vec2, Vec3};
 use serde::Serialize;
 
+use super::surfaces::{self, Edge, Rect, Region};
 use super::{Aabb, Category, SceneObject, accel::SceneBvh};
 
-const RASTER: f32 = 0.05;
-const JOIN_HEIGHT: f32 = 0.03;
-const MIN_AREA: f32 = 0.04;
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Affordance {
     Sit,
@@ -26,6 +34,9 @@ pub enum Affordance {
 }
 
 impl Affordance {
+    pub const ALL: [Affordance; 5] =
+        [Affordance::Sit, Affordance::Lie, Affordance::StandOn, Affordance::Touch, Affordance::Obstacle];
+
     pub fn label(self) -> &'static str {
         match self {
             Affordance::Sit => "sit",
@@ -42,11 +53,11 @@ impl Affordance {
 pub enum SurfaceKind {
     /// Floor-level: people stand on it.
     Floor,
-    /// 0.3-0.7 m high, at least 0.3 m across, room for a torso above.
+    /// Sat on: see rule 3 of the module.
     Seat,
-    /// 0.25-0.9 m high, at least 1.6 x 0.5 m, room above.
+    /// Lain on: a bed's mattress (rule 2) or a sofa's run of cushions (rule 4).
     Lying,
-    /// 0.6-1.3 m high, at least 0.25 m across: hands rest or reach there.
+    /// Hands rest or reach there (rule 5).
     Table,
     Other,
 }
@@ -54,14 +65,16 @@ pub enum SurfaceKind {
 #[derive(Clone, Debug, Serialize)]
 pub struct SupportSurface {
     pub kind: SurfaceKind,
+    /// Which rule gave the kind, in words (shown when the user inspects an object).
+    pub why: String,
     /// World height (y) of the surface, metres.
     pub height: f32,
     /// Height above the floor.
     pub height_above_floor: f32,
-    /// Centre of the surface's bounding rectangle (x, y = height, z).
+    /// Centre of the surface's rectangle (x, y = height, z).
     pub center: Vec3,
-    /// Size along x and z of the bounding rectangle.
-    pub extent: Vec2,
+    /// The smallest rectangle around it, turned with the object.
+    pub rect: Rect,
     pub area: f32,
     /// Median free space above the surface (capped at 2.5 m).
     pub free_above: f32,
@@ -71,7 +84,7 @@ pub struct SupportSurface {
 pub struct ObjectInfo {
     pub name: String,
     pub category: Category,
-    /// Where the category came from: "name" or "shape".
+    /// Where the category came from: "name", "shape" or "user".
     pub category_source: &'static str,
     pub bounds: Aabb,
     pub size: Vec3,
@@ -82,8 +95,7 @@ pub struct ObjectInfo {
 impl SupportSurface {
     /// Whether the point's (x, z) lies over the surface's rectangle grown by `margin`.
     pub fn covers(&self, p: Vec3, margin: f32) -> bool {
-        (p.x - self.center.x).abs() <= self.extent.x * 0.5 + margin
-            && (p.z - self.center.z).abs() <= self.extent.y * 0.5 + margin
+        self.rect.contains(Vec2::new(p.x, p.z), margin)
     }
 }
 
@@ -107,31 +119,11 @@ pub fn analyse_object(object: &SceneObject, scene_bvh: &SceneBvh, floor: f32) ->
     let bounds = object.bounds();
     let tris: Vec<[Vec3; 3]> = object.meshes.iter().flat_map(|m| m.triangles()).collect();
     let own = SceneBvh::from_triangles(&tris, &vec![0; tris.len()]);
-    let surfaces = support_surfaces(&own, scene_bvh, bounds, floor);
-
-    let mut affordances = Vec::new();
-    let kinds = |k: SurfaceKind| surfaces.iter().any(|s| s.kind == k);
-    // The edge of a bed or a sofa's cushions are seats too.
-    let seat_high = |s: &SupportSurface| (0.3..=0.7).contains(&s.height_above_floor);
-    if surfaces.iter().any(|s| s.kind == SurfaceKind::Seat || (s.kind == SurfaceKind::Lying && seat_high(s))) {
-        affordances.push(Affordance::Sit);
-    }
-    if kinds(SurfaceKind::Lying) {
-        affordances.push(Affordance::Lie);
-    }
-    if kinds(SurfaceKind::Floor) {
-        affordances.push(Affordance::StandOn);
-    }
-    if kinds(SurfaceKind::Table) {
-        affordances.push(Affordance::Touch);
-    }
-    let is_floor = kinds(SurfaceKind::Floor) && bounds.max.y - floor < 0.1;
-    if !is_floor && bounds.max.y > floor + 0.1 && bounds.min.y < floor + 1.8 {
-        affordances.push(Affordance::Obstacle);
-    }
+    let (regions, footprint) = surfaces::regions(&own, scene_bvh, bounds, floor);
+    let surfaces = classify(&regions, floor);
     let (category, category_source) = match object.name_category {
         Some(c) => (c, "name"),
-        None => (category_from_shape(&surfaces, bounds, floor), "shape"),
+        None => (category_from_shape(&surfaces, bounds, floor, footprint), "shape"),
     };
     ObjectInfo {
         name: object.name.clone(),
@@ -139,158 +131,158 @@ pub fn analyse_object(object: &SceneObject, scene_bvh: &SceneBvh, floor: f32) ->
         category_source,
         bounds,
         size: bounds.size(),
-        affordances,
+        affordances: affordances_of(&surfaces, bounds, floor),
         surfaces,
     }
 }
 
-fn category_from_shape(surfaces: &[SupportSurface], b: Aabb, floor: f32) -> Category {
-    let longest_seat =
-        surfaces.iter().filter(|s| s.kind == SurfaceKind::Seat).map(|s| s.extent.max_element()).fold(0.0, f32::max);
+/// The affordances that an object's surfaces give it.
+pub fn affordances_of(surfaces: &[SupportSurface], bounds: Aabb, floor: f32) -> Vec<Affordance> {
+    let kinds = |k: SurfaceKind| surfaces.iter().any(|s| s.kind == k);
+    let mut out = Vec::new();
+    // A bed's edge and a sofa's run are seats too.
+    let seat_high = |s: &SupportSurface| (0.3..=0.7).contains(&s.height_above_floor);
+    if surfaces.iter().any(|s| s.kind == SurfaceKind::Seat || (s.kind == SurfaceKind::Lying && seat_high(s))) {
+        out.push(Affordance::Sit);
+    }
+    if kinds(SurfaceKind::Lying) {
+        out.push(Affordance::Lie);
+    }
+    if kinds(SurfaceKind::Floor) {
+        out.push(Affordance::StandOn);
+    }
+    // Hands touch a table top, or the top of a sofa's back and arms.
+    let at_hand = |s: &SupportSurface| s.kind != SurfaceKind::Floor && (0.35..=1.3).contains(&s.height_above_floor);
+    if kinds(SurfaceKind::Table) || surfaces.iter().any(|s| at_hand(s) && s.area >= 0.1 && s.kind == SurfaceKind::Other)
+    {
+        out.push(Affordance::Touch);
+    }
+    let is_floor = kinds(SurfaceKind::Floor) && bounds.max.y - floor < 0.1;
+    if !is_floor && bounds.max.y > floor + 0.1 && bounds.min.y < floor + 1.8 {
+        out.push(Affordance::Obstacle);
+    }
+    out
+}
+
+fn surface(r: &Region, floor: f32, kind: SurfaceKind, why: String) -> SupportSurface {
+    SupportSurface {
+        kind,
+        why,
+        height: r.height,
+        height_above_floor: r.height - floor,
+        center: Vec3::new(r.rect.center.x, r.height, r.rect.center.y),
+        rect: r.rect,
+        area: r.area,
+        free_above: r.free_above,
+    }
+}
+
+/// Rules 1-5 of the module over one object's regions.
+fn classify(regions: &[Region], floor: f32) -> Vec<SupportSurface> {
+    let mut out: Vec<SupportSurface> = regions
+        .iter()
+        .map(|r| {
+            let (kind, why) = kind_of(r, r.height - floor);
+            surface(r, floor, kind, why)
+        })
+        .collect();
+    // Rule 4: a sofa's cushions joined into a run a body can lie along.
+    let seats: Vec<&Region> =
+        regions.iter().zip(&out).filter(|(_, s)| s.kind == SurfaceKind::Seat).map(|(r, _)| r).collect();
+    for run in surfaces::runs(&seats, 0.2) {
+        let cells: Vec<Vec2> = run.iter().flat_map(|&i| seats[i].cells.iter().copied()).collect();
+        let rect = Rect::enclosing(&cells, surfaces::RASTER);
+        let height = run.iter().map(|&i| seats[i].height).sum::<f32>() / run.len() as f32;
+        if rect.size.x >= 1.5 && rect.size.y >= 0.45 {
+            let area = run.iter().map(|&i| seats[i].area).sum();
+            let free_above = run.iter().map(|&i| seats[i].free_above).fold(f32::MAX, f32::min);
+            let merged =
+                Region { height, rect, area, fill: 1.0, free_above, open_beneath: 0.0, edges: [Edge::Level; 4], cells };
+            let why = format!("{} seat(s) make a {:.1} m run to lie along (rule 4)", run.len(), rect.size.x);
+            out.push(surface(&merged, floor, SurfaceKind::Lying, why));
+        }
+    }
+    out
+}
+
+fn kind_of(r: &Region, above: f32) -> (SurfaceKind, String) {
+    let (long, short) = (r.rect.size.x, r.rect.size.y);
+    let dims = format!("{long:.2} x {short:.2} m at {above:.2} m");
+    if above < 0.05 && r.area > 0.5 {
+        return (SurfaceKind::Floor, format!("{dims}: floor level (rule 1)"));
+    }
+    let solid = r.open_beneath < 0.5;
+    if (0.25..=0.9).contains(&above)
+        && long >= 1.6
+        && short >= 0.8
+        && r.area >= 1.2
+        && r.fill >= 0.6
+        && r.free_above >= 0.4
+    {
+        if solid {
+            return (SurfaceKind::Lying, format!("{dims}, solid beneath: a mattress (rule 2)"));
+        }
+        return (SurfaceKind::Table, format!("{dims} with knee space beneath: a table, not a bed (rules 2, 5)"));
+    }
+    if let Some(why) = seat(r, above) {
+        return (SurfaceKind::Seat, format!("{dims}: {why} (rule 3)"));
+    }
+    if (0.35..=1.3).contains(&above) && short >= 0.25 && r.area >= 0.1 && r.fill >= 0.5 {
+        return (SurfaceKind::Table, format!("{dims}: a top hands reach (rule 5)"));
+    }
+    (SurfaceKind::Other, format!("{dims}: no rule fits"))
+}
+
+/// Rule 3: why `r` is a seat, or `None`.
+fn seat(r: &Region, above: f32) -> Option<&'static str> {
+    if !(0.3..=0.75).contains(&above) || r.rect.size.y < 0.25 || r.fill < 0.5 || r.free_above < 0.45 {
+        return None;
+    }
+    // Edges in pairs of opposites: (+axis, -axis), (+across, -across).
+    let opposite = |i: usize| i ^ 1;
+    let free = |i: usize| r.edges[i] == Edge::Free;
+    let back = (0..4).find(|&i| r.edges[i] == Edge::Raised && free(opposite(i)));
+    if let Some(b) = back {
+        // The two sides beside the back, and the seat's width between them.
+        let (s1, s2) = if b < 2 { (2, 3) } else { (0, 1) };
+        let width = if b < 2 { r.rect.size.y } else { r.rect.size.x };
+        if r.edges[s1] == Edge::Raised && r.edges[s2] == Edge::Raised && width < 0.45 {
+            return None;
+        }
+        return Some("a backrest behind and room for the legs in front");
+    }
+    let legs_room = (0..4).any(free);
+    (legs_room && r.open_beneath >= 0.5 && r.rect.size.x <= 0.5).then_some("a small open top on legs: a stool")
+}
+
+/// The category of an unnamed object from its surfaces; `footprint` is its area seen from above.
+fn category_from_shape(surfaces: &[SupportSurface], b: Aabb, floor: f32, footprint: f32) -> Category {
     let size = b.size();
-    if surfaces.iter().any(|s| s.kind == SurfaceKind::Floor) && b.max.y - floor < 0.1 {
+    let of = |k: SurfaceKind| surfaces.iter().filter(move |s| s.kind == k);
+    let seats = of(SurfaceKind::Seat).count();
+    let longest_seat = of(SurfaceKind::Seat).map(|s| s.rect.size.x).fold(0.0, f32::max);
+    // A mattress is most of a bed seen from above; a sofa's run or chaise is a part of the sofa.
+    let mattress = of(SurfaceKind::Lying).any(|s| s.rect.size.y >= 0.8 && s.area >= 0.5 * footprint);
+    // Shelf boards: surfaces with room for books and another board close above (not a hearth's
+    // covered floor).
+    let boards = surfaces.iter().filter(|s| s.height_above_floor > 0.2 && (0.15..0.5).contains(&s.free_above)).count();
+    if of(SurfaceKind::Floor).next().is_some() && b.max.y - floor < 0.1 {
         Category::Floor
-    } else if let Some(lying) = surfaces.iter().find(|s| s.kind == SurfaceKind::Lying) {
-        // Sofa cushions are ~0.55-0.65 m deep; mattresses at least 0.85 m wide.
-        if lying.extent.min_element() >= 0.85 { Category::Bed } else { Category::Sofa }
-    } else if longest_seat >= 1.2 {
+    } else if mattress && seats == 0 {
+        Category::Bed
+    } else if of(SurfaceKind::Lying).next().is_some() || seats >= 2 || longest_seat >= 1.2 {
         Category::Sofa
-    } else if longest_seat > 0.0 {
-        Category::Chair
-    } else if surfaces.iter().any(|s| s.kind == SurfaceKind::Table) {
+    } else if seats == 1 {
+        // A chair's back rises above its seat; a stool's top is its highest part.
+        let backed = of(SurfaceKind::Seat).any(|s| b.max.y - s.height >= 0.15);
+        if backed { Category::Chair } else { Category::Stool }
+    } else if size.y > 1.2 && boards >= 2 {
+        Category::Shelf
+    } else if of(SurfaceKind::Table).next().is_some() {
         Category::Table
     } else if size.y > 1.8 && size.x.min(size.z) < 0.3 {
         Category::Wall
     } else {
         Category::Other
     }
-}
-
-fn support_surfaces(own: &SceneBvh, scene: &SceneBvh, b: Aabb, floor: f32) -> Vec<SupportSurface> {
-    let nx = ((b.size().x / RASTER).ceil() as usize).max(1);
-    let nz = ((b.size().z / RASTER).ceil() as usize).max(1);
-    let top = b.max.y + 0.01;
-    let column =
-        |i: usize, j: usize| Vec3::new(b.min.x + (i as f32 + 0.5) * RASTER, top, b.min.z + (j as f32 + 0.5) * RASTER);
-    // Every upward face per column, top down (a bunk bed has two lying surfaces in one column).
-    let layers: Vec<Vec<f32>> = crate::par::map_range(nx * nz, |k| {
-        let mut o = column(k % nx, k / nx);
-        let mut found = Vec::new();
-        while let Some(h) = own.ray_cast(o, -Vec3::Y, o.y - b.min.y + 0.02) {
-            // The winding normal: a ray inside a slab also meets its bottom face, which faces down.
-            if h.winding_normal.y > 0.9 && found.last().is_none_or(|&last: &f32| last - h.point.y > JOIN_HEIGHT) {
-                found.push(h.point.y);
-            }
-            o = h.point - Vec3::Y * 0.005;
-            if found.len() == 4 {
-                break;
-            }
-        }
-        found
-    });
-
-    // Flood fill over (column, layer) nodes whose heights are within JOIN_HEIGHT of a neighbour's.
-    let node_base: Vec<usize> = layers
-        .iter()
-        .scan(0, |acc, l| {
-            let b = *acc;
-            *acc += l.len();
-            Some(b)
-        })
-        .collect();
-    let total = layers.iter().map(Vec::len).sum();
-    let mut label = vec![usize::MAX; total];
-    let mut out: Vec<Vec<(usize, f32)>> = Vec::new();
-    for start_col in 0..nx * nz {
-        for start_layer in 0..layers[start_col].len() {
-            if label[node_base[start_col] + start_layer] != usize::MAX {
-                continue;
-            }
-            let id = out.len();
-            label[node_base[start_col] + start_layer] = id;
-            let mut stack = vec![(start_col, layers[start_col][start_layer])];
-            let mut cells = Vec::new();
-            while let Some((k, h)) = stack.pop() {
-                cells.push((k, h));
-                let (i, j) = (k % nx, k / nx);
-                let mut neighbours = Vec::with_capacity(4);
-                if i > 0 {
-                    neighbours.push(k - 1);
-                }
-                if i + 1 < nx {
-                    neighbours.push(k + 1);
-                }
-                if j > 0 {
-                    neighbours.push(k - nx);
-                }
-                if j + 1 < nz {
-                    neighbours.push(k + nx);
-                }
-                for n in neighbours {
-                    for (l, &hn) in layers[n].iter().enumerate() {
-                        if label[node_base[n] + l] == usize::MAX && (hn - h).abs() < JOIN_HEIGHT {
-                            label[node_base[n] + l] = id;
-                            stack.push((n, hn));
-                        }
-                    }
-                }
-            }
-            out.push(cells);
-        }
-    }
-
-    out.into_iter()
-        .filter_map(|cells| {
-            let area = cells.len() as f32 * RASTER * RASTER;
-            if area < MIN_AREA {
-                return None;
-            }
-            let mut hs: Vec<f32> = cells.iter().map(|&(_, h)| h).collect();
-            hs.sort_by(f32::total_cmp);
-            let height = hs[hs.len() / 2];
-            let (mut lo, mut hi) = (Vec2::splat(f32::MAX), Vec2::splat(f32::MIN));
-            for &(k, _) in &cells {
-                let c = column(k % nx, k / nx);
-                lo = lo.min(Vec2::new(c.x, c.z) - RASTER * 0.5);
-                hi = hi.max(Vec2::new(c.x, c.z) + RASTER * 0.5);
-            }
-            // Free space above: sample up to 25 columns of the surface.
-            let step = (cells.len() / 25).max(1);
-            let mut free: Vec<f32> = cells
-                .iter()
-                .step_by(step)
-                .map(|&(k, h)| {
-                    let c = column(k % nx, k / nx);
-                    let o = Vec3::new(c.x, h + 0.01, c.z);
-                    scene.ray_cast(o, Vec3::Y, 2.5).map_or(2.5, |h| h.t)
-                })
-                .collect();
-            free.sort_by(f32::total_cmp);
-            let free_above = free[free.len() / 2];
-            let extent = hi - lo;
-            let above = height - floor;
-            let (short, long) = (extent.min_element(), extent.max_element());
-            let kind = if above < 0.05 && area > 0.5 {
-                SurfaceKind::Floor
-            } else if (0.25..=0.9).contains(&above) && long >= 1.6 && short >= 0.5 && free_above >= 0.4 && area >= 0.8 {
-                SurfaceKind::Lying
-            } else if (0.3..=0.7).contains(&above) && short >= 0.3 && free_above >= 0.6 {
-                SurfaceKind::Seat
-            } else if (0.6..=1.3).contains(&above) && area >= 0.1 && short >= 0.25 {
-                SurfaceKind::Table
-            } else {
-                SurfaceKind::Other
-            };
-            let mid = (lo + hi) * 0.5;
-            Some(SupportSurface {
-                kind,
-                height,
-                height_above_floor: above,
-                center: Vec3::new(mid.x, height, mid.y),
-                extent,
-                area,
-                free_above,
-            })
-        })
-        .collect()
 }

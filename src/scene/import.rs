@@ -109,7 +109,9 @@ fn import(
             SceneObject { name: unique_name(&label, &mut used), name_category: Category::from_name(&label), meshes }
         })
         .collect();
-    Ok(Scene { name: name.to_string(), objects, frame: fix })
+    let mut scene = Scene { name: name.to_string(), objects, frame: fix };
+    super::segment::split_rooms(&mut scene);
+    Ok(scene)
 }
 
 /// `Chair` -> `chair`, a second `Chair` -> `chair_2`: names programs can type.

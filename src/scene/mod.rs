@@ -9,15 +9,20 @@ pub mod analysis;
 pub mod bps;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod compose;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod corpus;
 pub mod error;
 pub mod export;
 pub(crate) mod glb_write;
 pub mod import;
+pub mod labels;
 pub mod points;
 pub mod procedural;
 pub mod sdf;
 pub mod sdf_bake;
 pub mod sdf_sample;
+pub mod segment;
+pub mod surfaces;
 pub mod units;
 pub mod walkable;
 
@@ -101,7 +106,7 @@ impl Aabb {
 }
 
 /// What an object is, by name or by shape.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Category {
     Floor,

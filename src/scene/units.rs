@@ -6,9 +6,11 @@
 //!    its extent) facing +Z have more area (x1.2) than those at the bottom facing +Y: a floor shows
 //!    which way is up. Loose furniture without a floor keeps Y.
 //! 2. **Scale**: a reference height in the file is compared with the real-world value: the tallest
-//!    door-named object should be 2.05 m; else a scene with a floor and walls should be ~2.6 m tall;
-//!    else named furniture should have its typical height (chair 0.9 m, sofa 0.85 m, bed 0.9 m, table
-//!    0.75 m, ...; the median ratio counts); else the median object height should be ~0.8 m. The ratio
+//!    door-named object should be 2.05 m; else a room with floor and wall names should be ~2.6 m
+//!    tall; else named furniture should have its typical height (chair 0.9 m, sofa 0.85 m, bed 0.9 m,
+//!    table 0.75 m, ...; the median ratio counts); else a room by shape (a floor under 80 % of its
+//!    footprint, 0.25-1.5 times as tall as it is wide) should be ~2.6 m tall; else the median object
+//!    height should be ~0.8 m. The ratio
 //!    snaps to the nearest
 //!    common unit (1, 1/2 .. 1/5, 0.01 cm, 0.001 mm, 0.0254 in, 0.3048 ft) and is left at 1 when the file
 //!    is already plausible (ratio within 0.6-1.6).
@@ -99,7 +101,7 @@ pub fn detect(objects: &[RawObject<'_>]) -> FrameFix {
             (o.name, lo, hi)
         })
         .collect();
-    let (measured, target, what) = reference_height(&heights);
+    let (measured, target, what) = reference_height(&heights, looks_like_a_room(objects, up));
     let ratio = if measured > 1e-6 { target / measured } else { 1.0 };
     let (scale, unit) = if (0.6..=1.6).contains(&ratio) {
         (1.0, "metres")
@@ -125,29 +127,50 @@ pub fn detect(objects: &[RawObject<'_>]) -> FrameFix {
 }
 
 fn detect_up(objects: &[RawObject<'_>]) -> UpAxis {
-    let facing = |t: &[Vec3; 3], axis: usize| {
-        let n = (t[1] - t[0]).cross(t[2] - t[0]);
-        (n[axis] / n.length().max(1e-12), 0.5 * n.length())
-    };
-    // Area of faces facing +axis within 5% of the extent above the lowest vertex: wide enough that a
-    // 0.1 m floor slab under a 2.7 m room still shows its top.
-    let bottom_facing_area = |axis: usize| {
-        let all = || objects.iter().flat_map(|o| o.triangles.iter().flatten()).map(|p| p[axis]);
-        let (lo, hi) = (all().fold(f32::MAX, f32::min), all().fold(f32::MIN, f32::max));
-        let band = 0.05 * (hi - lo).max(1e-6);
-        objects
-            .iter()
-            .flat_map(|o| o.triangles.iter())
-            .filter(|t| t.iter().all(|p| p[axis] - lo <= band))
-            .filter_map(|t| {
-                let (f, area) = facing(t, axis);
-                (f > 0.9).then_some(area)
-            })
-            .sum::<f32>()
-    };
     // Rooms are wider than tall, so the floor out-areas a wall standing at the bottom of another axis.
-    let (y_area, z_area) = (bottom_facing_area(1), bottom_facing_area(2));
+    let (y_area, z_area) = (bottom_facing_area(objects, 1), bottom_facing_area(objects, 2));
     if z_area > 1.2 * y_area { UpAxis::Z } else { UpAxis::Y }
+}
+
+/// (lowest, highest) raw coordinate along `axis`.
+fn span(objects: &[RawObject<'_>], axis: usize) -> (f32, f32) {
+    objects
+        .iter()
+        .flat_map(|o| o.triangles.iter().flatten())
+        .fold((f32::MAX, f32::MIN), |(lo, hi), p| (lo.min(p[axis]), hi.max(p[axis])))
+}
+
+/// Area of faces facing +axis within 5% of the extent above the lowest vertex: wide enough that a
+/// 0.1 m floor slab under a 2.7 m room still shows its top.
+fn bottom_facing_area(objects: &[RawObject<'_>], axis: usize) -> f32 {
+    let (lo, hi) = span(objects, axis);
+    let band = 0.05 * (hi - lo).max(1e-6);
+    objects
+        .iter()
+        .flat_map(|o| o.triangles.iter())
+        .filter(|t| t.iter().all(|p| p[axis] - lo <= band))
+        .filter_map(|t| {
+            let n = (t[1] - t[0]).cross(t[2] - t[0]);
+            let len = n.length();
+            (n[axis] / len.max(1e-12) > 0.9).then_some(0.5 * len)
+        })
+        .sum::<f32>()
+}
+
+/// Whether the geometry is a room by its shape, names aside: a floor under 80 % of its footprint, and as tall as a quarter to 1.5 times its shorter side (walls, or tall furniture at
+/// least; a rug with a few low pieces on it is not, nor a lone tall piece standing on its base).
+fn looks_like_a_room(objects: &[RawObject<'_>], up: UpAxis) -> bool {
+    let (up_axis, others) = match up {
+        UpAxis::Y => (1, [0, 2]),
+        UpAxis::Z => (2, [0, 1]),
+    };
+    let size = |a: usize| {
+        let (lo, hi) = span(objects, a);
+        (hi - lo).max(0.0)
+    };
+    let (a, b) = (size(others[0]), size(others[1]));
+    let h = size(up_axis) / a.min(b).max(1e-9);
+    a * b > 0.0 && bottom_facing_area(objects, up_axis) >= 0.8 * a * b && (0.25..=1.5).contains(&h)
 }
 
 /// Typical real height of a named piece of furniture, metres.
@@ -167,14 +190,15 @@ fn typical_height(c: super::Category) -> Option<f32> {
 }
 
 /// (measured height in file units, expected metres, what was measured).
-fn reference_height(heights: &[(&str, f32, f32)]) -> (f32, f32, &'static str) {
+fn reference_height(heights: &[(&str, f32, f32)], room: bool) -> (f32, f32, &'static str) {
     use super::Category;
     let named = |c: Category| heights.iter().filter(move |(n, _, _)| Category::from_name(n) == Some(c));
     let door = named(Category::Door).map(|(_, lo, hi)| hi - lo).fold(0.0f32, f32::max);
     if door > 0.0 {
         return (door, 2.05, "the tallest door");
     }
-    if heights.iter().any(|(n, _, _)| matches!(Category::from_name(n), Some(Category::Wall | Category::Floor))) {
+    if room || heights.iter().any(|(n, _, _)| matches!(Category::from_name(n), Some(Category::Wall | Category::Floor)))
+    {
         let lo = heights.iter().map(|h| h.1).fold(f32::MAX, f32::min);
         let hi = heights.iter().map(|h| h.2).fold(f32::MIN, f32::max);
         return (hi - lo, 2.6, "the room height");
@@ -192,6 +216,11 @@ fn reference_height(heights: &[(&str, f32, f32)]) -> (f32, f32, &'static str) {
     if !ratios.is_empty() {
         ratios.sort_by(f32::total_cmp);
         return (1.0, ratios[ratios.len() / 2], "named furniture (typical heights) per file unit");
+    }
+    if room {
+        let lo = heights.iter().map(|h| h.1).fold(f32::MAX, f32::min);
+        let hi = heights.iter().map(|h| h.2).fold(f32::MIN, f32::max);
+        return (hi - lo, 2.6, "the room height (a floor under it, by shape)");
     }
     let mut h: Vec<f32> = heights.iter().map(|(_, lo, hi)| hi - lo).collect();
     h.sort_by(f32::total_cmp);

@@ -171,19 +171,21 @@ fn positions(analysis: &SceneAnalysis, step: &Step, rng: &mut impl Rng) -> Vec<V
     for &i in &step.objects {
         let o = &analysis.objects[i];
         if on_surfaces {
-            // Its seats where the object has some; a bed's edge (its lying surface) where it has not.
+            // Its cushions where it has some (not again the sofa's run over them), else its seats,
+            // else a bed's edge (its lying surface).
+            let cushions = o.surfaces.iter().any(|s| s.kind == SurfaceKind::Seat);
             let has_seat = o.surfaces.iter().any(|s| is_seat(o, s));
             let usable = |s: &SupportSurface| match step.spec.action {
+                StepAction::Sit if cushions => s.kind == SurfaceKind::Seat,
                 StepAction::Sit if has_seat => is_seat(o, s),
                 _ => s.kind == SurfaceKind::Lying,
             };
             for s in o.surfaces.iter().filter(|s| usable(s)) {
-                let (nx, nz) = ((s.extent.x / 0.1).ceil() as usize, (s.extent.y / 0.1).ceil() as usize);
-                for a in 0..=nx {
-                    for b in 0..=nz {
-                        let x = s.center.x - s.extent.x * 0.5 + s.extent.x * a as f32 / nx.max(1) as f32;
-                        let z = s.center.z - s.extent.y * 0.5 + s.extent.y * b as f32 / nz.max(1) as f32;
-                        out.push(Vec3::new(x, s.height, z));
+                let (nu, nv) = ((s.rect.size.x / 0.1).ceil() as usize, (s.rect.size.y / 0.1).ceil() as usize);
+                for a in 0..=nu {
+                    for b in 0..=nv {
+                        let p = s.rect.point(a as f32 / nu.max(1) as f32 - 0.5, b as f32 / nv.max(1) as f32 - 0.5);
+                        out.push(Vec3::new(p.x, s.height, p.y));
                     }
                 }
             }
