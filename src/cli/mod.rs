@@ -286,7 +286,7 @@ fn print_summary(r: &scene::analysis::AnalysisReport<'_>) {
     }
 }
 
-fn render_png(scene: &Scene, out: &std::path::Path, size: [u32; 2]) -> anyhow::Result<()> {
+fn render_png(scene: &Scene, out: &Path, size: [u32; 2]) -> anyhow::Result<()> {
     let ctx = crate::gpu::GpuContext::headless_blocking()?;
     let mut renderer = crate::render::SceneRenderer::new(&ctx.device, 4);
     renderer.set_scene(&ctx.device, scene, scene::analysis::detect_floor(scene).height);
