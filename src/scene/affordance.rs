@@ -34,9 +34,6 @@ pub enum Affordance {
 }
 
 impl Affordance {
-    pub const ALL: [Affordance; 5] =
-        [Affordance::Sit, Affordance::Lie, Affordance::StandOn, Affordance::Touch, Affordance::Obstacle];
-
     pub fn label(self) -> &'static str {
         match self {
             Affordance::Sit => "sit",

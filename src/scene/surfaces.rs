@@ -50,12 +50,6 @@ impl Rect {
         l.x <= self.size.x * 0.5 + margin && l.y <= self.size.y * 0.5 + margin
     }
 
-    /// The axis-aligned box of the rectangle (min, max).
-    pub fn bounds(&self) -> (Vec2, Vec2) {
-        let half = (self.axis * self.size.x).abs() * 0.5 + (self.across() * self.size.y).abs() * 0.5;
-        (self.center - half, self.center + half)
-    }
-
     /// The smallest-area rectangle around square cells of edge `cell` centred at `points`: tried at
     /// every 3 degrees of a quarter turn, axis-aligned first so that ties keep a room's own axes.
     pub fn enclosing(points: &[Vec2], cell: f32) -> Rect {

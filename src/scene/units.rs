@@ -8,8 +8,8 @@
 //! 2. **Scale**: a reference height in the file is compared with the real-world value: the tallest
 //!    door-named object should be 2.05 m; else a room with floor and wall names should be ~2.6 m
 //!    tall; else named furniture should have its typical height (chair 0.9 m, sofa 0.85 m, bed 0.9 m,
-//!    table 0.75 m, ...; the median ratio counts); else a room by shape (a floor under 80 % of its
-//!    footprint, 0.25-1.5 times as tall as it is wide) should be ~2.6 m tall; else the median object
+//!    table 0.75 m, ...; the median ratio counts); else a room by shape (a floor under 45 % of its
+//!    box's footprint, 0.25-1.5 times as tall as it is wide) should be ~2.6 m tall; else the median object
 //!    height should be ~0.8 m. The ratio
 //!    snaps to the nearest
 //!    common unit (1, 1/2 .. 1/5, 0.01 cm, 0.001 mm, 0.0254 in, 0.3048 ft) and is left at 1 when the file
@@ -157,7 +157,8 @@ fn bottom_facing_area(objects: &[RawObject<'_>], axis: usize) -> f32 {
         .sum::<f32>()
 }
 
-/// Whether the geometry is a room by its shape, names aside: a floor under 80 % of its footprint, and as tall as a quarter to 1.5 times its shorter side (walls, or tall furniture at
+/// Whether the geometry is a room by its shape, names aside: a floor under 45 % of its box's
+/// footprint (a room turned 45 degrees fills half its box), and as tall as a quarter to 1.5 times its shorter side (walls, or tall furniture at
 /// least; a rug with a few low pieces on it is not, nor a lone tall piece standing on its base).
 fn looks_like_a_room(objects: &[RawObject<'_>], up: UpAxis) -> bool {
     let (up_axis, others) = match up {
@@ -170,7 +171,7 @@ fn looks_like_a_room(objects: &[RawObject<'_>], up: UpAxis) -> bool {
     };
     let (a, b) = (size(others[0]), size(others[1]));
     let h = size(up_axis) / a.min(b).max(1e-9);
-    a * b > 0.0 && bottom_facing_area(objects, up_axis) >= 0.8 * a * b && (0.25..=1.5).contains(&h)
+    a * b > 0.0 && bottom_facing_area(objects, up_axis) >= 0.45 * a * b && (0.25..=1.5).contains(&h)
 }
 
 /// Typical real height of a named piece of furniture, metres.
