@@ -5,17 +5,18 @@
 //! 1. **Up axis**: Y (the glTF convention) unless the faces at the bottom of the scene (within 5% of
 //!    its extent) facing +Z have more area (x1.2) than those at the bottom facing +Y: a floor shows
 //!    which way is up. Loose furniture without a floor keeps Y.
-//! 2. **Scale**: a reference height in the file is compared with the real-world value: the tallest
+//! 2. **Scale**: a reference size in the file is compared with the real-world value: the tallest
 //!    door-named object should be 2.05 m; else a room with floor and wall names should be ~2.6 m
-//!    tall; else named furniture should have its typical height (chair 0.9 m, sofa 0.85 m, bed 0.9 m,
-//!    table 0.75 m, ...; the median ratio counts); else a room by shape (a floor under 45 % of its
-//!    box's footprint, 0.25-1.5 times as tall as it is wide) should be ~2.6 m tall; else the median object
-//!    height should be ~0.8 m. The ratio
-//!    snaps to the nearest
-//!    common unit (1, 1/2 .. 1/5, 0.01 cm, 0.001 mm, 0.0254 in, 0.3048 ft) and is left at 1 when the file
+//!    tall; else named furniture should have its typical size (a chair 0.9 m tall, a sofa 0.85 m, a
+//!    table 0.75 m, ..., a bed 2.05 m long; the median ratio counts); else a room by shape (a floor
+//!    under 45 % of its box's footprint, 0.25-1.5 times as tall as it is wide) should be ~2.6 m tall;
+//!    else the median object height should be ~0.8 m. The ratio snaps to the nearest common unit (1,
+//!    1/2 .. 1/5, 0.01 cm, 0.001 mm, 0.0254 in, 0.3048 ft) and is left at 1 when the file
 //!    is already plausible (ratio within 0.6-1.6).
 
 use glam::{Mat4, Vec3};
+
+use super::Aabb;
 use serde::Serialize;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -90,18 +91,16 @@ pub fn detect(objects: &[RawObject<'_>]) -> FrameFix {
     let up = detect_up(objects);
     let fix = FrameFix { up, scale: 1.0, source: Source::Detected, reason: String::new() };
     let to_y_up = fix.matrix();
-    let heights: Vec<(&str, f32, f32)> = objects
+    let extents: Vec<Extent<'_>> = objects
         .iter()
         .filter(|o| !o.triangles.is_empty())
         .map(|o| {
-            let (lo, hi) = o.triangles.iter().flatten().fold((f32::MAX, f32::MIN), |(lo, hi), p| {
-                let y = to_y_up.transform_point3(*p).y;
-                (lo.min(y), hi.max(y))
-            });
-            (o.name, lo, hi)
+            let b = Aabb::from_points(o.triangles.iter().flatten().map(|p| to_y_up.transform_point3(*p)));
+            let s = b.size();
+            Extent { name: o.name, lo: b.min.y, hi: b.max.y, long: s.x.max(s.z) }
         })
         .collect();
-    let (measured, target, what) = reference_height(&heights, looks_like_a_room(objects, up));
+    let (measured, target, what) = reference_height(&extents, looks_like_a_room(objects, up));
     let ratio = if measured > 1e-6 { target / measured } else { 1.0 };
     let (scale, unit) = if (0.6..=1.6).contains(&ratio) {
         (1.0, "metres")
@@ -181,49 +180,57 @@ fn typical_height(c: super::Category) -> Option<f32> {
         Door => Some(2.05),
         Chair | Armchair => Some(0.9),
         Sofa => Some(0.85),
-        Bed => Some(0.9),
         Table | Desk => Some(0.75),
         Stool => Some(0.65),
         Shelf => Some(1.8),
         Lamp => Some(1.5),
-        Floor | Wall | Other => None,
+        Bed | Floor | Wall | Other => None,
     }
 }
 
-/// (measured height in file units, expected metres, what was measured).
-fn reference_height(heights: &[(&str, f32, f32)], room: bool) -> (f32, f32, &'static str) {
+/// One object's vertical span and longest horizontal side, in file units (Y up).
+struct Extent<'a> {
+    name: &'a str,
+    lo: f32,
+    hi: f32,
+    long: f32,
+}
+
+/// (measured length in file units, expected metres, what was measured).
+fn reference_height(objects: &[Extent<'_>], room: bool) -> (f32, f32, &'static str) {
     use super::Category;
-    let named = |c: Category| heights.iter().filter(move |(n, _, _)| Category::from_name(n) == Some(c));
-    let door = named(Category::Door).map(|(_, lo, hi)| hi - lo).fold(0.0f32, f32::max);
+    let named = |c: Category| objects.iter().filter(move |o| Category::from_name(o.name) == Some(c));
+    let door = named(Category::Door).map(|o| o.hi - o.lo).fold(0.0f32, f32::max);
     if door > 0.0 {
         return (door, 2.05, "the tallest door");
     }
-    if room || heights.iter().any(|(n, _, _)| matches!(Category::from_name(n), Some(Category::Wall | Category::Floor)))
-    {
-        let lo = heights.iter().map(|h| h.1).fold(f32::MAX, f32::min);
-        let hi = heights.iter().map(|h| h.2).fold(f32::MIN, f32::max);
-        return (hi - lo, 2.6, "the room height");
+    let span = || {
+        let lo = objects.iter().map(|o| o.lo).fold(f32::MAX, f32::min);
+        objects.iter().map(|o| o.hi).fold(f32::MIN, f32::max) - lo
+    };
+    if objects.iter().any(|o| matches!(Category::from_name(o.name), Some(Category::Wall | Category::Floor))) {
+        return (span(), 2.6, "the room height");
     }
-    // Named furniture: the median ratio of typical to measured heights, expressed as one height.
-    let mut ratios: Vec<f32> = heights
+    // Named furniture: the median ratio of typical to measured sizes, expressed as one length. A bed
+    // is measured by its length (about 2 m, single or king, bunk or not): its height runs from a
+    // low frame to a tall headboard.
+    let mut ratios: Vec<f32> = objects
         .iter()
-        .filter_map(|(n, lo, hi)| {
-            // A bunk bed is a bed twice over.
-            let bunk = n.to_ascii_lowercase().contains("bunk");
-            let t = if bunk { 1.7 } else { Category::from_name(n).and_then(typical_height)? };
-            (hi - lo > 1e-6).then(|| t / (hi - lo))
+        .filter_map(|o| {
+            let c = Category::from_name(o.name)?;
+            let (typical, measured) =
+                if c == Category::Bed { (2.05, o.long) } else { (typical_height(c)?, o.hi - o.lo) };
+            (measured > 1e-6).then(|| typical / measured)
         })
         .collect();
     if !ratios.is_empty() {
         ratios.sort_by(f32::total_cmp);
-        return (1.0, ratios[ratios.len() / 2], "named furniture (typical heights) per file unit");
+        return (1.0, ratios[ratios.len() / 2], "named furniture (typical sizes) per file unit");
     }
     if room {
-        let lo = heights.iter().map(|h| h.1).fold(f32::MAX, f32::min);
-        let hi = heights.iter().map(|h| h.2).fold(f32::MIN, f32::max);
-        return (hi - lo, 2.6, "the room height (a floor under it, by shape)");
+        return (span(), 2.6, "the room height (a floor under it, by shape)");
     }
-    let mut h: Vec<f32> = heights.iter().map(|(_, lo, hi)| hi - lo).collect();
+    let mut h: Vec<f32> = objects.iter().map(|o| o.hi - o.lo).collect();
     h.sort_by(f32::total_cmp);
     (h.get(h.len() / 2).copied().unwrap_or(0.0), 0.8, "the median object height")
 }
@@ -256,6 +263,15 @@ mod tests {
         assert_eq!(detect(&[RawObject { name: "Couch", triangles: &t }]).scale, 0.5);
         let d = boxed(Vec3::new(90.0, 205.0, 4.0));
         assert_eq!(detect(&[RawObject { name: "Door_1", triangles: &d }]).scale, 0.01);
+    }
+
+    #[test]
+    fn a_bed_is_measured_by_its_length() {
+        // A tall headboard does not make a real bed look twice its size, and a 2x bed is halved.
+        let real = boxed(Vec3::new(1.6, 1.3, 2.1));
+        assert_eq!(detect(&[RawObject { name: "Bed", triangles: &real }]).scale, 1.0);
+        let twice = boxed(Vec3::new(2.0, 1.36, 3.94));
+        assert_eq!(detect(&[RawObject { name: "Bed_Single", triangles: &twice }]).scale, 0.5);
     }
 
     #[test]
