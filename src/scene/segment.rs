@@ -41,11 +41,17 @@ struct Component {
 }
 
 fn split(object: &SceneObject) -> Option<Vec<SceneObject>> {
+    let all = object.bounds();
+    // Cheap first: no floor's worth of upward faces near the bottom (every piece of furniture), no
+    // components to weld. A floor piece's own bottom is within 12 cm of the object's.
+    let every = object.meshes.iter().enumerate().flat_map(|(m, mesh)| (0..mesh.triangle_count()).map(move |t| (m, t)));
+    if low_up_area(&object.meshes, every, all.min.y, 0.24) < 1.0 {
+        return None;
+    }
     let comps = components(&object.meshes);
     if comps.len() < 2 {
         return None;
     }
-    let all = object.bounds();
     let footprint = |b: &Aabb| b.size().x * b.size().z;
     let is_floor = |c: &Component| c.low_up_area >= 1.0 && c.bounds.min.y - all.min.y < 0.12;
     let is_wall = |c: &Component| {
@@ -164,20 +170,22 @@ fn components(meshes: &[Mesh]) -> Vec<Component> {
             .map(|p| Vec2::new(p.x, p.z))
             .collect();
         c.plan = Rect::enclosing(&points, 0.0);
-        let bottom = c.bounds.min.y;
-        c.low_up_area = c
-            .tris
-            .iter()
-            .map(|&(m, t)| {
-                let i = &meshes[m].indices[t * 3..t * 3 + 3];
-                let [a, b, d] = [0, 1, 2].map(|k| meshes[m].positions[i[k] as usize]);
-                let n = (b - a).cross(d - a);
-                let up = n.y > 0.95 * n.length() && (a.y + b.y + d.y) / 3.0 - bottom <= 0.12;
-                if up { 0.5 * n.length() } else { 0.0 }
-            })
-            .sum();
+        c.low_up_area = low_up_area(meshes, c.tris.iter().copied(), c.bounds.min.y, 0.12);
     }
     out
+}
+
+/// Area of the upward faces among `tris` (mesh index, triangle index) whose centres are within `band`
+/// above `bottom`.
+fn low_up_area(meshes: &[Mesh], tris: impl Iterator<Item = (usize, usize)>, bottom: f32, band: f32) -> f32 {
+    tris.map(|(m, t)| {
+        let i = &meshes[m].indices[t * 3..t * 3 + 3];
+        let [a, b, d] = [0, 1, 2].map(|k| meshes[m].positions[i[k] as usize]);
+        let n = (b - a).cross(d - a);
+        let up = n.y > 0.95 * n.length() && (a.y + b.y + d.y) / 3.0 - bottom <= band;
+        if up { 0.5 * n.length() } else { 0.0 }
+    })
+    .sum()
 }
 
 /// New meshes holding only `tris` (mesh index, triangle index) of `meshes`, vertices renumbered.

@@ -624,20 +624,14 @@ pub fn entry(
     seed: u64,
 ) -> Option<Placed> {
     let label = held_label(action)?;
-    let mut options = Vec::new();
-    for run in runs(db, label) {
-        let clip = db.clip_of(run.start).range();
-        let Some(first) = (clip.start..run.start).rev().find(|&t| db.labels[t] == Action::Stand) else { continue };
+    let (first, last) = best_run(db, label, seed, |run, clip| {
+        let first = (clip.start..run.start).rev().find(|&t| db.labels[t] == Action::Stand)?;
         let end = bottom(db, skel, &run, label).min(run.start + HOLD_SEARCH);
-        if let Some((cost, last)) = nearest_in_shape(db, skel, run.start..=end, anchor, floor) {
-            // Long enough to blend into the anchor: earlier standing frames lead in.
-            let first = first.min(last.saturating_sub(MIN_SEGMENT)).max(clip.start);
-            if last - first >= MIN_SEGMENT {
-                options.push((cost, (first, last)));
-            }
-        }
-    }
-    let (first, last) = pick(options, seed)?;
+        let (cost, last) = nearest_in_shape(db, skel, run.start..=end, anchor, floor)?;
+        // Long enough to blend into the anchor: earlier standing frames lead in.
+        let first = first.min(last.saturating_sub(MIN_SEGMENT)).max(clip.start);
+        (last - first >= MIN_SEGMENT).then_some((cost, (first, last)))
+    })?;
     Some(Placed::aligned(db, first, last, last, anchor, floor))
 }
 
@@ -653,18 +647,29 @@ pub fn exit(
     seed: u64,
 ) -> Option<Placed> {
     let label = held_label(action)?;
-    let mut options = Vec::new();
-    for run in runs(db, label) {
-        let clip = db.clip_of(run.start).range();
-        let Some(last) = (run.end..clip.end).find(|&t| db.labels[t] == Action::Stand) else { continue };
+    let (first, last) = best_run(db, label, seed, |run, clip| {
+        let last = (run.end..clip.end).find(|&t| db.labels[t] == Action::Stand)?;
         let last = (last + SEARCH_EVERY).min(clip.end - 1);
         let from = bottom(db, skel, &run, label).max(run.end.saturating_sub(HOLD_SEARCH)).min(run.end - 1);
-        if let Some((cost, first)) = nearest_in_shape(db, skel, from..run.end, held, floor) {
-            options.push((cost, (first, last)));
-        }
-    }
-    let (first, last) = pick(options, seed)?;
+        let (cost, first) = nearest_in_shape(db, skel, from..run.end, held, floor)?;
+        Some((cost, (first, last)))
+    })?;
     Some(Placed::aligned(db, first, last, first, held, floor))
+}
+
+/// Over every run of `label` (and the range of its clip), the (first, last) frames `candidate` finds,
+/// one of the cheapest picked by `seed`.
+fn best_run(
+    db: &MatchingDb,
+    label: Action,
+    seed: u64,
+    candidate: impl Fn(std::ops::Range<usize>, std::ops::Range<usize>) -> Option<(f32, (usize, usize))>,
+) -> Option<(usize, usize)> {
+    let options = runs(db, label).into_iter().filter_map(|run| {
+        let clip = db.clip_of(run.start).range();
+        candidate(run, clip)
+    });
+    pick(options.collect(), seed)
 }
 
 #[cfg(test)]
