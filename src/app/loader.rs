@@ -1,15 +1,28 @@
 //! Loading and analysing a scene off the UI's critical path: a worker thread natively, a few
 //! analysis steps per frame on the web. The previous scene stays until the new one is ready.
 
+use std::path::PathBuf;
 use std::sync::Arc;
 
-use crate::scene::{AnalysisOptions, Scene, SceneAnalysis, SceneError, analysis::Progress, units::FrameFix};
+use crate::scene::{
+    AnalysisOptions, Scene, SceneAnalysis, SceneError, analysis::Progress, labels::Labels, units::FrameFix,
+};
 
 /// Where a scene comes from; kept so the user can re-import with another unit / up-axis choice.
 #[derive(Clone)]
 pub enum SceneSource {
-    Generated { layout: crate::scene::procedural::Layout, seed: u64 },
-    File { name: String, bytes: Arc<[u8]> },
+    Generated {
+        layout: crate::scene::procedural::Layout,
+        seed: u64,
+    },
+    /// A file, with the user's corrections of its analysis and where they are kept (natively, the
+    /// sidecar beside the file; on the web they last the session).
+    File {
+        name: String,
+        bytes: Arc<[u8]>,
+        labels: Labels,
+        sidecar: Option<PathBuf>,
+    },
 }
 
 impl SceneSource {
@@ -28,8 +41,16 @@ impl SceneSource {
                     seed: *seed,
                 }))
             }
-            SceneSource::File { name, bytes } => crate::scene::import::from_bytes(bytes, name, fix),
+            SceneSource::File { name, bytes, .. } => crate::scene::import::from_bytes(bytes, name, fix),
         }
+    }
+
+    /// The analysis with the user's corrections applied.
+    fn corrected(&self, mut analysis: SceneAnalysis) -> SceneAnalysis {
+        if let SceneSource::File { labels, .. } = self {
+            labels.apply(&mut analysis);
+        }
+        analysis
     }
 }
 
@@ -83,7 +104,7 @@ impl LoadTask {
                         },
                         || stop.load(Ordering::Relaxed),
                     )?;
-                    Ok(Loaded { source, scene, analysis: Arc::new(analysis) })
+                    Ok(Loaded { analysis: Arc::new(source.corrected(analysis)), source, scene })
                 });
                 let _ = tx.send(LoadEvent::Done(result));
                 ctx.request_repaint();
@@ -137,7 +158,7 @@ impl LoadTask {
                             return Some(Ok(Loaded {
                                 source: source.clone(),
                                 scene: scene.clone(),
-                                analysis: Arc::new(*a),
+                                analysis: Arc::new(source.corrected(*a)),
                             }));
                         }
                     }

@@ -130,8 +130,13 @@ impl SceneWalkApp {
     }
 
     /// Opens a scene file given at start (the CLI's `--scene`, the page's `?scene=`), as if dropped.
-    pub fn open_bytes(name: String, bytes: Result<Vec<u8>, String>, ctx: &egui::Context) {
-        panels::deliver_file(name, bytes, ctx);
+    pub fn open_bytes(
+        name: String,
+        bytes: Result<Vec<u8>, String>,
+        path: Option<std::path::PathBuf>,
+        ctx: &egui::Context,
+    ) {
+        panels::deliver_file(name, bytes, path, ctx);
     }
 
     fn load(&mut self, source: SceneSource, fix: Option<FrameFix>, ctx: &egui::Context) {
@@ -141,9 +146,20 @@ impl SceneWalkApp {
         self.loading = Some(LoadTask::start(source, fix, self.analysis_options.clone(), ctx.clone()));
     }
 
-    fn load_bytes(&mut self, name: String, bytes: Arc<[u8]>, ctx: &egui::Context) {
+    /// Loads a scene file; `path` (native) is where it was read, so that its sidecar of corrections
+    /// is read and written beside it.
+    fn load_bytes(&mut self, name: String, bytes: Arc<[u8]>, path: Option<&std::path::Path>, ctx: &egui::Context) {
         self.fix_override = None;
-        self.load(SceneSource::File { name, bytes }, None, ctx);
+        let sidecar = path.map(crate::scene::labels::sidecar);
+        let labels = match sidecar.as_deref().filter(|p| p.is_file()).map(crate::scene::labels::Labels::load) {
+            Some(Ok(labels)) => labels,
+            Some(Err(e)) => {
+                self.error = Some(format!("{e}: the scene loads without its corrections"));
+                Default::default()
+            }
+            None => Default::default(),
+        };
+        self.load(SceneSource::File { name, bytes, labels, sidecar }, None, ctx);
     }
 
     fn poll_loading(&mut self) {
@@ -156,8 +172,11 @@ impl SceneWalkApp {
                 self.source = loaded.source;
                 self.scene = loaded.scene;
                 self.analysis = Some(loaded.analysis);
-                self.selected = None;
-                self.hovered = None;
+                // A re-analysis (a correction, another unit) keeps the objects and the selection.
+                if new_file {
+                    self.selected = None;
+                    self.hovered = None;
+                }
                 self.error = None;
                 self.upload_pending = true;
                 if new_file {
@@ -238,7 +257,7 @@ impl SceneWalkApp {
             file.path().file_name().map_or_else(|| "dropped file".to_string(), |n| n.to_string_lossy().into_owned());
         #[cfg(not(target_arch = "wasm32"))]
         match file.bytes() {
-            Ok(bytes) => self.load_bytes(name, bytes.into(), ctx),
+            Ok(bytes) => self.load_bytes(name, bytes.into(), Some(file.path()), ctx),
             Err(e) => self.error = Some(format!("could not read {name}: {e}")),
         }
         #[cfg(target_arch = "wasm32")]
@@ -247,7 +266,7 @@ impl SceneWalkApp {
             let ctx = ctx.clone();
             wasm_bindgen_futures::spawn_local(async move {
                 let result = file.bytes_async().await;
-                panels::deliver_file(name, result, &ctx);
+                panels::deliver_file(name, result, None, &ctx);
             });
         }
     }

@@ -23,7 +23,7 @@ pub fn run_native(autorun: Option<(String, u64)>, scene: Option<PathBuf>) -> any
             let name =
                 path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
             let bytes = std::fs::read(path).map_err(|e| e.to_string());
-            super::SceneWalkApp::open_bytes(name, bytes, &cc.egui_ctx);
+            super::SceneWalkApp::open_bytes(name, bytes, Some(path.clone()), &cc.egui_ctx);
         }
         Ok(Box::new(app))
     };

@@ -1,20 +1,23 @@
 //! Menu bar, side panel and status bar.
 
+use std::path::PathBuf;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use super::{SceneWalkApp, loader::SceneSource};
 use crate::{
     render::OrbitCamera,
     scene::{
-        affordance::ObjectInfo,
+        Category,
+        affordance::{Affordance, ObjectInfo},
         analysis::FloorSource,
         procedural::Layout,
         units::{FrameFix, UpAxis},
     },
 };
 
-/// A picked or dropped file arrives here from the dialog's thread (natively) or task (web).
-type Picked = Arc<Mutex<Option<(String, Result<Vec<u8>, String>)>>>;
+/// A picked or dropped file arrives here from the dialog's thread (natively) or task (web), with its
+/// path where the platform tells it.
+type Picked = Arc<Mutex<Option<(String, Result<Vec<u8>, String>, Option<PathBuf>)>>>;
 
 fn picked() -> &'static Picked {
     static PICKED: OnceLock<Picked> = OnceLock::new();
@@ -27,7 +30,11 @@ fn open_file_dialog(ctx: &egui::Context) {
         let file = rfd::AsyncFileDialog::new().add_filter("glTF scene", &["glb", "gltf"]).pick_file().await;
         if let Some(file) = file {
             let bytes = file.read().await;
-            deliver_file(file.file_name(), Ok(bytes), &ctx);
+            #[cfg(not(target_arch = "wasm32"))]
+            let path = Some(file.path().to_path_buf());
+            #[cfg(target_arch = "wasm32")]
+            let path = None;
+            deliver_file(file.file_name(), Ok(bytes), path, &ctx);
         }
     };
     #[cfg(not(target_arch = "wasm32"))]
@@ -36,17 +43,17 @@ fn open_file_dialog(ctx: &egui::Context) {
     wasm_bindgen_futures::spawn_local(task);
 }
 
-pub fn deliver_file(name: String, bytes: Result<Vec<u8>, String>, ctx: &egui::Context) {
+pub fn deliver_file(name: String, bytes: Result<Vec<u8>, String>, path: Option<PathBuf>, ctx: &egui::Context) {
     if let Ok(mut slot) = picked().lock() {
-        *slot = Some((name, bytes));
+        *slot = Some((name, bytes, path));
     }
     ctx.request_repaint();
 }
 
 pub fn poll_file_dialog(app: &mut SceneWalkApp, ctx: &egui::Context) {
     match picked().lock().ok().and_then(|mut s| s.take()) {
-        Some((name, Ok(bytes))) => app.load_bytes(name, bytes.into(), ctx),
-        Some((name, Err(e))) => app.error = Some(format!("could not read {name}: {e}")),
+        Some((name, Ok(bytes), path)) => app.load_bytes(name, bytes.into(), path.as_deref(), ctx),
+        Some((name, Err(e), _)) => app.error = Some(format!("could not read {name}: {e}")),
         None => {}
     }
 }
@@ -202,13 +209,63 @@ fn scene_section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
 
 fn selection_section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
     ui.heading("Selection");
-    let info = app.selected.and_then(|i| app.analysis.as_ref().and_then(|a| a.objects.get(i)));
+    let info = app.selected.and_then(|i| app.analysis.as_ref().and_then(|a| a.objects.get(i))).cloned();
     match info {
-        Some(info) => object_details(ui, info),
+        Some(info) => {
+            object_details(ui, &info);
+            correction(app, ui, &info);
+        }
         None => {
             ui.label("Click an object in the view. F frames it, double-click resets the view.");
         }
     }
+}
+
+/// Lets the user set the selected object's category and affordances; a change is kept in the scene's
+/// labels (saved to its sidecar natively) and the scene is analysed again with it.
+fn correction(app: &mut SceneWalkApp, ui: &mut egui::Ui, o: &ObjectInfo) {
+    let SceneSource::File { labels, sidecar, .. } = &mut app.source else {
+        ui.label("Corrections are kept for scene files (generated rooms are always analysed afresh).");
+        return;
+    };
+    let mut category = o.category;
+    let mut affords = o.affordances.clone();
+    ui.horizontal(|ui| {
+        ui.label("Correct: category");
+        egui::ComboBox::from_id_salt("category").selected_text(format!("{category:?}")).show_ui(ui, |ui| {
+            for c in Category::ALL {
+                ui.selectable_value(&mut category, c, format!("{c:?}"));
+            }
+        });
+    });
+    ui.horizontal_wrapped(|ui| {
+        for a in [Affordance::Sit, Affordance::Lie, Affordance::StandOn, Affordance::Touch, Affordance::Obstacle] {
+            let mut on = affords.contains(&a);
+            if ui.checkbox(&mut on, a.label()).changed() {
+                if on {
+                    affords.push(a);
+                } else {
+                    affords.retain(|x| *x != a);
+                }
+            }
+        }
+    });
+    if category == o.category && affords == o.affordances {
+        return;
+    }
+    let label = labels.objects.entry(o.name.clone()).or_default();
+    label.category = Some(category);
+    label.affordances = Some(affords);
+    if let Some(path) = sidecar {
+        #[cfg(not(target_arch = "wasm32"))]
+        if let Err(e) = labels.save(path) {
+            app.error = Some(e.to_string());
+        }
+        #[cfg(target_arch = "wasm32")]
+        let _ = path;
+    }
+    let (ctx, source, fix) = (ui.ctx().clone(), app.source.clone(), app.fix_override.clone());
+    app.load(source, fix, &ctx);
 }
 
 fn object_details(ui: &mut egui::Ui, o: &ObjectInfo) {

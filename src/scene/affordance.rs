@@ -13,7 +13,8 @@
 //!    across). Solid boxes without a back (night stands, drawers) and wide tops on legs (coffee
 //!    tables) are not seats; a seat walled on both sides must be 45 cm wide (not a shelf's box).
 //! 4. A **sofa's lying run**: a seat, or seats of one object at one height whose cushions join
-//!    (within 20 cm), at least 1.5 x 0.45 m; a sofa is lain on when a room has no bed.
+//!    (within 20 cm), at least 1.6 x 0.45 m (a lying body, as for a bed); a sofa is lain on
+//!    when a room has no bed.
 //! 5. **Table**: 0.35-1.3 m up, at least 25 cm across and 0.1 m², filling half its rectangle; hands
 //!    rest or reach there.
 
@@ -190,7 +191,7 @@ fn classify(regions: &[Region], floor: f32) -> Vec<SupportSurface> {
         let cells: Vec<Vec2> = run.iter().flat_map(|&i| seats[i].cells.iter().copied()).collect();
         let rect = Rect::enclosing(&cells, surfaces::RASTER);
         let height = run.iter().map(|&i| seats[i].height).sum::<f32>() / run.len() as f32;
-        if rect.size.x >= 1.5 && rect.size.y >= 0.45 {
+        if rect.size.x >= 1.6 && rect.size.y >= 0.45 {
             let area = run.iter().map(|&i| seats[i].area).sum();
             let free_above = run.iter().map(|&i| seats[i].free_above).fold(f32::MAX, f32::min);
             let merged =

@@ -125,6 +125,22 @@ pub enum Category {
 }
 
 impl Category {
+    pub const ALL: [Category; 13] = [
+        Category::Floor,
+        Category::Wall,
+        Category::Door,
+        Category::Sofa,
+        Category::Armchair,
+        Category::Chair,
+        Category::Stool,
+        Category::Bed,
+        Category::Table,
+        Category::Desk,
+        Category::Shelf,
+        Category::Lamp,
+        Category::Other,
+    ];
+
     /// Category from a node name's tokens (`Couch_L.002` -> Sofa); `None` for names that say nothing.
     pub fn from_name(name: &str) -> Option<Category> {
         let lower = name.to_ascii_lowercase();
