@@ -1,7 +1,8 @@
 //! The geometry-first analysis on a labelled corpus (`scene::corpus`): random rooms from the
 //! Quaternius pack, named, stripped, turned, Z up in centimetres and joined into one mesh. Per class
 //! precision and recall of at least 95 %, no lying surface on anything but a bed or a sofa, and 98 %
-//! of seats, sofas and beds found within 5 cm of their height. Prints the table (`-- --nocapture`).
+//! of seats, sofas and beds found within 5 cm of their height. Prints the table (`-- --nocapture`;
+//! `SCENEWALK_CORPUS=10,99` draws other rooms).
 
 use std::path::Path;
 use std::sync::Arc;
@@ -15,7 +16,12 @@ fn corpus_classes_lying_surfaces_and_heights() {
         eprintln!("note: {} is missing; corpus test skipped", furniture.display());
         return;
     }
-    let rooms = corpus::rooms(&furniture, 8, 11).expect("corpus rooms");
+    // Another draw of rooms: SCENEWALK_CORPUS=ROOMS,SEED (a held-out check; the test's is 8,11).
+    let (count, seed) = std::env::var("SCENEWALK_CORPUS")
+        .ok()
+        .and_then(|v| v.split_once(',').and_then(|(a, b)| Some((a.trim().parse().ok()?, b.trim().parse().ok()?))))
+        .unwrap_or((8, 11));
+    let rooms = corpus::rooms(&furniture, count, seed).expect("corpus rooms");
     let mut score = corpus::Score::default();
     let mut by_variant: Vec<corpus::Score> = vec![Default::default(); corpus::Variant::ALL.len()];
     for room in &rooms {
