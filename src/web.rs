@@ -90,7 +90,7 @@ async fn start_app() -> Result<(), String> {
                     wasm_bindgen_futures::spawn_local(async move {
                         let name = url.rsplit('/').next().unwrap_or(&url).to_owned();
                         let bytes = crate::fetch::bytes(&url).await;
-                        crate::app::SceneWalkApp::open_bytes(name, bytes, &ctx);
+                        crate::app::SceneWalkApp::open_bytes(name, bytes, None, &ctx);
                     });
                 }
                 Ok(Box::new(FrameReporter { inner: app, frames: 0 }))

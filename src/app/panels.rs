@@ -256,13 +256,9 @@ fn correction(app: &mut SceneWalkApp, ui: &mut egui::Ui, o: &ObjectInfo) {
     let label = labels.objects.entry(o.name.clone()).or_default();
     label.category = Some(category);
     label.affordances = Some(affords);
-    if let Some(path) = sidecar {
-        #[cfg(not(target_arch = "wasm32"))]
-        if let Err(e) = labels.save(path) {
-            app.error = Some(e.to_string());
-        }
-        #[cfg(target_arch = "wasm32")]
-        let _ = path;
+    // Only a native file has a place beside it; on the web the labels last the session.
+    if let Some(Err(e)) = sidecar.as_deref().map(|path| labels.save(path)) {
+        app.error = Some(e.to_string());
     }
     let (ctx, source, fix) = (ui.ctx().clone(), app.source.clone(), app.fix_override.clone());
     app.load(source, fix, &ctx);

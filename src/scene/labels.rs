@@ -45,7 +45,6 @@ impl Labels {
             .map_err(|e| SceneError::Parse { file: file.to_string(), reason: format!("labels: {e}") })
     }
 
-    #[cfg(not(target_arch = "wasm32"))]
     pub fn load(path: &Path) -> Result<Labels, SceneError> {
         let file = path.display().to_string();
         let text =
@@ -54,7 +53,6 @@ impl Labels {
     }
 
     /// Writes the sidecar whole or not at all: to a temporary file beside it, then renamed over it.
-    #[cfg(not(target_arch = "wasm32"))]
     pub fn save(&self, path: &Path) -> Result<(), SceneError> {
         let io = |e: std::io::Error| SceneError::Io { file: path.display().to_string(), reason: e.to_string() };
         let text = serde_json::to_string_pretty(self).expect("labels serialise");
