@@ -141,38 +141,34 @@ fn components(meshes: &[Mesh]) -> Vec<Component> {
             }
         }
     }
-    let mut out: Vec<Component> = Vec::new();
+    // Each component's triangles, in the order of their first triangle.
+    let mut groups: Vec<Vec<(usize, usize)>> = Vec::new();
     let mut comp_of: HashMap<usize, usize> = HashMap::new();
     for (m, mesh) in meshes.iter().enumerate() {
         for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {
             let r = root(&mut parent, ids[m][tri[0] as usize]);
             let c = *comp_of.entry(r).or_insert_with(|| {
-                out.push(Component {
-                    tris: Vec::new(),
-                    bounds: Aabb::EMPTY,
-                    plan: Rect::enclosing(&[], 0.0),
-                    low_up_area: 0.0,
-                });
-                out.len() - 1
+                groups.push(Vec::new());
+                groups.len() - 1
             });
-            out[c].tris.push((m, t));
-            let pts = tri.iter().map(|&i| mesh.positions[i as usize]);
-            out[c].bounds = out[c].bounds.union(Aabb::from_points(pts));
+            groups[c].push((m, t));
         }
     }
-    for c in &mut out {
-        let points: Vec<Vec2> = c
-            .tris
-            .iter()
-            .flat_map(|&(m, t)| {
-                meshes[m].indices[t * 3..t * 3 + 3].iter().map(move |&i| meshes[m].positions[i as usize])
-            })
-            .map(|p| Vec2::new(p.x, p.z))
-            .collect();
-        c.plan = Rect::enclosing(&points, 0.0);
-        c.low_up_area = low_up_area(meshes, c.tris.iter().copied(), c.bounds.min.y, 0.12);
-    }
-    out
+    groups
+        .into_iter()
+        .map(|tris| {
+            let corners = || {
+                tris.iter().flat_map(|&(m, t)| {
+                    meshes[m].indices[t * 3..t * 3 + 3].iter().map(move |&i| meshes[m].positions[i as usize])
+                })
+            };
+            let bounds = Aabb::from_points(corners());
+            let points: Vec<Vec2> = corners().map(|p| Vec2::new(p.x, p.z)).collect();
+            let plan = Rect::enclosing(&points, 0.0);
+            let low_up_area = low_up_area(meshes, tris.iter().copied(), bounds.min.y, 0.12);
+            Component { tris, bounds, plan, low_up_area }
+        })
+        .collect()
 }
 
 /// Area of the upward faces among `tris` (mesh index, triangle index) whose centres are within `band`
