@@ -3,11 +3,14 @@
 //! The core (`scene`, `gpu`, `par`) knows nothing of egui or winit; `render` draws with wgpu (only its
 //! `viewport` module hands frames to egui_wgpu as a paint callback); `app` is the egui application.
 
+pub mod atomic;
 pub mod body;
 pub mod contract;
 pub mod dataset;
 pub mod eval;
+pub mod gltf_check;
 pub mod gpu;
+pub mod guard;
 pub mod motion;
 pub mod nn;
 pub mod par;

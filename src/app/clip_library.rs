@@ -258,14 +258,7 @@ fn no_data_message(_root: &std::path::Path) -> String {
 /// `f`, with a panic in the importers turned into an error message so the item fails visibly
 /// instead of loading forever.
 fn guarded<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|panic| {
-        let why = panic
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| panic.downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "unknown error".into());
-        Err(format!("the import failed unexpectedly: {why}"))
-    })
+    crate::guard::catch(f).unwrap_or_else(|why| Err(format!("the import failed unexpectedly: {why}")))
 }
 
 fn derived_note(report: &EntryReport) -> Option<String> {

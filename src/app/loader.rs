@@ -93,18 +93,28 @@ impl LoadTask {
             let cancel = Arc::new(AtomicBool::new(false));
             let stop = cancel.clone();
             std::thread::spawn(move || {
-                let result = source.build(fix).and_then(|scene| {
-                    let scene = Arc::new(scene);
-                    let analysis = crate::scene::analyse(
-                        scene.clone(),
-                        opts,
-                        |p| {
-                            let _ = tx.send(LoadEvent::Progress(p));
-                            ctx.request_repaint();
-                        },
-                        || stop.load(Ordering::Relaxed),
-                    )?;
-                    Ok(Loaded { analysis: Arc::new(source.corrected(analysis)), source, scene })
+                let label = source.label();
+                let load = || {
+                    source.build(fix).and_then(|scene| {
+                        let scene = Arc::new(scene);
+                        let analysis = crate::scene::analyse(
+                            scene.clone(),
+                            opts,
+                            |p| {
+                                let _ = tx.send(LoadEvent::Progress(p));
+                                ctx.request_repaint();
+                            },
+                            || stop.load(Ordering::Relaxed),
+                        )?;
+                        Ok(Loaded { analysis: Arc::new(source.corrected(analysis)), source: source.clone(), scene })
+                    })
+                };
+                // A panic in the analysis is this file's error; the open scene stays as it was.
+                let result = crate::guard::catch(load).unwrap_or_else(|panic| {
+                    Err(SceneError::InvalidGeometry {
+                        file: label,
+                        reason: format!("the analysis failed unexpectedly: {panic}"),
+                    })
                 });
                 let _ = tx.send(LoadEvent::Done(result));
                 ctx.request_repaint();

@@ -41,7 +41,7 @@ struct NodeJson {
 pub(crate) fn read_glb(bytes: &[u8]) -> Result<(Skeleton, RestMesh), BodyError> {
     let glb = gltf::binary::Glb::from_slice(bytes).map_err(|e| BodyError::Parse(e.to_string()))?;
     let doc: DocJson = serde_json::from_slice(&glb.json).map_err(|e| BodyError::Parse(e.to_string()))?;
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| BodyError::Parse(e.to_string()))?;
+    let gltf = crate::gltf_check::open(bytes).map_err(BodyError::Parse)?;
     let blob = gltf.blob.as_deref();
     let (mesh, skin) = gltf.nodes().find_map(|n| Some((n.mesh()?, n.skin()?))).ok_or(BodyError::NoSkinnedMesh)?;
 

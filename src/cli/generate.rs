@@ -332,7 +332,8 @@ pub fn generate(args: &ProgramArgs, out: &Path) -> anyhow::Result<()> {
             .map(|(((o, _), t), s)| character_json(&p.analysis, t, s, o))
             .collect();
         let v = json!({ "program": program.text, "seed": args.seed, "scene": p.scene.name, "characters": characters });
-        std::fs::write(out, serde_json::to_vec_pretty(&v)?).with_context(|| format!("writing {}", out.display()))?;
+        crate::atomic::write(out, serde_json::to_vec_pretty(&v)?)
+            .with_context(|| format!("writing {}", out.display()))?;
         written.push(out.to_path_buf());
     } else {
         let n = take.characters.len();
@@ -344,7 +345,7 @@ pub fn generate(args: &ProgramArgs, out: &Path) -> anyhow::Result<()> {
                 _ => crate::motion::write_bvh(&crate::motion::to_source(&clip, &model.skeleton)).into_bytes(),
             };
             let path = character_path(out, c, n);
-            std::fs::write(&path, bytes).with_context(|| format!("writing {}", path.display()))?;
+            crate::atomic::write(&path, bytes).with_context(|| format!("writing {}", path.display()))?;
             written.push(path);
         }
     }
@@ -414,7 +415,8 @@ pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow
             "scene": p.scene.name, "programs": programs, "takes_per_program": takes.max(1), "first_seed": args.seed,
             "metrics": m, "per_program": per_program, "real_val_walks": real,
         });
-        std::fs::write(path, serde_json::to_vec_pretty(&v)?).with_context(|| format!("writing {}", path.display()))?;
+        crate::atomic::write(path, serde_json::to_vec_pretty(&v)?)
+            .with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
 }

@@ -214,7 +214,7 @@ pub fn main() -> anyhow::Result<()> {
         Command::Scene { command: SceneCommand::Export { seed, layout, out } } => {
             let scene = scene::procedural::generate(&RoomSpec { layout: layout.into(), seed });
             let bytes = scene::export::to_glb(&scene)?;
-            std::fs::write(&out, bytes).with_context(|| format!("writing {}", out.display()))?;
+            crate::atomic::write(&out, bytes).with_context(|| format!("writing {}", out.display()))?;
             println!("wrote {} ({} objects, {} triangles)", out.display(), scene.objects.len(), scene.triangle_count());
             Ok(())
         }
@@ -227,7 +227,7 @@ pub fn main() -> anyhow::Result<()> {
                     o.name_category = None;
                 }
             }
-            std::fs::write(&out, scene::export::to_glb(&scene)?)
+            crate::atomic::write(&out, scene::export::to_glb(&scene)?)
                 .with_context(|| format!("writing {}", out.display()))?;
             println!("wrote {} ({} objects, {} triangles)", out.display(), scene.objects.len(), scene.triangle_count());
             Ok(())

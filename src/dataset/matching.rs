@@ -138,7 +138,7 @@ pub fn write(dir: &Path, model: &BodyModel, entries: &[Entry]) -> std::io::Resul
         "built_by": "scenewalk dataset build (writes it into the dataset folder) or scenewalk dataset matching --out models",
     });
     super::write::write_json(&dir.join("matching.json"), &card)?;
-    std::fs::write(dir.join("matching.bin"), &bytes)?;
+    crate::atomic::write(dir.join("matching.bin"), &bytes)?;
     Ok(db)
 }
 

@@ -81,7 +81,7 @@ pub fn build(opts: &BuildOptions, mut progress: impl FnMut(&str)) -> Result<Buil
         db.clips.len()
     ));
     write::write_json(&opts.out.join("summary.json"), &json).map_err(write_err)?;
-    std::fs::write(opts.out.join("summary.md"), &markdown).map_err(write_err)?;
+    crate::atomic::write(opts.out.join("summary.md"), &markdown).map_err(write_err)?;
     Ok(BuildSummary { clips: entries.len(), frames, failures: failures.len(), seconds, markdown, interaction: inter })
 }
 pub mod interaction;

@@ -1,6 +1,5 @@
 //! NumPy `.npy` (format 1.0) writer: what the training side loads with `numpy.load`, no extra crate.
 
-use std::io::Write;
 use std::path::Path;
 
 /// Element types we write.
@@ -36,7 +35,7 @@ pub fn encode<T: NpyElement>(data: &[T], shape: &[usize]) -> Vec<u8> {
 }
 
 pub fn write<T: NpyElement>(path: &Path, data: &[T], shape: &[usize]) -> std::io::Result<()> {
-    std::fs::File::create(path)?.write_all(&encode(data, shape))
+    crate::atomic::write(path, encode(data, shape))
 }
 
 #[cfg(test)]

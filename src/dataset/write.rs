@@ -157,7 +157,7 @@ pub fn write_motion(dir: &Path, skel: &Skeleton, entries: &[Entry]) -> std::io::
 
 pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> std::io::Result<()> {
     let text = serde_json::to_string_pretty(value).map_err(std::io::Error::other)?;
-    std::fs::write(path, text)
+    crate::atomic::write(path, text)
 }
 
 /// Mean of a field over the reports of one kind.

@@ -26,7 +26,7 @@ pub enum GlbImportError {
 
 /// Per skin joint its name, and the poses at the animation's key times.
 pub fn glb_to_poses(bytes: &[u8]) -> Result<(Vec<String>, Vec<Pose>), GlbImportError> {
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| GlbImportError::Parse(e.to_string()))?;
+    let gltf = crate::gltf_check::open(bytes).map_err(GlbImportError::Parse)?;
     let blob = gltf.blob.as_deref().unwrap_or(&[]);
     let skin = gltf.nodes().find_map(|n| n.mesh().and(n.skin())).or_else(|| gltf.skins().next());
     let joints: Vec<gltf::Node<'_>> = skin.ok_or(GlbImportError::NoSkin)?.joints().collect();

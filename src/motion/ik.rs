@@ -43,6 +43,10 @@ pub fn reach_ankle_towards(skel: &Skeleton, pose: &mut Pose, left: bool, target:
 /// Where the knee goes so the ankle reaches `target` (hip fixed, bone lengths kept, bend plane kept).
 /// `side`: a point on the side of the hip-target line the knee goes to; `a`, `b`: thigh and shin.
 fn knee_position(hip: Vec3, side: Vec3, target: Vec3, a: f32, b: f32) -> Option<Vec3> {
+    // A leg with a bone of no length (a damaged file) has no bend to solve.
+    if !(a.is_finite() && b.is_finite()) || a <= 1e-3 || b <= 1e-3 {
+        return None;
+    }
     let to_target = target - hip;
     let d = to_target.length().clamp((a - b).abs() + 1e-4, a + b - 1e-4);
     let e = to_target.try_normalize()?;

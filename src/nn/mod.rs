@@ -87,14 +87,28 @@ impl Model {
     pub fn load(onnx: &[u8], card: ModelCard, backend: Backend) -> Result<Model, NnError> {
         card.check_sha256(onnx)?;
         let file = card.onnx_file();
-        let (runner, sig) = match backend {
+        let name = backend.name();
+        let failed = |message| NnError::Onnx { file: file.clone(), backend: name, message };
+        let loaded = crate::guard::catch(|| Model::load_on(onnx, &card, &file, backend));
+        let (runner, sig) = loaded.map_err(|panic| failed(format!("the runtime failed on this file: {panic}")))??;
+        signature::check(&card, &sig)?;
+        Ok(Model { card, runner })
+    }
+
+    fn load_on(
+        onnx: &[u8],
+        card: &ModelCard,
+        file: &str,
+        backend: Backend,
+    ) -> Result<(Runner, signature::Signature), NnError> {
+        Ok(match backend {
             Backend::Tract => {
-                let (m, sig) = TractModel::load(onnx, &card)?;
+                let (m, sig) = TractModel::load(onnx, card)?;
                 (Runner::Tract(m), sig)
             }
             #[cfg(not(target_arch = "wasm32"))]
             Backend::Ort => {
-                let (m, sig) = OrtModel::load(onnx, &file)?;
+                let (m, sig) = OrtModel::load(onnx, file)?;
                 (Runner::Ort(m), sig)
             }
             #[cfg(target_arch = "wasm32")]
@@ -102,9 +116,7 @@ impl Model {
                 let reason = format!("{file}: ONNX Runtime is not built for wasm32; use Backend::Tract");
                 return Err(NnError::Unavailable { backend: "ONNX Runtime", reason });
             }
-        };
-        signature::check(&card, &sig)?;
-        Ok(Model { card, runner })
+        })
     }
 
     /// Loads `<dir>/<name>.json` and the ONNX file it names.
@@ -175,11 +187,16 @@ impl Model {
             }
             ordered.push(t);
         }
-        let (outputs, names) = match &self.runner {
-            Runner::Tract(m) => (m.run(&ordered, &file)?, m.output_names()),
+        let ran = crate::guard::catch(|| match &self.runner {
+            Runner::Tract(m) => m.run(&ordered, &file).map(|o| (o, m.output_names())),
             #[cfg(not(target_arch = "wasm32"))]
-            Runner::Ort(m) => (m.run(&ordered, &file)?, m.output_names()),
-        };
+            Runner::Ort(m) => m.run(&ordered, &file).map(|o| (o, m.output_names())),
+        });
+        let (outputs, names) = ran.map_err(|panic| NnError::Run {
+            file: file.clone(),
+            backend: self.backend().name(),
+            message: format!("the runtime failed: {panic}"),
+        })??;
         // Card order, which the load-time check guarantees is a permutation of the graph's.
         let mut by_name: Vec<(String, Tensor)> = names.iter().cloned().zip(outputs).collect();
         let mut out = Vec::with_capacity(self.card.outputs.len());

@@ -24,7 +24,10 @@ impl TractModel {
     pub(crate) fn load(onnx: &[u8], card: &ModelCard) -> Result<(TractModel, Signature), NnError> {
         let file = card.onnx_file();
         let fail = |e: TractError| NnError::Onnx { file: file.clone(), backend: NAME, message: format!("{e:#}") };
-        let mut model = tract_onnx::onnx().model_for_read(&mut Cursor::new(onnx)).map_err(fail)?;
+        let onnx_reader = tract_onnx::onnx();
+        let proto = onnx_reader.proto_model_for_read(&mut Cursor::new(onnx)).map_err(fail)?;
+        check_outputs_exist(&proto).map_err(|message| NnError::Onnx { file: file.clone(), backend: NAME, message })?;
+        let mut model = onnx_reader.model_for_proto_model(&proto).map_err(fail)?;
 
         let mut sig = Signature::default();
         let outlets = model.input_outlets().map_err(fail)?.to_vec();
@@ -116,4 +119,20 @@ fn pinned_shape(card: &ModelCard, graph: &GraphTensor) -> Option<Vec<usize>> {
         dims.iter().zip(&spec.shape).all(|(g, d)| g.is_none() || matches!(d, Dim::Fixed(n) if Some(*n) == *g))
     });
     (free_axes && agrees).then_some(fixed)
+}
+
+/// Every graph output is made by something: tract indexes the producers by name without checking.
+fn check_outputs_exist(proto: &tract_onnx::pb::ModelProto) -> Result<(), String> {
+    let Some(graph) = &proto.graph else { return Err("the file has no graph".into()) };
+    let made: std::collections::HashSet<&str> = graph
+        .input
+        .iter()
+        .map(|i| i.name.as_str())
+        .chain(graph.initializer.iter().map(|t| t.name.as_str()))
+        .chain(graph.node.iter().flat_map(|n| n.output.iter().map(String::as_str)))
+        .collect();
+    match graph.output.iter().find(|o| !made.contains(o.name.as_str())) {
+        Some(o) => Err(format!("graph output `{}` is made by no node", o.name)),
+        None => Ok(()),
+    }
 }

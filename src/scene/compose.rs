@@ -47,7 +47,15 @@ pub fn load_plan(path: &Path) -> Result<RoomPlan, SceneError> {
     let file = path.display().to_string();
     let text =
         std::fs::read_to_string(path).map_err(|e| SceneError::Io { file: file.clone(), reason: e.to_string() })?;
-    serde_json::from_str(&text).map_err(|e| SceneError::Parse { file, reason: format!("room plan: {e}") })
+    RoomPlan::from_json(&text, &file)
+}
+
+impl RoomPlan {
+    /// A plan from its JSON text; `file` names it in the error.
+    pub fn from_json(text: &str, file: &str) -> Result<RoomPlan, SceneError> {
+        serde_json::from_str(text)
+            .map_err(|e| SceneError::Parse { file: file.to_string(), reason: format!("room plan: {e}") })
+    }
 }
 
 /// The room of `plan` with its furniture read from `furniture` (a folder of `<model>.glb`).

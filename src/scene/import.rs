@@ -22,6 +22,19 @@ use super::{
 /// Files above this many triangles are refused rather than freezing the analysis.
 pub const MAX_TRIANGLES: usize = 4_000_000;
 
+/// Scenes wider than this (metres, after the unit fix) are refused: the analysis rasters the floor at
+/// 5-10 cm, and a huge scale in a node would otherwise ask for gigabytes.
+pub const MAX_SPAN: f32 = 250.0;
+
+fn bad_span(file: &str, span: f32) -> SceneError {
+    SceneError::InvalidGeometry {
+        file: file.to_string(),
+        reason: format!(
+            "the scene is {span:.0} m across after the unit fix (at most {MAX_SPAN:.0} m): check its node scales, or give its units by hand"
+        ),
+    }
+}
+
 /// Parse a glTF (JSON with embedded or external buffers) or GLB file from disk.
 #[cfg(not(target_arch = "wasm32"))]
 pub fn from_path(path: &std::path::Path, fix: Option<FrameFix>) -> Result<Scene, SceneError> {
@@ -44,6 +57,7 @@ pub fn from_bytes(bytes: &[u8], name: &str, fix: Option<FrameFix>) -> Result<Sce
 
 type ExternalLoader<'a> = dyn Fn(&str) -> Result<Vec<u8>, String> + 'a;
 
+/// Every import runs behind a panic guard: a dependency's panic on a file becomes that file's error.
 fn import(
     bytes: &[u8],
     name: &str,
@@ -51,8 +65,20 @@ fn import(
     fix: Option<FrameFix>,
     external: &ExternalLoader<'_>,
 ) -> Result<Scene, SceneError> {
+    crate::guard::catch(|| import_checked(bytes, name, file, fix, external)).unwrap_or_else(|panic| {
+        Err(SceneError::Parse { file: file.to_string(), reason: format!("the importer failed: {panic}") })
+    })
+}
+
+fn import_checked(
+    bytes: &[u8],
+    name: &str,
+    file: &str,
+    fix: Option<FrameFix>,
+    external: &ExternalLoader<'_>,
+) -> Result<Scene, SceneError> {
     let parse = |reason: String| SceneError::Parse { file: file.to_string(), reason };
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| parse(e.to_string()))?;
+    let gltf = crate::gltf_check::open(bytes).map_err(parse)?;
     let buffers = load_buffers(&gltf, external).map_err(parse)?;
 
     let declared: usize = gltf
@@ -109,7 +135,13 @@ fn import(
             SceneObject { name: unique_name(&label, &mut used), name_category: Category::from_name(&label), meshes }
         })
         .collect();
-    let mut scene = Scene { name: name.to_string(), objects, frame: fix };
+    let scene = Scene { name: name.to_string(), objects, frame: fix };
+    let bounds = scene.bounds();
+    let span = (bounds.max - bounds.min).max_element();
+    if span.is_nan() || span > MAX_SPAN {
+        return Err(bad_span(file, span));
+    }
+    let mut scene = scene;
     super::segment::split_rooms(&mut scene);
     Ok(scene)
 }

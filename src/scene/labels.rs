@@ -52,13 +52,11 @@ impl Labels {
         Labels::from_json(&text, &file)
     }
 
-    /// Writes the sidecar whole or not at all: to a temporary file beside it, then renamed over it.
+    /// Writes the sidecar whole or not at all ([`crate::atomic`]).
     pub fn save(&self, path: &Path) -> Result<(), SceneError> {
         let io = |e: std::io::Error| SceneError::Io { file: path.display().to_string(), reason: e.to_string() };
         let text = serde_json::to_string_pretty(self).expect("labels serialise");
-        let tmp = path.with_extension("json.tmp");
-        std::fs::write(&tmp, text).map_err(io)?;
-        std::fs::rename(&tmp, path).map_err(io)
+        crate::atomic::write(path, text).map_err(io)
     }
 
     /// Applies the corrections to `analysis`; a label naming no object gives a warning (kept in the

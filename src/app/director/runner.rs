@@ -215,7 +215,8 @@ fn native_worker(
     cancelled: &AtomicU64,
 ) {
     let backend = crate::nn::Backend::default_native();
-    let networks = crate::synth::networks::Networks::load(backend).map_err(|e| e.to_string());
+    let networks = crate::guard::catch(|| crate::synth::networks::Networks::load(backend).map_err(|e| e.to_string()))
+        .unwrap_or_else(|panic| Err(format!("loading the networks failed unexpectedly: {panic}")));
     sink.emit(Event::Networks(networks.as_ref().map(|_| backend.name().to_string()).map_err(Clone::clone)));
     if let Ok(n) = &networks {
         sink.emit(Event::Styles(n.matching().styles()));
@@ -227,7 +228,8 @@ fn native_worker(
             match task {
                 Task::Take(job) => take = Some(job),
                 Task::Samples(request) => sink.emit(match &networks {
-                    Ok(n) => super::work::run_samples(n, request),
+                    Ok(n) => crate::guard::catch(|| super::work::run_samples(n, request))
+                        .unwrap_or_else(|panic| Event::Samples(Err(format!("sampling failed unexpectedly: {panic}")))),
                     Err(why) => Event::Samples(Err(why.clone())),
                 }),
             }
@@ -237,7 +239,14 @@ fn native_worker(
         match &networks {
             Ok(n) => {
                 let stop = || cancelled.load(Ordering::Relaxed) >= id;
-                pollster::block_on(super::work::run_job(n, &compute, &job, &|e| sink.emit(e), &stop));
+                // A panic in a take must not stop the worker: the take fails, the previous one stays.
+                let ran = crate::guard::catch(|| {
+                    pollster::block_on(super::work::run_job(n, &compute, &job, &|e| sink.emit(e), &stop));
+                });
+                if let Err(panic) = ran {
+                    let error = Some(format!("the take failed unexpectedly: {panic}"));
+                    sink.emit(Event::Finished { job: id, error });
+                }
             }
             Err(why) => sink.emit(Event::Finished { job: id, error: Some(why.clone()) }),
         }

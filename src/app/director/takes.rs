@@ -65,6 +65,8 @@ pub struct Take {
     pub finished: bool,
     /// Why the take stopped short (cancelled, networks failed).
     pub error: Option<String>,
+    /// A new program's take: once it finishes, the earlier takes go (until then they stay playable).
+    pub replaces: bool,
 }
 
 impl Take {
@@ -98,18 +100,16 @@ pub struct Takes {
 
 impl Takes {
     /// A new take for job `job` with `characters` characters; `another` keeps the earlier takes
-    /// (dropping the oldest beyond [`MAX_TAKES`]), otherwise they are cleared.
+    /// (dropping the oldest beyond [`MAX_TAKES`]), otherwise they go once this one finishes. A take
+    /// that fails or is cancelled leaves the earlier ones as they were, the last of them on screen.
     pub fn start(&mut self, job: u64, seed: u64, characters: usize, another: bool) {
-        if !another {
-            self.list.clear();
-        }
-        // A take that never finished (cancelled) is not one of the takes.
+        // A take that never finished (cancelled, failed) is not one of the takes.
         self.list.retain(|t| t.finished && t.error.is_none());
         while self.list.len() >= MAX_TAKES {
             self.list.remove(0);
         }
         let characters = (0..characters).map(|_| TakeCharacter::default()).collect();
-        self.list.push(Take { job, seed, characters, finished: false, error: None });
+        self.list.push(Take { job, seed, characters, finished: false, error: None, replaces: !another });
         self.viewing = self.list.len() - 1;
         self.generation += 1;
     }
@@ -167,9 +167,18 @@ impl Takes {
             }
             Event::Finished { error, .. } => {
                 take.finished = true;
-                take.error = error;
                 for c in &mut take.characters {
                     c.progress = None;
+                }
+                let (failed, replaces) = (error.is_some(), take.replaces);
+                take.error = error;
+                if failed {
+                    // Back to the last good take; the failed one stays listed (its error shown) until the next.
+                    let good = self.list.iter().rposition(|t| t.finished && t.error.is_none());
+                    self.viewing = good.unwrap_or(self.list.len() - 1);
+                } else if replaces {
+                    self.list.retain(|t| t.job == job);
+                    self.viewing = 0;
                 }
             }
             Event::Networks(_) | Event::Styles(_) | Event::Samples(_) => {}
@@ -258,7 +267,28 @@ mod tests {
         takes.start(51, 51, 1, true);
         assert!(takes.list.iter().all(|t| t.job != 50));
         takes.start(60, 60, 3, false);
+        takes.apply(Event::Finished { job: 60, error: None });
         assert_eq!(takes.list.len(), 1);
         assert_eq!(takes.across(0).takes, 0);
+    }
+
+    #[test]
+    fn a_failed_or_cancelled_program_leaves_the_previous_take_playing() {
+        let mut takes = Takes::default();
+        takes.start(1, 1, 1, false);
+        takes.apply(Event::Motion { job: 1, character: 0, poses: walk(90, 0.0) });
+        takes.apply(Event::Finished { job: 1, error: None });
+        for (job, error) in [(2, "cancelled"), (3, "the take failed unexpectedly: boom")] {
+            takes.start(job, job, 1, false);
+            takes.apply(Event::Motion { job, character: 0, poses: walk(30, 5.0) });
+            assert_eq!(takes.viewed().unwrap().job, job, "the new take streams on screen");
+            takes.apply(Event::Finished { job, error: Some(error.into()) });
+            let viewed = takes.viewed().unwrap();
+            assert_eq!(viewed.job, 1, "after {error}");
+            assert!(viewed.finished && viewed.error.is_none());
+            assert_eq!(takes.list.last().unwrap().error.as_deref(), Some(error), "the error stays to be read");
+        }
+        takes.start(4, 4, 1, false);
+        assert_eq!(takes.list.iter().map(|t| t.job).collect::<Vec<_>>(), [1, 4], "failed takes go, the good one stays");
     }
 }

@@ -122,7 +122,7 @@ pub fn run(args: &RetargetArgs, out: &mut String) -> anyhow::Result<()> {
             bytes
         }
     };
-    std::fs::write(&args.out, &bytes).with_context(|| format!("writing {}", args.out.display()))?;
+    crate::atomic::write(&args.out, &bytes).with_context(|| format!("writing {}", args.out.display()))?;
 
     let r = &retargeted.report;
     writeln!(
