@@ -431,6 +431,8 @@ fn compute_falls_back_when_the_device_is_lost() {
     assert_eq!(block_on(compute.sdf_sample(&sdf, &points)), scene::sdf_sample::cpu(&grid, &points));
     assert!(compute.gpu().is_none(), "a device fault retires the GPU");
     assert_eq!(compute.backend_name(), "CPU");
+    let fault = compute.fault().expect("the fault is kept for the user");
+    assert!(fault.contains("sdf_sample") && fault.contains("using the CPU"), "{fault}");
 }
 
 // ---- Properties of the twins ----

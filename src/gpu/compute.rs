@@ -24,6 +24,8 @@ use crate::scene::sdf_sample::SdfSample;
 pub struct Compute {
     /// Taken (set to `None`) at the first device fault: a lost or broken device stays broken.
     gpu: Mutex<Option<Arc<GpuContext>>>,
+    /// What retired the GPU, for the user to be told.
+    fault: Mutex<Option<String>>,
 }
 
 /// An SDF grid ready for [`Compute`]: the grid for the twins, its upload when there is a GPU.
@@ -61,7 +63,7 @@ impl PreparedBasis<'_> {
 impl Compute {
     /// The CPU twins only.
     pub fn cpu_only() -> Compute {
-        Compute { gpu: Mutex::new(None) }
+        Compute { gpu: Mutex::new(None), fault: Mutex::new(None) }
     }
 
     /// The GPU in `ctx` when it can run compute shaders (not WebGL2), else the CPU twins.
@@ -70,7 +72,7 @@ impl Compute {
             log::info!("{} has no compute shaders; kernels run on the CPU", ctx.describe());
             return Compute::cpu_only();
         }
-        Compute { gpu: Mutex::new(Some(Arc::new(ctx))) }
+        Compute { gpu: Mutex::new(Some(Arc::new(ctx))), fault: Mutex::new(None) }
     }
 
     /// The GPU in use, if any.
@@ -142,12 +144,20 @@ impl Compute {
 
     /// The GPU result, or `None` so the caller runs the twin. A device fault also retires the GPU
     /// for good, warning once; an input the GPU cannot take only sends this call to the CPU.
+    /// Why the GPU was retired, once it has been (a lost device, a failed dispatch).
+    pub fn fault(&self) -> Option<String> {
+        self.fault.lock().unwrap_or_else(PoisonError::into_inner).clone()
+    }
+
     fn settle<T>(&self, what: &str, result: Result<T, GpuError>) -> Option<T> {
         match result {
             Ok(value) => Some(value),
             Err(e) if e.is_device_fault() => {
                 if let Some(ctx) = self.gpu.lock().unwrap_or_else(PoisonError::into_inner).take() {
-                    log::warn!("GPU compute failed in {what} on {}: {e}; using the CPU from now on", ctx.describe());
+                    let why =
+                        format!("GPU compute failed in {what} on {}: {e}; using the CPU from now on", ctx.describe());
+                    log::warn!("{why}");
+                    *self.fault.lock().unwrap_or_else(PoisonError::into_inner) = Some(why);
                 }
                 None
             }

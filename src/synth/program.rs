@@ -339,7 +339,9 @@ async fn walk(
     let t0 = web_time::Instant::now();
     let mut refined = poses.clone();
     let contacts = feet::on_floor(&inp.model.skeleton, &refined, floor).contacts();
-    let report = refine::refine(inp.model, inp.analysis, &mut refined, &contacts, &anchored, &RefineOptions::default());
+    let options = RefineOptions::default();
+    let report = refine::refine(inp.model, inp.analysis, &mut refined, &contacts, &anchored, &options, &cancel)
+        .ok_or(RunError::Cancelled)?;
     timings.push((Stage::Refine.name(), t0.elapsed().as_secs_f64()));
     (m.progress)(Progress { stage: Stage::Refine, fraction: 1.0 });
     Ok(ProgramResult {

@@ -245,7 +245,8 @@ fn frame(model: &BodyModel, pose: &Pose) -> Frame {
     Frame { local, feet, base: Vec3::new(pose.root.x, 0.0, pose.root.z), heading: pose.heading(), reach }
 }
 
-/// Refines `poses` in place (root translation and heading per frame, then the foot lock).
+/// Refines `poses` in place (root translation and heading per frame, then the foot lock). `stop` is
+/// polled every iteration: when it says so, `poses` stay as they were and the result is `None`.
 pub fn refine(
     model: &BodyModel,
     analysis: &SceneAnalysis,
@@ -253,9 +254,10 @@ pub fn refine(
     contacts: &[[bool; 2]],
     anchored: &[bool],
     o: &RefineOptions,
-) -> RefineReport {
+    stop: &dyn Fn() -> bool,
+) -> Option<RefineReport> {
     if poses.is_empty() {
-        return RefineReport::default();
+        return Some(RefineReport::default());
     }
     let frames: Vec<Frame> = crate::par::map(poses, |p| frame(model, p));
     let mut x = vec![0.0f32; 4 * poses.len()];
@@ -263,6 +265,9 @@ pub fn refine(
     let mut adam = Adam { m: vec![0.0; x.len()], v: vec![0.0; x.len()], t: 0 };
     let mut losses = Vec::with_capacity(o.iterations + 1);
     for _ in 0..o.iterations {
+        if stop() {
+            return None;
+        }
         let (mut value, mut g) = objective(analysis, &frames, &mut near, contacts, o, &x);
         hold_anchors(&mut value, &mut g, anchored, o.anchor, &x);
         losses.push(value);
@@ -278,7 +283,7 @@ pub fn refine(
     let skel = &model.skeleton;
     let tracks = feet::on_floor(skel, poses, analysis.floor.height);
     ik::lock_feet(skel, poses, &tracks, 3);
-    RefineReport { losses, iterations: o.iterations }
+    Some(RefineReport { losses, iterations: o.iterations })
 }
 
 #[cfg(test)]
@@ -369,7 +374,14 @@ mod tests {
         };
         let before = lowest(&poses);
         let contacts = vec![[true, true]; poses.len()];
-        let report = refine(model, a, &mut poses, &contacts, &[], &RefineOptions::default());
+        let unrefined = poses.clone();
+        let calls = std::cell::Cell::new(0);
+        let stopped = refine(model, a, &mut poses, &contacts, &[], &RefineOptions::default(), &|| {
+            calls.set(calls.get() + 1);
+            calls.get() > 5
+        });
+        assert!(stopped.is_none() && poses == unrefined, "a stop leaves the motion as it was");
+        let report = refine(model, a, &mut poses, &contacts, &[], &RefineOptions::default(), &|| false).unwrap();
         assert!(report.losses.last().unwrap() < &(0.2 * report.losses[0]), "{:?}", report.losses);
         assert!(lowest(&poses) > before + 0.05, "lowest joint {before} -> {}", lowest(&poses));
     }

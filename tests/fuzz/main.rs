@@ -6,7 +6,7 @@
 //! hangs (a watchdog per case), and that every error names the file it was given.
 //!
 //! `SCENEWALK_FUZZ_SEED` (default 1) picks the corpus; `SCENEWALK_FUZZ_SCALE` (default 1) multiplies
-//! the number of cases (about 4,000 at 1). The cases that once crashed are regression tests below.
+//! the number of cases (4,312 at 1). The cases that once crashed are regression tests below.
 
 mod mutate;
 mod seeds;

@@ -77,6 +77,9 @@ fn networks_line(p: &ProgramState, ui: &mut egui::Ui) {
             ui.label(RichText::new("Train and export them (training/), which writes models/*.onnx.").small());
         }
     }
+    if let Some(why) = &p.runner.compute_fault {
+        ui.colored_label(ERROR, RichText::new(why).small());
+    }
 }
 
 fn cast_section(p: &mut ProgramState, ui: &mut egui::Ui) {

@@ -56,6 +56,8 @@ pub struct Runner {
     next_id: u64,
     /// The job in flight.
     pub running: Option<u64>,
+    /// Why the kernels left the GPU, when they did.
+    pub compute_fault: Option<String>,
     #[cfg(not(target_arch = "wasm32"))]
     jobs: Option<std::sync::mpsc::Sender<Task>>,
     #[cfg(target_arch = "wasm32")]
@@ -78,7 +80,16 @@ impl Runner {
                 Ok(_) => (NetworksState::Loading, Some(tx)),
                 Err(e) => (NetworksState::Missing(format!("could not start the worker thread: {e}")), None),
             };
-            Runner { sink, networks, styles: Vec::new(), cancelled, next_id: 1, running: None, jobs }
+            Runner {
+                sink,
+                networks,
+                styles: Vec::new(),
+                cancelled,
+                next_id: 1,
+                running: None,
+                compute_fault: None,
+                jobs,
+            }
         }
         #[cfg(target_arch = "wasm32")]
         {
@@ -91,6 +102,7 @@ impl Runner {
                 cancelled,
                 next_id: 1,
                 running: None,
+                compute_fault: None,
                 loaded: Default::default(),
             }
         }
@@ -148,6 +160,7 @@ impl Runner {
                 Event::Networks(Ok(backend)) => self.networks = NetworksState::Ready(backend.clone()),
                 Event::Networks(Err(why)) => self.networks = NetworksState::Missing(why.clone()),
                 Event::Styles(styles) => self.styles = styles.clone(),
+                Event::ComputeFault(why) => self.compute_fault = Some(why.clone()),
                 Event::Finished { job, .. } if Some(*job) == self.running => self.running = None,
                 _ => {}
             }
@@ -222,6 +235,7 @@ fn native_worker(
         sink.emit(Event::Styles(n.matching().styles()));
     }
     let compute = gpu.map_or_else(crate::gpu::Compute::cpu_only, crate::gpu::Compute::with_gpu);
+    let mut told_fault = false;
     while let Ok(first) = rx.recv() {
         let mut take = None;
         for task in std::iter::once(first).chain(rx.try_iter()) {
@@ -246,6 +260,10 @@ fn native_worker(
                 if let Err(panic) = ran {
                     let error = Some(format!("the take failed unexpectedly: {panic}"));
                     sink.emit(Event::Finished { job: id, error });
+                }
+                if let Some(why) = compute.fault().filter(|_| !told_fault) {
+                    told_fault = true;
+                    sink.emit(Event::ComputeFault(why));
                 }
             }
             Err(why) => sink.emit(Event::Finished { job: id, error: Some(why.clone()) }),

@@ -181,7 +181,7 @@ impl Takes {
                     self.viewing = 0;
                 }
             }
-            Event::Networks(_) | Event::Styles(_) | Event::Samples(_) => {}
+            Event::Networks(_) | Event::Styles(_) | Event::Samples(_) | Event::ComputeFault(_) => {}
         }
     }
 

@@ -84,13 +84,15 @@ pub enum Event {
         error: Option<String>,
     },
     Samples(Result<Samples, String>),
+    /// The GPU was retired (a lost device): the kernels run on the CPU twins from now on.
+    ComputeFault(String),
 }
 
 impl Event {
     /// The job an event belongs to (`None` for the networks).
     pub fn job(&self) -> Option<u64> {
         match self {
-            Event::Networks(_) | Event::Styles(_) | Event::Samples(_) => None,
+            Event::Networks(_) | Event::Styles(_) | Event::Samples(_) | Event::ComputeFault(_) => None,
             Event::Progress { job, .. }
             | Event::Motion { job, .. }
             | Event::Character { job, .. }
