@@ -235,7 +235,6 @@ fn native_worker(
         sink.emit(Event::Styles(n.matching().styles()));
     }
     let compute = gpu.map_or_else(crate::gpu::Compute::cpu_only, crate::gpu::Compute::with_gpu);
-    let mut told_fault = false;
     while let Ok(first) = rx.recv() {
         let mut take = None;
         for task in std::iter::once(first).chain(rx.try_iter()) {
@@ -260,10 +259,6 @@ fn native_worker(
                 if let Err(panic) = ran {
                     let error = Some(format!("the take failed unexpectedly: {panic}"));
                     sink.emit(Event::Finished { job: id, error });
-                }
-                if let Some(why) = compute.fault().filter(|_| !told_fault) {
-                    told_fault = true;
-                    sink.emit(Event::ComputeFault(why));
                 }
             }
             Err(why) => sink.emit(Event::Finished { job: id, error: Some(why.clone()) }),

@@ -137,6 +137,9 @@ pub async fn run_job(
         Err(RunError::Cancelled) => Some("cancelled".to_string()),
         Err(e) => Some(e.to_string()),
     };
+    if let Some(why) = compute.fault() {
+        emit(Event::ComputeFault(why));
+    }
     emit(Event::Finished { job: id, error });
 }
 
