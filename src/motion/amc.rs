@@ -402,6 +402,9 @@ pub(crate) fn parse_amc_labelled(
     asf: &AsfSkeleton,
     fps: f32,
 ) -> Result<SourceClip, MotionError> {
+    if !super::source::FPS_RANGE.contains(&fps) {
+        return Err(MotionError::invalid(file, format!("a frame rate of {fps} fps is not 1 to 1000 fps")));
+    }
     let index: HashMap<&str, usize> = asf.bones.iter().enumerate().map(|(i, b)| (b.name.as_str(), i)).collect();
     let mut degrees = asf.degrees;
     // Per frame: the root's values, then each bone's, in dof order; zeros (rest) where a frame omits a bone.

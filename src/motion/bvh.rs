@@ -295,9 +295,13 @@ fn parse_motion(lines: &[&str], first: usize, h: &Hierarchy, file: &str) -> Resu
     let frame_time: f32 = time_line
         .strip_prefix("Frame Time:")
         .and_then(|v| v.trim().parse().ok())
-        .filter(|t: &f32| t.is_finite() && *t > 0.0)
+        .filter(|t: &f32| super::source::FPS_RANGE.contains(&(1.0 / t)))
         .ok_or_else(|| {
-            MotionError::parse(file, line, format!("expected 'Frame Time: <positive seconds>', found '{time_line}'"))
+            MotionError::parse(
+                file,
+                line,
+                format!("expected 'Frame Time: <seconds>' of 0.001 to 1 (1 to 1000 fps), found '{time_line}'"),
+            )
         })?;
     if frames == 0 {
         return Err(MotionError::Empty { file: file.to_owned(), what: "frames (Frames: 0)".into() });
@@ -379,6 +383,16 @@ Frame Time: 0.5
 0 100 0 0 0 0 0 0 0 0 -40
 1 100 0 90 0 0 30 40 50 90 -45
 ";
+
+    #[test]
+    fn a_frame_rate_no_capture_has_is_refused() {
+        // 1e-30 s a frame once asked the resampler for 10^15 frames (an allocation abort).
+        for bad in ["1e-30", "0", "-0.5", "nan", "30"] {
+            let text = TINY.replace("Frame Time: 0.5", &format!("Frame Time: {bad}"));
+            let e = parse_bvh(&text, "tiny", 0.01).unwrap_err().to_string();
+            assert!(e.contains("1 to 1000 fps"), "{bad}: {e}");
+        }
+    }
 
     #[test]
     fn parses_a_tiny_file() {

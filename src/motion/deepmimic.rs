@@ -121,8 +121,9 @@ pub(crate) fn parse_labelled(text: &str, name: &str, file: &str) -> Result<Sourc
             })?;
         }
         if f == 0 {
-            if v[0] <= 0.0 {
-                return Err(MotionError::invalid(file, format!("the first frame's duration {} is not positive", v[0])));
+            if !super::source::FPS_RANGE.contains(&(1.0 / v[0])) {
+                let why = format!("the first frame's duration {} s is not 0.001 to 1 s (1 to 1000 fps)", v[0]);
+                return Err(MotionError::invalid(file, why));
             }
             fps = 1.0 / v[0];
         }

@@ -33,6 +33,8 @@ pub enum RetargetError {
     UnknownSkeleton { clip: String, joints: String },
     #[error("{clip}: the clip has no frames")]
     Empty { clip: String },
+    #[error("{clip}: a frame rate of {fps} fps is no motion capture (1 to 1000 fps)")]
+    FrameRate { clip: String, fps: f32 },
 }
 
 /// How a retarget went, for the dataset summary.
@@ -293,6 +295,9 @@ pub fn retarget(clip: &SourceClip, skel: &Skeleton) -> Result<Retargeted, Retarg
         clip: clip.name.clone(),
         joints: clip.skeleton.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", "),
     })?;
+    if !super::source::FPS_RANGE.contains(&clip.fps) {
+        return Err(RetargetError::FrameRate { clip: clip.name.clone(), fps: clip.fps });
+    }
     let clip = resample(clip, FPS);
     if clip.frame_count() == 0 {
         return Err(RetargetError::Empty { clip: clip.name.clone() });

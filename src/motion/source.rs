@@ -36,6 +36,10 @@ impl SourceSkeleton {
     }
 }
 
+/// Frame rates a motion file may have (frames per second): outside them it is no capture, and
+/// resampling it would ask for absurd numbers of frames.
+pub const FPS_RANGE: std::ops::RangeInclusive<f32> = 1.0..=1000.0;
+
 #[derive(Clone, Debug)]
 pub struct SourceClip {
     /// The file stem.
