@@ -85,7 +85,7 @@ impl Seeds {
         let motion = motion::gltf_export::clip_to_glb(&clip, BodyModel::canonical(), None).expect("export a take");
         let bvh = motion::write_bvh(&motion::to_source(&clip, skel));
 
-        let cards = ["pose_cvae", "place_refiner", "mapper", "motion"]
+        let cards = ["pose", "pose_b1", "place_refiner", "place_refiner_b1", "mapper", "motion"]
             .iter()
             .filter_map(|n| std::fs::read_to_string(root().join(format!("models/{n}.json"))).ok())
             .collect::<Vec<_>>();
