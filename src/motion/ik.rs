@@ -58,6 +58,9 @@ fn knee_position(hip: Vec3, side: Vec3, target: Vec3, a: f32, b: f32) -> Option<
     Some(hip + a * (cos * e + sin * m))
 }
 
+/// Most the foot lock's correction of an ankle changes in a frame (m).
+const LOCK_STEP: f32 = 0.015;
+
 /// Runs of consecutive `true`, as index ranges.
 fn runs(flags: impl Iterator<Item = bool>) -> Vec<std::ops::Range<usize>> {
     let mut out = Vec::new();
@@ -115,9 +118,15 @@ pub fn lock_feet(skel: &Skeleton, poses: &mut [Pose], tracks: &FootTracks, blend
                 }
             }
         }
+        // The correction of the ankle may change by at most LOCK_STEP a frame: a pin taken over by the
+        // next (or released) moves the foot over a few frames instead of in one.
+        let mut correction = Vec3::ZERO;
         for (t, goal) in goals.into_iter().enumerate() {
-            if let Some((goal, _)) = goal {
-                reach_ankle(skel, &mut poses[t], left, goal);
+            let ankle = tracks.points[t][ankle_k];
+            let wanted = goal.map_or(Vec3::ZERO, |(g, _)| g - ankle);
+            correction += (wanted - correction).clamp_length_max(LOCK_STEP);
+            if correction.length_squared() > 1e-10 {
+                reach_ankle(skel, &mut poses[t], left, ankle + correction);
             }
         }
     }
