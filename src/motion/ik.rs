@@ -85,7 +85,8 @@ fn runs(flags: impl Iterator<Item = bool>) -> Vec<std::ops::Range<usize>> {
 
 /// Pins planted feet: within every run of frames where a foot point (ankle, else ball of the foot)
 /// is planted, it stays at the run's mean floor position while the lower of ankle and ball touches the floor; the ankle goal follows it (moved by the ankle-ball
-/// offset of the frame when the ball is the pinned point), easing in and out over `blend` frames.
+/// offset of the frame when the ball is the pinned point), easing in and out over `blend` frames; the
+/// ankle's correction changes by at most [`LOCK_STEP`] a frame.
 pub fn lock_feet(skel: &Skeleton, poses: &mut [Pose], tracks: &FootTracks, blend: usize) {
     let n = poses.len();
     for (side, left) in [(0usize, true), (1, false)] {
