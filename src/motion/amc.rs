@@ -541,70 +541,9 @@ fn to_clip(asf: &AsfSkeleton, name: &str, fps: f32, degrees: bool, frames: &[(Ve
 mod tests {
     use super::*;
 
-    // length 0.0254 makes one ASF unit one metre.
-    const ASF: &str = "# test skeleton
-:version 1.10
-:name TEST
-:units
-  mass 1.0
-  length 0.0254
-  angle deg
-:documentation
-   free text: with a colon
-:root
-   order TX TY TZ RX RY RZ
-   axis XYZ
-   position 0 0 0
-   orientation 0 0 0
-:bonedata
-  begin
-     id 1
-     name up
-     direction 0 2 0
-     length 1
-     axis 0 0 0  XYZ
-    dof rx ry rz
-    limits (-160.0 20.0)
-           (-70.0 70.0)
-           (-60.0 70.0)
-  end
-  begin
-     id 2
-     name arm
-     direction 1 0 0
-     length 0.5
-     axis 0 0 90  XYZ
-    dof rz
-  end
-  begin
-     id 3
-     name twist
-     direction 0 0 1
-     length 0.25
-     axis 0 0 0  XYZ
-    dof rz rx
-  end
-:hierarchy
-  begin
-    root up
-    up arm twist
-  end
-";
-
-    const AMC: &str = "#!OML:ASF test.asf
-:FULLY-SPECIFIED
-:DEGREES
-1
-root 0 1 0 0 0 0
-up 0 0 0
-arm 0
-twist 0 0
-2
-root 0 1 0 0 90 0
-up 90 0 0
-arm 90
-twist 90 90
-";
+    // length 0.0254 makes one ASF unit one metre (the fixtures are shared with the fuzzing harness).
+    const ASF: &str = include_str!("../../tests/fixtures/motion/tiny.asf");
+    const AMC: &str = include_str!("../../tests/fixtures/motion/tiny.amc");
 
     #[test]
     fn parses_skeleton_and_units() {

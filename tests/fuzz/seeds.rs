@@ -263,55 +263,6 @@ impl Seeds {
     }
 }
 
-// length 0.0254 makes one ASF unit one metre (the skeleton of the ASF reader's own tests).
-const ASF: &str = "# fuzz skeleton
-:version 1.10
-:name FUZZ
-:units
-  mass 1.0
-  length 0.0254
-  angle deg
-:root
-   order TX TY TZ RX RY RZ
-   axis XYZ
-   position 0 0 0
-   orientation 0 0 0
-:bonedata
-  begin
-     id 1
-     name up
-     direction 0 2 0
-     length 1
-     axis 0 0 0  XYZ
-    dof rx ry rz
-    limits (-160.0 20.0)
-           (-70.0 70.0)
-           (-60.0 70.0)
-  end
-  begin
-     id 2
-     name arm
-     direction 1 0 0
-     length 0.5
-     axis 0 0 90  XYZ
-    dof rz
-  end
-:hierarchy
-  begin
-    root up
-    up arm
-  end
-";
-
-const AMC: &str = "#!OML:ASF fuzz.asf
-:FULLY-SPECIFIED
-:DEGREES
-1
-root 0 1 0 0 0 0
-up 0 0 0
-arm 0
-2
-root 0 1 0 0 90 0
-up 90 0 0
-arm 90
-";
+// The ASF reader's own test skeleton and clip (length 0.0254 makes one ASF unit one metre).
+const ASF: &str = include_str!("../fixtures/motion/tiny.asf");
+const AMC: &str = include_str!("../fixtures/motion/tiny.amc");
