@@ -23,4 +23,5 @@ pub use model::BodyModel;
 pub use points::{BodyPart, BodyPoints, PART_COUNT, PART_NAMES};
 pub use pose::Pose;
 pub use skeleton::Skeleton;
+pub(crate) use skin::skin_vertex;
 pub use skin::{SkinnedVertex, skin_characters, skin_cpu};

@@ -40,6 +40,30 @@ pub fn reach_ankle_towards(skel: &Skeleton, pose: &mut Pose, left: bool, target:
     pose.rotations[foot] = (leg_world.inverse() * foot_world).normalize();
 }
 
+/// How far forward of the hip-ankle line (m) a knee must be for its own bend to be followed alone.
+const KNEE_FORWARD: f32 = 0.03;
+
+/// A pole for [`reach_ankle_towards`] on an upright leg: the knee's own bend while it is forward of
+/// the hip-ankle line by [`KNEE_FORWARD`] or more, the way the body faces when it is not forward at
+/// all, blended between. A nearly straight or overstretched knee's own bend plane is noise: lifting
+/// such a foot by its own plane flipped the knee backwards (a 0.3 m jump in one frame).
+pub fn upright_knee_pole(skel: &Skeleton, pose: &Pose, left: bool) -> Vec3 {
+    let (up, leg, foot) = if left {
+        (Joint::LeftUpLeg, Joint::LeftLeg, Joint::LeftFoot)
+    } else {
+        (Joint::RightUpLeg, Joint::RightLeg, Joint::RightFoot)
+    };
+    let j = skel.joint_positions(pose);
+    let (hip, knee, ankle) = (j[up as usize], j[leg as usize], j[foot as usize]);
+    let line = (ankle - hip).normalize_or_zero();
+    let across = |v: Vec3| v - line * v.dot(line);
+    let (s, c) = pose.facing().sin_cos();
+    let (bend, facing) = (across(knee - hip), across(Vec3::new(s, 0.0, c)).normalize_or_zero());
+    let own = (bend.dot(facing) / KNEE_FORWARD).clamp(0.0, 1.0);
+    let own = own * own * (3.0 - 2.0 * own);
+    (bend.normalize_or_zero() * own + facing * (1.0 - own)).normalize_or(facing)
+}
+
 /// Where the knee goes so the ankle reaches `target` (hip fixed, bone lengths kept, bend plane kept).
 /// `side`: a point on the side of the hip-target line the knee goes to; `a`, `b`: thigh and shin.
 fn knee_position(hip: Vec3, side: Vec3, target: Vec3, a: f32, b: f32) -> Option<Vec3> {

@@ -16,6 +16,7 @@ use super::path;
 use super::steps::StepAction;
 use crate::body::{Joint, Pose, Skeleton};
 use crate::motion::clip::{Action, FPS};
+use crate::motion::ik;
 use crate::motion::inertialize::{Inertializer, angular_velocity};
 use crate::motion::matching::features::{self, Future};
 use crate::motion::matching::search::{self, Candidates};
@@ -476,6 +477,16 @@ fn nearest_in_shape(
         .min_by(|a, b| a.0.total_cmp(&b.0))
 }
 
+/// Height of a clip's ankle over its rest height (m) up to which the foot counts as down; it stops
+/// counting at twice that.
+const FOOT_DOWN: f32 = 0.04;
+
+/// Frames on either side over which a foot's clip contact is averaged when the lift is taken off it.
+const FOOT_CONTACT_WINDOW: usize = 3;
+
+/// Root height change under which a segment counts as staying at one height (m).
+const MIN_DESCENT: f32 = 0.05;
+
 /// A database segment placed in the scene: frames `first..=last`, turned by `turn` about +Y and
 /// shifted by `shift` on the floor.
 #[derive(Clone, Debug)]
@@ -497,6 +508,19 @@ impl Placed {
         Placed { first, last, turn, shift, lift }
     }
 
+    /// How much of the way from the first frame's lift to the last's frame `i` (at `u` of the
+    /// segment's time) has gone. Where the body goes down or up (sit, lie, squat and back) it goes with
+    /// the root's own descent: the standing frames keep their feet on the floor and the surface's
+    /// height difference arrives with the body on it (a lift spread over time floated the feet of a
+    /// stand-to-lie by up to 10 cm while still standing). Otherwise, eased over time.
+    fn lift_share(&self, db: &MatchingDb, i: usize, u: f32) -> f32 {
+        let (from, to) = (db.root[self.first].y, db.root[self.last].y);
+        if (from - to).abs() < MIN_DESCENT {
+            return smoothstep(u);
+        }
+        ((db.root[i].y - from) / (to - from)).clamp(0.0, 1.0)
+    }
+
     /// The floor point and facing the segment starts at.
     pub fn start(&self, db: &MatchingDb, floor: f32) -> (Vec3, f32) {
         let p = Quat::from_rotation_y(self.turn) * db.root[self.first] + self.shift;
@@ -505,7 +529,14 @@ impl Placed {
 
     /// Plays the segment after `before`, `shown` (the poses on screen): the start's difference from
     /// `shown` in place and facing fades out over the segment, the joints are inertialised.
-    pub fn play(&self, db: &MatchingDb, before: &Pose, shown: &Pose, floor: f32) -> (Vec<Pose>, Vec<Action>) {
+    pub fn play(
+        &self,
+        db: &MatchingDb,
+        skel: &Skeleton,
+        before: &Pose,
+        shown: &Pose,
+        floor: f32,
+    ) -> (Vec<Pose>, Vec<Action>) {
         let (start, start_yaw) = self.start(db, floor);
         let d_pos = flat(shown.root - start);
         let n = (self.last - self.first).max(1) as f32;
@@ -521,6 +552,27 @@ impl Placed {
             1 => (shown, &turned[0]),
             k => (&turned[k - 2], &turned[k - 1]),
         };
+        let rest = skel.rest_positions();
+        // The lift moves the body onto the scene's surface, not the feet the clip has on the floor:
+        // those are put back down by it, weighted by the clip's contact over a few frames and by how
+        // near the floor the clip's ankle is (so a foot that lifts off, or hangs from a bed, does
+        // not pop). Done before the inertialisation, which then blends it in from the shown pose.
+        let keep_feet_down = |p: &mut Pose, i: usize, lift: f32| {
+            if lift.abs() < 1e-4 {
+                return;
+            }
+            let (clip, now) = (skel.joint_positions(&db.pose(i)), skel.joint_positions(p));
+            for (side, ankle) in [(0, Joint::LeftFoot), (1, Joint::RightFoot)] {
+                let window =
+                    i.saturating_sub(FOOT_CONTACT_WINDOW).max(self.first)..=(i + FOOT_CONTACT_WINDOW).min(self.last);
+                let planted = window.clone().filter(|&k| db.contacts[k][side]).count() as f32 / window.count() as f32;
+                let height = clip[ankle as usize].y - rest[ankle as usize].y;
+                let near = (1.0 - (height - FOOT_DOWN) / FOOT_DOWN).clamp(0.0, 1.0);
+                if planted * near > 0.0 {
+                    ik::reach_ankle(skel, p, side == 0, now[ankle as usize] - Vec3::Y * (lift * planted * near));
+                }
+            }
+        };
         let frame = |i: usize| {
             let u = (i - self.first) as f32 / n;
             let w = 1.0 - smoothstep(u);
@@ -530,8 +582,9 @@ impl Placed {
             let pivot = db.root[self.first];
             let at = Quat::from_rotation_y(self.turn) * pivot + self.shift + d_pos * w;
             let r = turn * (db.root[i] - pivot);
-            let lift = self.lift[0] + (self.lift[1] - self.lift[0]) * smoothstep(u);
+            let lift = self.lift[0] + (self.lift[1] - self.lift[0]) * self.lift_share(db, i, u);
             p.root = Vec3::new(at.x + r.x, db.root[i].y + floor + lift, at.z + r.z);
+            keep_feet_down(&mut p, i, lift);
             p
         };
         let mut inert = Inertializer::default();
@@ -772,12 +825,12 @@ mod tests {
             let (start, yaw) = e.start(&db, floor);
             let mut shown = db.pose(e.first).with_heading(yaw);
             shown.root = Vec3::new(start.x, shown.root.y, start.z);
-            let (poses, labels) = e.play(&db, &shown, &shown, floor);
+            let (poses, labels) = e.play(&db, skel, &shown, &shown, floor);
             let last = poses.last().unwrap();
             // Arriving facing the other way, the body turns on the spot first instead of spinning.
             let away = shown.rotate_about_y(3.0);
             let away = Pose { root: shown.root, ..away };
-            let (turning, _) = e.play(&db, &away, &away, floor);
+            let (turning, _) = e.play(&db, skel, &away, &away, floor);
             assert!(turning.len() > poses.len());
             let fastest = std::iter::once(&away)
                 .chain(&turning)
@@ -793,9 +846,47 @@ mod tests {
             );
             assert!(labels.contains(&label));
             let x = exit(&db, skel, &anchor, action, floor, 3).expect("an exit clip");
-            let (poses, labels) = x.play(&db, &anchor, &anchor, floor);
+            let (poses, labels) = x.play(&db, skel, &anchor, &anchor, floor);
             assert!(poses[0].root.distance(anchor.root) < 0.1, "{action:?}: the exit starts on the anchor");
             assert_eq!(labels.last(), Some(&Action::Stand), "{action:?}: and ends standing");
+        }
+    }
+
+    #[test]
+    fn lifting_an_entry_onto_a_higher_surface_leaves_the_planted_feet_on_the_floor() {
+        let db = db();
+        let skel = Skeleton::canonical();
+        let rest = skel.rest_positions();
+        for (action, label) in [(StepAction::Sit, Action::Sit), (StepAction::Lie, Action::Lie)] {
+            let run = runs(&db, label).remove(0);
+            let mut anchor = db.pose(run.start);
+            anchor.root.y += 0.1;
+            let e = entry(&db, skel, &anchor, action, 0.0, 3).expect("an entry clip");
+            let (start, yaw) = e.start(&db, 0.0);
+            let mut shown = db.pose(e.first).with_heading(yaw);
+            shown.root = Vec3::new(start.x, shown.root.y, start.z);
+            let (poses, _) = e.play(&db, skel, &shown, &shown, 0.0);
+            assert!(poses.last().unwrap().root.y > db.root[e.last].y + 0.09, "{action:?}: the body is lifted");
+            // `play` gives the frames after the first (after a turn on the spot, if any).
+            let played_from = poses.len() - (e.last - e.first);
+            let mut checked = 0;
+            for (k, i) in (e.first + 1..=e.last).enumerate() {
+                let window = i.saturating_sub(FOOT_CONTACT_WINDOW).max(e.first)..=(i + FOOT_CONTACT_WINDOW).min(e.last);
+                let clip = skel.joint_positions(&db.pose(i));
+                let played = skel.joint_positions(&poses[played_from + k]);
+                for (side, ankle) in [(0, Joint::LeftFoot), (1, Joint::RightFoot)] {
+                    let down = clip[ankle as usize].y - rest[ankle as usize].y < FOOT_DOWN;
+                    if down && window.clone().all(|w| db.contacts[w][side]) {
+                        let (got, want) = (played[ankle as usize].y, clip[ankle as usize].y);
+                        assert!(
+                            (got - want).abs() < 0.02,
+                            "{action:?} frame {k}: a planted ankle at {got}, the clip's at {want}"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+            assert!(checked >= 5, "{action:?}: {checked} planted ankle frames");
         }
     }
 }

@@ -1,5 +1,5 @@
 //! The paper's pipeline, one public function per stage and file: [`anchor::place`],
-//! [`mapper::neural_map`], [`path::route`], [`motion::piece`], [`refine::refine`]; [`program`]
+//! [`mapper::neural_map`], [`path::route`], [`motion::piece`], [`refine::refine`] (with [`soles::lift_soles`]); [`program`]
 //! sequences them for one character and [`take`] for several (re-plan, wait, metrics). [`steps`] is
 //! the action program, [`networks`] the trained decoders, [`samples`] the networks on their own.
 
@@ -15,5 +15,6 @@ pub mod path;
 pub mod program;
 pub mod refine;
 pub mod samples;
+pub mod soles;
 pub mod steps;
 pub mod take;

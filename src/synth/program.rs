@@ -458,7 +458,7 @@ fn matching_leg(
         && let Some(exit) = matching::exit(db, skel, &pose, was, floor, seed ^ 2)
     {
         let (before, shown) = out.shown();
-        let frames = exit.play(db, before, shown, floor);
+        let frames = exit.play(db, &inp.model.skeleton, before, shown, floor);
         out.extend(frames);
     }
     let entry = matching::entry(db, skel, &anchor.pose, action, floor, seed ^ 3);
@@ -484,7 +484,7 @@ fn matching_leg(
     let held = match entry {
         Some(e) => {
             let (before, shown) = out.shown();
-            let (mut poses, labels) = e.play(db, before, shown, floor);
+            let (mut poses, labels) = e.play(db, &inp.model.skeleton, before, shown, floor);
             let mut held = anchor.pose.clone();
             if let Some(last) = poses.last()
                 && action != StepAction::Reach
