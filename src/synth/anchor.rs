@@ -22,7 +22,7 @@ use super::context::Context;
 use super::lbfgs;
 use super::networks::{self, PlaceQuery};
 use super::steps::{Step, StepAction};
-use crate::body::pose_scoring::{BodyPointSets, Candidate, PoseScore};
+use crate::body::pose_scoring::{self, BodyPointSets, Candidate, PoseScore};
 use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton};
 use crate::scene::SceneAnalysis;
 use crate::scene::affordance::{SupportSurface, SurfaceKind, is_seat};
@@ -316,6 +316,9 @@ pub fn draw(weights: &[f32], rng: &mut impl Rng) -> Option<usize> {
         .or(Some(weights.len() - 1))
 }
 
+/// Share of the drawn candidate's strategy-S weight the Place Refiner's offset must keep.
+const REFINER_KEEP: f32 = 0.8;
+
 /// Weight of the feet's floor contact in a sit's objective (against 1 for the buttocks on the seat).
 const FEET_ON_FLOOR: f32 = 0.5;
 
@@ -419,16 +422,17 @@ pub fn choose(
     }
     let action = step.spec.action;
     let n = model.points.len();
-    let mut weights: Vec<f32> = scores.iter().map(|s| weight(action, s, n)).collect();
-    if matches!(action, StepAction::Lie | StepAction::Reach) && !step.objects.is_empty() {
-        let local = model.point_set(pose);
-        for (w, c) in weights.iter_mut().zip(candidates) {
-            *w *= match action {
-                StepAction::Lie => lying_cover(analysis, step, &local, c),
-                _ => reach_closeness(analysis, step, &local, c),
-            };
+    let local = model.point_set(pose);
+    let strategy = |c: &Candidate, s: &PoseScore| {
+        let w = weight(action, s, n);
+        match action {
+            _ if step.objects.is_empty() => w,
+            StepAction::Lie => w * lying_cover(analysis, step, &local, c),
+            StepAction::Reach => w * reach_closeness(analysis, step, &local, c),
+            _ => w,
         }
-    }
+    };
+    let weights: Vec<f32> = candidates.iter().zip(scores).map(|(c, s)| strategy(c, s)).collect();
     let scored: Vec<Scored> = candidates
         .iter()
         .zip(scores)
@@ -454,9 +458,23 @@ pub fn choose(
         return Err(AnchorError::NothingFits { best });
     };
     let c = candidates[chosen];
-    let refined = refine.map(|f| f(&c)).unwrap_or([0.0; 3]);
+    let proposed = refine.map(|f| f(&c)).unwrap_or([0.0; 3]);
+    // The Place Refiner's offset is a proposal: the share of it taken is the largest of 1, 1/2, 1/4
+    // that strategy S weighs at least REFINER_KEEP of the drawn candidate (its heading offsets of
+    // 20-30 degrees turned a body lying on a sofa into the armrest: 35 % of its vertices inside).
+    let mut one = BodyPointSets::default();
+    one.push_set(local.iter().copied());
+    let shifted = |k: f32| Candidate {
+        set: 0,
+        heading: c.heading + k * proposed[2],
+        translation: [c.translation[0] + k * proposed[0], c.translation[1], c.translation[2] + k * proposed[1]],
+    };
+    let taken = [1.0, 0.5, 0.25].into_iter().find(|&k| {
+        let t = shifted(k);
+        strategy(&t, &pose_scoring::cpu(&analysis.sdf, &one, &[t])[0]) >= REFINER_KEEP * weights[chosen]
+    });
+    let refined = proposed.map(|v| v * taken.unwrap_or(0.0));
     let x0 = [c.translation[0] + refined[0], c.translation[1], c.translation[2] + refined[1], c.heading + refined[2]];
-    let local = model.point_set(pose);
     let parts: Vec<u32> = contact_parts(action).iter().map(|p| *p as u32).collect();
     let mut x = x0.to_vec();
     let feet: Vec<u32> = if action == StepAction::Sit {

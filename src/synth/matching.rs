@@ -269,11 +269,19 @@ impl<'a> Walker<'a> {
     /// Jumps to `best`: the pose and velocities on screen become offsets that decay into the new clip.
     fn jump(&mut self, best: usize) {
         let target = self.placed(best);
-        let before = if best > self.db.clip_of(best).start { best - 1 } else { best };
-        let target_prev = self.placed(before);
+        // The target's velocities from the frame before it, or at a clip's first frame from the one
+        // after it (taking them as zero there doubled the shown velocity in the offset: a 0.26 m
+        // pop of a foot on the frame after the jump).
+        let (from, to) = if best > self.db.clip_of(best).start {
+            (self.placed(best - 1), target.clone())
+        } else if self.db.has_next(best) {
+            (target.clone(), self.placed(best + 1))
+        } else {
+            (target.clone(), target.clone())
+        };
         let shown_vel = self.velocities(&self.prev, &self.cur);
-        let target_vel = self.velocities(&target_prev, &target);
-        let heights = [(self.cur.root.y - self.prev.root.y) * FPS, (target.root.y - target_prev.root.y) * FPS];
+        let target_vel = self.velocities(&from, &to);
+        let heights = [(self.cur.root.y - self.prev.root.y) * FPS, (to.root.y - from.root.y) * FPS];
         self.inert.start(&self.cur, &shown_vel, &target, &target_vel, heights);
         let shown_step = flat(self.cur.root - self.prev.root);
         let shown_turn = wrap(self.cur.facing() - self.prev.facing());
