@@ -112,6 +112,13 @@ fn runs(flags: impl Iterator<Item = bool>) -> Vec<std::ops::Range<usize>> {
 /// offset of the frame when the ball is the pinned point), easing in and out over `blend` frames; the
 /// ankle's correction changes by at most [`LOCK_STEP`] a frame.
 pub fn lock_feet(skel: &Skeleton, poses: &mut [Pose], tracks: &FootTracks, blend: usize) {
+    lock_feet_until(skel, poses, tracks, blend, false);
+}
+
+/// [`lock_feet`]; with `released`, every correction has eased back to nothing by the last frame, for
+/// a span that hands over to frames the lock does not touch (a correction left in force there
+/// popped the foot by up to 0.25 m on the next frame).
+pub fn lock_feet_until(skel: &Skeleton, poses: &mut [Pose], tracks: &FootTracks, blend: usize, released: bool) {
     let n = poses.len();
     for (side, left) in [(0usize, true), (1, false)] {
         let (ankle_k, ball_k) = (2 * side, 2 * side + 1);
@@ -150,9 +157,50 @@ pub fn lock_feet(skel: &Skeleton, poses: &mut [Pose], tracks: &FootTracks, blend
             let ankle = tracks.points[t][ankle_k];
             let wanted = goal.map_or(Vec3::ZERO, |(g, _)| g - ankle);
             correction += (wanted - correction).clamp_length_max(LOCK_STEP);
+            if released {
+                correction = correction.clamp_length_max((n - 1 - t) as f32 * LOCK_STEP);
+            }
             if correction.length_squared() > 1e-10 {
                 reach_ankle(skel, &mut poses[t], left, ankle + correction);
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::motion::feet;
+
+    /// Standing feet creeping sideways 4 mm a frame: planted, so the lock pins them.
+    fn creeping() -> (Skeleton, Vec<Pose>) {
+        let skel = Skeleton::canonical().clone();
+        let poses = (0..40)
+            .map(|t| {
+                let mut p = Pose::rest(&skel);
+                p.root.x += 0.004 * t as f32;
+                p
+            })
+            .collect();
+        (skel, poses)
+    }
+
+    #[test]
+    fn a_released_lock_hands_the_last_frame_over_untouched_and_eases_there() {
+        let (skel, input) = creeping();
+        let tracks = feet::on_floor(&skel, &input, 0.0);
+        let ankle = |p: &Pose| skel.joint_positions(p)[Joint::LeftFoot as usize];
+        let mut held = input.clone();
+        lock_feet(&skel, &mut held, &tracks, 3);
+        let last = input.len() - 1;
+        assert!(ankle(&held[last]).distance(ankle(&input[last])) > 0.03, "the plain lock still pins the last frame");
+        let mut released = input.clone();
+        lock_feet_until(&skel, &mut released, &tracks, 3, true);
+        assert!(ankle(&released[last]).distance(ankle(&input[last])) < 1e-4, "the released lock leaves the last frame");
+        assert!(ankle(&released[5]).distance(ankle(&input[5])) > 0.03, "and pins the middle");
+        for w in released.windows(2) {
+            let step = ankle(&w[1]).distance(ankle(&w[0]));
+            assert!(step < 0.004 + 2.0 * LOCK_STEP, "the ankle moves {step} m in a frame");
         }
     }
 }

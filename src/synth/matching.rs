@@ -489,6 +489,9 @@ fn nearest_in_shape(
 /// counting at twice that.
 const FOOT_DOWN: f32 = 0.04;
 
+/// Most a foot's put-back-down correction changes in a frame (m).
+const FEET_DOWN_STEP: f32 = 0.03;
+
 /// Frames on either side over which a foot's clip contact is averaged when the lift is taken off it.
 const FOOT_CONTACT_WINDOW: usize = 3;
 
@@ -529,6 +532,31 @@ impl Placed {
         ((db.root[i].y - from) / (to - from)).clamp(0.0, 1.0)
     }
 
+    /// Per frame of the segment, how far each ankle is put back down against the lift (`lift_at`):
+    /// the lift moves the body onto the scene's surface, not the feet the clip has on the floor.
+    /// Weighted by the clip's contact over a few frames and by how near the floor the clip's ankle
+    /// is (a foot that lifts off, or hangs from a bed, goes with the body), and changing by at most
+    /// [`FEET_DOWN_STEP`] a frame (the weights can change faster than a foot moves).
+    fn feet_down(&self, db: &MatchingDb, skel: &Skeleton, lift_at: &dyn Fn(usize) -> f32) -> Vec<[f32; 2]> {
+        let rest = skel.rest_positions();
+        let mut out: Vec<[f32; 2]> = Vec::with_capacity(self.last + 1 - self.first);
+        for i in self.first..=self.last {
+            let clip = skel.joint_positions(&db.pose(i));
+            let window =
+                i.saturating_sub(FOOT_CONTACT_WINDOW).max(self.first)..=(i + FOOT_CONTACT_WINDOW).min(self.last);
+            let wanted = [(0, Joint::LeftFoot), (1, Joint::RightFoot)].map(|(side, ankle)| {
+                let planted =
+                    window.clone().filter(|&k| db.contacts[k][side]).count() as f32 / window.clone().count() as f32;
+                let height = clip[ankle as usize].y - rest[ankle as usize].y;
+                let near = (1.0 - (height - FOOT_DOWN) / FOOT_DOWN).clamp(0.0, 1.0);
+                lift_at(i) * planted * near
+            });
+            let before = out.last().copied().unwrap_or(wanted);
+            out.push([0, 1].map(|s| before[s] + (wanted[s] - before[s]).clamp(-FEET_DOWN_STEP, FEET_DOWN_STEP)));
+        }
+        out
+    }
+
     /// The floor point and facing the segment starts at.
     pub fn start(&self, db: &MatchingDb, floor: f32) -> (Vec3, f32) {
         let p = Quat::from_rotation_y(self.turn) * db.root[self.first] + self.shift;
@@ -560,27 +588,11 @@ impl Placed {
             1 => (shown, &turned[0]),
             k => (&turned[k - 2], &turned[k - 1]),
         };
-        let rest = skel.rest_positions();
-        // The lift moves the body onto the scene's surface, not the feet the clip has on the floor:
-        // those are put back down by it, weighted by the clip's contact over a few frames and by how
-        // near the floor the clip's ankle is (so a foot that lifts off, or hangs from a bed, does
-        // not pop). Done before the inertialisation, which then blends it in from the shown pose.
-        let keep_feet_down = |p: &mut Pose, i: usize, lift: f32| {
-            if lift.abs() < 1e-4 {
-                return;
-            }
-            let (clip, now) = (skel.joint_positions(&db.pose(i)), skel.joint_positions(p));
-            for (side, ankle) in [(0, Joint::LeftFoot), (1, Joint::RightFoot)] {
-                let window =
-                    i.saturating_sub(FOOT_CONTACT_WINDOW).max(self.first)..=(i + FOOT_CONTACT_WINDOW).min(self.last);
-                let planted = window.clone().filter(|&k| db.contacts[k][side]).count() as f32 / window.count() as f32;
-                let height = clip[ankle as usize].y - rest[ankle as usize].y;
-                let near = (1.0 - (height - FOOT_DOWN) / FOOT_DOWN).clamp(0.0, 1.0);
-                if planted * near > 0.0 {
-                    ik::reach_ankle(skel, p, side == 0, now[ankle as usize] - Vec3::Y * (lift * planted * near));
-                }
-            }
+        let lift_at = |i: usize| {
+            let u = (i - self.first) as f32 / n;
+            self.lift[0] + (self.lift[1] - self.lift[0]) * self.lift_share(db, i, u)
         };
+        let feet_down = self.feet_down(db, skel, &lift_at);
         let frame = |i: usize| {
             let u = (i - self.first) as f32 / n;
             let w = 1.0 - smoothstep(u);
@@ -590,9 +602,16 @@ impl Placed {
             let pivot = db.root[self.first];
             let at = Quat::from_rotation_y(self.turn) * pivot + self.shift + d_pos * w;
             let r = turn * (db.root[i] - pivot);
-            let lift = self.lift[0] + (self.lift[1] - self.lift[0]) * self.lift_share(db, i, u);
-            p.root = Vec3::new(at.x + r.x, db.root[i].y + floor + lift, at.z + r.z);
-            keep_feet_down(&mut p, i, lift);
+            p.root = Vec3::new(at.x + r.x, db.root[i].y + floor + lift_at(i), at.z + r.z);
+            let ankles = skel.joint_positions(&p);
+            for (side, ankle) in [(0, Joint::LeftFoot), (1, Joint::RightFoot)] {
+                let by = feet_down[i - self.first][side];
+                if by.abs() > 1e-4 {
+                    let pole = ik::upright_knee_pole(skel, &p, side == 0);
+                    ik::reach_ankle_towards(skel, &mut p, side == 0, ankles[ankle as usize] - Vec3::Y * by, Some(pole));
+                }
+            }
+
             p
         };
         let mut inert = Inertializer::default();

@@ -370,9 +370,10 @@ fn lock_between_anchors(skel: &crate::body::Skeleton, poses: &mut [Pose], anchor
         }
         let end = (start..poses.len()).find(|&t| anchored[t]).unwrap_or(poses.len());
         let free = if end < poses.len() { end.saturating_sub(motion::LANDING_FRAMES).max(start) } else { end };
+        let hands_over = free < poses.len();
         let span = &mut poses[start..free];
         let tracks = feet::on_floor(skel, span, floor);
-        ik::lock_feet(skel, span, &tracks, 3);
+        ik::lock_feet_until(skel, span, &tracks, 3, hands_over);
         start = end;
     }
 }
