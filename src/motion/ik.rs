@@ -43,11 +43,11 @@ pub fn reach_ankle_towards(skel: &Skeleton, pose: &mut Pose, left: bool, target:
 /// How far forward of the hip-ankle line (m) a knee must be for its own bend to be followed alone.
 const KNEE_FORWARD: f32 = 0.03;
 
-/// A pole for [`reach_ankle_towards`] on an upright leg: the knee's own bend while it is forward of
+/// A pole for [`reach_ankle_towards`]: the knee's own bend while it is forward of
 /// the hip-ankle line by [`KNEE_FORWARD`] or more, the way the body faces when it is not forward at
 /// all, blended between. A nearly straight or overstretched knee's own bend plane is noise: lifting
 /// such a foot by its own plane flipped the knee backwards (a 0.3 m jump in one frame).
-pub fn upright_knee_pole(skel: &Skeleton, pose: &Pose, left: bool) -> Vec3 {
+pub fn knee_pole(skel: &Skeleton, pose: &Pose, left: bool) -> Vec3 {
     let (up, leg, foot) = if left {
         (Joint::LeftUpLeg, Joint::LeftLeg, Joint::LeftFoot)
     } else {
@@ -197,7 +197,7 @@ mod tests {
         let mut released = input.clone();
         lock_feet_until(&skel, &mut released, &tracks, 3, true);
         assert!(ankle(&released[last]).distance(ankle(&input[last])) < 1e-4, "the released lock leaves the last frame");
-        assert!(ankle(&released[5]).distance(ankle(&input[5])) > 0.03, "and pins the middle");
+        assert!(ankle(&released[5]).distance(ankle(&input[5])) > 0.03, "and pins the frames before");
         for w in released.windows(2) {
             let step = ankle(&w[1]).distance(ankle(&w[0]));
             assert!(step < 0.004 + 2.0 * LOCK_STEP, "the ankle moves {step} m in a frame");

@@ -607,11 +607,10 @@ impl Placed {
             for (side, ankle) in [(0, Joint::LeftFoot), (1, Joint::RightFoot)] {
                 let by = feet_down[i - self.first][side];
                 if by.abs() > 1e-4 {
-                    let pole = ik::upright_knee_pole(skel, &p, side == 0);
+                    let pole = ik::knee_pole(skel, &p, side == 0);
                     ik::reach_ankle_towards(skel, &mut p, side == 0, ankles[ankle as usize] - Vec3::Y * by, Some(pole));
                 }
             }
-
             p
         };
         let mut inert = Inertializer::default();

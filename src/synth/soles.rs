@@ -2,8 +2,9 @@
 //! but a pitched foot (heel strike, push-off) swings the heel or the toe tips of the mesh below
 //! them: measured on the default scene's programs, the lowest vertex of a walking body was a median
 //! 1.0 cm under the floor, and those sole vertices were 60 % of the motion's penetration. This pass
-//! measures the skinned sole and lifts the ankle (two-bone IK, the foot's orientation kept) by what
-//! is missing; it only ever lifts, so a foot already off the floor is untouched.
+//! measures the skinned sole and lifts the ankle by what is missing (two-bone IK, the foot's
+//! orientation kept, the knee bending as [`ik::knee_pole`] says); it only ever lifts, so a foot
+//! already off the floor is untouched.
 
 use glam::Vec3;
 
@@ -44,8 +45,8 @@ pub fn lift_soles(model: &BodyModel, poses: &mut [Pose], floor: f32) {
     let skel = &model.skeleton;
     let missing = |pose: &Pose| -> [f32; 2] {
         let skin = skel.skin_matrices(pose);
-        soles.clone().map(|sole| {
-            let lowest = sole.iter().map(|&v| skin_vertex(model, v, &skin).0.y).fold(f32::INFINITY, f32::min);
+        [0, 1].map(|side| {
+            let lowest = soles[side].iter().map(|&v| skin_vertex(model, v, &skin).0.y).fold(f32::INFINITY, f32::min);
             if lowest.is_finite() { (floor + SOLE_CLEARANCE - lowest).max(0.0) } else { 0.0 }
         })
     };
@@ -76,7 +77,7 @@ fn raise_ankles(skel: &crate::body::Skeleton, pose: &mut Pose, by: [f32; 2]) {
     for (side, ankle) in [(0usize, Joint::LeftFoot), (1, Joint::RightFoot)] {
         if by[side] > 1e-4 {
             let at = skel.joint_positions(pose)[ankle as usize];
-            let pole = ik::upright_knee_pole(skel, pose, side == 0);
+            let pole = ik::knee_pole(skel, pose, side == 0);
             ik::reach_ankle_towards(skel, pose, side == 0, at + Vec3::Y * by[side], Some(pole));
         }
     }
