@@ -2,7 +2,8 @@
 //!
 //! - **Sit on a seat** from an HDM05 squat: the feet stay planted, the pelvis is moved back until the
 //!   thighs are level and down onto a seat of the given height (the lowest buttock point touches the seat
-//!   top), the torso settles from the squat's forward lean to a slight backward lean, the bottom is held
+//!   top), the torso settles from the squat's forward lean to a slight backward lean, the arms from the
+//!   squat's balancing reach to how they hung at the start, the bottom is held
 //!   2-4 s with breathing, then the squat's own ascent stands the body up. Every change is weighted by how
 //!   far down the squat is, so standing frames stay real.
 //! - **Lie on a bed or sofa** from an HDM05 floor lie-down: the descent is lifted onto a surface of the
@@ -62,6 +63,18 @@ pub struct Derived {
     pub penetration_fraction: f32,
     pub max_penetration: f32,
 }
+
+/// The arm joints, shoulder to hand.
+const ARMS: [Joint; 8] = [
+    Joint::LeftShoulder,
+    Joint::LeftArm,
+    Joint::LeftForeArm,
+    Joint::LeftHand,
+    Joint::RightShoulder,
+    Joint::RightArm,
+    Joint::RightForeArm,
+    Joint::RightHand,
+];
 
 fn smoothstep(x: f32) -> f32 {
     let x = x.clamp(0.0, 1.0);
@@ -202,6 +215,12 @@ pub fn sit_from_squat(model: &BodyModel, squat: &Clip, seat_height: f32, hold_fr
         for (side, pin) in pins.into_iter().enumerate() {
             ik::reach_ankle(skel, &mut p, side == 0, pin);
         }
+        // A squat reaches forward or up with the arms for balance; a person sitting down on a seat
+        // does not: the arms go back to how they hung while standing at the clip's start.
+        for joint in ARMS {
+            let j = joint as usize;
+            p.rotations[j] = p.rotations[j].slerp(poses[0].rotations[j], w).normalize();
+        }
         p
     };
     // Height: the buttocks touch the seat top at the bottom; other frames move in proportion.
@@ -255,7 +274,7 @@ pub fn sit_from_squat(model: &BodyModel, squat: &Clip, seat_height: f32, hold_fr
     let contacts = super::feet::canonical(skel, &out).contacts();
     let how = format!(
         "derived: sit-down onto a {seat_height:.2} m seat from the real squat {} (feet kept planted, pelvis moved back \
-         {:.2} m and lifted {lift:+.2} m at the bottom onto the seat, torso leaned back {:.0} deg, bottom held {:.1} s \
+         {:.2} m and lifted {lift:+.2} m at the bottom onto the seat, torso leaned back {:.0} deg, arms back to the standing start's, bottom held {:.1} s \
          with breathing); not a performed sit-down",
         squat.name,
         back.length(),
