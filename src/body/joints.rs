@@ -80,6 +80,18 @@ pub const JOINT_PARENTS: [Option<usize>; JOINT_COUNT] = {
     ]
 };
 
+/// The arm joints (shoulders to hands; the fingers keep their rest pose).
+pub const ARM_JOINTS: [Joint; 8] = [
+    Joint::LeftShoulder,
+    Joint::LeftArm,
+    Joint::LeftForeArm,
+    Joint::LeftHand,
+    Joint::RightShoulder,
+    Joint::RightArm,
+    Joint::RightForeArm,
+    Joint::RightHand,
+];
+
 /// The joints the networks see: all but the fingers and thumbs, which keep their rest pose.
 pub const NET_JOINTS: [usize; 25] =
     [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 24, 25, 26, 27];

@@ -18,7 +18,7 @@ mod skeleton;
 mod skin;
 
 pub use error::BodyError;
-pub use joints::{JOINT_COUNT, JOINT_NAMES, JOINT_PARENTS, Joint, NET_JOINTS};
+pub use joints::{ARM_JOINTS, JOINT_COUNT, JOINT_NAMES, JOINT_PARENTS, Joint, NET_JOINTS};
 pub use model::BodyModel;
 pub use points::{BodyPart, BodyPoints, PART_COUNT, PART_NAMES};
 pub use pose::Pose;

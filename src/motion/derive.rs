@@ -20,7 +20,7 @@ use glam::{Quat, UVec3, Vec3};
 use super::clip::{Action, Clip, ClipMeta};
 use super::ik;
 use crate::body::pose_scoring::{self, BodyPointSets, Candidate};
-use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton};
+use crate::body::{ARM_JOINTS, BodyModel, BodyPart, Joint, Pose, Skeleton};
 use crate::scene::SdfGrid;
 
 /// An axis-aligned box the derived motion rests on (seat or lying surface), in the clip's frame.
@@ -63,18 +63,6 @@ pub struct Derived {
     pub penetration_fraction: f32,
     pub max_penetration: f32,
 }
-
-/// The arm joints, shoulder to hand.
-const ARMS: [Joint; 8] = [
-    Joint::LeftShoulder,
-    Joint::LeftArm,
-    Joint::LeftForeArm,
-    Joint::LeftHand,
-    Joint::RightShoulder,
-    Joint::RightArm,
-    Joint::RightForeArm,
-    Joint::RightHand,
-];
 
 fn smoothstep(x: f32) -> f32 {
     let x = x.clamp(0.0, 1.0);
@@ -217,7 +205,7 @@ pub fn sit_from_squat(model: &BodyModel, squat: &Clip, seat_height: f32, hold_fr
         }
         // A squat reaches forward or up with the arms for balance; a person sitting down on a seat
         // does not: the arms go back to how they hung while standing at the clip's start.
-        for joint in ARMS {
+        for joint in ARM_JOINTS {
             let j = joint as usize;
             p.rotations[j] = p.rotations[j].slerp(poses[0].rotations[j], w).normalize();
         }

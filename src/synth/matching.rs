@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::path;
 use super::steps::StepAction;
-use crate::body::{Joint, Pose, Skeleton};
+use crate::body::{ARM_JOINTS, Joint, Pose, Skeleton};
 use crate::motion::clip::{Action, FPS};
 use crate::motion::ik;
 use crate::motion::inertialize::{Inertializer, angular_velocity};
@@ -419,21 +419,9 @@ impl<'a> Walker<'a> {
     }
 }
 
-/// The arm joints (shoulders to hands; the fingers keep their rest pose).
-const ARMS: [Joint; 8] = [
-    Joint::LeftShoulder,
-    Joint::LeftArm,
-    Joint::LeftForeArm,
-    Joint::LeftHand,
-    Joint::RightShoulder,
-    Joint::RightArm,
-    Joint::RightForeArm,
-    Joint::RightHand,
-];
-
 /// `pose` with the arms of `from` (local rotations: the arms hang from the pose's own shoulders).
 pub fn take_arms(pose: &mut Pose, from: &Pose) {
-    for j in ARMS {
+    for j in ARM_JOINTS {
         pose.rotations[j as usize] = from.rotations[j as usize];
     }
 }
