@@ -25,7 +25,7 @@ fn bench_matching(c: &mut Criterion) {
         b.iter(|| w.search_once(&route));
     });
     // A whole walk, reported per frame it makes.
-    let frames = Walker::new(&db, skel, &loco, &start, &start, 0.0).unwrap().walk(&route, None).0.len();
+    let frames = Walker::new(&db, skel, &loco, &start, &start, 0.0).unwrap().walk(&route, None).0.poses.len();
     group.throughput(criterion::Throughput::Elements(frames as u64));
     group.bench_function("walk_per_frame", |b| {
         b.iter(|| Walker::new(&db, skel, &loco, &start, &start, 0.0).unwrap().walk(&route, None));

@@ -14,6 +14,10 @@ pub const NEAR_FLOOR: f32 = 0.05;
 /// swinging low (shuffling), which is not contact.
 pub const PLANTED_SPEED: f32 = 0.35;
 
+/// Height above the planted height under which the ball of a foot that the source clip has down
+/// counts as on the floor ([`FootTracks::with_clip_contacts`]).
+pub const CLIP_DOWN_NEAR: f32 = 0.10;
+
 /// Per-frame positions of the four foot points: left ankle, left ball, right ankle, right ball, and
 /// the height of each when planted.
 #[derive(Clone, Debug)]
@@ -21,9 +25,16 @@ pub struct FootTracks {
     pub points: Vec<[Vec3; 4]>,
     pub planted_height: [f32; 4],
     pub fps: f32,
+    /// Per frame, whether the clip the motion was played from has the left and right foot down
+    /// ([`FootTracks::with_clip_contacts`]); empty when there is no such clip.
+    clip_contacts: Vec<[bool; 2]>,
 }
 
 impl FootTracks {
+    pub fn new(planted_height: [f32; 4], points: Vec<[Vec3; 4]>, fps: f32) -> FootTracks {
+        FootTracks { points, planted_height, fps, clip_contacts: Vec::new() }
+    }
+
     fn height(&self, t: usize, k: usize) -> f32 {
         self.points[t][k].y - self.planted_height[k]
     }
@@ -49,11 +60,26 @@ impl FootTracks {
         (if count > 0 { 100.0 * sum / count as f32 } else { 0.0 }, count)
     }
 
-    /// Whether foot point `k` is planted at frame `t`: near the floor and slow.
+    /// These tracks, with the foot contacts of the clip each frame was played from: a foot the clip
+    /// has down is planted while near the floor (its ball within [`CLIP_DOWN_NEAR`]) however fast it moves. For
+    /// the foot lock only (the metrics judge the motion as it is): the blend after a jump between
+    /// clips, or the pull that keeps a walk on its route, slides a stance foot at 0.6-1 m/s, or lifts
+    /// it up to 9 cm, where the speed and height tests locked none of it and let the slide show (and
+    /// break one step into two of the same foot).
+    pub fn with_clip_contacts(mut self, contacts: Vec<[bool; 2]>) -> FootTracks {
+        self.clip_contacts = contacts;
+        self
+    }
+
+    /// Whether foot point `k` is planted at frame `t`: near the floor and slow (or down in the clip).
     pub fn planted(&self, t: usize, k: usize) -> bool {
         let n = self.points.len();
         let (a, b) = if t + 1 < n { (t, t + 1) } else { (t.saturating_sub(1), t) };
         let speed = if a == b { 0.0 } else { self.horizontal_step(a, k) * self.fps };
+        if self.clip_contacts.get(t).is_some_and(|c| c[k / 2]) {
+            // The ankle rises in every push-off: only the ball is held down from higher up.
+            return self.height(t, k) < if k % 2 == 1 { CLIP_DOWN_NEAR } else { NEAR_FLOOR };
+        }
         self.height(t, k) < NEAR_FLOOR && speed < PLANTED_SPEED
     }
 
@@ -93,11 +119,11 @@ pub fn canonical(skel: &Skeleton, poses: &[Pose]) -> FootTracks {
 /// Foot tracks of canonical poses standing on a floor at height `floor` (a scene's).
 pub fn on_floor(skel: &Skeleton, poses: &[Pose], floor: f32) -> FootTracks {
     let rest = skel.rest_positions();
-    FootTracks {
-        points: poses.iter().map(|p| foot_points(skel, p)).collect(),
-        planted_height: FOOT_JOINTS.map(|j| rest[j as usize].y + floor),
-        fps: crate::motion::clip::FPS,
-    }
+    FootTracks::new(
+        FOOT_JOINTS.map(|j| rest[j as usize].y + floor),
+        poses.iter().map(|p| foot_points(skel, p)).collect(),
+        crate::motion::clip::FPS,
+    )
 }
 
 #[cfg(test)]
@@ -106,7 +132,7 @@ mod tests {
 
     fn tracks(xs: &[f32], y: f32) -> FootTracks {
         let points = xs.iter().map(|&x| [Vec3::new(x, y, 0.0); 4]).collect();
-        FootTracks { points, planted_height: [0.0; 4], fps: 30.0 }
+        FootTracks::new([0.0; 4], points, 30.0)
     }
 
     #[test]

@@ -385,11 +385,11 @@ pub fn retarget(clip: &SourceClip, skel: &Skeleton) -> Result<Retargeted, Retarg
                 [m.ankle[0] * scale, ball(0), m.ankle[1] * scale, ball(1)]
             })
             .collect();
-        FootTracks { planted_height: feet::lowest_heights(&points), points, fps: FPS }
+        FootTracks::new(feet::lowest_heights(&points), points, FPS)
     };
     let solved_tracks = feet::canonical(skel, &poses);
     let contacts = solved_tracks.contacts();
-    ik::lock_feet(skel, &mut poses, &solved_tracks, 3);
+    ik::lock_feet(skel, &mut poses, &solved_tracks, 3, ik::Knees::Own);
     let final_tracks = feet::canonical(skel, &poses);
 
     let report = RetargetReport {

@@ -151,6 +151,29 @@ impl Locomotion {
     }
 }
 
+/// Frames played from the database: the poses, their labels, and whether the clip frame each was
+/// played from has the left and right foot down (the foot lock's evidence, `feet::FootTracks::with_clip_contacts`).
+#[derive(Clone, Debug, Default)]
+pub struct Played {
+    pub poses: Vec<Pose>,
+    pub labels: Vec<Action>,
+    pub contacts: Vec<[bool; 2]>,
+}
+
+impl Played {
+    fn push(&mut self, pose: Pose, label: Action, contacts: [bool; 2]) {
+        self.poses.push(pose);
+        self.labels.push(label);
+        self.contacts.push(contacts);
+    }
+
+    pub fn extend(&mut self, more: Played) {
+        self.poses.extend(more.poses);
+        self.labels.extend(more.labels);
+        self.contacts.extend(more.contacts);
+    }
+}
+
 /// Plays the database along routes for one character.
 pub struct Walker<'a> {
     db: &'a MatchingDb,
@@ -369,45 +392,44 @@ impl<'a> Walker<'a> {
     /// Walks `route` to its end and stops there (facing towards `end_yaw` where given); the frames and
     /// their labels, and whether it got there. A stop that came to rest short of the end walks on
     /// from where it stands, up to [`TRIES`] times.
-    pub fn walk(&mut self, route: &[Vec3], end_yaw: Option<f32>) -> (Vec<Pose>, Vec<Action>, bool) {
-        let (mut poses, mut labels) = (Vec::new(), Vec::new());
+    pub fn walk(&mut self, route: &[Vec3], end_yaw: Option<f32>) -> (Played, bool) {
+        let mut out = Played::default();
         for _ in 0..TRIES {
-            let (p, l, arrived) = self.walk_once(route, end_yaw);
-            poses.extend(p);
-            labels.extend(l);
+            let (more, arrived) = self.walk_once(route, end_yaw);
+            out.extend(more);
             if arrived {
-                return (poses, labels, true);
+                return (out, true);
             }
         }
-        (poses, labels, false)
+        (out, false)
     }
 
     /// One walk to the end of `route`: gives up after twice the time walking it should take, or when
     /// a stop has come to rest (`true` when that is near the end).
-    fn walk_once(&mut self, route: &[Vec3], end_yaw: Option<f32>) -> (Vec<Pose>, Vec<Action>, bool) {
+    fn walk_once(&mut self, route: &[Vec3], end_yaw: Option<f32>) -> (Played, bool) {
         self.progress = path::project_all(route, self.pos);
         self.braking = false;
         self.rising = false;
         let len = path::length(route);
         let budget = ((2.0 * len / self.loco.speed + 3.0) * FPS) as usize;
-        let (mut poses, mut labels) = (Vec::new(), Vec::new());
+        let mut out = Played::default();
         let mut still = 0;
         for _ in 0..budget {
-            poses.push(self.step(route, end_yaw));
-            labels.push(self.db.labels[self.frame]);
+            let pose = self.step(route, end_yaw);
+            out.push(pose, self.db.labels[self.frame], self.db.contacts[self.frame]);
             let left = flat(*route.last().unwrap_or(&self.pos) - self.pos).length();
             let speed = flat(self.cur.root - self.prev.root).length() * FPS;
             still = if speed < STOPPED { still + 1 } else { 0 };
-            if left < ARRIVED && still > 0 && poses.len() > SEARCH_EVERY {
-                return (poses, labels, true);
+            if left < ARRIVED && still > 0 && out.poses.len() > SEARCH_EVERY {
+                return (out, true);
             }
             // The stop has played out: what is left of the way is for the entry or the landing.
             let stopped = still > STILL_FRAMES || !self.db.has_next(self.frame);
             if self.braking && stopped {
-                return (poses, labels, left < 3.0 * ARRIVED);
+                return (out, left < 3.0 * ARRIVED);
             }
         }
-        (poses, labels, false)
+        (out, false)
     }
 
     /// One search as the walk makes it (for the benchmark): the route's wanted future from where the
@@ -553,14 +575,7 @@ impl Placed {
 
     /// Plays the segment after `before`, `shown` (the poses on screen): the start's difference from
     /// `shown` in place and facing fades out over the segment, the joints are inertialised.
-    pub fn play(
-        &self,
-        db: &MatchingDb,
-        skel: &Skeleton,
-        before: &Pose,
-        shown: &Pose,
-        floor: f32,
-    ) -> (Vec<Pose>, Vec<Action>) {
+    pub fn play(&self, db: &MatchingDb, skel: &Skeleton, before: &Pose, shown: &Pose, floor: f32) -> Played {
         let (start, start_yaw) = self.start(db, floor);
         let d_pos = flat(shown.root - start);
         let n = (self.last - self.first).max(1) as f32;
@@ -607,16 +622,19 @@ impl Placed {
         let shown_vel: Vec<Vec3> =
             before.rotations.iter().zip(&shown.rotations).map(|(a, b)| angular_velocity(*a, *b, 1.0 / FPS)).collect();
         inert.start(shown, &shown_vel, &first, &zero, [(shown.root.y - before.root.y) * FPS, 0.0]);
-        let mut labels = vec![Action::Stand; turned.len()];
-        let mut poses = turned.clone();
+        // A turn on the spot pivots the feet with the body: no clip has them down.
+        let mut out = Played {
+            labels: vec![Action::Stand; turned.len()],
+            contacts: vec![[false; 2]; turned.len()],
+            poses: turned,
+        };
         for i in self.first + 1..=self.last {
             inert.step(1.0 / FPS);
             let mut p = frame(i);
             inert.apply(&mut p);
-            poses.push(p);
-            labels.push(db.labels[i]);
+            out.push(p, db.labels[i], db.contacts[i]);
         }
-        (poses, labels)
+        out
     }
 }
 
@@ -757,9 +775,9 @@ mod tests {
         start.root = Vec3::new(route[0].x, start.root.y, route[0].z);
         let loco = Locomotion::new(db, style);
         let mut w = Walker::new(db, skel, &loco, &start, &start, 0.0).unwrap();
-        let (mut poses, _, arrived) = w.walk(route, None);
-        let tracks = feet::on_floor(skel, &poses, 0.0);
-        ik::lock_feet(skel, &mut poses, &tracks, 3);
+        let (Played { mut poses, contacts, .. }, arrived) = w.walk(route, None);
+        let tracks = feet::on_floor(skel, &poses, 0.0).with_clip_contacts(contacts);
+        ik::lock_feet(skel, &mut poses, &tracks, 3, ik::Knees::Facing);
         (poses, arrived)
     }
 
@@ -839,12 +857,12 @@ mod tests {
             let (start, yaw) = e.start(&db, floor);
             let mut shown = db.pose(e.first).with_heading(yaw);
             shown.root = Vec3::new(start.x, shown.root.y, start.z);
-            let (poses, labels) = e.play(&db, skel, &shown, &shown, floor);
+            let Played { poses, labels, .. } = e.play(&db, skel, &shown, &shown, floor);
             let last = poses.last().unwrap();
             // Arriving facing the other way, the body turns on the spot first instead of spinning.
             let away = shown.rotate_about_y(3.0);
             let away = Pose { root: shown.root, ..away };
-            let (turning, _) = e.play(&db, skel, &away, &away, floor);
+            let turning = e.play(&db, skel, &away, &away, floor).poses;
             assert!(turning.len() > poses.len());
             let fastest = std::iter::once(&away)
                 .chain(&turning)
@@ -860,7 +878,7 @@ mod tests {
             );
             assert!(labels.contains(&label));
             let x = exit(&db, skel, &anchor, action, floor, 3).expect("an exit clip");
-            let (poses, labels) = x.play(&db, skel, &anchor, &anchor, floor);
+            let Played { poses, labels, .. } = x.play(&db, skel, &anchor, &anchor, floor);
             assert!(poses[0].root.distance(anchor.root) < 0.1, "{action:?}: the exit starts on the anchor");
             assert_eq!(labels.last(), Some(&Action::Stand), "{action:?}: and ends standing");
         }
@@ -879,7 +897,7 @@ mod tests {
             let (start, yaw) = e.start(&db, 0.0);
             let mut shown = db.pose(e.first).with_heading(yaw);
             shown.root = Vec3::new(start.x, shown.root.y, start.z);
-            let (poses, _) = e.play(&db, skel, &shown, &shown, 0.0);
+            let poses = e.play(&db, skel, &shown, &shown, 0.0).poses;
             assert!(poses.last().unwrap().root.y > db.root[e.last].y + 0.09, "{action:?}: the body is lifted");
             // `play` gives the frames after the first (after a turn on the spot, if any).
             let played_from = poses.len() - (e.last - e.first);

@@ -15,7 +15,7 @@ use serde::Serialize;
 use super::anchor::{self, Anchor};
 use super::context::Context;
 use super::mapper::{self, NeuralMap};
-use super::matching::{self, Walker};
+use super::matching::{self, Played, Walker};
 use super::motion::{self, HOLD_FRAMES};
 use super::path::{self, RouteError};
 use super::refine::{self, RefineOptions, RefineReport};
@@ -261,7 +261,7 @@ async fn walk(
     };
     let floor = inp.analysis.floor.height;
     let start = motion::standing_at(inp.networks, &inp.start, floor, stage_seed(inp.seed, Stage::Motion, u64::MAX))?;
-    let mut out = Motion { poses: vec![start.clone()], labels: vec![Action::Stand] };
+    let mut out = Played { poses: vec![start.clone()], labels: vec![Action::Stand], contacts: vec![[false; 2]] };
     let mut routes = Vec::new();
     // Per frame, whether it holds a step's anchor (the refinement keeps those where they are).
     let mut anchored: Vec<bool> = Vec::new();
@@ -315,14 +315,15 @@ async fn walk(
         anchored.extend(std::iter::repeat_n(true, HOLD_FRAMES));
         out.poses.extend(std::iter::repeat_n(pose.clone(), HOLD_FRAMES));
         out.labels.extend(std::iter::repeat_n(action.pose_action(), HOLD_FRAMES));
+        out.contacts.extend(std::iter::repeat_n([false; 2], HOLD_FRAMES));
         held = Some((action, pose));
         on_motion(&out.poses);
         routes.push(route);
     }
-    let Motion { mut poses, labels } = out;
+    let Played { mut poses, labels, contacts } = out;
     anchored.resize(poses.len(), false);
     if inp.base == MotionBase::Matching {
-        lock_between_anchors(&inp.model.skeleton, &mut poses, &anchored, floor);
+        lock_between_anchors(&inp.model.skeleton, &mut poses, &contacts, &anchored, floor);
     }
     // Route planning ran inside the motion loop: report it apart, not twice.
     timings.push((Stage::Paths.name(), path_seconds));
@@ -358,10 +359,18 @@ async fn walk(
     })
 }
 
-/// Planted feet stay where they were put down (the pull towards the route and the warps into the
-/// anchors would otherwise let them creep), between the held anchors: a held pose is where the
-/// placing put it, and so are the frames landing in it (the last [`motion::LANDING_FRAMES`]).
-fn lock_between_anchors(skel: &crate::body::Skeleton, poses: &mut [Pose], anchored: &[bool], floor: f32) {
+/// Planted feet stay where they were put down (the pull towards the route, the blends of the jumps
+/// and the warps into the anchors would otherwise let them creep), between the held anchors: a held
+/// pose is where the placing put it, and so are the frames landing in it (the last
+/// [`motion::LANDING_FRAMES`]). A foot is planted where it is slow near the floor or where the clip
+/// it was played from (`clip_contacts`, per frame) has it down.
+fn lock_between_anchors(
+    skel: &crate::body::Skeleton,
+    poses: &mut [Pose],
+    clip_contacts: &[[bool; 2]],
+    anchored: &[bool],
+    floor: f32,
+) {
     let mut start = 0;
     while start < poses.len() {
         if anchored[start] {
@@ -372,29 +381,16 @@ fn lock_between_anchors(skel: &crate::body::Skeleton, poses: &mut [Pose], anchor
         let free = if end < poses.len() { end.saturating_sub(motion::LANDING_FRAMES).max(start) } else { end };
         let hands_over = free < poses.len();
         let span = &mut poses[start..free];
-        let tracks = feet::on_floor(skel, span, floor);
-        ik::lock_feet_until(skel, span, &tracks, 3, hands_over);
+        let tracks = feet::on_floor(skel, span, floor).with_clip_contacts(clip_contacts[start..free].to_vec());
+        ik::lock_feet_until(skel, span, &tracks, 3, hands_over, ik::Knees::Facing);
         start = end;
     }
 }
 
-/// The motion made so far and its per-frame labels.
-struct Motion {
-    poses: Vec<Pose>,
-    labels: Vec<Action>,
-}
-
-impl Motion {
-    /// The last two frames (the same one twice at the start).
-    fn shown(&self) -> (&Pose, &Pose) {
-        let n = self.poses.len();
-        (&self.poses[n.saturating_sub(2)], &self.poses[n - 1])
-    }
-
-    fn extend(&mut self, (poses, labels): (Vec<Pose>, Vec<Action>)) {
-        self.poses.extend(poses);
-        self.labels.extend(labels);
-    }
+/// The last two frames of `out` (the same one twice at the start).
+fn last_two(out: &Played) -> (&Pose, &Pose) {
+    let n = out.poses.len();
+    (&out.poses[n.saturating_sub(2)], &out.poses[n - 1])
 }
 
 /// One leg of the network base: the route's pieces with intermediate anchors, 60 frames each.
@@ -405,7 +401,7 @@ async fn network_leg<P: FnMut(Progress), C: Fn() -> bool>(
     anchor: &Anchor,
     action: StepAction,
     leg: usize,
-    out: &mut Motion,
+    out: &mut Played,
     on_motion: &mut impl FnMut(&[Pose]),
     m: &mut Monitor<'_, P, C>,
 ) -> Result<(), RunError> {
@@ -427,6 +423,7 @@ async fn network_leg<P: FnMut(Progress), C: Fn() -> bool>(
             motion::land(&mut frames, &anchor.pose);
         }
         out.labels.extend(motion::piece_labels(frames.len(), last, action));
+        out.contacts.extend(std::iter::repeat_n([false; 2], frames.len()));
         out.poses.extend(frames);
         on_motion(&out.poses);
         crate::par::yield_now().await;
@@ -449,7 +446,7 @@ fn matching_leg(
     action: StepAction,
     held: Option<(StepAction, Pose)>,
     loco: Option<&matching::Locomotion>,
-    out: &mut Motion,
+    out: &mut Played,
     seed: u64,
 ) -> Result<(Vec<Vec3>, Pose), RouteError> {
     let db = inp.networks.matching();
@@ -458,7 +455,7 @@ fn matching_leg(
     if let Some((was, pose)) = held
         && let Some(exit) = matching::exit(db, skel, &pose, was, floor, seed ^ 2)
     {
-        let (before, shown) = out.shown();
+        let (before, shown) = last_two(out);
         let frames = exit.play(db, &inp.model.skeleton, before, shown, floor);
         out.extend(frames);
     }
@@ -477,30 +474,33 @@ fn matching_leg(
     };
     let end_yaw = entry_start.map_or(anchor.pose.facing(), |(_, yaw)| yaw);
     let leg_start = out.poses.len();
-    let (before, shown) = out.shown();
+    let (before, shown) = last_two(out);
     if let Some(mut walker) = loco.and_then(|l| Walker::new(db, skel, l, before, shown, floor)) {
-        let (poses, labels, _) = walker.walk(&route, Some(end_yaw));
-        out.extend((poses, labels));
+        out.extend(walker.walk(&route, Some(end_yaw)).0);
     }
     let held = match entry {
         Some(e) => {
-            let (before, shown) = out.shown();
-            let (mut poses, labels) = e.play(db, &inp.model.skeleton, before, shown, floor);
+            let (before, shown) = last_two(out);
+            let mut played = e.play(db, &inp.model.skeleton, before, shown, floor);
             let mut held = anchor.pose.clone();
-            if let Some(last) = poses.last()
+            if let Some(last) = played.poses.last()
                 && action != StepAction::Reach
             {
                 matching::take_arms(&mut held, last);
             }
-            motion::land(&mut poses, &held);
-            out.extend((poses, labels));
+            motion::land(&mut played.poses, &held);
+            out.extend(played);
             held
         }
         None => {
             // Turned towards the anchor on the spot first, so the landing does not spin the body.
-            let (_, shown) = out.shown();
+            let (_, shown) = last_two(out);
             let turn = matching::turn_on_spot(shown, matching::wrap(anchor.pose.facing() - shown.facing()));
-            out.extend((turn.clone(), vec![Action::Stand; turn.len()]));
+            out.extend(Played {
+                labels: vec![Action::Stand; turn.len()],
+                contacts: vec![[false; 2]; turn.len()],
+                poses: turn,
+            });
             motion::land(&mut out.poses[leg_start..], &anchor.pose);
             anchor.pose.clone()
         }

@@ -285,7 +285,7 @@ pub fn refine(
     }
     let skel = &model.skeleton;
     let tracks = feet::on_floor(skel, poses, analysis.floor.height);
-    ik::lock_feet(skel, poses, &tracks, 3);
+    ik::lock_feet(skel, poses, &tracks, 3, ik::Knees::Facing);
     super::soles::lift_soles(model, poses, analysis.floor.height);
     Some(RefineReport { losses, iterations: o.iterations })
 }
