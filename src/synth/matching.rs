@@ -310,7 +310,10 @@ impl<'a> Walker<'a> {
         let shown_turn = wrap(self.cur.facing() - self.prev.facing());
         self.frame = best;
         let (step, turn) = self.clip_step(best);
-        self.step_offset = (shown_step - step, wrap(shown_turn - turn));
+        // The turn carried over is capped like an entry's extra turn: jumps on consecutive frames (a
+        // walk's end forcing a search into a stop and back) compounded it into a spin of 0.7 rad a
+        // frame (a 0.53 m toe pop).
+        self.step_offset = (shown_step - step, wrap(shown_turn - turn).clamp(-MAX_TURN, MAX_TURN));
     }
 
     /// Where the route wants the body over the next second: `progress` plus the walking speed times
