@@ -61,11 +61,11 @@ impl FootTracks {
     }
 
     /// These tracks, with the foot contacts of the clip each frame was played from: a foot the clip
-    /// has down is planted while near the floor (its ball within [`CLIP_DOWN_NEAR`]) however fast it moves. For
-    /// the foot lock only (the metrics judge the motion as it is): the blend after a jump between
-    /// clips, or the pull that keeps a walk on its route, slides a stance foot at 0.6-1 m/s, or lifts
-    /// it up to 9 cm, where the speed and height tests locked none of it and let the slide show (and
-    /// break one step into two of the same foot).
+    /// has down is planted while near the floor (its ball within [`CLIP_DOWN_NEAR`]) however fast it
+    /// moves. For the foot lock only (the metrics judge the motion as it is): the blend after a jump
+    /// between clips, or the pull that keeps a walk on its route, slides a stance foot at 0.6-1 m/s,
+    /// or lifts it up to 9 cm, where the speed and height tests locked none of it and let the slide
+    /// show (and break one step into two of the same foot).
     pub fn with_clip_contacts(mut self, contacts: Vec<[bool; 2]>) -> FootTracks {
         self.clip_contacts = contacts;
         self
