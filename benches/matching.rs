@@ -1,7 +1,8 @@
 //! Cost of the motion-matching base per character: one search over the walking frames of
 //! `models/matching.bin`, and one walked frame (a search every `SEARCH_EVERY` frames, playback,
 //! inertialisation and the pull towards the route in between). `cargo bench --bench matching`.
-//! The wasm32 figure comes from `tools/nn-wasm-bench` (`run.sh` prints it beside the decoders').
+//! Native only: `tools/nn-wasm-bench` times the decoders in wasm32 but does not build the matching
+//! code, so the search's wasm32 cost is not measured yet (issue 16).
 
 use std::time::Duration;
 
