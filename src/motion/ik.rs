@@ -209,6 +209,8 @@ pub fn lock_feet_until(
     knees: Knees,
 ) {
     let n = poses.len();
+    // Both hips, once: moving one leg moves neither.
+    let joints: Vec<Vec<Vec3>> = poses.iter().map(|p| skel.joint_positions(p)).collect();
     for (side, left) in [(0usize, true), (1, false)] {
         let (ankle_k, ball_k) = (2 * side, 2 * side + 1);
         // Per frame: the ankle goal, its weight and which pin it is.
@@ -219,8 +221,7 @@ pub fn lock_feet_until(
             (Joint::RightUpLeg, Joint::RightLeg, Joint::RightFoot)
         };
         let length = skel.offsets[leg as usize].length() + skel.offsets[foot as usize].length();
-        let hips: Vec<Vec3> = poses.iter().map(|p| skel.joint_positions(p)[up as usize]).collect();
-        let reaches = |t: usize, goal: Vec3| goal.distance(hips[t]) <= length + REACH_SLACK;
+        let reaches = |t: usize, goal: Vec3| goal.distance(joints[t][up as usize]) <= length + REACH_SLACK;
         for k in [ball_k, ankle_k] {
             for (r, (run, pin)) in pin_runs(tracks, k, &reaches).into_iter().enumerate() {
                 let (from, to) = (run.start.saturating_sub(blend), (run.end + blend).min(n));

@@ -167,6 +167,19 @@ impl Played {
         self.contacts.push(contacts);
     }
 
+    /// Frames no clip played (a held anchor, a turn on the spot, a network piece): their feet are
+    /// down where the motion says so, not the database.
+    pub fn not_played(poses: Vec<Pose>, labels: impl IntoIterator<Item = Action>) -> Played {
+        let labels: Vec<Action> = labels.into_iter().collect();
+        Played { contacts: vec![[false; 2]; labels.len()], labels, poses }
+    }
+
+    /// The last two poses (the same one twice at the start).
+    pub fn shown(&self) -> (&Pose, &Pose) {
+        let n = self.poses.len();
+        (&self.poses[n.saturating_sub(2)], &self.poses[n - 1])
+    }
+
     pub fn extend(&mut self, more: Played) {
         self.poses.extend(more.poses);
         self.labels.extend(more.labels);
@@ -609,9 +622,13 @@ impl Placed {
             let at = Quat::from_rotation_y(self.turn) * pivot + self.shift + d_pos * w;
             let r = turn * (db.root[i] - pivot);
             p.root = Vec3::new(at.x + r.x, db.root[i].y + floor + lift_at(i), at.z + r.z);
+            let by = feet_down[i - self.first];
+            if by.iter().all(|b| b.abs() <= 1e-4) {
+                return p;
+            }
             let ankles = skel.joint_positions(&p);
             for (side, ankle) in [(0, Joint::LeftFoot), (1, Joint::RightFoot)] {
-                let by = feet_down[i - self.first][side];
+                let by = by[side];
                 if by.abs() > 1e-4 {
                     let pole = ik::knee_pole(skel, &p, side == 0);
                     ik::reach_ankle_towards(skel, &mut p, side == 0, ankles[ankle as usize] - Vec3::Y * by, Some(pole));
@@ -626,11 +643,8 @@ impl Placed {
             before.rotations.iter().zip(&shown.rotations).map(|(a, b)| angular_velocity(*a, *b, 1.0 / FPS)).collect();
         inert.start(shown, &shown_vel, &first, &zero, [(shown.root.y - before.root.y) * FPS, 0.0]);
         // A turn on the spot pivots the feet with the body: no clip has them down.
-        let mut out = Played {
-            labels: vec![Action::Stand; turned.len()],
-            contacts: vec![[false; 2]; turned.len()],
-            poses: turned,
-        };
+        let turns = turned.len();
+        let mut out = Played::not_played(turned, std::iter::repeat_n(Action::Stand, turns));
         for i in self.first + 1..=self.last {
             inert.step(1.0 / FPS);
             let mut p = frame(i);

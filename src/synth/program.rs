@@ -261,7 +261,7 @@ async fn walk(
     };
     let floor = inp.analysis.floor.height;
     let start = motion::standing_at(inp.networks, &inp.start, floor, stage_seed(inp.seed, Stage::Motion, u64::MAX))?;
-    let mut out = Played { poses: vec![start.clone()], labels: vec![Action::Stand], contacts: vec![[false; 2]] };
+    let mut out = Played::not_played(vec![start.clone()], [Action::Stand]);
     let mut routes = Vec::new();
     // Per frame, whether it holds a step's anchor (the refinement keeps those where they are).
     let mut anchored: Vec<bool> = Vec::new();
@@ -313,9 +313,10 @@ async fn walk(
         reports[*step_index].reached = true;
         anchored.resize(out.poses.len(), false);
         anchored.extend(std::iter::repeat_n(true, HOLD_FRAMES));
-        out.poses.extend(std::iter::repeat_n(pose.clone(), HOLD_FRAMES));
-        out.labels.extend(std::iter::repeat_n(action.pose_action(), HOLD_FRAMES));
-        out.contacts.extend(std::iter::repeat_n([false; 2], HOLD_FRAMES));
+        out.extend(Played::not_played(
+            vec![pose.clone(); HOLD_FRAMES],
+            std::iter::repeat_n(action.pose_action(), HOLD_FRAMES),
+        ));
         held = Some((action, pose));
         on_motion(&out.poses);
         routes.push(route);
@@ -387,12 +388,6 @@ fn lock_between_anchors(
     }
 }
 
-/// The last two frames of `out` (the same one twice at the start).
-fn last_two(out: &Played) -> (&Pose, &Pose) {
-    let n = out.poses.len();
-    (&out.poses[n.saturating_sub(2)], &out.poses[n - 1])
-}
-
 /// One leg of the network base: the route's pieces with intermediate anchors, 60 frames each.
 #[allow(clippy::too_many_arguments)]
 async fn network_leg<P: FnMut(Progress), C: Fn() -> bool>(
@@ -422,9 +417,8 @@ async fn network_leg<P: FnMut(Progress), C: Fn() -> bool>(
         if last {
             motion::land(&mut frames, &anchor.pose);
         }
-        out.labels.extend(motion::piece_labels(frames.len(), last, action));
-        out.contacts.extend(std::iter::repeat_n([false; 2], frames.len()));
-        out.poses.extend(frames);
+        let labels = motion::piece_labels(frames.len(), last, action);
+        out.extend(Played::not_played(frames, labels));
         on_motion(&out.poses);
         crate::par::yield_now().await;
         m.check(Stage::Motion, (leg as f32 + (k + 1) as f32 / bounds.len() as f32) / legs)?;
@@ -455,7 +449,7 @@ fn matching_leg(
     if let Some((was, pose)) = held
         && let Some(exit) = matching::exit(db, skel, &pose, was, floor, seed ^ 2)
     {
-        let (before, shown) = last_two(out);
+        let (before, shown) = out.shown();
         let frames = exit.play(db, &inp.model.skeleton, before, shown, floor);
         out.extend(frames);
     }
@@ -474,13 +468,13 @@ fn matching_leg(
     };
     let end_yaw = entry_start.map_or(anchor.pose.facing(), |(_, yaw)| yaw);
     let leg_start = out.poses.len();
-    let (before, shown) = last_two(out);
+    let (before, shown) = out.shown();
     if let Some(mut walker) = loco.and_then(|l| Walker::new(db, skel, l, before, shown, floor)) {
         out.extend(walker.walk(&route, Some(end_yaw)).0);
     }
     let held = match entry {
         Some(e) => {
-            let (before, shown) = last_two(out);
+            let (before, shown) = out.shown();
             let mut played = e.play(db, &inp.model.skeleton, before, shown, floor);
             let mut held = anchor.pose.clone();
             if let Some(last) = played.poses.last()
@@ -494,13 +488,10 @@ fn matching_leg(
         }
         None => {
             // Turned towards the anchor on the spot first, so the landing does not spin the body.
-            let (_, shown) = last_two(out);
+            let (_, shown) = out.shown();
             let turn = matching::turn_on_spot(shown, matching::wrap(anchor.pose.facing() - shown.facing()));
-            out.extend(Played {
-                labels: vec![Action::Stand; turn.len()],
-                contacts: vec![[false; 2]; turn.len()],
-                poses: turn,
-            });
+            let turns = turn.len();
+            out.extend(Played::not_played(turn, std::iter::repeat_n(Action::Stand, turns)));
             motion::land(&mut out.poses[leg_start..], &anchor.pose);
             anchor.pose.clone()
         }
