@@ -83,8 +83,10 @@ pub fn derive_from(model: &BodyModel, entry: &Entry, content: Content) -> Vec<En
             }
         }
         Content::LieDown => {
-            for h in LIE_HEIGHTS {
-                if let Some(d) = derive::lie_from_floor(model, &entry.clip, h) {
+            for (k, h) in LIE_HEIGHTS.into_iter().enumerate() {
+                // Both ways round over the heights and the clips: a surface may have room on one side only.
+                let left = (k + entry.clip.frame_count()).is_multiple_of(2);
+                if let Some(d) = derive::lie_from_floor(model, &entry.clip, h, left) {
                     let back = derive::reversed(&d);
                     out.push(derived_entry(model, entry, d, h));
                     out.push(derived_entry(model, entry, back, h));

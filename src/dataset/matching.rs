@@ -127,7 +127,7 @@ pub fn write(dir: &Path, model: &BodyModel, entries: &[Entry]) -> std::io::Resul
         "clips": clips.len(),
         "frames_by_kind": frames_by_kind,
         "derived_frames": derived,
-        "derived_note": "sit-downs are derived from real HDM05 squats (pelvis moved back onto a seat, feet kept planted, the squat's balancing arms brought back to how they hung standing) and lie-downs from real HDM05 floor lie-downs lifted onto a bed; get-ups are those lie-downs time-reversed; stops and starts are real Bandai walks time-warped to and from rest and blended with a real standing pose of the same style (no Bandai walk starts or ends standing); every derived clip's `derived` field in the header says how",
+        "derived_note": "sit-downs are derived from real HDM05 squats (pelvis moved back onto a seat, feet kept planted, the squat's balancing arms brought back to how they hung standing) and lie-downs from real HDM05 floor lie-downs lifted onto a bed or sofa, turned a quarter as they lie back so they lie along its edge; get-ups are those lie-downs time-reversed; stops and starts are real Bandai walks time-warped to and from rest and blended with a real standing pose of the same style (no Bandai walk starts or ends standing); every derived clip's `derived` field in the header says how",
         "styles": db.styles(),
         "split": "train only: the val and test clips are never in the database",
         "licence": licences,

@@ -70,6 +70,19 @@ impl Action {
     pub fn is_transition(self) -> bool {
         self.index() >= Action::StandToSit.index()
     }
+
+    /// Sitting or lying, or on the way into or out of it: the body rests on a seat or bed.
+    pub fn rests_on_furniture(self) -> bool {
+        matches!(
+            self,
+            Action::Sit
+                | Action::Lie
+                | Action::StandToSit
+                | Action::SitToStand
+                | Action::StandToLie
+                | Action::LieToStand
+        )
+    }
 }
 
 /// Where a clip comes from. `derived` is `None` for real motion capture (retargeted only) and says

@@ -8,8 +8,8 @@
 //!   far down the squat is, so standing frames stay real.
 //! - **Lie on a bed or sofa** from an HDM05 floor lie-down: the descent is lifted onto a surface of the
 //!   given height with a sit-on-the-edge entry (the pelvis lands 0.4 m behind the edge, which is behind
-//!   the heels); from then on the lower legs hang over the edge to the floor while the torso lies back on
-//!   the surface as it lay on the floor.
+//!   the heels, the lower legs hanging over it); as the torso leans back the body turns a quarter about
+//!   its pelvis, the feet rise and swing onto the surface, and it lies along the edge.
 //! - **Get up from a bed or sofa**: a lie-down above played backwards (said so in the metadata).
 //!
 //! Each derivation also builds the support it assumes (a box of the seat or bed) so the result can be
@@ -279,8 +279,24 @@ pub fn sit_from_squat(model: &BodyModel, squat: &Clip, seat_height: f32, hold_fr
     Some(Derived { clip, support, penetration_fraction, max_penetration })
 }
 
-/// A lie-down onto a surface `height` high (bed or sofa), from a floor lie-down clip.
-pub fn lie_from_floor(model: &BodyModel, lie: &Clip, height: f32) -> Option<Derived> {
+/// Depth behind the surface's edge (m) of the line a derived lie-down lies along: a body's half
+/// width and a few centimetres, so a sofa's backrest behind a 0.55 m seat stays clear.
+const LYING_LINE: f32 = 0.28;
+
+/// Least number of frames the turn onto the surface takes (the floor clip may lean back faster).
+const TURN_FRAMES: f32 = 24.0;
+
+/// Backward lean of the torso (radians) from the vertical, towards -Z: the floor clip, turned so the
+/// seated legs point along +Z, lies back along -Z.
+fn lean_back(skel: &Skeleton, pose: &Pose) -> f32 {
+    let p = skel.joint_positions(pose);
+    let torso = p[Joint::Neck as usize] - p[Joint::Hips as usize];
+    (-torso.z).atan2(torso.y)
+}
+
+/// A lie-down onto a surface `height` high (bed or sofa), from a floor lie-down clip; the body turns
+/// onto its `left` (seen from above, counter-clockwise) or right as it lies back.
+pub fn lie_from_floor(model: &BodyModel, lie: &Clip, height: f32, left: bool) -> Option<Derived> {
     let skel = &model.skeleton;
     let upright = lie.poses.iter().take(15).map(|p| p.root.y).fold(0.0, f32::max);
     let low = lie.poses.iter().map(|p| p.root.y).fold(f32::INFINITY, f32::min);
@@ -304,46 +320,95 @@ pub fn lie_from_floor(model: &BodyModel, lie: &Clip, height: f32) -> Option<Deri
     let heel_line = start_ankles[0].dot(fwd).min(start_ankles[1].dot(fwd)) - 0.05;
     // The seated thighs lie on the surface with the knees at its edge, so the edge is a thigh length in
     // front of the seated pelvis; it must stay behind the standing heels, so the pelvis lands further
-    // back where needed, and once seated it does not slide back (that would drag the knees in).
+    // back where needed.
     let thigh = skel.offsets[Joint::LeftLeg as usize].length();
     let seated = poses[sit_moment].root.dot(fwd);
     let shift = (heel_line - (seated + 0.95 * thigh)).min(0.0);
     let edge = seated + shift + 0.95 * thigh;
     let shin = skel.offsets[Joint::LeftFoot as usize].length();
     let knee_height = height + 0.06;
+    let sit_root = poses[sit_moment].root + fwd * shift;
 
-    let mut out = Vec::with_capacity(poses.len());
+    // Seated on the edge, the body turns a quarter about its pelvis as it leans back, so it lies along
+    // the edge as people lie on a sofa or get into bed from its side (a floor lie-down lies straight
+    // back, which on furniture would put the head through a sofa's back or hang the legs off a bed).
+    // The turn follows the lean, runs ahead of it, never goes back, and takes at least TURN_FRAMES.
+    let sign = if left { 1.0 } else { -1.0 };
+    let mut turn = vec![0.0f32; poses.len()];
+    for t in sit_moment..poses.len() {
+        let wanted = smoothstep((lean_back(skel, &poses[t]) - 5f32.to_radians()) / 30f32.to_radians());
+        let before = if t > 0 { turn[t - 1] } else { 0.0 };
+        turn[t] = wanted.max(before).min(before + 1.0 / TURN_FRAMES);
+    }
+
+    let mut out: Vec<Pose> = poses
+        .iter()
+        .enumerate()
+        .map(|(t, pose)| {
+            let (w, s) = (down(pose), turn[t]);
+            let mut p = pose.clone();
+            p.root += Vec3::Y * (height * w) + fwd * (shift * w);
+            if t >= sit_moment {
+                // The floor clip's own shuffles after sitting turn with the body; the pelvis settles
+                // onto the lying line.
+                let q = Quat::from_rotation_y(sign * std::f32::consts::FRAC_PI_2 * s);
+                let root = sit_root + q * flat(p.root - sit_root);
+                let depth = root.dot(fwd) + (edge - LYING_LINE - root.dot(fwd)) * s;
+                p = p.rotate_about_y(sign * std::f32::consts::FRAC_PI_2 * s);
+                p.root = Vec3::new(root.x, p.root.y, root.z) + fwd * (depth - root.dot(fwd));
+            }
+            p
+        })
+        .collect();
+    // Once it turns it is seated: the floor clip's descent stays as it was.
+    rest_on_surface(model, &mut out, height, |t| smoothstep(turn[t] / 0.3));
+
     let mut labels = Vec::with_capacity(poses.len());
-    for (t, pose) in poses.iter().enumerate() {
-        let w = down(pose);
-        let mut p = pose.clone();
-        p.root += Vec3::Y * (height * w) + fwd * (shift * w);
-        if t >= sit_moment {
-            let slide = (seated + shift - 0.03) - p.root.dot(fwd);
-            p.root += fwd * slide.max(0.0);
-        }
+    for (t, (pose, p)) in poses.iter().zip(&mut out).enumerate() {
+        let (w, s) = (down(pose), turn[t]);
+        let natural_joints = skel.joint_positions(p);
         // Standing, the feet stay where they stood; as the pelvis comes over the surface the shins
-        // move to hang from the edge, so the knees never sink into it.
+        // move to hang from the edge, so the knees never sink into it. Turning, the feet rise first,
+        // then swing onto the surface with the body.
         let hang = smoothstep((w - 0.4) / 0.5);
+        let (rise, swing) = (smoothstep(s / 0.6), smoothstep((s - 0.25) / 0.75));
         let floor_pins = ankles(skel, pose);
         for (side, pin) in floor_pins.into_iter().enumerate() {
+            let (hip, knee, ankle) = if side == 0 {
+                (Joint::LeftUpLeg, Joint::LeftLeg, Joint::LeftFoot)
+            } else {
+                (Joint::RightUpLeg, Joint::RightLeg, Joint::RightFoot)
+            };
+            let natural = natural_joints[ankle as usize];
+            let own_bend = natural_joints[knee as usize] - natural_joints[hip as usize];
             let across = pin.dot(lateral);
             let knee = fwd * (edge + 0.03) + lateral * across + Vec3::Y * knee_height;
             let hanging = knee + (Vec3::NEG_Y + fwd * 0.15).normalize() * shin;
             let hanging = Vec3::new(hanging.x, hanging.y.max(pin.y), hanging.z);
-            // Once hanging, the knee bends up and forward over the edge, never down into the surface.
-            let pole = (hang > 0.0).then_some(Vec3::Y + fwd);
-            ik::reach_ankle_towards(skel, &mut p, side == 0, pin.lerp(hanging, hang), pole);
+            let held = pin.lerp(hanging, hang);
+            let off = natural - held;
+            let target = held + Vec3::new(off.x * swing, off.y * rise, off.z * swing);
+            // Hanging or raised, the knee bends forward and up over the edge, never down into the
+            // surface (square to the thigh-to-foot line, which a fixed pole would lie along as the
+            // foot rises); swung onto it, the knee bends as the floor clip's did.
+            let e = (target - natural_joints[hip as usize]).normalize_or_zero();
+            let over = (fwd * -e.y + Vec3::Y * e.dot(fwd)).try_normalize().unwrap_or(Vec3::Y);
+            let pole = (hang > 0.0).then(|| over.lerp(own_bend.normalize_or_zero(), swing));
+            ik::reach_ankle_towards(skel, p, side == 0, target, pole);
         }
-        labels.push(lie.labels[t]);
-        out.push(p);
+        // Lying once turned and reclined: the floor clip says so from the moment it sits.
+        let reclined = s >= 1.0 && lean_back(skel, pose) >= 60f32.to_radians();
+        labels.push(match lie.labels[t] {
+            Action::Lie if !reclined => Action::StandToLie,
+            label => label,
+        });
     }
 
-    let length = 2.0;
-    let width = 1.6;
+    let length = 2.4;
+    let depth = 0.8;
     let support = {
-        let mid = fwd * (edge - length * 0.5) + lateral * poses[0].root.dot(lateral);
-        let ext = lateral.abs() * width * 0.5 + fwd.abs() * length * 0.5;
+        let mid = fwd * (edge - depth * 0.5) + lateral * sit_root.dot(lateral);
+        let ext = lateral.abs() * length * 0.5 + fwd.abs() * depth * 0.5;
         Support {
             min: Vec3::new(mid.x - ext.x, 0.0, mid.z - ext.z),
             max: Vec3::new(mid.x + ext.x, height, mid.z + ext.z),
@@ -355,18 +420,54 @@ pub fn lie_from_floor(model: &BodyModel, lie: &Clip, height: f32) -> Option<Deri
     let contacts = super::feet::canonical(skel, &out).contacts();
     let how = format!(
         "derived: lie-down onto a {height:.2} m surface (bed or sofa) from the real floor lie-down {} (descent lifted \
-         onto the surface with a sit-on-the-edge entry, pelvis moved {:.2} m back, lower legs hanging over the edge \
-         after the sit); not a performed lie-down on furniture",
-        lie.name, -shift
+         onto the surface with a sit-on-the-edge entry, pelvis moved {:.2} m back; seated, the body turns a quarter to \
+         its {} about the pelvis as it leans back, the feet rising off the floor and swinging onto the surface, so it \
+         lies along the edge {LYING_LINE:.2} m behind it); not a performed lie-down on furniture",
+        lie.name,
+        -shift,
+        if left { "left" } else { "right" }
     );
     let clip = Clip {
-        name: format!("{}_onto{:02}", lie.name, (height * 100.0).round() as u32),
+        name: format!("{}_onto{:02}{}", lie.name, (height * 100.0).round() as u32, if left { "l" } else { "r" }),
         meta: derived_meta(lie, how),
         poses: out,
         labels,
         contacts,
     };
     Some(Derived { clip, support, penetration_fraction, max_penetration })
+}
+
+/// Frames away over which [`rest_on_surface`] averages a gap, so the body settles without a jerk.
+const REST_WINDOW: usize = 5;
+
+/// Puts the body's lowest resting point (pelvis, back, thighs, head) on the surface `height` high,
+/// as far as `on` says (1 on the surface, 0 not): a floor lie-down retargeted onto our
+/// body does not keep its back on the floor (the pelvis of one HDM05 clip rises 5 cm as it lies there),
+/// and on furniture that reads as hovering.
+fn rest_on_surface(model: &BodyModel, poses: &mut [Pose], height: f32, on: impl Fn(usize) -> f32) {
+    let parts =
+        [BodyPart::Pelvis, BodyPart::Back, BodyPart::LeftThigh, BodyPart::RightThigh, BodyPart::Head].map(|p| p as u32);
+    let gap: Vec<f32> = poses
+        .iter()
+        .enumerate()
+        .map(|(t, p)| {
+            let lowest = model
+                .point_set(p)
+                .into_iter()
+                .filter(|(_, part)| parts.contains(part))
+                .map(|(q, _)| q.y)
+                .fold(f32::INFINITY, f32::min);
+            on(t) * (lowest - height)
+        })
+        .collect();
+    for (t, pose) in poses.iter_mut().enumerate() {
+        let window = &gap[t.saturating_sub(REST_WINDOW)..(t + REST_WINDOW + 1).min(gap.len())];
+        pose.root.y -= window.iter().sum::<f32>() / window.len() as f32;
+    }
+}
+
+fn flat(v: Vec3) -> Vec3 {
+    Vec3::new(v.x, 0.0, v.z)
 }
 
 /// `derived` played backwards: getting up from the surface it lay down on.

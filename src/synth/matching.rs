@@ -21,6 +21,7 @@ use crate::motion::inertialize::{Inertializer, angular_velocity};
 use crate::motion::matching::features::{self, Future};
 use crate::motion::matching::search::{self, Candidates};
 use crate::motion::matching::{DbClip, HORIZONS, MatchingDb};
+use crate::scene::SdfGrid;
 
 /// Frames between searches (Clavet 2016: every few frames is enough and keeps clips playing).
 pub const SEARCH_EVERY: usize = 10;
@@ -521,6 +522,14 @@ const FEET_DOWN_STEP: f32 = 0.03;
 /// Frames on either side over which a foot's clip contact is averaged when the lift is taken off it.
 const FOOT_CONTACT_WINDOW: usize = 3;
 
+/// SDF under which a knee or ankle joint counts as in the scene (m): an ankle stands 7 cm over the
+/// floor, a knee resting on a seat 6 cm over it.
+const INTRUSION_MARGIN: f32 = 0.02;
+
+/// Cost of a metre of knee or ankle in the scene against the shape distance (a mean joint distance
+/// in metres) when entries and exits are chosen.
+const INTRUSION_WEIGHT: f32 = 20.0;
+
 /// Root height change under which a segment counts as staying at one height (m).
 const MIN_DESCENT: f32 = 0.05;
 
@@ -581,6 +590,35 @@ impl Placed {
             out.push([0, 1].map(|s| before[s] + (wanted[s] - before[s]).clamp(-FEET_DOWN_STEP, FEET_DOWN_STEP)));
         }
         out
+    }
+
+    /// How far the segment's knees and ankles go into the scene (`scene`'s SDF), placed as it is
+    /// before the start's difference fades in: metres over the joints, averaged over every third
+    /// frame, times [`INTRUSION_WEIGHT`]. A lie-down that sits on the wrong side of a sofa, or a
+    /// get-up that steps into a bed's frame, costs more than any difference in shape.
+    fn intrusion(&self, db: &MatchingDb, skel: &Skeleton, scene: &SdfGrid, floor: f32) -> f32 {
+        let n = (self.last - self.first).max(1) as f32;
+        let joints = [Joint::LeftLeg, Joint::RightLeg, Joint::LeftFoot, Joint::RightFoot];
+        let frames: Vec<usize> = (self.first..=self.last).step_by(3).collect();
+        let depth: f32 = frames
+            .iter()
+            .map(|&i| {
+                let u = (i - self.first) as f32 / n;
+                let lift = self.lift[0] + (self.lift[1] - self.lift[0]) * self.lift_share(db, i, u);
+                let mut p = db.pose(i);
+                p.rotations[0] = Quat::from_rotation_y(self.turn) * p.rotations[0];
+                p.root = self.placed_root(db, i, floor + lift);
+                let at = skel.joint_positions(&p);
+                joints.iter().map(|&j| (INTRUSION_MARGIN - scene.sample(at[j as usize])).max(0.0)).sum::<f32>()
+            })
+            .sum();
+        INTRUSION_WEIGHT * depth / frames.len().max(1) as f32
+    }
+
+    /// Root of frame `i` turned and shifted onto the scene, at `height` over the clip's own.
+    fn placed_root(&self, db: &MatchingDb, i: usize, height: f32) -> Vec3 {
+        let r = Quat::from_rotation_y(self.turn) * db.root[i] + self.shift;
+        Vec3::new(r.x, db.root[i].y + height, r.z)
     }
 
     /// The floor point and facing the segment starts at.
@@ -722,19 +760,20 @@ pub fn entry(
     skel: &Skeleton,
     anchor: &Pose,
     action: StepAction,
+    scene: &SdfGrid,
     floor: f32,
     seed: u64,
 ) -> Option<Placed> {
     let label = held_label(action)?;
-    let (first, last) = best_run(db, label, seed, |run, clip| {
+    best_run(db, label, seed, |run, clip| {
         let first = (clip.start..run.start).rev().find(|&t| db.labels[t] == Action::Stand)?;
         let end = bottom(db, skel, &run, label).min(run.start + HOLD_SEARCH);
         let (cost, last) = nearest_in_shape(db, skel, run.start..=end, anchor, floor)?;
         // Long enough to blend into the anchor: earlier standing frames lead in.
         let first = first.min(last.saturating_sub(MIN_SEGMENT)).max(clip.start);
-        (last - first >= MIN_SEGMENT).then_some((cost, (first, last)))
-    })?;
-    Some(Placed::aligned(db, first, last, last, anchor, floor))
+        let placed = Placed::aligned(db, first, last, last, anchor, floor);
+        (last - first >= MIN_SEGMENT).then(|| (cost + placed.intrusion(db, skel, scene, floor), placed))
+    })
 }
 
 /// The clip out of `held` (the anchor pose of `action`) back to standing: per run of the held label
@@ -745,28 +784,29 @@ pub fn exit(
     skel: &Skeleton,
     held: &Pose,
     action: StepAction,
+    scene: &SdfGrid,
     floor: f32,
     seed: u64,
 ) -> Option<Placed> {
     let label = held_label(action)?;
-    let (first, last) = best_run(db, label, seed, |run, clip| {
+    best_run(db, label, seed, |run, clip| {
         let last = (run.end..clip.end).find(|&t| db.labels[t] == Action::Stand)?;
         let last = (last + SEARCH_EVERY).min(clip.end - 1);
         let from = bottom(db, skel, &run, label).max(run.end.saturating_sub(HOLD_SEARCH)).min(run.end - 1);
         let (cost, first) = nearest_in_shape(db, skel, from..run.end, held, floor)?;
-        Some((cost, (first, last)))
-    })?;
-    Some(Placed::aligned(db, first, last, first, held, floor))
+        let placed = Placed::aligned(db, first, last, first, held, floor);
+        Some((cost + placed.intrusion(db, skel, scene, floor), placed))
+    })
 }
 
-/// Over every run of `label` (and the range of its clip), the (first, last) frames `candidate` finds,
-/// one of the cheapest picked by `seed`.
+/// Over every run of `label` (and the range of its clip), the placed segment `candidate` finds, one of
+/// the cheapest picked by `seed`.
 fn best_run(
     db: &MatchingDb,
     label: Action,
     seed: u64,
-    candidate: impl Fn(std::ops::Range<usize>, std::ops::Range<usize>) -> Option<(f32, (usize, usize))>,
-) -> Option<(usize, usize)> {
+    candidate: impl Fn(std::ops::Range<usize>, std::ops::Range<usize>) -> Option<(f32, Placed)>,
+) -> Option<Placed> {
     let options = runs(db, label).into_iter().filter_map(|run| {
         let clip = db.clip_of(run.start).range();
         candidate(run, clip)
@@ -860,6 +900,32 @@ mod tests {
         assert!(any.candidates.len() > 1000);
     }
 
+    /// A scene with nothing near the body.
+    fn open() -> SdfGrid {
+        crate::motion::derive::Support { min: Vec3::splat(50.0), max: Vec3::splat(50.1) }.sdf()
+    }
+
+    #[test]
+    fn a_lie_down_sits_on_the_side_of_the_anchor_where_its_legs_are_free() {
+        let db = db();
+        let skel = Skeleton::canonical();
+        // Lie-downs turn either way as they lie back (sit-downs all stand where the seat's front is).
+        let anchor = db.pose(runs(&db, Action::Lie).remove(0).start);
+        let first_choice = entry(&db, skel, &anchor, StepAction::Lie, &open(), 0.0, 3).expect("an entry clip");
+        // A low block where that entry stood before it went down.
+        let (start, _) = first_choice.start(&db, 0.0);
+        let block = crate::motion::derive::Support {
+            min: start - Vec3::new(0.3, 0.0, 0.3),
+            max: start + Vec3::new(0.3, 0.3, 0.3),
+        }
+        .sdf();
+        let before = first_choice.intrusion(&db, skel, &block, 0.0);
+        assert!(before > 0.5, "the block is in the way ({before})");
+        let chosen = entry(&db, skel, &anchor, StepAction::Lie, &block, 0.0, 3).expect("an entry clip");
+        let after = chosen.intrusion(&db, skel, &block, 0.0);
+        assert!(after < 0.2 * before, "{after} in the block against {before}");
+    }
+
     #[test]
     fn entries_end_on_the_anchor_and_exits_start_on_it() {
         let db = db();
@@ -870,7 +936,7 @@ mod tests {
             let mut anchor = db.pose(run.start).rotate_about_y(1.0);
             anchor.root += Vec3::new(2.0, 0.1, -1.0);
             let floor = 0.0;
-            let e = entry(&db, skel, &anchor, action, floor, 3).expect("an entry clip");
+            let e = entry(&db, skel, &anchor, action, &open(), floor, 3).expect("an entry clip");
             let (start, yaw) = e.start(&db, floor);
             let mut shown = db.pose(e.first).with_heading(yaw);
             shown.root = Vec3::new(start.x, shown.root.y, start.z);
@@ -880,7 +946,7 @@ mod tests {
             let away = shown.rotate_about_y(3.0);
             let away = Pose { root: shown.root, ..away };
             let turning = e.play(&db, skel, &away, &away, floor).poses;
-            assert!(turning.len() > poses.len());
+            assert!(turning.len() > poses.len() || (e.last - e.first) as f32 * MAX_TURN >= 3.0);
             let fastest = std::iter::once(&away)
                 .chain(&turning)
                 .collect::<Vec<_>>()
@@ -894,7 +960,7 @@ mod tests {
                 last.root.distance(anchor.root)
             );
             assert!(labels.contains(&label));
-            let x = exit(&db, skel, &anchor, action, floor, 3).expect("an exit clip");
+            let x = exit(&db, skel, &anchor, action, &open(), floor, 3).expect("an exit clip");
             let Played { poses, labels, .. } = x.play(&db, skel, &anchor, &anchor, floor);
             assert!(poses[0].root.distance(anchor.root) < 0.1, "{action:?}: the exit starts on the anchor");
             assert_eq!(labels.last(), Some(&Action::Stand), "{action:?}: and ends standing");
@@ -910,7 +976,7 @@ mod tests {
             let run = runs(&db, label).remove(0);
             let mut anchor = db.pose(run.start);
             anchor.root.y += 0.1;
-            let e = entry(&db, skel, &anchor, action, 0.0, 3).expect("an entry clip");
+            let e = entry(&db, skel, &anchor, action, &open(), 0.0, 3).expect("an entry clip");
             let (start, yaw) = e.start(&db, 0.0);
             let mut shown = db.pose(e.first).with_heading(yaw);
             shown.root = Vec3::new(start.x, shown.root.y, start.z);

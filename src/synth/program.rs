@@ -342,8 +342,10 @@ async fn walk(
     let mut refined = poses.clone();
     let contacts = feet::on_floor(&inp.model.skeleton, &refined, floor).contacts();
     let options = RefineOptions::default();
-    let report = refine::refine(inp.model, inp.analysis, &mut refined, &contacts, &anchored, &options, &cancel)
-        .ok_or(RunError::Cancelled)?;
+    let resting: Vec<bool> = labels.iter().map(|l| l.rests_on_furniture()).collect();
+    let report =
+        refine::refine(inp.model, inp.analysis, &mut refined, &contacts, &anchored, &resting, &options, &cancel)
+            .ok_or(RunError::Cancelled)?;
     timings.push((Stage::Refine.name(), t0.elapsed().as_secs_f64()));
     (m.progress)(Progress { stage: Stage::Refine, fraction: 1.0 });
     Ok(ProgramResult {
@@ -447,13 +449,13 @@ fn matching_leg(
     let skel = &inp.model.skeleton;
     let floor = inp.analysis.floor.height;
     if let Some((was, pose)) = held
-        && let Some(exit) = matching::exit(db, skel, &pose, was, floor, seed ^ 2)
+        && let Some(exit) = matching::exit(db, skel, &pose, was, &inp.analysis.sdf, floor, seed ^ 2)
     {
         let (before, shown) = out.shown();
         let frames = exit.play(db, &inp.model.skeleton, before, shown, floor);
         out.extend(frames);
     }
-    let entry = matching::entry(db, skel, &anchor.pose, action, floor, seed ^ 3);
+    let entry = matching::entry(db, skel, &anchor.pose, action, &inp.analysis.sdf, floor, seed ^ 3);
     // The entry's start, when a body can stand there: the route goes there instead.
     let entry_start = entry.as_ref().map(|e| e.start(db, floor)).filter(|(p, _)| grid.is_walkable(*p));
     let current = out.poses[out.poses.len() - 1].clone();

@@ -24,8 +24,11 @@ pub struct RefineOptions {
     pub foot_floor: f32,
     pub foot_slide: f32,
     pub smooth: f32,
-    /// Weight of keeping the anchored frames (a step's held pose) where the anchor placing put them:
-    /// it already weighed contact against penetration for that pose, with the seat or bed it uses.
+    /// Weight of the resting frames' (sitting, lying and the way into and out of them) contact with
+    /// the surface under them: the lowest of the pelvis, back, thigh and head points over an upward
+    /// surface within [`NEAR`] is brought down onto it. An entry clip warped onto the anchor carries
+    /// the clip's own height over its surface, which left bodies 2-5 cm over a bed or seat.
+    pub rest: f32,
     pub anchor: f32,
 }
 
@@ -38,6 +41,7 @@ impl Default for RefineOptions {
             foot_floor: 10.0,
             foot_slide: 10.0,
             smooth: 100.0,
+            rest: 30.0,
             anchor: 100.0,
         }
     }
@@ -113,6 +117,21 @@ impl Adam {
 
 const FEET: [u32; 2] = [BodyPart::LeftFoot as u32, BodyPart::RightFoot as u32];
 
+/// What a body rests on a seat or bed with.
+const RESTING: [u32; 5] = [
+    BodyPart::Pelvis as u32,
+    BodyPart::Back as u32,
+    BodyPart::LeftThigh as u32,
+    BodyPart::RightThigh as u32,
+    BodyPart::Head as u32,
+];
+
+/// Gap (m) left between a resting body and its surface: the SDF's own blur at 5 cm voxels.
+const REST_GAP: f32 = 0.005;
+
+/// SDF gradient's least upward component for a surface to count as under the body.
+const UNDER: f32 = 0.7;
+
 /// One frame's own terms (penetration, feet on the floor) and its foot centroids for sliding.
 struct FrameTerms {
     value: f32,
@@ -127,6 +146,7 @@ fn frame_terms(
     f: &Frame,
     near: &Near,
     contact: [bool; 2],
+    resting: bool,
     o: &RefineOptions,
     x: &[f32],
 ) -> FrameTerms {
@@ -134,10 +154,18 @@ fn frame_terms(
     let (s, c) = (f.heading + x[3]).sin_cos();
     let turn = |q: Vec3| Vec3::new(-q.x * s + q.z * c, 0.0, -q.x * c - q.z * s);
     let points = f.local.len().max(1) as f32;
+    // (gap, d gap / d dy) of the lowest resting point over a surface under it.
+    let mut rest = (f32::INFINITY, 0.0);
     for &i in &near.points {
-        let q = f.local[i as usize].0;
+        let (q, part) = f.local[i as usize];
         let p = f.world(q, x);
         let sd = analysis.sdf.sample(p);
+        if resting && sd > 0.0 && sd < rest.0 && RESTING.contains(&part) {
+            let up = analysis.sdf.gradient(p).y;
+            if up > UNDER {
+                rest = (sd, up);
+            }
+        }
         if sd < 0.0 {
             let dp_dh = turn(q);
             let grad = analysis.sdf.gradient(p);
@@ -148,6 +176,11 @@ fn frame_terms(
             t.grad[2] += k * grad.z;
             t.grad[3] += k * grad.dot(dp_dh);
         }
+    }
+    if rest.0 > REST_GAP && rest.0 < NEAR {
+        let e = rest.0 - REST_GAP;
+        t.value += o.rest * e * e;
+        t.grad[1] += o.rest * 2.0 * e * rest.1;
     }
     let mut lowest = [f32::INFINITY; 2];
     let mut count = [0usize; 2];
@@ -178,6 +211,7 @@ fn objective(
     frames: &[Frame],
     near: &mut [Near],
     contacts: &[[bool; 2]],
+    resting: &[bool],
     o: &RefineOptions,
     x: &[f32],
 ) -> (f32, Vec<f32>) {
@@ -185,7 +219,8 @@ fn objective(
     let terms = crate::par::map_range(n, |t| {
         let (f, xt) = (&frames[t], &x[4 * t..4 * t + 4]);
         let fresh = (f.moved(xt, &near[t].at) >= 0.5 * NEAR).then(|| f.near(analysis, xt));
-        let terms = frame_terms(analysis, f, fresh.as_ref().unwrap_or(&near[t]), contacts[t], o, xt);
+        let rests = resting.get(t).copied().unwrap_or(false);
+        let terms = frame_terms(analysis, f, fresh.as_ref().unwrap_or(&near[t]), contacts[t], rests, o, xt);
         (terms, fresh)
     });
     let mut value = 0.0;
@@ -248,14 +283,17 @@ fn frame(model: &BodyModel, pose: &Pose) -> Frame {
     Frame { local, feet, base: Vec3::new(pose.root.x, 0.0, pose.root.z), heading: pose.heading(), reach }
 }
 
-/// Refines `poses` in place (root translation and heading per frame, then the foot lock). `stop` is
+/// Refines `poses` in place (root translation and heading per frame, then the foot lock). `resting`
+/// marks the frames that rest on a seat or bed (shorter than `poses`: the rest do not). `stop` is
 /// polled every iteration: when it says so, `poses` stay as they were and the result is `None`.
+#[allow(clippy::too_many_arguments)]
 pub fn refine(
     model: &BodyModel,
     analysis: &SceneAnalysis,
     poses: &mut [Pose],
     contacts: &[[bool; 2]],
     anchored: &[bool],
+    resting: &[bool],
     o: &RefineOptions,
     stop: &dyn Fn() -> bool,
 ) -> Option<RefineReport> {
@@ -271,12 +309,12 @@ pub fn refine(
         if stop() {
             return None;
         }
-        let (mut value, mut g) = objective(analysis, &frames, &mut near, contacts, o, &x);
+        let (mut value, mut g) = objective(analysis, &frames, &mut near, contacts, resting, o, &x);
         hold_anchors(&mut value, &mut g, anchored, o.anchor, &x);
         losses.push(value);
         adam.step(&mut x, &g, o.lr);
     }
-    let (mut last, mut g) = objective(analysis, &frames, &mut near, contacts, o, &x);
+    let (mut last, mut g) = objective(analysis, &frames, &mut near, contacts, resting, o, &x);
     hold_anchors(&mut last, &mut g, anchored, o.anchor, &x);
     losses.push(last);
     for (t, p) in poses.iter_mut().enumerate() {
@@ -329,8 +367,9 @@ mod tests {
         let x: Vec<f32> = (0..4 * poses.len()).map(|i| 0.04 * ((i * 7 % 11) as f32 - 5.0)).collect();
         let mut culled: Vec<Near> = frames.iter().map(|f| f.near(a, &[0.0; 4])).collect();
         let mut all: Vec<Near> = frames.iter().map(every).collect();
-        let (v0, g0) = objective(a, &frames, &mut culled, &contacts, &o, &x);
-        let (v1, g1) = objective(a, &frames, &mut all, &contacts, &o, &x);
+        let resting = vec![true; poses.len()];
+        let (v0, g0) = objective(a, &frames, &mut culled, &contacts, &resting, &o, &x);
+        let (v1, g1) = objective(a, &frames, &mut all, &contacts, &resting, &o, &x);
         assert!(v0 > 0.0);
         assert!((v0 - v1).abs() <= 1e-5 * v1.abs(), "{v0} vs {v1}");
         for (a, b) in g0.iter().zip(&g1) {
@@ -350,14 +389,14 @@ mod tests {
         let o = RefineOptions { penetration: 10.0, ..RefineOptions::default() };
         let mut near: Vec<Near> = frames.iter().map(|f| f.near(a, &[0.0; 4])).collect();
         let x: Vec<f32> = (0..4 * poses.len()).map(|i| 0.01 * ((i * 5 % 7) as f32 - 3.0)).collect();
-        let (_, g) = objective(a, &frames, &mut near, &contacts, &o, &x);
+        let (_, g) = objective(a, &frames, &mut near, &contacts, &[], &o, &x);
         for i in [1usize, 4, 10, 19, 26] {
             let h = 1e-3;
             let (mut up, mut down) = (x.clone(), x.clone());
             up[i] += h;
             down[i] -= h;
-            let fd = (objective(a, &frames, &mut near, &contacts, &o, &up).0
-                - objective(a, &frames, &mut near, &contacts, &o, &down).0)
+            let fd = (objective(a, &frames, &mut near, &contacts, &[], &o, &up).0
+                - objective(a, &frames, &mut near, &contacts, &[], &o, &down).0)
                 / (2.0 * h);
             assert!((fd - g[i]).abs() <= 0.05 * (fd.abs() + g[i].abs()) + 1e-3, "x[{i}]: {fd} vs {}", g[i]);
         }
@@ -383,13 +422,44 @@ mod tests {
         let contacts = vec![[true, true]; poses.len()];
         let unrefined = poses.clone();
         let calls = std::cell::Cell::new(0);
-        let stopped = refine(model, a, &mut poses, &contacts, &[], &RefineOptions::default(), &|| {
+        let stopped = refine(model, a, &mut poses, &contacts, &[], &[], &RefineOptions::default(), &|| {
             calls.set(calls.get() + 1);
             calls.get() > 5
         });
         assert!(stopped.is_none() && poses == unrefined, "a stop leaves the motion as it was");
-        let report = refine(model, a, &mut poses, &contacts, &[], &RefineOptions::default(), &|| false).unwrap();
+        let report = refine(model, a, &mut poses, &contacts, &[], &[], &RefineOptions::default(), &|| false).unwrap();
         assert!(report.losses.last().unwrap() < &(0.2 * report.losses[0]), "{:?}", report.losses);
         assert!(lowest(&poses) > before + 0.05, "lowest joint {before} -> {}", lowest(&poses));
+    }
+
+    #[test]
+    fn refine_lays_a_body_hovering_over_the_bed_down_on_it() {
+        let (model, a) = (BodyModel::canonical(), scene());
+        let bed = a.objects.iter().find(|o| o.name == "bed_1").unwrap();
+        let top = bed.surfaces.iter().find(|s| s.kind == crate::scene::affordance::SurfaceKind::Lying).unwrap().height;
+        let centre = bed.bounds.center();
+        // On its back, 4 cm over the mattress.
+        let mut lying = Pose::rest(&model.skeleton);
+        lying.rotations[0] = Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2) * lying.rotations[0];
+        lying.root = Vec3::new(centre.x, 0.0, centre.z);
+        let resting_y = |p: &Pose| {
+            let points = model.point_set(p).into_iter().filter(|(_, part)| RESTING.contains(part));
+            points.map(|(q, _)| q.y).fold(f32::INFINITY, f32::min)
+        };
+        lying.root.y += top + 0.04 - resting_y(&lying);
+        let mut poses = vec![lying; 10];
+        let contacts = vec![[false, false]; poses.len()];
+        let resting = vec![true; poses.len()];
+        let o = RefineOptions::default();
+        refine(model, a, &mut poses, &contacts, &[], &resting, &o, &|| false).unwrap();
+        let gap = resting_y(&poses[5]) - top;
+        assert!(gap < 0.015, "{gap} m over the bed");
+        assert!(gap > -0.03, "{gap} m into the bed");
+        // Not resting, it stays where it was.
+        let mut free = vec![poses[0].clone(); 10];
+        free.iter_mut().for_each(|p| p.root.y += 0.04 - gap);
+        let before = free[5].root.y;
+        refine(model, a, &mut free, &contacts, &[], &[], &o, &|| false).unwrap();
+        assert!((free[5].root.y - before).abs() < 0.01, "moved {}", free[5].root.y - before);
     }
 }
