@@ -1,16 +1,15 @@
 //! Cost of the motion-matching base per character: one search over the walking frames of
 //! `models/matching.bin`, and one walked frame (a search every `SEARCH_EVERY` frames, playback,
 //! inertialisation and the pull towards the route in between). `cargo bench --bench matching`.
-//! Native only: `tools/nn-wasm-bench` times the decoders in wasm32 but does not build the matching
-//! code, so the search's wasm32 cost is not measured yet (issue 16).
+//! In wasm32 the same two figures come from the web page's `?matchbench=1` mode (criterion does not
+//! run in a browser): the browser test writes them to `web/test-output/matching-bench.json`.
 
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use glam::Vec3;
 use scenewalk::body::{Pose, Skeleton};
 use scenewalk::motion::matching::MatchingDb;
-use scenewalk::synth::matching::{Locomotion, Walker};
+use scenewalk::synth::matching::{COST_ROUTE, Locomotion, Walker};
 
 fn bench_matching(c: &mut Criterion) {
     let skel = Skeleton::canonical();
@@ -20,7 +19,7 @@ fn bench_matching(c: &mut Criterion) {
     group.sample_size(20).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
     let start = Pose::rest(skel);
     let loco = Locomotion::new(&db, None);
-    let route = [Vec3::ZERO, Vec3::new(0.0, 0.0, 6.0), Vec3::new(4.0, 0.0, 6.0)];
+    let route = COST_ROUTE;
     group.bench_function("search", |b| {
         let mut w = Walker::new(&db, skel, &loco, &start, &start, 0.0).unwrap();
         b.iter(|| w.search_once(&route));

@@ -10,7 +10,9 @@
 //!   itself once the scene is ready ([`crate::app::autorun`]);
 //! - `?scene=URL`: open this glTF/GLB (relative to the page) at start, as if it were dropped;
 //! - `?selftest=1`: index.html sets `window.__scenewalk_autostart = false`, the app is NOT started and
-//!   the page calls [`scenewalk_selftest`] instead (GPU kernel parity checks on WebGPU, no canvas).
+//!   the page calls [`scenewalk_selftest`] instead (GPU kernel parity checks on WebGPU, no canvas);
+//! - `?matchbench=1`: likewise, the page calls [`scenewalk_matching_bench`] (the matching search's
+//!   cost in wasm) and puts its JSON into `window.__scenewalk_matchbench`.
 //!
 //! What the page exposes for tests and humans (the contract of `web/tests/browser.test.mjs`):
 //! - `window.__scenewalk_frames`: number of frames the app has drawn (set by [`report_frame`], which
@@ -190,6 +192,53 @@ pub async fn scenewalk_selftest() -> String {
     let report = crate::gpu::selftest::run().await;
     log::info!("scenewalk: selftest finished: {report}");
     report
+}
+
+/// The matching base's cost in wasm, the two figures `benches/matching.rs` measures natively (criterion
+/// does not run in a browser): one search over every walking frame of `models/matching.bin`, and one
+/// walked frame per character (whole walks of [`COST_ROUTE`] over the frames they make). JSON:
+/// `{"search_ms", "searches", "walk_frame_us", "frames", "walks"}`, or `{"error"}`.
+#[wasm_bindgen]
+pub async fn scenewalk_matching_bench() -> String {
+    match matching_bench().await {
+        Ok(report) => report.to_string(),
+        Err(error) => serde_json::json!({ "error": error }).to_string(),
+    }
+}
+
+async fn matching_bench() -> Result<serde_json::Value, String> {
+    use crate::body::{Pose, Skeleton};
+    use crate::motion::matching::MatchingDb;
+    use crate::synth::matching::{COST_ROUTE, Locomotion, Walker};
+    use crate::synth::networks::MATCHING_FILE;
+    use web_time::Instant;
+
+    let bytes = crate::fetch::bytes(&format!("models/{MATCHING_FILE}")).await?;
+    let skel = Skeleton::canonical();
+    let db = MatchingDb::from_bytes(skel, &bytes, MATCHING_FILE).map_err(|e| e.to_string())?;
+    let loco = Locomotion::new(&db, None);
+    let start = Pose::rest(skel);
+    let walker = || Walker::new(&db, skel, &loco, &start, &start, 0.0).ok_or("the database has no walking frames");
+    let mut w = walker()?;
+    let (t0, mut searches) = (Instant::now(), 0u32);
+    while searches < 20 || t0.elapsed().as_secs_f64() < 2.0 {
+        w.search_once(&COST_ROUTE);
+        searches += 1;
+    }
+    let search_ms = t0.elapsed().as_secs_f64() * 1e3 / f64::from(searches);
+    let (t1, mut walks, mut frames) = (Instant::now(), 0u32, 0usize);
+    while walks < 3 || t1.elapsed().as_secs_f64() < 3.0 {
+        frames += walker()?.walk(&COST_ROUTE, None).0.poses.len();
+        walks += 1;
+    }
+    let walk_frame_us = t1.elapsed().as_secs_f64() * 1e6 / frames.max(1) as f64;
+    Ok(serde_json::json!({
+        "search_ms": search_ms,
+        "searches": searches,
+        "walk_frame_us": walk_frame_us,
+        "frames": frames,
+        "walks": walks,
+    }))
 }
 
 fn install_panic_hook() {

@@ -3,7 +3,7 @@
 //! - **Sit on a seat** from an HDM05 squat: the feet stay planted, the pelvis is moved back until the
 //!   thighs are level and down onto a seat of the given height (the lowest buttock point touches the seat
 //!   top), the torso settles from the squat's forward lean to a slight backward lean, the arms from the
-//!   squat's balancing reach to how they hung at the start, the bottom is held
+//!   squat's balancing reach to how they hung at the start with the hands on the thighs, the bottom is held
 //!   2-4 s with breathing, then the squat's own ascent stands the body up. Every change is weighted by how
 //!   far down the squat is, so standing frames stay real.
 //! - **Lie on a bed or sofa** from an HDM05 floor lie-down: the descent is lifted onto a surface of the
@@ -166,6 +166,49 @@ fn derived_meta(source: &Clip, how: String) -> ClipMeta {
     ClipMeta { derived: Some(how), ..source.meta.clone() }
 }
 
+/// Where along the thigh, from the hip, a seated hand's wrist rests, and how far over the thigh's
+/// axis (its radius and the hand's thickness).
+const WRIST_ALONG_THIGH: f32 = 0.55;
+const WRIST_OVER_THIGH: f32 = 0.10;
+
+/// Fewest frames the hands take to come onto the thighs or leave them.
+const HANDS_FRAMES: f32 = 15.0;
+
+/// `values` changed by at most `step` a frame, never raised: a rise that is too fast reaches its top
+/// later, a fall that is too fast starts earlier.
+fn rate_limited(values: &[f32], step: f32) -> Vec<f32> {
+    let mut out = values.to_vec();
+    for t in 1..out.len() {
+        out[t] = out[t].min(out[t - 1] + step);
+    }
+    for t in (0..out.len().saturating_sub(1)).rev() {
+        out[t] = out[t].min(out[t + 1] + step);
+    }
+    out
+}
+
+/// Turns each arm `share` of the way (in joint rotations, so nothing flips on the way) from where it
+/// is to its wrist resting on top of its thigh, the elbow back and down, the wrist straight.
+fn hands_on_thighs(skel: &Skeleton, pose: &mut Pose, share: f32) {
+    if share <= 0.0 {
+        return;
+    }
+    let elbow_pole = -forward(pose) - Vec3::Y * 0.3;
+    for (arm, thigh) in [
+        ([Joint::LeftArm, Joint::LeftForeArm, Joint::LeftHand], [Joint::LeftUpLeg, Joint::LeftLeg]),
+        ([Joint::RightArm, Joint::RightForeArm, Joint::RightHand], [Joint::RightUpLeg, Joint::RightLeg]),
+    ] {
+        let j = skel.joint_positions(pose);
+        let on_thigh = j[thigh[0] as usize].lerp(j[thigh[1] as usize], WRIST_ALONG_THIGH) + Vec3::Y * WRIST_OVER_THIGH;
+        let mut resting = pose.clone();
+        ik::reach_towards(skel, &mut resting, arm, on_thigh, Some(elbow_pole));
+        for joint in [arm[0], arm[1]] {
+            let k = joint as usize;
+            pose.rotations[k] = pose.rotations[k].slerp(resting.rotations[k], share).normalize();
+        }
+    }
+}
+
 /// A sit-down onto a seat of `seat_height` (m), held `hold_frames`, from a squat clip.
 pub fn sit_from_squat(model: &BodyModel, squat: &Clip, seat_height: f32, hold_frames: usize) -> Option<Derived> {
     let skel = &model.skeleton;
@@ -204,7 +247,8 @@ pub fn sit_from_squat(model: &BodyModel, squat: &Clip, seat_height: f32, hold_fr
             ik::reach_ankle(skel, &mut p, side == 0, pin);
         }
         // A squat reaches forward or up with the arms for balance; a person sitting down on a seat
-        // does not: the arms go back to how they hung while standing at the clip's start.
+        // does not: the arms go back to how they hung while standing at the clip's start, and the
+        // hands come to rest on the thighs (hanging straight, they went into the seat or the bed).
         for joint in ARM_JOINTS {
             let j = joint as usize;
             p.rotations[j] = p.rotations[j].slerp(poses[0].rotations[j], w).normalize();
@@ -245,6 +289,18 @@ pub fn sit_from_squat(model: &BodyModel, squat: &Clip, seat_height: f32, hold_fr
         out.push(place(pose, depth(pose)));
         labels.push(if t >= ascent_end { Action::Stand } else { Action::SitToStand });
     }
+    // The hands come onto the thighs in the lower half of the descent and leave them in the upper
+    // half of the ascent, at least HANDS_FRAMES each way (the squat's ascent rises fast).
+    let down: Vec<f32> = poses[..=bottom]
+        .iter()
+        .map(depth)
+        .chain(std::iter::repeat_n(1.0, hold_frames))
+        .chain(poses[bottom + 1..].iter().map(depth))
+        .map(|w| smoothstep((w - 0.5) / 0.5))
+        .collect();
+    for (p, share) in out.iter_mut().zip(rate_limited(&down, 1.0 / HANDS_FRAMES)) {
+        hands_on_thighs(skel, p, share);
+    }
 
     let half_width = 0.25;
     let support = {
@@ -262,7 +318,7 @@ pub fn sit_from_squat(model: &BodyModel, squat: &Clip, seat_height: f32, hold_fr
     let contacts = super::feet::canonical(skel, &out).contacts();
     let how = format!(
         "derived: sit-down onto a {seat_height:.2} m seat from the real squat {} (feet kept planted, pelvis moved back \
-         {:.2} m and lifted {lift:+.2} m at the bottom onto the seat, torso leaned back {:.0} deg, arms back to the standing start's, bottom held {:.1} s \
+         {:.2} m and lifted {lift:+.2} m at the bottom onto the seat, torso leaned back {:.0} deg, arms back to the standing start's with the hands on the thighs, bottom held {:.1} s \
          with breathing); not a performed sit-down",
         squat.name,
         back.length(),

@@ -1,4 +1,4 @@
-//! Analytic two-bone IK on the canonical legs, and the foot lock that pins planted feet.
+//! Analytic two-bone IK on the canonical limbs, and the foot lock that pins planted feet.
 
 use glam::{Quat, Vec3};
 
@@ -14,12 +14,19 @@ pub fn reach_ankle(skel: &Skeleton, pose: &mut Pose, left: bool, target: Vec3) {
 /// [`reach_ankle`], with the knee put on the side of the hip-ankle line that `pole` points to (when the
 /// leg is nearly straight its current bend says nothing reliable).
 pub fn reach_ankle_towards(skel: &Skeleton, pose: &mut Pose, left: bool, target: Vec3, pole: Option<Vec3>) {
-    let (up, leg, foot) = if left {
-        (Joint::LeftUpLeg, Joint::LeftLeg, Joint::LeftFoot)
+    let chain = if left {
+        [Joint::LeftUpLeg, Joint::LeftLeg, Joint::LeftFoot]
     } else {
-        (Joint::RightUpLeg, Joint::RightLeg, Joint::RightFoot)
+        [Joint::RightUpLeg, Joint::RightLeg, Joint::RightFoot]
     };
-    let (up, leg, foot) = (up as usize, leg as usize, foot as usize);
+    reach_towards(skel, pose, chain, target, pole);
+}
+
+/// Two-bone IK on any chain (upper, middle, end joint; a leg's hip, knee, ankle or an arm's shoulder,
+/// elbow, wrist): the end joint to `target`, the middle joint on the side `pole` points to (its own
+/// bend without one), the end keeping its world orientation.
+pub fn reach_towards(skel: &Skeleton, pose: &mut Pose, chain: [Joint; 3], target: Vec3, pole: Option<Vec3>) {
+    let [up, leg, foot] = chain.map(|j| j as usize);
     let world = skel.world_transforms(pose);
     let rot = |j: usize| Quat::from_mat3a(&world[j].matrix3);
     let (hip, knee, ankle) =

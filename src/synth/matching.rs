@@ -213,6 +213,10 @@ pub struct Walker<'a> {
     progress: f32,
 }
 
+/// The route the search's cost is measured on (`benches/matching.rs` natively, the page's
+/// `?matchbench=1` in the browser): 10 m with a right-angle turn.
+pub const COST_ROUTE: [Vec3; 3] = [Vec3::ZERO, Vec3::new(0.0, 0.0, 6.0), Vec3::new(4.0, 0.0, 6.0)];
+
 impl<'a> Walker<'a> {
     /// A walker on `loco` starting from `shown`, the pose on screen now (after `before`, the one
     /// before it); `None` when `loco` has no frames.
@@ -981,7 +985,13 @@ mod tests {
             let mut shown = db.pose(e.first).with_heading(yaw);
             shown.root = Vec3::new(start.x, shown.root.y, start.z);
             let poses = e.play(&db, skel, &shown, &shown, 0.0).poses;
-            assert!(poses.last().unwrap().root.y > db.root[e.last].y + 0.09, "{action:?}: the body is lifted");
+            let (end, own) = (poses.last().unwrap().root.y, db.root[e.last].y);
+            assert!(
+                (end - anchor.root.y).abs() < 0.01,
+                "{action:?}: ends at the anchor's height ({end} vs {})",
+                anchor.root.y
+            );
+            assert!(end > own + 0.05, "{action:?}: the body is lifted ({end} over the clip's {own})");
             // `play` gives the frames after the first (after a turn on the spot, if any).
             let played_from = poses.len() - (e.last - e.first);
             let mut checked = 0;

@@ -22,7 +22,7 @@ use super::refine::{self, RefineOptions, RefineReport};
 use super::steps::{Step, StepAction};
 use crate::body::{BodyModel, Pose};
 use crate::gpu::Compute;
-use crate::motion::clip::Action;
+use crate::motion::clip::{Action, FPS};
 use crate::motion::{feet, ik};
 use crate::scene::{Scene, SceneAnalysis, WalkableGrid};
 
@@ -342,7 +342,7 @@ async fn walk(
     let mut refined = poses.clone();
     let contacts = feet::on_floor(&inp.model.skeleton, &refined, floor).contacts();
     let options = RefineOptions::default();
-    let resting: Vec<bool> = labels.iter().map(|l| l.rests_on_furniture()).collect();
+    let resting = settled_on_furniture(&poses, &labels);
     let report =
         refine::refine(inp.model, inp.analysis, &mut refined, &contacts, &anchored, &resting, &options, &cancel)
             .ok_or(RunError::Cancelled)?;
@@ -470,6 +470,9 @@ fn matching_leg(
     };
     let end_yaw = entry_start.map_or(anchor.pose.facing(), |(_, yaw)| yaw);
     let leg_start = out.poses.len();
+    let turn = facing_route(out.shown().1, &route);
+    let turns = turn.len();
+    out.extend(Played::not_played(turn, std::iter::repeat_n(Action::Stand, turns)));
     let (before, shown) = out.shown();
     if let Some(mut walker) = loco.and_then(|l| Walker::new(db, skel, l, before, shown, floor)) {
         out.extend(walker.walk(&route, Some(end_yaw)).0);
@@ -501,6 +504,42 @@ fn matching_leg(
     Ok((route, held))
 }
 
+/// Vertical root speed (m/s, over [`SETTLE_WINDOW`] frames either side) under which a body on a seat
+/// or bed counts as settled on it, not getting on or off.
+const SETTLED_SPEED: f32 = 0.25;
+const SETTLE_WINDOW: usize = 3;
+
+/// Per frame, whether the body rests on a seat or bed and is not rising from it or going down onto
+/// it: the refinement's resting term brings those frames down onto their surface. On the way up from
+/// a chair it held the pelvis down until the body jumped up (a 0.5 m knee pop in one frame).
+fn settled_on_furniture(poses: &[Pose], labels: &[Action]) -> Vec<bool> {
+    (0..poses.len())
+        .map(|t| {
+            let (a, b) = (t.saturating_sub(SETTLE_WINDOW), (t + SETTLE_WINDOW).min(poses.len() - 1));
+            let speed = (poses[b].root.y - poses[a].root.y).abs() * FPS / (b - a).max(1) as f32;
+            labels.get(t).is_some_and(|l| l.rests_on_furniture()) && speed < SETTLED_SPEED
+        })
+        .collect()
+}
+
+/// How far along a route (m) the way it goes is taken, and the most a walk may start turned from it.
+const ROUTE_AHEAD: f32 = 0.3;
+const WALK_START_TURN: f32 = std::f32::consts::FRAC_PI_2;
+
+/// The frames of a turn on the spot towards `route` when it starts more than [`WALK_START_TURN`] from
+/// where `shown` faces (none otherwise): no walking clip turns round in place, and a walker sent to a
+/// point 0.75 m behind it circled the bedroom for 12 s.
+fn facing_route(shown: &Pose, route: &[Vec3]) -> Vec<Pose> {
+    let ahead =
+        route.iter().map(|p| Vec3::new(p.x - shown.root.x, 0.0, p.z - shown.root.z)).find(|d| d.length() > ROUTE_AHEAD);
+    let Some(d) = ahead else { return Vec::new() };
+    let angle = matching::wrap(d.x.atan2(d.z) - shown.facing());
+    if angle.abs() <= WALK_START_TURN {
+        return Vec::new();
+    }
+    matching::turn_on_spot(shown, angle)
+}
+
 /// A standing start for a character: the rest pose on the walkable cell nearest `near`.
 pub fn standing_start(model: &BodyModel, analysis: &SceneAnalysis, near: Vec3, heading: f32) -> Option<Pose> {
     let (i, j) = path::nearest_walkable(&analysis.walkable, near, 30)?;
@@ -513,6 +552,20 @@ pub fn standing_start(model: &BodyModel, analysis: &SceneAnalysis, near: Vec3, h
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_route_behind_the_body_is_faced_on_the_spot_first() {
+        let mut shown = Pose::rest(crate::body::Skeleton::canonical());
+        shown.root = Vec3::new(1.0, shown.root.y, 2.0);
+        let behind = [Vec3::new(1.0, 0.0, 2.0), Vec3::new(1.1, 0.0, 1.2)];
+        let turn = facing_route(&shown, &behind);
+        let last = turn.last().expect("a turn");
+        let d = behind[1] - shown.root;
+        assert!(matching::wrap(last.facing() - d.x.atan2(d.z)).abs() < 1e-3, "faces the route at the end");
+        assert!(turn.iter().all(|p| p.root == shown.root), "on the spot");
+        let ahead = [Vec3::new(1.0, 0.0, 2.0), Vec3::new(1.5, 0.0, 3.0)];
+        assert!(facing_route(&shown, &ahead).is_empty(), "a route ahead is walked at once");
+    }
 
     #[test]
     fn stage_seeds_differ_by_stage_and_index_and_repeat() {

@@ -303,6 +303,35 @@ async function webgpuProbe() {
   return { ok: maxErr === 0, maxErr, info };
 }
 
+test('the matching search runs in wasm and reports its cost', { timeout: waitMs + 60_000 }, async (t) => {
+  const { browser, page, log, problems } = await openPage(WEBGL_FLAGS);
+  try {
+    await page.goto(new URL('?matchbench=1', server.url).href, { waitUntil: 'load' });
+    try {
+      await page.waitForFunction(
+        () => window.__scenewalk_matchbench !== undefined || window.__scenewalk_error !== undefined,
+        null,
+        { timeout: waitMs, polling: 250 },
+      );
+    } catch {
+      assert.fail(`the matching bench did not finish within ${waitMs} ms; console:\n${tail(log)}`);
+    }
+    const { json, error } = await page.evaluate(() => ({ json: window.__scenewalk_matchbench, error: window.__scenewalk_error }));
+    writeFileSync(path.join(outDir, 'matching-bench.json'), `${json ?? ''}\n`);
+    assert.equal(error, undefined, `the page reported an error: ${error}\nconsole:\n${tail(log)}`);
+    const report = JSON.parse(json);
+    assert.equal(report.error, undefined, `the bench could not run: ${report.error}`);
+    // Figures, not limits: the test only checks that the search ran and walked.
+    assert.ok(report.searches >= 20 && Number.isFinite(report.search_ms) && report.search_ms > 0, json);
+    assert.ok(report.walks >= 3 && report.frames > 100 && Number.isFinite(report.walk_frame_us), json);
+    assert.deepEqual(problems, [], `page errors / panics:\n${problems.join('\n')}`);
+    t.diagnostic(`matching in wasm (web/test-output/matching-bench.json): ${json}`);
+  } finally {
+    writeFileSync(path.join(outDir, 'matchbench.console.log'), log.join('\n') + '\n');
+    await browser.close();
+  }
+});
+
 test('WebGPU: compute works in the browser and every GPU kernel matches its CPU twin', { timeout: 2 * waitMs + 60_000 }, async (t) => {
   const t0 = Date.now();
   const { browser, page, log, problems } = await openPage(WEBGPU_FLAGS);
