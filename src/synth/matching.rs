@@ -571,12 +571,12 @@ impl Placed {
         ((db.root[i].y - from) / (to - from)).clamp(0.0, 1.0)
     }
 
-    /// Per frame of the segment, how far each ankle is put back down against the lift (`lift_at`):
+    /// Per frame of the segment, how far each ankle is put back down against the lift ([`Placed::lift_at`]):
     /// the lift moves the body onto the scene's surface, not the feet the clip has on the floor.
     /// Weighted by the clip's contact over a few frames and by how near the floor the clip's ankle
     /// is (a foot that lifts off, or hangs from a bed, goes with the body), and changing by at most
     /// [`FEET_DOWN_STEP`] a frame (the weights can change faster than a foot moves).
-    fn feet_down(&self, db: &MatchingDb, skel: &Skeleton, lift_at: &dyn Fn(usize) -> f32) -> Vec<[f32; 2]> {
+    fn feet_down(&self, db: &MatchingDb, skel: &Skeleton) -> Vec<[f32; 2]> {
         let rest = skel.rest_positions();
         let mut out: Vec<[f32; 2]> = Vec::with_capacity(self.last + 1 - self.first);
         for i in self.first..=self.last {
@@ -588,7 +588,7 @@ impl Placed {
                     window.clone().filter(|&k| db.contacts[k][side]).count() as f32 / window.clone().count() as f32;
                 let height = clip[ankle as usize].y - rest[ankle as usize].y;
                 let near = (1.0 - (height - FOOT_DOWN) / FOOT_DOWN).clamp(0.0, 1.0);
-                lift_at(i) * planted * near
+                self.lift_at(db, i) * planted * near
             });
             let before = out.last().copied().unwrap_or(wanted);
             out.push([0, 1].map(|s| before[s] + (wanted[s] - before[s]).clamp(-FEET_DOWN_STEP, FEET_DOWN_STEP)));
@@ -601,22 +601,26 @@ impl Placed {
     /// frame, times [`INTRUSION_WEIGHT`]. A lie-down that sits on the wrong side of a sofa, or a
     /// get-up that steps into a bed's frame, costs more than any difference in shape.
     fn intrusion(&self, db: &MatchingDb, skel: &Skeleton, scene: &SdfGrid, floor: f32) -> f32 {
-        let n = (self.last - self.first).max(1) as f32;
         let joints = [Joint::LeftLeg, Joint::RightLeg, Joint::LeftFoot, Joint::RightFoot];
         let frames: Vec<usize> = (self.first..=self.last).step_by(3).collect();
         let depth: f32 = frames
             .iter()
             .map(|&i| {
-                let u = (i - self.first) as f32 / n;
-                let lift = self.lift[0] + (self.lift[1] - self.lift[0]) * self.lift_share(db, i, u);
                 let mut p = db.pose(i);
                 p.rotations[0] = Quat::from_rotation_y(self.turn) * p.rotations[0];
-                p.root = self.placed_root(db, i, floor + lift);
+                p.root = self.placed_root(db, i, floor + self.lift_at(db, i));
                 let at = skel.joint_positions(&p);
                 joints.iter().map(|&j| (INTRUSION_MARGIN - scene.sample(at[j as usize])).max(0.0)).sum::<f32>()
             })
             .sum();
         INTRUSION_WEIGHT * depth / frames.len().max(1) as f32
+    }
+
+    /// The root height offset of frame `i`: from the first frame's lift to the last's, as far as
+    /// [`Placed::lift_share`] says.
+    fn lift_at(&self, db: &MatchingDb, i: usize) -> f32 {
+        let u = (i - self.first) as f32 / (self.last - self.first).max(1) as f32;
+        self.lift[0] + (self.lift[1] - self.lift[0]) * self.lift_share(db, i, u)
     }
 
     /// Root of frame `i` turned and shifted onto the scene, at `height` over the clip's own.
@@ -627,7 +631,7 @@ impl Placed {
 
     /// The floor point and facing the segment starts at.
     pub fn start(&self, db: &MatchingDb, floor: f32) -> (Vec3, f32) {
-        let p = Quat::from_rotation_y(self.turn) * db.root[self.first] + self.shift;
+        let p = self.placed_root(db, self.first, 0.0);
         (Vec3::new(p.x, floor, p.z), wrap(db.facing[self.first] + self.turn))
     }
 
@@ -649,11 +653,7 @@ impl Placed {
             1 => (shown, &turned[0]),
             k => (&turned[k - 2], &turned[k - 1]),
         };
-        let lift_at = |i: usize| {
-            let u = (i - self.first) as f32 / n;
-            self.lift[0] + (self.lift[1] - self.lift[0]) * self.lift_share(db, i, u)
-        };
-        let feet_down = self.feet_down(db, skel, &lift_at);
+        let feet_down = self.feet_down(db, skel);
         let frame = |i: usize| {
             let u = (i - self.first) as f32 / n;
             let w = 1.0 - smoothstep(u);
@@ -663,7 +663,7 @@ impl Placed {
             let pivot = db.root[self.first];
             let at = Quat::from_rotation_y(self.turn) * pivot + self.shift + d_pos * w;
             let r = turn * (db.root[i] - pivot);
-            p.root = Vec3::new(at.x + r.x, db.root[i].y + floor + lift_at(i), at.z + r.z);
+            p.root = Vec3::new(at.x + r.x, db.root[i].y + floor + self.lift_at(db, i), at.z + r.z);
             let by = feet_down[i - self.first];
             if by.iter().all(|b| b.abs() <= 1e-4) {
                 return p;
