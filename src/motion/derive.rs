@@ -174,15 +174,16 @@ const WRIST_OVER_THIGH: f32 = 0.10;
 /// Fewest frames the hands take to come onto the thighs or leave them.
 const HANDS_FRAMES: f32 = 15.0;
 
-/// `values` changed by at most `step` a frame, never raised: a rise that is too fast reaches its top
-/// later, a fall that is too fast starts earlier.
+/// `values` changed by at most `step` a frame, never lowered: a rise that is too fast starts earlier,
+/// a fall that is too fast ends later (the hands are on the thighs when the body lands on the seat;
+/// arriving later, a sit-down's held frame still had them in the air).
 fn rate_limited(values: &[f32], step: f32) -> Vec<f32> {
     let mut out = values.to_vec();
     for t in 1..out.len() {
-        out[t] = out[t].min(out[t - 1] + step);
+        out[t] = out[t].max(out[t - 1] - step);
     }
     for t in (0..out.len().saturating_sub(1)).rev() {
-        out[t] = out[t].min(out[t + 1] + step);
+        out[t] = out[t].max(out[t + 1] - step);
     }
     out
 }
@@ -208,6 +209,9 @@ fn hands_on_thighs(skel: &Skeleton, pose: &mut Pose, share: f32) {
         }
     }
 }
+
+/// How far apart (sideways per unit forward) seated knees point.
+const KNEE_OUT: f32 = 0.25;
 
 /// A sit-down onto a seat of `seat_height` (m), held `hold_frames`, from a squat clip.
 pub fn sit_from_squat(model: &BodyModel, squat: &Clip, seat_height: f32, hold_frames: usize) -> Option<Derived> {
@@ -235,16 +239,50 @@ pub fn sit_from_squat(model: &BodyModel, squat: &Clip, seat_height: f32, hold_fr
         - fwd * thigh * 0.95
         - Vec3::new(poses[bottom].root.x, 0.0, poses[bottom].root.z);
 
-    let shape = |pose: &Pose, w: f32| -> Pose {
+    // The standing start's feet, flat on the floor: a seated foot goes back to that.
+    let start_world = skel.world_transforms(&poses[0]);
+    let start_feet = [Joint::LeftFoot, Joint::RightFoot].map(|f| Quat::from_mat3a(&start_world[f as usize].matrix3));
+    let rest = skel.rest_positions();
+    // `lift` raises the body, not the feet: they stay where the squat has them on the floor (pinned
+    // after the lift they went up with it, 25 cm off the floor while seated on a 0.40 m seat).
+    let shape = |pose: &Pose, lift: f32, w: f32| -> Pose {
         let mut p = pose.clone();
         let pins = ankles(skel, pose);
-        p.root += back * w;
+        p.root += back * w + Vec3::Y * lift;
         // Distributed over pelvis and spine so the back curves rather than bends at one joint.
         for (joint, share) in [(Joint::Hips, 0.5), (Joint::LowerBack, 0.3), (Joint::Spine, 0.2)] {
             rotate_world(skel, &mut p, joint as usize, Quat::from_axis_angle(lateral, lean * share * w));
         }
+        // The head keeps looking where the squat looks: a squat leans forward with the neck raised to
+        // look ahead, and leaned back with the torso that neck looked at the ceiling.
+        rotate_world(skel, &mut p, Joint::Neck as usize, Quat::from_axis_angle(lateral, -lean * w));
+        let turn = Quat::from_rotation_y(pose.heading() - poses[0].heading());
         for (side, pin) in pins.into_iter().enumerate() {
-            ik::reach_ankle(skel, &mut p, side == 0, pin);
+            let (up, knee, foot) = if side == 0 {
+                (Joint::LeftUpLeg, Joint::LeftLeg, Joint::LeftFoot)
+            } else {
+                (Joint::RightUpLeg, Joint::RightLeg, Joint::RightFoot)
+            };
+            // A squat's knees open wide over raised heels; seated, they point forward, a little
+            // apart, over flat feet (kept in the squat's plane the knees of a raised pelvis splayed
+            // sideways and down, the toes 13 cm off the floor).
+            let out = Vec3::Y.cross(fwd) * if side == 0 { 1.0 } else { -1.0 };
+            let seated = (fwd + out * KNEE_OUT).normalize();
+            let j = skel.joint_positions(&p);
+            let own = (j[knee as usize] - j[up as usize]).normalize_or(seated);
+            let pole = own.lerp(seated, w).normalize_or(seated);
+            let floor = rest[foot as usize].y;
+            ik::reach_ankle_towards(
+                skel,
+                &mut p,
+                side == 0,
+                Vec3::new(pin.x, pin.y + (floor - pin.y) * w, pin.z),
+                Some(pole),
+            );
+            let world = skel.world_transforms(&p);
+            let rot = |j: Joint| Quat::from_mat3a(&world[j as usize].matrix3);
+            let flat = rot(foot).slerp(turn * start_feet[side], w);
+            p.rotations[foot as usize] = (rot(knee).inverse() * flat).normalize();
         }
         // A squat reaches forward or up with the arms for balance; a person sitting down on a seat
         // does not: the arms go back to how they hung while standing at the clip's start, and the
@@ -256,13 +294,10 @@ pub fn sit_from_squat(model: &BodyModel, squat: &Clip, seat_height: f32, hold_fr
         p
     };
     // Height: the buttocks touch the seat top at the bottom; other frames move in proportion.
-    let seated = shape(&poses[bottom], 1.0);
-    let lift = seat_height - lowest_seat_point(model, &seated);
-    let place = |pose: &Pose, w: f32| {
-        let mut p = pose.clone();
-        p.root.y += lift * w;
-        shape(&p, w)
-    };
+    // Twice: with the feet pinned, lifting the pelvis tilts the thighs and moves their lowest point.
+    let lift =
+        (0..2).fold(0.0, |lift, _| seat_height - lowest_seat_point(model, &shape(&poses[bottom], lift, 1.0)) + lift);
+    let place = |pose: &Pose, w: f32| shape(pose, lift * w, w);
 
     let mut out = Vec::new();
     let mut labels = Vec::new();
@@ -317,7 +352,7 @@ pub fn sit_from_squat(model: &BodyModel, squat: &Clip, seat_height: f32, hold_fr
     let (penetration_fraction, max_penetration) = penetration(model, &support, &on_seat);
     let contacts = super::feet::canonical(skel, &out).contacts();
     let how = format!(
-        "derived: sit-down onto a {seat_height:.2} m seat from the real squat {} (feet kept planted, pelvis moved back \
+        "derived: sit-down onto a {seat_height:.2} m seat from the real squat {} (feet kept planted and set flat, knees forward, pelvis moved back \
          {:.2} m and lifted {lift:+.2} m at the bottom onto the seat, torso leaned back {:.0} deg, arms back to the standing start's with the hands on the thighs, bottom held {:.1} s \
          with breathing); not a performed sit-down",
         squat.name,

@@ -50,10 +50,16 @@ pub fn reach_towards(skel: &Skeleton, pose: &mut Pose, chain: [Joint; 3], target
 /// How far forward of the hip-ankle line (m) a knee must be for its own bend to be followed alone.
 const KNEE_FORWARD: f32 = 0.03;
 
-/// A pole for [`reach_ankle_towards`]: the knee's own bend while it is forward of
-/// the hip-ankle line by [`KNEE_FORWARD`] or more, the way the body faces when it is not forward at
-/// all, blended between. A nearly straight or overstretched knee's own bend plane is noise: lifting
-/// such a foot by its own plane flipped the knee backwards (a 0.3 m jump in one frame).
+/// How far off the hip-ankle line (m) a knee must be, not pointing backwards, for its own bend to be
+/// followed whichever way it points: a squat's or a seat's knees open sideways.
+const KNEE_BENT: f32 = 0.08;
+
+/// A pole for [`reach_ankle_towards`]: the knee's own bend while it is forward of the hip-ankle line
+/// by [`KNEE_FORWARD`] or more or clearly bent ([`KNEE_BENT`]), the way the body faces when it is
+/// neither, blended between. A nearly straight or overstretched knee's own bend plane is noise:
+/// lifting such a foot by its own plane flipped the knee backwards (a 0.3 m jump in one frame). A
+/// seated knee opened sideways is not: turned to face forward, a 7 mm lift of its foot turned the
+/// hip 1.1 rad.
 pub fn knee_pole(skel: &Skeleton, pose: &Pose, left: bool) -> Vec3 {
     let (up, leg, foot) = if left {
         (Joint::LeftUpLeg, Joint::LeftLeg, Joint::LeftFoot)
@@ -66,7 +72,16 @@ pub fn knee_pole(skel: &Skeleton, pose: &Pose, left: bool) -> Vec3 {
     let across = |v: Vec3| v - line * v.dot(line);
     let (s, c) = pose.facing().sin_cos();
     let (bend, facing) = (across(knee - hip), across(Vec3::new(s, 0.0, c)).normalize_or_zero());
-    let own = (bend.dot(facing) / KNEE_FORWARD).clamp(0.0, 1.0);
+    let forward = (bend.dot(facing) / KNEE_FORWARD).clamp(0.0, 1.0);
+    let bent = if bend.dot(facing) > -KNEE_FORWARD { (bend.length() / KNEE_BENT - 1.0).clamp(0.0, 1.0) } else { 0.0 };
+    let own = forward.max(bent);
+    if std::env::var("DBGK").is_ok() && bend.length() > 0.0 {
+        eprintln!(
+            "DBGK left {left} bend {bend:.3} |{:.3}| fwd {:.3} own {own:.2} line {line:.2} facing {facing:.2}",
+            bend.length(),
+            bend.dot(facing)
+        );
+    }
     let own = own * own * (3.0 - 2.0 * own);
     (bend.normalize_or_zero() * own + facing * (1.0 - own)).normalize_or(facing)
 }
@@ -315,6 +330,34 @@ mod tests {
         }
         p.root.y -= ankle(skel, &p).y - ankle(skel, &Pose::rest(skel)).y;
         p
+    }
+
+    #[test]
+    fn a_seated_knee_opened_sideways_keeps_its_bend_when_the_foot_is_lowered() {
+        let skel = Skeleton::canonical();
+        let (up, leg) = (Joint::LeftUpLeg as usize, Joint::LeftLeg as usize);
+        let mut p = Pose::rest(skel);
+        p.rotations[up] = Quat::from_rotation_x(-1.4);
+        p.rotations[leg] = Quat::from_rotation_x(1.4);
+        // The leg turned about its hip-ankle line: the knee opens outwards, as on a seat.
+        let j = skel.joint_positions(&p);
+        let line = (j[Joint::LeftFoot as usize] - j[up]).normalize();
+        let world = skel.world_transforms(&p);
+        let parent = Quat::from_mat3a(&world[skel.parents[up].unwrap()].matrix3);
+        let up_world = Quat::from_axis_angle(line, 1.7) * Quat::from_mat3a(&world[up].matrix3);
+        p.rotations[up] = (parent.inverse() * up_world).normalize();
+        let j = skel.joint_positions(&p);
+        let (hip, knee, foot) = (j[up], j[leg], j[Joint::LeftFoot as usize]);
+        let along = (foot - hip).normalize();
+        let bend = (knee - hip) - along * (knee - hip).dot(along);
+        let (s, c) = p.facing().sin_cos();
+        assert!(bend.dot(Vec3::new(s, 0.0, c)).abs() < 0.2 * KNEE_FORWARD && bend.length() > 2.0 * KNEE_BENT, "{bend}");
+        let before = p.clone();
+        let pole = knee_pole(skel, &p, true);
+        reach_ankle_towards(skel, &mut p, true, foot - Vec3::Y * 0.01, Some(pole));
+        let turned = p.rotations[up].angle_between(before.rotations[up]);
+        assert!(turned < 0.05, "the hip turned {turned} rad for a 1 cm lower foot");
+        assert!(ankle(skel, &p).distance(foot - Vec3::Y * 0.01) < 1e-3);
     }
 
     #[test]

@@ -10,25 +10,35 @@ use crate::body::Pose;
 /// Half-life of the offsets (seconds): half the difference is gone after this long.
 pub const HALF_LIFE: f32 = 0.12;
 
-/// Per joint a rotation offset (scaled angle-axis) and its angular velocity, and the root height's.
+/// The fastest a joint's rotation offset may decay (rad/s, at the spring's peak speed): a larger
+/// offset takes longer than [`HALF_LIFE`]. At a fixed half-life a 1.5 rad shoulder difference into a
+/// squat entry swung the hand 0.25 m a frame, faster than any real clip's arm.
+pub const MAX_OFFSET_SPEED: f32 = 4.0;
+
+/// Per joint a rotation offset (scaled angle-axis), its angular velocity and its spring's rate, and
+/// the root height's offset and velocity.
 #[derive(Clone, Debug, Default)]
 pub struct Inertializer {
-    rot: Vec<(Vec3, Vec3)>,
+    rot: Vec<(Vec3, Vec3, f32)>,
     height: (f32, f32),
 }
 
-/// `(x, v)` after `dt` of a critically damped spring pulling `x` to zero (exact step).
-fn decay(x: f32, v: f32, dt: f32) -> (f32, f32) {
-    let y = 2.0 * std::f32::consts::LN_2 / HALF_LIFE;
+/// The spring rate of [`HALF_LIFE`].
+fn rate() -> f32 {
+    2.0 * std::f32::consts::LN_2 / HALF_LIFE
+}
+
+/// `(x, v)` after `dt` of a critically damped spring of rate `y` pulling `x` to zero (exact step).
+fn decay(x: f32, v: f32, y: f32, dt: f32) -> (f32, f32) {
     let j1 = v + x * y;
     let e = (-y * dt).exp();
     (e * (x + j1 * dt), e * (v - j1 * y * dt))
 }
 
-fn decay3(x: Vec3, v: Vec3, dt: f32) -> (Vec3, Vec3) {
-    let (ax, av) = decay(x.x, v.x, dt);
-    let (bx, bv) = decay(x.y, v.y, dt);
-    let (cx, cv) = decay(x.z, v.z, dt);
+fn decay3(x: Vec3, v: Vec3, y: f32, dt: f32) -> (Vec3, Vec3) {
+    let (ax, av) = decay(x.x, v.x, y, dt);
+    let (bx, bv) = decay(x.y, v.y, y, dt);
+    let (cx, cv) = decay(x.z, v.z, y, dt);
     (Vec3::new(ax, bx, cx), Vec3::new(av, bv, cv))
 }
 
@@ -59,7 +69,9 @@ impl Inertializer {
             .map(|j| {
                 let off = log(shown.rotations[j] * next.rotations[j].inverse());
                 let vel = shown_vel.get(j).copied().unwrap_or_default() - next_vel.get(j).copied().unwrap_or_default();
-                (off, vel)
+                // From rest the spring's peak speed is offset * rate / e.
+                let y = rate().min(std::f32::consts::E * MAX_OFFSET_SPEED / off.length().max(1e-6));
+                (off, vel, y)
             })
             .collect();
         self.height = (shown.root.y - next.root.y, height_vel[0] - height_vel[1]);
@@ -67,7 +79,7 @@ impl Inertializer {
 
     /// The offsets added to `pose` (a frame of the clip now playing).
     pub fn apply(&self, pose: &mut Pose) {
-        for (q, (off, _)) in pose.rotations.iter_mut().zip(&self.rot) {
+        for (q, (off, ..)) in pose.rotations.iter_mut().zip(&self.rot) {
             *q = (exp(*off) * *q).normalize();
         }
         pose.root.y += self.height.0;
@@ -76,15 +88,15 @@ impl Inertializer {
     /// Advances the decay by `dt` seconds.
     pub fn step(&mut self, dt: f32) {
         for r in &mut self.rot {
-            *r = decay3(r.0, r.1, dt);
+            (r.0, r.1) = decay3(r.0, r.1, r.2, dt);
         }
-        self.height = decay(self.height.0, self.height.1, dt);
+        self.height = decay(self.height.0, self.height.1, rate(), dt);
     }
 
     /// The largest rotation offset left (radians).
     #[cfg(test)]
     fn remaining(&self) -> f32 {
-        self.rot.iter().map(|(o, _)| o.length()).fold(self.height.0.abs(), f32::max)
+        self.rot.iter().map(|(o, ..)| o.length()).fold(self.height.0.abs(), f32::max)
     }
 }
 
@@ -115,6 +127,30 @@ mod tests {
             last = left;
         }
         assert!(last < 0.02, "after a second the new clip plays: {last}");
+    }
+
+    #[test]
+    fn a_large_offset_takes_longer_to_decay_than_a_small_one() {
+        let skel = Skeleton::canonical();
+        let zero = vec![Vec3::ZERO; skel.len()];
+        let fastest = |angle: f32| {
+            let shown = Pose::rest(skel);
+            let mut next = Pose::rest(skel);
+            next.rotations[3] = Quat::from_rotation_x(angle);
+            let mut inert = Inertializer::default();
+            inert.start(&shown, &zero, &next, &zero, [0.0, 0.0]);
+            let (mut last, mut speed) = (angle, 0.0f32);
+            for _ in 0..60 {
+                inert.step(1.0 / 30.0);
+                speed = speed.max((last - inert.remaining()) * 30.0);
+                last = inert.remaining();
+            }
+            speed
+        };
+        // A small offset decays at the half-life's pace; a large one no faster than the cap.
+        assert!(fastest(0.2) < fastest(0.6) && fastest(0.6) < MAX_OFFSET_SPEED);
+        assert!(fastest(2.0) <= MAX_OFFSET_SPEED * 1.02, "{}", fastest(2.0));
+        assert!(fastest(2.0) > MAX_OFFSET_SPEED * 0.9);
     }
 
     #[test]

@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::path;
 use super::steps::StepAction;
-use crate::body::{ARM_JOINTS, Joint, Pose, Skeleton};
+use crate::body::{ARM_JOINTS, BodyModel, BodyPart, Joint, Pose, Skeleton};
 use crate::motion::clip::{Action, FPS};
 use crate::motion::ik;
 use crate::motion::inertialize::{Inertializer, angular_velocity};
@@ -268,10 +268,6 @@ impl<'a> Walker<'a> {
         (Quat::from_rotation_y(self.yaw) * local, wrap(self.db.facing[g] - self.db.facing[f]))
     }
 
-    fn velocities(&self, a: &Pose, b: &Pose) -> Vec<Vec3> {
-        a.rotations.iter().zip(&b.rotations).map(|(x, y)| angular_velocity(*x, *y, 1.0 / FPS)).collect()
-    }
-
     /// Searches `future` and jumps when the best frame is elsewhere (always when `force`).
     fn search(&mut self, future: &Future, force: bool) {
         self.search_in(future, if force { Set::Forced } else { Set::Locomotion });
@@ -320,8 +316,8 @@ impl<'a> Walker<'a> {
         } else {
             (target.clone(), target.clone())
         };
-        let shown_vel = self.velocities(&self.prev, &self.cur);
-        let target_vel = self.velocities(&from, &to);
+        let shown_vel = velocities(&self.prev, &self.cur);
+        let target_vel = velocities(&from, &to);
         let heights = [(self.cur.root.y - self.prev.root.y) * FPS, (to.root.y - from.root.y) * FPS];
         self.inert.start(&self.cur, &shown_vel, &target, &target_vel, heights);
         let shown_step = flat(self.cur.root - self.prev.root);
@@ -462,10 +458,49 @@ impl<'a> Walker<'a> {
     }
 }
 
-/// `pose` with the arms of `from` (local rotations: the arms hang from the pose's own shoulders).
-pub fn take_arms(pose: &mut Pose, from: &Pose) {
-    for j in ARM_JOINTS {
-        pose.rotations[j as usize] = from.rotations[j as usize];
+/// What a held action bears on: the seat under the buttocks (the anchor was placed with them on it;
+/// its thighs may hang lower, over the seat's front), the floor under a squat's feet.
+fn bearing_parts(action: StepAction) -> &'static [BodyPart] {
+    match action {
+        StepAction::Sit => &[BodyPart::Pelvis],
+        _ => &[BodyPart::LeftFoot, BodyPart::RightFoot],
+    }
+}
+
+fn lowest(model: &BodyModel, pose: &Pose, parts: &[BodyPart]) -> f32 {
+    let parts: Vec<u32> = parts.iter().map(|p| *p as u32).collect();
+    model
+        .point_set(pose)
+        .into_iter()
+        .filter(|(_, part)| parts.contains(part))
+        .map(|(p, _)| p.y)
+        .fold(f32::INFINITY, f32::min)
+}
+
+/// The pose to hold at `anchor` after an entry clip whose last frame is `arrived`. For sit and squat
+/// the clip's own pose (knees forward, feet flat, hands on the thighs), its root raised or lowered
+/// so it bears on its surface as high as the anchor does: the pose network's seated samples lean far
+/// back with a leg stretched out. For a lie the anchor with the clip's arms: a lie-down's entry ends
+/// as the back lands, the legs still in the air. For a reach the anchor (its hands are what was placed).
+pub fn held_pose(model: &BodyModel, anchor: &Pose, arrived: &Pose, action: StepAction) -> Pose {
+    match action {
+        StepAction::Sit | StepAction::Squat => {
+            let parts = bearing_parts(action);
+            let mut held = arrived.clone();
+            let (want, has) = (lowest(model, anchor, parts), lowest(model, arrived, parts));
+            if want.is_finite() && has.is_finite() {
+                held.root.y += want - has;
+            }
+            held
+        }
+        StepAction::Lie => {
+            let mut held = anchor.clone();
+            for j in ARM_JOINTS {
+                held.rotations[j as usize] = arrived.rotations[j as usize];
+            }
+            held
+        }
+        _ => anchor.clone(),
     }
 }
 
@@ -673,6 +708,10 @@ impl Placed {
                 let by = by[side];
                 if by.abs() > 1e-4 {
                     let pole = ik::knee_pole(skel, &p, side == 0);
+                    if i == 6969 {
+                        eprintln!("DBGK pole {pole:.3}");
+                        let _ = ik::knee_pole(skel, &p, side == 0);
+                    }
                     ik::reach_ankle_towards(skel, &mut p, side == 0, ankles[ankle as usize] - Vec3::Y * by, Some(pole));
                 }
             }
@@ -680,10 +719,14 @@ impl Placed {
         };
         let mut inert = Inertializer::default();
         let first = frame(self.first);
-        let zero = vec![Vec3::ZERO; first.rotations.len()];
-        let shown_vel: Vec<Vec3> =
-            before.rotations.iter().zip(&shown.rotations).map(|(a, b)| angular_velocity(*a, *b, 1.0 / FPS)).collect();
-        inert.start(shown, &shown_vel, &first, &zero, [(shown.root.y - before.root.y) * FPS, 0.0]);
+        // The clip's own velocities at its first frame go into the offset too: taken as zero, the
+        // shown velocity came on top of the clip's (a squat entry's arm swing jumped 0.25 m a frame).
+        // From the clip's frames, not the placed ones: the foot IK starting on the second frame is
+        // no velocity of the clip's (taken as one, a seated foot flew up 0.2 m).
+        let second = (self.first + 1).min(self.last);
+        let clip_vel = velocities(&db.pose(self.first), &db.pose(second));
+        let heights = [(shown.root.y - before.root.y) * FPS, (db.root[second].y - db.root[self.first].y) * FPS];
+        inert.start(shown, &velocities(before, shown), &first, &clip_vel, heights);
         // A turn on the spot pivots the feet with the body: no clip has them down.
         let turns = turned.len();
         let mut out = Played::not_played(turned, std::iter::repeat_n(Action::Stand, turns));
@@ -695,6 +738,11 @@ impl Placed {
         }
         out
     }
+}
+
+/// Per joint the angular velocity from `a` to `b`, one frame apart.
+fn velocities(a: &Pose, b: &Pose) -> Vec<Vec3> {
+    a.rotations.iter().zip(&b.rotations).map(|(x, y)| angular_velocity(*x, *y, 1.0 / FPS)).collect()
 }
 
 /// `shown` turned by `angle` about its root's vertical, at most [`MAX_TURN`] per frame, eased in and
@@ -891,6 +939,29 @@ mod tests {
     }
 
     #[test]
+    fn every_seated_frame_of_the_database_has_a_foot_on_the_floor() {
+        use crate::body::{BodyModel, BodyPart};
+        let db = db();
+        let model = BodyModel::canonical();
+        let feet = [BodyPart::LeftFoot as u32, BodyPart::RightFoot as u32];
+        let (mut worst, mut at) = (0.0f32, 0);
+        // The judge's rule for a sit (a foot point within FOOT_DOWN of the floor), on every clip's seated frames.
+        for f in (0..db.len()).filter(|&f| db.labels[f] == Action::Sit) {
+            let lowest = model
+                .point_set(&db.pose(f))
+                .into_iter()
+                .filter(|(_, part)| feet.contains(part))
+                .map(|(p, _)| p.y)
+                .fold(f32::INFINITY, f32::min);
+            if lowest > worst {
+                (worst, at) = (lowest, f);
+            }
+        }
+        let name = &db.clip_of(at).name;
+        assert!(worst < crate::eval::judge::FOOT_DOWN, "{name} frame {at}: the lowest foot point {worst:.3} m up");
+    }
+
+    #[test]
     fn a_style_walks_on_its_own_clips_and_an_unknown_one_on_any() {
         let db = db();
         let skel = Skeleton::canonical();
@@ -928,6 +999,29 @@ mod tests {
         let chosen = entry(&db, skel, &anchor, StepAction::Lie, &block, 0.0, 3).expect("an entry clip");
         let after = chosen.intrusion(&db, skel, &block, 0.0);
         assert!(after < 0.2 * before, "{after} in the block against {before}");
+    }
+
+    #[test]
+    fn a_sit_holds_its_clips_seated_pose_on_the_anchors_seat_height() {
+        let db = db();
+        let model = BodyModel::canonical();
+        let run = runs(&db, Action::Sit).remove(0);
+        let arrived = db.pose(run.start + 10);
+        // An anchor leaning back with a leg out, its buttocks 4 cm higher than the clip's.
+        let mut anchor = arrived.clone();
+        anchor.rotations[Joint::LowerBack as usize] = Quat::from_rotation_x(-0.5);
+        anchor.rotations[Joint::LeftLeg as usize] = Quat::IDENTITY;
+        anchor.root.y += 0.04;
+        let seat = [BodyPart::Pelvis];
+        let held = held_pose(model, &anchor, &arrived, StepAction::Sit);
+        assert!((lowest(model, &held, &seat) - lowest(model, &anchor, &seat)).abs() < 1e-3);
+        assert!(held.rotations.iter().zip(&arrived.rotations).all(|(a, b)| a.angle_between(*b) < 1e-4));
+        assert!((held.root.y - arrived.root.y - 0.04).abs() < 0.02, "{} vs {}", held.root.y, arrived.root.y);
+        // A reach keeps the anchor (its hand is what was placed); a lie keeps it with the clip's arms.
+        assert_eq!(held_pose(model, &anchor, &arrived, StepAction::Reach).rotations, anchor.rotations);
+        let lying = held_pose(model, &anchor, &arrived, StepAction::Lie);
+        assert_eq!(lying.rotations[Joint::LeftLeg as usize], anchor.rotations[Joint::LeftLeg as usize]);
+        assert_eq!(lying.rotations[Joint::LeftArm as usize], arrived.rotations[Joint::LeftArm as usize]);
     }
 
     #[test]

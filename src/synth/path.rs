@@ -210,7 +210,8 @@ fn project_within(path: &[Vec3], p: Vec3, lo: f32, hi: f32) -> f32 {
 }
 
 /// Resampled every 10 cm and smoothed by a moving average over +-0.4 m, each point moved only where
-/// it stays walkable: corners of the cell path become curves people walk.
+/// it and the segments to its neighbours stay walkable: corners of the cell path become curves
+/// people walk (checking the point alone, a curve cut the corner of a painted cell).
 pub fn smooth(grid: &WalkableGrid, route: &[Vec3]) -> Vec<Vec3> {
     let len = length(route);
     let n = (len / 0.1).ceil().max(1.0) as usize;
@@ -219,7 +220,7 @@ pub fn smooth(grid: &WalkableGrid, route: &[Vec3]) -> Vec<Vec3> {
     for k in 1..dense.len().saturating_sub(1) {
         let w = &dense[k.saturating_sub(4)..(k + 5).min(dense.len())];
         let m = w.iter().copied().sum::<Vec3>() / w.len() as f32;
-        if grid.is_walkable(m) {
+        if grid.is_walkable(m) && line_of_sight(grid, out[k - 1], m) && line_of_sight(grid, m, dense[k + 1]) {
             out[k] = m;
         }
     }

@@ -430,9 +430,8 @@ async fn network_leg<P: FnMut(Progress), C: Fn() -> bool>(
 
 /// One leg of the matching base: out of the pose held (its exit clip), along the route to where the
 /// entry clip into the anchor starts (the anchor itself when there is none or that spot cannot be
-/// reached), into the anchor; returns the route and the pose to hold: the anchor, with the arms of
-/// the entry clip's last frame where the action does not use the hands (the pose CVAE's arms are its
-/// weakest part, a real clip's are real).
+/// reached), into the anchor; returns the route and the pose to hold ([`matching::held_pose`]: the
+/// entry clip's last frame where the action bears on a surface, the anchor for a reach).
 #[allow(clippy::too_many_arguments)]
 fn matching_leg(
     inp: &Inputs<'_>,
@@ -481,12 +480,10 @@ fn matching_leg(
         Some(e) => {
             let (before, shown) = out.shown();
             let mut played = e.play(db, &inp.model.skeleton, before, shown, floor);
-            let mut held = anchor.pose.clone();
-            if let Some(last) = played.poses.last()
-                && action != StepAction::Reach
-            {
-                matching::take_arms(&mut held, last);
-            }
+            let held = played
+                .poses
+                .last()
+                .map_or_else(|| anchor.pose.clone(), |last| matching::held_pose(inp.model, &anchor.pose, last, action));
             motion::land(&mut played.poses, &held);
             out.extend(played);
             held
