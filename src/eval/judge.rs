@@ -101,7 +101,7 @@ fn over(s: &SupportSurface, p: Vec3) -> bool {
 
 /// The highest seat under `p`, not above it: a seat ([`is_seat`]) of a sit-affording object, or any
 /// seat or lying surface of an object the step named (a bed's edge, when asked to sit on the bed).
-fn seat_under<'a>(
+pub fn seat_under<'a>(
     analysis: &'a SceneAnalysis,
     targets: &[usize],
     p: Vec3,

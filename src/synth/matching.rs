@@ -21,7 +21,7 @@ use crate::motion::inertialize::{Inertializer, angular_velocity};
 use crate::motion::matching::features::{self, Future};
 use crate::motion::matching::search::{self, Candidates};
 use crate::motion::matching::{DbClip, HORIZONS, MatchingDb};
-use crate::scene::SdfGrid;
+use crate::scene::{SceneAnalysis, SdfGrid};
 
 /// Frames between searches (Clavet 2016: every few frames is enough and keeps clips playing).
 pub const SEARCH_EVERY: usize = 10;
@@ -458,42 +458,42 @@ impl<'a> Walker<'a> {
     }
 }
 
-/// What a held action bears on: the seat under the buttocks (the anchor was placed with them on it;
-/// its thighs may hang lower, over the seat's front), the floor under a squat's feet.
-fn bearing_parts(action: StepAction) -> &'static [BodyPart] {
-    match action {
-        StepAction::Sit => &[BodyPart::Pelvis],
-        _ => &[BodyPart::LeftFoot, BodyPart::RightFoot],
-    }
+/// Gap (m) left between a held seated body's buttocks and its seat.
+const SEAT_GAP: f32 = 0.005;
+
+fn lowest(model: &BodyModel, pose: &Pose, part: BodyPart) -> f32 {
+    let part = part as u32;
+    model.point_set(pose).into_iter().filter(|(_, p)| *p == part).map(|(p, _)| p.y).fold(f32::INFINITY, f32::min)
 }
 
-fn lowest(model: &BodyModel, pose: &Pose, parts: &[BodyPart]) -> f32 {
-    let parts: Vec<u32> = parts.iter().map(|p| *p as u32).collect();
-    model
-        .point_set(pose)
-        .into_iter()
-        .filter(|(_, part)| parts.contains(part))
-        .map(|(p, _)| p.y)
-        .fold(f32::INFINITY, f32::min)
-}
-
-/// The pose to hold at `anchor` after an entry clip whose last frame is `arrived`. For sit and squat
-/// the clip's own pose (knees forward, feet flat, hands on the thighs), its root raised or lowered
-/// so it bears on its surface as high as the anchor does: the pose network's seated samples lean far
-/// back with a leg stretched out. For a lie the anchor with the clip's arms: a lie-down's entry ends
-/// as the back lands, the legs still in the air. For a reach the anchor (its hands are what was placed).
-pub fn held_pose(model: &BodyModel, anchor: &Pose, arrived: &Pose, action: StepAction) -> Pose {
+/// The pose to hold at `anchor` after an entry clip whose last frame is `arrived`. For a sit the
+/// clip's own seated pose (knees forward, feet flat, hands on the thighs), its buttocks put on the
+/// seat under its pelvis (`targets`: the objects the step named), or as high as the anchor's where
+/// no seat is found: the pose network's seated samples lean far back with a leg stretched out. For a
+/// lie or a squat the anchor with the clip's arms: a lie-down's entry ends as the back lands, the
+/// legs still in the air, and a squat's before it is down. For a reach the anchor (its hands are what
+/// was placed).
+pub fn held_pose(
+    model: &BodyModel,
+    analysis: &SceneAnalysis,
+    targets: &[usize],
+    anchor: &Pose,
+    arrived: &Pose,
+    action: StepAction,
+) -> Pose {
     match action {
-        StepAction::Sit | StepAction::Squat => {
-            let parts = bearing_parts(action);
+        StepAction::Sit => {
             let mut held = arrived.clone();
-            let (want, has) = (lowest(model, anchor, parts), lowest(model, arrived, parts));
+            let pelvis = model.skeleton.joint_positions(arrived)[Joint::Hips as usize];
+            let want = crate::eval::judge::seat_under(analysis, targets, pelvis)
+                .map_or_else(|| lowest(model, anchor, BodyPart::Pelvis), |(_, seat)| seat.height + SEAT_GAP);
+            let has = lowest(model, arrived, BodyPart::Pelvis);
             if want.is_finite() && has.is_finite() {
                 held.root.y += want - has;
             }
             held
         }
-        StepAction::Lie => {
+        StepAction::Lie | StepAction::Squat => {
             let mut held = anchor.clone();
             for j in ARM_JOINTS {
                 held.rotations[j as usize] = arrived.rotations[j as usize];
@@ -1001,25 +1001,41 @@ mod tests {
         assert!(after < 0.2 * before, "{after} in the block against {before}");
     }
 
+    fn default_analysis() -> &'static SceneAnalysis {
+        static A: std::sync::OnceLock<SceneAnalysis> = std::sync::OnceLock::new();
+        A.get_or_init(|| {
+            let scene = std::sync::Arc::new(crate::scene::procedural::default_scene());
+            crate::scene::analyse(scene, Default::default(), |_| {}, || false).unwrap()
+        })
+    }
+
     #[test]
-    fn a_sit_holds_its_clips_seated_pose_on_the_anchors_seat_height() {
+    fn a_sit_holds_its_clips_seated_pose_on_the_seat() {
         let db = db();
         let model = BodyModel::canonical();
+        let analysis = default_analysis();
         let run = runs(&db, Action::Sit).remove(0);
-        let arrived = db.pose(run.start + 10);
-        // An anchor leaning back with a leg out, its buttocks 4 cm higher than the clip's.
+        let mut arrived = db.pose(run.start + 10);
+        // Over the default scene's sofa seat, 6 cm too high; the anchor leaning back with a leg out.
+        let sofa = analysis.objects.iter().position(|o| o.name == "sofa_1").unwrap();
+        let seat = analysis.objects[sofa]
+            .surfaces
+            .iter()
+            .find(|s| s.kind == crate::scene::affordance::SurfaceKind::Seat)
+            .unwrap();
+        let pelvis = model.skeleton.joint_positions(&arrived)[Joint::Hips as usize];
+        arrived.root += Vec3::new(seat.center.x - pelvis.x, 0.0, seat.center.z - pelvis.z);
+        arrived.root.y += seat.height + 0.06 - lowest(model, &arrived, BodyPart::Pelvis);
         let mut anchor = arrived.clone();
         anchor.rotations[Joint::LowerBack as usize] = Quat::from_rotation_x(-0.5);
         anchor.rotations[Joint::LeftLeg as usize] = Quat::IDENTITY;
-        anchor.root.y += 0.04;
-        let seat = [BodyPart::Pelvis];
-        let held = held_pose(model, &anchor, &arrived, StepAction::Sit);
-        assert!((lowest(model, &held, &seat) - lowest(model, &anchor, &seat)).abs() < 1e-3);
+        let held = held_pose(model, analysis, &[sofa], &anchor, &arrived, StepAction::Sit);
+        let gap = lowest(model, &held, BodyPart::Pelvis) - seat.height;
+        assert!((gap - SEAT_GAP).abs() < 1e-3, "the buttocks {gap} over the seat");
         assert!(held.rotations.iter().zip(&arrived.rotations).all(|(a, b)| a.angle_between(*b) < 1e-4));
-        assert!((held.root.y - arrived.root.y - 0.04).abs() < 0.02, "{} vs {}", held.root.y, arrived.root.y);
         // A reach keeps the anchor (its hand is what was placed); a lie keeps it with the clip's arms.
-        assert_eq!(held_pose(model, &anchor, &arrived, StepAction::Reach).rotations, anchor.rotations);
-        let lying = held_pose(model, &anchor, &arrived, StepAction::Lie);
+        assert_eq!(held_pose(model, analysis, &[], &anchor, &arrived, StepAction::Reach).rotations, anchor.rotations);
+        let lying = held_pose(model, analysis, &[], &anchor, &arrived, StepAction::Lie);
         assert_eq!(lying.rotations[Joint::LeftLeg as usize], anchor.rotations[Joint::LeftLeg as usize]);
         assert_eq!(lying.rotations[Joint::LeftArm as usize], arrived.rotations[Joint::LeftArm as usize]);
     }

@@ -296,7 +296,18 @@ async fn walk(
                 }
             }
             MotionBase::Matching => {
-                let r = matching_leg(inp, &grid, &plan.map, anchor, action, held.take(), loco.as_ref(), &mut out, seed);
+                let targets = &inp.steps[*step_index].objects;
+                let r = matching_leg(
+                    inp,
+                    &grid,
+                    &plan.map,
+                    anchor,
+                    (action, targets),
+                    held.take(),
+                    loco.as_ref(),
+                    &mut out,
+                    seed,
+                );
                 on_motion(&out.poses);
                 crate::par::yield_now().await;
                 r
@@ -438,7 +449,7 @@ fn matching_leg(
     grid: &WalkableGrid,
     map: &NeuralMap,
     anchor: &Anchor,
-    action: StepAction,
+    (action, targets): (StepAction, &[usize]),
     held: Option<(StepAction, Pose)>,
     loco: Option<&matching::Locomotion>,
     out: &mut Played,
@@ -480,10 +491,10 @@ fn matching_leg(
         Some(e) => {
             let (before, shown) = out.shown();
             let mut played = e.play(db, &inp.model.skeleton, before, shown, floor);
-            let held = played
-                .poses
-                .last()
-                .map_or_else(|| anchor.pose.clone(), |last| matching::held_pose(inp.model, &anchor.pose, last, action));
+            let held = played.poses.last().map_or_else(
+                || anchor.pose.clone(),
+                |last| matching::held_pose(inp.model, inp.analysis, targets, &anchor.pose, last, action),
+            );
             motion::land(&mut played.poses, &held);
             out.extend(played);
             held
