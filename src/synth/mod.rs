@@ -1,11 +1,12 @@
 //! The paper's pipeline, one public function per stage and file: [`anchor::place`],
-//! [`mapper::neural_map`], [`path::route`], [`motion::piece`], [`refine::refine`] (with [`soles::lift_soles`]); [`program`]
+//! [`mapper::neural_map`], [`path::route`], [`motion::piece`], [`refine::refine`] (with [`soles::lift_soles`] and [`hands::hands_out`]); [`program`]
 //! sequences them for one character and [`take`] for several (re-plan, wait, metrics). [`steps`] is
 //! the action program, [`networks`] the trained decoders, [`samples`] the networks on their own.
 
 pub mod anchor;
 pub mod context;
 pub mod crowd;
+pub mod hands;
 pub mod lbfgs;
 pub mod mapper;
 pub mod matching;

@@ -4,7 +4,8 @@
 //! The variables are a per-frame correction of the root translation and heading (the body moves
 //! rigidly with them, so every term has an exact gradient from the SDF's gradient); joint rotations
 //! are left to the networks. Planted feet are then pinned by the same two-bone IK foot lock the
-//! retargeting uses, which removes the residual sliding the rigid correction cannot.
+//! retargeting uses, which removes the residual sliding the rigid correction cannot; the soles are
+//! lifted out of the floor ([`super::soles`]) and the hands out of the furniture ([`super::hands`]).
 
 use glam::{Quat, Vec3};
 use serde::Serialize;
@@ -325,6 +326,7 @@ pub fn refine(
     let tracks = feet::on_floor(skel, poses, analysis.floor.height);
     ik::lock_feet(skel, poses, &tracks, 3, ik::Knees::Facing);
     super::soles::lift_soles(model, poses, analysis.floor.height);
+    super::hands::hands_out(model, &analysis.sdf, poses);
     Some(RefineReport { losses, iterations: o.iterations })
 }
 
