@@ -13,6 +13,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::path;
+use super::soles::SOLE_CLEARANCE;
 use super::steps::StepAction;
 use crate::body::{ARM_JOINTS, BodyModel, BodyPart, Joint, Pose, Skeleton};
 use crate::motion::clip::{Action, FPS};
@@ -466,6 +467,22 @@ fn lowest(model: &BodyModel, pose: &Pose, part: BodyPart) -> f32 {
     model.point_set(pose).into_iter().filter(|(_, p)| *p == part).map(|(p, _)| p.y).fold(f32::INFINITY, f32::min)
 }
 
+/// Each foot of `pose` put down (or up) by leg IK so its lowest point is [`SOLE_CLEARANCE`] over
+/// `floor`: a seat higher than the clip's left the feet of its seated pose hanging (7 cm on a sofa).
+fn feet_on_floor(model: &BodyModel, pose: &mut Pose, floor: f32) {
+    let skel = &model.skeleton;
+    for (side, (ankle, part)) in
+        [(Joint::LeftFoot, BodyPart::LeftFoot), (Joint::RightFoot, BodyPart::RightFoot)].into_iter().enumerate()
+    {
+        let by = lowest(model, pose, part) - floor - SOLE_CLEARANCE;
+        if by.is_finite() && by.abs() > 1e-3 {
+            let at = skel.joint_positions(pose)[ankle as usize];
+            let pole = ik::knee_pole(skel, pose, side == 0);
+            ik::reach_ankle_towards(skel, pose, side == 0, at - Vec3::Y * by, Some(pole));
+        }
+    }
+}
+
 /// The pose to hold at `anchor` after an entry clip whose last frame is `arrived`. For a sit the
 /// clip's own seated pose (knees forward, feet flat, hands on the thighs), its buttocks put on the
 /// seat under its pelvis (`targets`: the objects the step named), or as high as the anchor's where
@@ -491,6 +508,7 @@ pub fn held_pose(
             if want.is_finite() && has.is_finite() {
                 held.root.y += want - has;
             }
+            feet_on_floor(model, &mut held, analysis.floor.height);
             held
         }
         StepAction::Lie | StepAction::Squat => {
