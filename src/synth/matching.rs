@@ -1048,9 +1048,19 @@ mod tests {
         anchor.rotations[Joint::LowerBack as usize] = Quat::from_rotation_x(-0.5);
         anchor.rotations[Joint::LeftLeg as usize] = Quat::IDENTITY;
         let held = held_pose(model, analysis, &[sofa], &anchor, &arrived, StepAction::Sit);
+        // The buttocks on the seat (the legs' IK moves the pelvis points the thighs weigh a little),
+        // the feet on the floor, the rest of the body as the clip has it.
         let gap = lowest(model, &held, BodyPart::Pelvis) - seat.height;
-        assert!((gap - SEAT_GAP).abs() < 1e-3, "the buttocks {gap} over the seat");
-        assert!(held.rotations.iter().zip(&arrived.rotations).all(|(a, b)| a.angle_between(*b) < 1e-4));
+        assert!((gap - SEAT_GAP).abs() < 4e-3, "the buttocks {gap} over the seat");
+        for foot in [BodyPart::LeftFoot, BodyPart::RightFoot] {
+            let up = lowest(model, &held, foot) - analysis.floor.height;
+            assert!((up - SOLE_CLEARANCE).abs() < 2e-3, "{foot:?} {up} over the floor");
+        }
+        let legs =
+            [Joint::LeftUpLeg, Joint::LeftLeg, Joint::LeftFoot, Joint::RightUpLeg, Joint::RightLeg, Joint::RightFoot];
+        for (j, (a, b)) in held.rotations.iter().zip(&arrived.rotations).enumerate() {
+            assert!(legs.iter().any(|l| *l as usize == j) || a.angle_between(*b) < 1e-4, "joint {j}");
+        }
         // A reach keeps the anchor (its hand is what was placed); a lie keeps it with the clip's arms.
         assert_eq!(held_pose(model, analysis, &[], &anchor, &arrived, StepAction::Reach).rotations, anchor.rotations);
         let lying = held_pose(model, analysis, &[], &anchor, &arrived, StepAction::Lie);
