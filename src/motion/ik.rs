@@ -73,15 +73,9 @@ pub fn knee_pole(skel: &Skeleton, pose: &Pose, left: bool) -> Vec3 {
     let (s, c) = pose.facing().sin_cos();
     let (bend, facing) = (across(knee - hip), across(Vec3::new(s, 0.0, c)).normalize_or_zero());
     let forward = (bend.dot(facing) / KNEE_FORWARD).clamp(0.0, 1.0);
-    let bent = if bend.dot(facing) > -KNEE_FORWARD { (bend.length() / KNEE_BENT - 1.0).clamp(0.0, 1.0) } else { 0.0 };
+    let not_back = ((bend.dot(facing) + 2.0 * KNEE_FORWARD) / KNEE_FORWARD).clamp(0.0, 1.0);
+    let bent = (bend.length() / KNEE_BENT - 1.0).clamp(0.0, 1.0) * not_back;
     let own = forward.max(bent);
-    if std::env::var("DBGK").is_ok() && bend.length() > 0.0 {
-        eprintln!(
-            "DBGK left {left} bend {bend:.3} |{:.3}| fwd {:.3} own {own:.2} line {line:.2} facing {facing:.2}",
-            bend.length(),
-            bend.dot(facing)
-        );
-    }
     let own = own * own * (3.0 - 2.0 * own);
     (bend.normalize_or_zero() * own + facing * (1.0 - own)).normalize_or(facing)
 }

@@ -5,14 +5,15 @@
 
 use glam::{Quat, Vec3};
 
-use crate::body::Pose;
+use crate::body::{ARM_JOINTS, Pose};
 
 /// Half-life of the offsets (seconds): half the difference is gone after this long.
 pub const HALF_LIFE: f32 = 0.12;
 
-/// The fastest a joint's rotation offset may decay (rad/s, at the spring's peak speed): a larger
-/// offset takes longer than [`HALF_LIFE`]. At a fixed half-life a 1.5 rad shoulder difference into a
-/// squat entry swung the hand 0.25 m a frame, faster than any real clip's arm.
+/// The fastest an arm's rotation offset may decay in a [`Inertializer::gentle_arms`] transition (rad/s, at
+/// the spring's peak speed): a larger offset takes longer than [`HALF_LIFE`]. At a fixed half-life a
+/// 1.5 rad shoulder difference into a squat entry swung the hand 0.25 m a frame, faster than any real
+/// clip's arm.
 pub const MAX_OFFSET_SPEED: f32 = 4.0;
 
 /// Per joint a rotation offset (scaled angle-axis), its angular velocity and its spring's rate, and
@@ -21,6 +22,8 @@ pub const MAX_OFFSET_SPEED: f32 = 4.0;
 pub struct Inertializer {
     rot: Vec<(Vec3, Vec3, f32)>,
     height: (f32, f32),
+    /// Whether each joint's offset decays no faster than [`MAX_OFFSET_SPEED`] (none: all at [`HALF_LIFE`]).
+    gentle: Vec<bool>,
 }
 
 /// The spring rate of [`HALF_LIFE`].
@@ -60,6 +63,18 @@ pub fn angular_velocity(a: Quat, b: Quat, dt: f32) -> Vec3 {
 }
 
 impl Inertializer {
+    /// Transitions whose large arm offsets decay no faster than [`MAX_OFFSET_SPEED`]: into and out of
+    /// an entry or exit clip, whose first frame can be far from the pose shown. Only the arms: the legs
+    /// are held by the foot IK, and a lingering leg offset fought it (0.28-0.35 m knee pops); not the
+    /// walker's jumps either, between frames matched to the pose.
+    pub fn gentle_arms() -> Inertializer {
+        let mut gentle = vec![false; crate::body::JOINT_COUNT];
+        for j in ARM_JOINTS {
+            gentle[j as usize] = true;
+        }
+        Inertializer { gentle, ..Default::default() }
+    }
+
     /// Starts (or restarts) a transition: `shown` (with its per-frame velocities `shown_vel`, rad/s
     /// per joint and m/s of the root height) is what is on screen now, `next` and `next_vel` the frame
     /// playback jumps to. Any offset still decaying is folded in, since `shown` already includes it.
@@ -70,7 +85,11 @@ impl Inertializer {
                 let off = log(shown.rotations[j] * next.rotations[j].inverse());
                 let vel = shown_vel.get(j).copied().unwrap_or_default() - next_vel.get(j).copied().unwrap_or_default();
                 // From rest the spring's peak speed is offset * rate / e.
-                let y = rate().min(std::f32::consts::E * MAX_OFFSET_SPEED / off.length().max(1e-6));
+                let y = if self.gentle.get(j).copied().unwrap_or(false) {
+                    rate().min(std::f32::consts::E * MAX_OFFSET_SPEED / off.length().max(1e-6))
+                } else {
+                    rate()
+                };
                 (off, vel, y)
             })
             .collect();
@@ -130,14 +149,15 @@ mod tests {
     }
 
     #[test]
-    fn a_large_offset_takes_longer_to_decay_than_a_small_one() {
+    fn a_large_arm_offset_takes_longer_to_decay_than_a_small_one() {
         let skel = Skeleton::canonical();
         let zero = vec![Vec3::ZERO; skel.len()];
-        let fastest = |angle: f32| {
+        let (arm, knee) = (crate::body::Joint::LeftArm as usize, crate::body::Joint::LeftLeg as usize);
+        let moving = |joint: usize, angle: f32| {
             let shown = Pose::rest(skel);
             let mut next = Pose::rest(skel);
-            next.rotations[3] = Quat::from_rotation_x(angle);
-            let mut inert = Inertializer::default();
+            next.rotations[joint] = Quat::from_rotation_x(angle);
+            let mut inert = Inertializer::gentle_arms();
             inert.start(&shown, &zero, &next, &zero, [0.0, 0.0]);
             let (mut last, mut speed) = (angle, 0.0f32);
             for _ in 0..60 {
@@ -147,7 +167,10 @@ mod tests {
             }
             speed
         };
-        // A small offset decays at the half-life's pace; a large one no faster than the cap.
+        let fastest = |angle: f32| moving(arm, angle);
+        // A small offset decays at the half-life's pace; a large one no faster than the cap; the legs
+        // (held by the foot IK) always at the half-life's.
+        assert!(moving(knee, 2.0) > 2.0 * MAX_OFFSET_SPEED);
         assert!(fastest(0.2) < fastest(0.6) && fastest(0.6) < MAX_OFFSET_SPEED);
         assert!(fastest(2.0) <= MAX_OFFSET_SPEED * 1.02, "{}", fastest(2.0));
         assert!(fastest(2.0) > MAX_OFFSET_SPEED * 0.9);

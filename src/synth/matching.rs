@@ -726,16 +726,12 @@ impl Placed {
                 let by = by[side];
                 if by.abs() > 1e-4 {
                     let pole = ik::knee_pole(skel, &p, side == 0);
-                    if i == 6969 {
-                        eprintln!("DBGK pole {pole:.3}");
-                        let _ = ik::knee_pole(skel, &p, side == 0);
-                    }
                     ik::reach_ankle_towards(skel, &mut p, side == 0, ankles[ankle as usize] - Vec3::Y * by, Some(pole));
                 }
             }
             p
         };
-        let mut inert = Inertializer::default();
+        let mut inert = Inertializer::gentle_arms();
         let first = frame(self.first);
         // The clip's own velocities at its first frame go into the offset too: taken as zero, the
         // shown velocity came on top of the clip's (a squat entry's arm swing jumped 0.25 m a frame).
