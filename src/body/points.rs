@@ -136,6 +136,16 @@ impl BodyModel {
             .map(|(&v, &label)| (unturn * (skin_vertex(self, v as usize, &skin).0 - base), label))
             .collect()
     }
+
+    /// Height (world y) of the lowest body point of `pose` on any of `parts` (infinite for none).
+    pub fn lowest_point(&self, pose: &Pose, parts: &[BodyPart]) -> f32 {
+        let parts: Vec<u32> = parts.iter().map(|p| p.label()).collect();
+        self.point_set(pose)
+            .into_iter()
+            .filter(|(_, l)| parts.contains(l))
+            .map(|(p, _)| p.y)
+            .fold(f32::INFINITY, f32::min)
+    }
 }
 
 #[cfg(test)]

@@ -84,13 +84,7 @@ fn rotate_world(skel: &Skeleton, pose: &mut Pose, j: usize, r: Quat) {
 
 /// Lowest point of the body's pelvis and thigh points (the buttocks on a seat).
 fn lowest_seat_point(model: &BodyModel, pose: &Pose) -> f32 {
-    let seat_parts = [BodyPart::Pelvis, BodyPart::LeftThigh, BodyPart::RightThigh].map(|p| p as u32);
-    model
-        .point_set(pose)
-        .into_iter()
-        .filter(|(_, part)| seat_parts.contains(part))
-        .map(|(p, _)| p.y)
-        .fold(f32::INFINITY, f32::min)
+    model.lowest_point(pose, &[BodyPart::Pelvis, BodyPart::LeftThigh, BodyPart::RightThigh])
 }
 
 fn ankles(skel: &Skeleton, pose: &Pose) -> [Vec3; 2] {

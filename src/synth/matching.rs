@@ -463,8 +463,7 @@ impl<'a> Walker<'a> {
 const SEAT_GAP: f32 = 0.005;
 
 fn lowest(model: &BodyModel, pose: &Pose, part: BodyPart) -> f32 {
-    let part = part as u32;
-    model.point_set(pose).into_iter().filter(|(_, p)| *p == part).map(|(p, _)| p.y).fold(f32::INFINITY, f32::min)
+    model.lowest_point(pose, &[part])
 }
 
 /// Each foot of `pose` put down (or up) by leg IK so its lowest point is [`SOLE_CLEARANCE`] over
@@ -954,19 +953,12 @@ mod tests {
 
     #[test]
     fn every_seated_frame_of_the_database_has_a_foot_on_the_floor() {
-        use crate::body::{BodyModel, BodyPart};
         let db = db();
         let model = BodyModel::canonical();
-        let feet = [BodyPart::LeftFoot as u32, BodyPart::RightFoot as u32];
         let (mut worst, mut at) = (0.0f32, 0);
         // The judge's rule for a sit (a foot point within FOOT_DOWN of the floor), on every clip's seated frames.
         for f in (0..db.len()).filter(|&f| db.labels[f] == Action::Sit) {
-            let lowest = model
-                .point_set(&db.pose(f))
-                .into_iter()
-                .filter(|(_, part)| feet.contains(part))
-                .map(|(p, _)| p.y)
-                .fold(f32::INFINITY, f32::min);
+            let lowest = model.lowest_point(&db.pose(f), &[BodyPart::LeftFoot, BodyPart::RightFoot]);
             if lowest > worst {
                 (worst, at) = (lowest, f);
             }
