@@ -50,16 +50,16 @@ pub fn reach_towards(skel: &Skeleton, pose: &mut Pose, chain: [Joint; 3], target
 /// How far forward of the hip-ankle line (m) a knee must be for its own bend to be followed alone.
 const KNEE_FORWARD: f32 = 0.03;
 
-/// How far off the hip-ankle line (m) a knee must be, not pointing backwards, for its own bend to be
-/// followed whichever way it points: a squat's or a seat's knees open sideways.
+/// How far off the hip-ankle line (m) a knee must be for its own bend to be followed whichever way it
+/// points: a squat's or a seat's knees open sideways, and a walking knee can bend behind the hips'
+/// facing while the body turns (turned to the facing, a 7 mm lift turned a seated hip 1.1 rad, and a
+/// walking knee swung 0.28 m in a frame). Only a nearly straight knee's plane is noise.
 const KNEE_BENT: f32 = 0.08;
 
 /// A pole for [`reach_ankle_towards`]: the knee's own bend while it is forward of the hip-ankle line
 /// by [`KNEE_FORWARD`] or more or clearly bent ([`KNEE_BENT`]), the way the body faces when it is
 /// neither, blended between. A nearly straight or overstretched knee's own bend plane is noise:
-/// lifting such a foot by its own plane flipped the knee backwards (a 0.3 m jump in one frame). A
-/// seated knee opened sideways is not: turned to face forward, a 7 mm lift of its foot turned the
-/// hip 1.1 rad.
+/// lifting such a foot by its own plane flipped the knee backwards (a 0.3 m jump in one frame).
 pub fn knee_pole(skel: &Skeleton, pose: &Pose, left: bool) -> Vec3 {
     let (up, leg, foot) = if left {
         (Joint::LeftUpLeg, Joint::LeftLeg, Joint::LeftFoot)
@@ -73,8 +73,7 @@ pub fn knee_pole(skel: &Skeleton, pose: &Pose, left: bool) -> Vec3 {
     let (s, c) = pose.facing().sin_cos();
     let (bend, facing) = (across(knee - hip), across(Vec3::new(s, 0.0, c)).normalize_or_zero());
     let forward = (bend.dot(facing) / KNEE_FORWARD).clamp(0.0, 1.0);
-    let not_back = ((bend.dot(facing) + 2.0 * KNEE_FORWARD) / KNEE_FORWARD).clamp(0.0, 1.0);
-    let bent = (bend.length() / KNEE_BENT - 1.0).clamp(0.0, 1.0) * not_back;
+    let bent = (bend.length() / KNEE_BENT - 1.0).clamp(0.0, 1.0);
     let own = forward.max(bent);
     let own = own * own * (3.0 - 2.0 * own);
     (bend.normalize_or_zero() * own + facing * (1.0 - own)).normalize_or(facing)
