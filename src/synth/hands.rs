@@ -48,21 +48,55 @@ pub fn hand_vertices(model: &BodyModel) -> [Vec<usize>; 2] {
 /// Per side, the move that takes the hand's deepest vertex [`HAND_CLEARANCE`] out of the scene (zero
 /// when it is clear), along the mean SDF gradient of the vertices inside: deep in a wall the field is
 /// flat (it is kept to a band around the surfaces), so the deepest vertex's own gradient is zero
-/// there and only those near the surface say which way is out.
+/// there and only those near the surface say which way is out. Where that way points away from the
+/// shoulder ([`BEYOND`]), the hand is past the middle of a slab it came into from the body's side
+/// ([`out_towards_shoulder`]).
 fn needed(model: &BodyModel, sdf: &SdfGrid, hands: &[Vec<usize>; 2], pose: &Pose) -> [Vec3; 2] {
-    let skin = model.skeleton.skin_matrices(pose);
+    let skel = &model.skeleton;
+    let skin = skel.skin_matrices(pose);
+    let joints = skel.joint_positions(pose);
     [0, 1].map(|side| {
-        let (mut deepest, mut out) = (f32::INFINITY, Vec3::ZERO);
+        let (mut deepest, mut at, mut out) = (f32::INFINITY, Vec3::ZERO, Vec3::ZERO);
         for &v in &hands[side] {
             let p = skin_vertex(model, v, &skin).0;
             let d = sdf.sample(p);
             if d < HAND_CLEARANCE {
-                deepest = deepest.min(d);
+                if d < deepest {
+                    (deepest, at) = (d, p);
+                }
                 out += sdf.gradient(p);
             }
         }
-        if deepest < HAND_CLEARANCE { out.normalize_or_zero() * (HAND_CLEARANCE - deepest) } else { Vec3::ZERO }
+        if deepest >= HAND_CLEARANCE {
+            return Vec3::ZERO;
+        }
+        let out = out.normalize_or_zero();
+        let arm = ARMS[side];
+        let to_shoulder = (joints[arm[0] as usize] - joints[arm[2] as usize]).normalize_or_zero();
+        if out.dot(to_shoulder) < -BEYOND
+            && let Some(back) = out_towards_shoulder(sdf, at, -out)
+        {
+            return back;
+        }
+        out * (HAND_CLEARANCE - deepest)
     })
+}
+
+/// Cosine between the way out and the wrist-to-shoulder direction under which the hand is taken to
+/// be past a slab's middle. A hand pushing on a mattress to get up from lying sank 11 cm into it,
+/// under its middle for a frame or two: the gradient there pointed down, the next frame up, and the
+/// hand jumped 0.2 m between the two ways out.
+const BEYOND: f32 = 0.5;
+
+/// Farthest the hand is taken back through a slab (m).
+const MAX_THROUGH: f32 = 0.4;
+
+/// The move along `way` (towards the shoulder) that takes `deepest` [`HAND_CLEARANCE`] out, marched
+/// in centimetres; `None` when the slab is thicker than [`MAX_THROUGH`].
+fn out_towards_shoulder(sdf: &SdfGrid, deepest: Vec3, way: Vec3) -> Option<Vec3> {
+    (1..=(MAX_THROUGH * 100.0) as usize)
+        .map(|cm| way * (cm as f32 * 0.01))
+        .find(|m| sdf.sample(deepest + *m) >= HAND_CLEARANCE)
 }
 
 /// The envelope of `need` (per frame a move): at least each frame's own move, its length falling by
@@ -210,5 +244,30 @@ mod tests {
             .collect();
         assert!(depth(&poses[10], 0) > 0.0);
         assert!(moved.windows(2).all(|w| (w[1] - w[0]).abs() <= MOVE_STEP + 1e-3), "{moved:?}");
+    }
+
+    #[test]
+    fn a_hand_past_the_middle_of_a_slab_goes_back_out_on_its_shoulders_side() {
+        let model = BodyModel::canonical();
+        let skel = &model.skeleton;
+        let hands = hand_vertices(model);
+        let rest = Pose::rest(skel);
+        let wrist = skel.joint_positions(&rest)[Joint::LeftHand as usize];
+        // A 22 cm slab with the hanging hand mostly under its middle: the gradient points down.
+        let (top, bottom) = (wrist.y + 0.12, wrist.y - 0.10);
+        let slab = Support {
+            min: Vec3::new(wrist.x - 0.3, bottom, wrist.z - 0.3),
+            max: Vec3::new(wrist.x + 0.3, top, wrist.z + 0.3),
+        }
+        .sdf();
+        let out = needed(model, &slab, &hands, &rest)[0];
+        assert!(out.y > 0.1, "taken up, towards the shoulder: {out}");
+        let mut poses = vec![rest.clone(); 10];
+        hands_out(model, &slab, &mut poses);
+        for p in &poses {
+            let skin = skel.skin_matrices(p);
+            let lowest = hands[0].iter().map(|&v| skin_vertex(model, v, &skin).0.y).fold(f32::INFINITY, f32::min);
+            assert!(lowest > top, "the left hand is on the slab, not under it: lowest {lowest}, top {top}");
+        }
     }
 }
