@@ -1,29 +1,34 @@
 //! Human-centric anchor placing (main paper 3.2, supplement 1.3): a pose is sampled first, then the
-//! scene is searched for where that pose fits.
+//! scene is searched for where that pose fits. A lie also places one lying pose of the matching
+//! database's lie-downs beside the sample ([`lie_down`]).
 //!
 //! 1. Candidates: positions near the step's target (cells of the target's support surfaces for sit
 //!    and lie, walkable floor beside it for stand / squat / reach, around a floor point, or anywhere
-//!    walkable) x 8 headings, all scored in ONE `pose_scoring` batch: penetration of the body points
-//!    and, per part, the distance of the action's contact parts to the nearest surface.
+//!    walkable) x 8 headings (two of them along a lying surface, for a lie), all scored in ONE
+//!    `pose_scoring` batch: penetration of the body points and, per part, the distance of the
+//!    action's contact parts to the nearest surface.
 //! 2. Sampling strategy S: each candidate is weighted by how well the pose's contact geometry matches
 //!    the scene there, `exp(-contact / 3 cm) * exp(-penetration / 1 cm)` (zero when deeper than 10 cm
-//!    or no contact part within 15 cm), and one is drawn by weight: plausible and diverse.
+//!    or no contact part within 15 cm), by the share of a lying body over its bed, and for a
+//!    lie-down's pose by whether the spot its lie-down stood on is walkable; one is drawn by weight
+//!    among those weighing at least half the best: plausible and diverse.
 //! 3. The Place Refiner's offsets (delta translation, delta heading), when a refiner is given.
 //! 4. Optimisation of supplement 1.3 over (x, y, z, heading): contact of the action's parts (for a sit
 //!    also the feet's floor contact) + SDF
 //!    penetration + staying near the initial placement; L-BFGS, 10 iterations, learning rate 1e-3.
 
-use glam::{Quat, Vec3};
+use glam::{Quat, Vec2, Vec3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use super::context::Context;
-use super::lbfgs;
 use super::networks::{self, PlaceQuery};
 use super::steps::{Step, StepAction};
+use super::{lbfgs, matching};
 use crate::body::pose_scoring::{self, BodyPointSets, Candidate, PoseScore};
 use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton};
+use crate::motion::matching::MatchingDb;
 use crate::scene::SceneAnalysis;
 use crate::scene::affordance::{SupportSurface, SurfaceKind, is_seat};
 
@@ -99,7 +104,13 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
         if attempt + 1 < POSE_TRIES && !suits(&ctx.model.skeleton, step.spec.action, &pose) {
             continue;
         }
-        let (sets, candidates) = candidates(ctx.model, ctx.analysis, step, &pose, &mut rng);
+        let mut poses = vec![pose];
+        let mut stood = vec![None];
+        for l in lie_downs(ctx.model, ctx.networks.matching(), step, &mut rng) {
+            poses.push(l.pose);
+            stood.push(Some(l.stood));
+        }
+        let (sets, candidates) = candidates(ctx.model, ctx.analysis, step, &poses, &mut rng);
         let scores = ctx.compute.pose_scores(&ctx.sdf, &sets, &candidates).await;
         let refine_z = networks::latent(&mut rng);
         let context_seed = rng.random::<u64>();
@@ -107,7 +118,8 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
             let at = Vec3::from(c.translation);
             let mut points_rng = ChaCha8Rng::seed_from_u64(context_seed);
             let points = crate::scene::points::context(&ctx.cloud, at, floor, c.heading, &mut points_rng);
-            match ctx.networks.place_offsets(&[PlaceQuery { pose: &pose, points: &points }], &[refine_z]) {
+            let pose = &poses[c.set as usize];
+            match ctx.networks.place_offsets(&[PlaceQuery { pose, points: &points }], &[refine_z]) {
                 // Candidate-frame offsets to world: rotate (dx, dz) by the candidate heading.
                 Ok(o) => {
                     let (s, co) = c.heading.sin_cos();
@@ -120,12 +132,74 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
                 }
             }
         };
-        match choose(ctx.model, ctx.analysis, step, &pose, &candidates, &scores, Some(&refine), &mut rng) {
+        let placing = Placing { poses: &poses, stood: &stood };
+        match choose(ctx.model, ctx.analysis, step, &placing, &candidates, &scores, Some(&refine), &mut rng) {
             Ok(a) => return Ok(a),
             Err(e) => last = e,
         }
     }
     Err(AnchorError::NoPoseFits { last: Box::new(last), tries: POSE_TRIES })
+}
+
+/// A lying pose of the matching database and where, in its [`BodyModel::point_set`] frame, its
+/// lie-down stood (x, z).
+struct LieDown {
+    pose: Pose,
+    stood: Vec2,
+}
+
+/// For a lie, lie-downs of the matching database ([`matching::lie_downs`]) whose lying poses are
+/// placed beside the pose CVAE's sample: one drawn by `rng`, and one drawn among those that stood on
+/// the other side of the lying body (a bed against a wall has room on one side only). Every lie the
+/// pose CVAE samples hangs its feet 0.2-0.55 m below its back (60 samples): it fits a bed only across
+/// its edge, legs in the air, and along a chaise it put its heels into the cushion, so the anchors lay
+/// across chaises, the lie-down's standing start inside them. The database's lies (real lie-downs
+/// lifted onto a surface) rest flat, heels within 6 cm of the back.
+fn lie_downs(model: &BodyModel, db: &MatchingDb, step: &Step, rng: &mut impl Rng) -> Vec<LieDown> {
+    if step.spec.action != StepAction::Lie {
+        return Vec::new();
+    }
+    let skel = &model.skeleton;
+    let all: Vec<(LieDown, f32)> = matching::lie_downs(db, skel)
+        .into_iter()
+        .map(|(end, start)| {
+            let pose = db.pose(end);
+            let unturn = Quat::from_rotation_y(-pose.heading());
+            let stood = unturn * (db.root[start] - db.root[end]);
+            let j = skel.joint_positions(&pose);
+            let head = unturn * (j[Joint::Head as usize] - j[Joint::Hips as usize]);
+            // Which side of the body, seen from above, it stood on: the sign of head x stood.
+            let side = head.x * stood.z - head.z * stood.x;
+            (LieDown { pose, stood: Vec2::new(stood.x, stood.z) }, side)
+        })
+        .collect();
+    if all.is_empty() {
+        return Vec::new();
+    }
+    let first = rng.random_range(0..all.len());
+    let other: Vec<usize> = (0..all.len()).filter(|&k| all[k].1 * all[first].1 < 0.0).collect();
+    let second = (!other.is_empty()).then(|| other[rng.random_range(0..other.len())]);
+    let mut picked: Vec<LieDown> = Vec::new();
+    for (k, (l, _)) in all.into_iter().enumerate() {
+        if k == first {
+            picked.insert(0, l);
+        } else if Some(k) == second {
+            picked.push(l);
+        }
+    }
+    picked
+}
+
+/// Strategy S for a lie-down's lying pose: 1 when the spot it stood on, placed with the candidate and
+/// backed off up to [`matching::MAX_BACK`] (as its entry is), is walkable floor, else 0. A lie along a
+/// bed whose lie-down starts on the wall's side, or inside a chaise's armrest, has no way in.
+fn standing_room(analysis: &SceneAnalysis, c: &Candidate, stood: Vec2) -> f32 {
+    let at = c.world_point(Vec3::new(stood.x, 0.0, stood.y));
+    let centre = Vec3::from(c.translation);
+    let away = Vec3::new(at.x - centre.x, 0.0, at.z - centre.z).normalize_or_zero();
+    let steps = (matching::MAX_BACK / matching::BACK_STEP).round() as usize;
+    let reachable = (0..=steps).any(|k| analysis.walkable.is_walkable(at + away * (k as f32 * matching::BACK_STEP)));
+    f32::from(u8::from(reachable))
 }
 
 /// The parts that must touch for an action.
@@ -162,8 +236,9 @@ fn support_height(action: StepAction, local: &[(Vec3, u32)]) -> f32 {
     local.iter().filter(|(_, l)| parts.contains(l)).map(|(p, _)| p.y).fold(f32::INFINITY, f32::min)
 }
 
-/// Candidate floor points (x, floor, z) and support heights for a step.
-fn positions(analysis: &SceneAnalysis, step: &Step, rng: &mut impl Rng) -> Vec<Vec3> {
+/// Candidate floor points (x, floor, z) and support heights for a step, each with the long axis
+/// (x, z) of the lying surface it is on, for a lie.
+fn positions(analysis: &SceneAnalysis, step: &Step, rng: &mut impl Rng) -> Vec<(Vec3, Option<Vec2>)> {
     let grid = &analysis.walkable;
     let floor = analysis.floor.height;
     let mut out = Vec::new();
@@ -182,10 +257,12 @@ fn positions(analysis: &SceneAnalysis, step: &Step, rng: &mut impl Rng) -> Vec<V
             };
             for s in o.surfaces.iter().filter(|s| usable(s)) {
                 let (nu, nv) = ((s.rect.size.x / 0.1).ceil() as usize, (s.rect.size.y / 0.1).ceil() as usize);
+                let along =
+                    (s.kind == SurfaceKind::Lying && step.spec.action == StepAction::Lie).then_some(s.rect.axis);
                 for a in 0..=nu {
                     for b in 0..=nv {
                         let p = s.rect.point(a as f32 / nu.max(1) as f32 - 0.5, b as f32 / nv.max(1) as f32 - 0.5);
-                        out.push(Vec3::new(p.x, s.height, p.y));
+                        out.push((Vec3::new(p.x, s.height, p.y), along));
                     }
                 }
             }
@@ -199,7 +276,7 @@ fn positions(analysis: &SceneAnalysis, step: &Step, rng: &mut impl Rng) -> Vec<V
                     let dz = (min.z - c.z).max(c.z - max.z).max(0.0);
                     let d = (dx * dx + dz * dz).sqrt();
                     if grid.walkable[grid.index(k, j)] && (0.15..0.7).contains(&d) {
-                        out.push(Vec3::new(c.x, floor, c.z));
+                        out.push((Vec3::new(c.x, floor, c.z), None));
                     }
                 }
             }
@@ -210,7 +287,7 @@ fn positions(analysis: &SceneAnalysis, step: &Step, rng: &mut impl Rng) -> Vec<V
             for k in 0..grid.width {
                 let c = grid.cell_center(k, j);
                 if grid.walkable[grid.index(k, j)] && Vec3::new(c.x - p.x, 0.0, c.z - p.z).length() < 0.35 {
-                    out.push(Vec3::new(c.x, floor, c.z));
+                    out.push((Vec3::new(c.x, floor, c.z), None));
                 }
             }
         }
@@ -220,7 +297,7 @@ fn positions(analysis: &SceneAnalysis, step: &Step, rng: &mut impl Rng) -> Vec<V
         for _ in 0..MAX_POSITIONS.min(cells.len()) {
             let k = cells[rng.random_range(0..cells.len())];
             let c = grid.cell_center(k % grid.width, k / grid.width);
-            out.push(Vec3::new(c.x, floor, c.z));
+            out.push((Vec3::new(c.x, floor, c.z), None));
         }
     }
     // Keep a random subset when there are too many (large beds, big rooms).
@@ -231,29 +308,68 @@ fn positions(analysis: &SceneAnalysis, step: &Step, rng: &mut impl Rng) -> Vec<V
     out
 }
 
-/// The candidates of `pose` for `step`: positions x 8 headings, the translation's y set so the
-/// pose's support height rests on the position's height.
+/// The candidates of `poses` for `step` (one point set each, in order): positions x 8 headings, the
+/// translation's y set so the pose's support height rests on the position's height.
 pub fn candidates(
     model: &BodyModel,
     analysis: &SceneAnalysis,
     step: &Step,
-    pose: &Pose,
+    poses: &[Pose],
     rng: &mut impl Rng,
 ) -> (BodyPointSets, Vec<Candidate>) {
-    let local = model.point_set(pose);
-    let support = support_height(step.spec.action, &local);
     let mut sets = BodyPointSets::default();
-    sets.push_set(local);
+    let mut shapes = Vec::new();
+    for pose in poses {
+        let local = model.point_set(pose);
+        let support = support_height(step.spec.action, &local);
+        let lengthwise = body_axis(&local);
+        let set = sets.push_set(local);
+        shapes.push((set, support, lengthwise));
+    }
     let mut out = Vec::new();
-    for p in positions(analysis, step, rng) {
-        let base = rng.random_range(0.0..std::f32::consts::TAU / HEADINGS as f32);
-        for h in 0..HEADINGS {
-            let heading = base + h as f32 * std::f32::consts::TAU / HEADINGS as f32;
-            out.push(Candidate { set: 0, heading, translation: [p.x, p.y - support, p.z] });
+    for (p, along) in positions(analysis, step, rng) {
+        for &(set, support, lengthwise) in &shapes {
+            let base = rng.random_range(0.0..std::f32::consts::TAU / HEADINGS as f32);
+            // On a lying surface the headings include the two that lay the body along it: the derived
+            // lie-downs sit on an edge and lie along it, and a body drawn at 20-40 degrees to a chaise
+            // lay across its corner.
+            let base = match (along, lengthwise) {
+                (Some(axis), Some(body)) => axis.x.atan2(axis.y) - body,
+                _ => base,
+            };
+            for h in 0..HEADINGS {
+                let heading = base + h as f32 * std::f32::consts::TAU / HEADINGS as f32;
+                out.push(Candidate { set, heading, translation: [p.x, p.y - support, p.z] });
+            }
         }
     }
     (sets, out)
 }
+
+/// Angle (`atan2(x, z)`, like [`Pose::heading`], modulo pi) of a lying body's long axis in its
+/// [`BodyModel::point_set`] frame: the main axis of its points seen from above (a lie-down's legs need
+/// not be in line with its torso); `None` for a body whose points spread no further one way than the
+/// other (standing, curled up).
+fn body_axis(local: &[(Vec3, u32)]) -> Option<f32> {
+    let n = local.len().max(1) as f32;
+    let mean = local.iter().map(|(p, _)| Vec2::new(p.x, p.z)).sum::<Vec2>() / n;
+    let (mut xx, mut zz, mut xz) = (0.0, 0.0, 0.0);
+    for (p, _) in local {
+        let d = Vec2::new(p.x, p.z) - mean;
+        (xx, zz, xz) = (xx + d.x * d.x, zz + d.y * d.y, xz + d.x * d.y);
+    }
+    // The main axis of [[xx, xz], [xz, zz]] is at 0.5 * atan2(2 xz, xx - zz) from +x; its spread
+    // over the other axis's says how elongated the body is.
+    let (half_diff, root) = ((xx - zz) / 2.0, (((xx - zz) / 2.0).powi(2) + xz * xz).sqrt());
+    let (major, minor) = ((xx + zz) / 2.0 + root, (xx + zz) / 2.0 - root);
+    let from_x = 0.5 * (2.0 * xz).atan2(2.0 * half_diff);
+    // atan2(x, z) of the direction (cos, sin) at `from_x` from +x.
+    (major > ELONGATED * minor.max(1e-9)).then(|| from_x.cos().atan2(from_x.sin()))
+}
+
+/// How many times a body's spread along its main axis must exceed its spread across it to count as
+/// lying out long (a standing body's points spread about as much either way seen from above).
+const ELONGATED: f32 = 4.0;
 
 /// Strategy S for lying, beyond contact: the share of the body over the step's lying surfaces (a
 /// person lies on the bed, not across its edge with the legs in the air), as a weight that is 0 under
@@ -270,6 +386,21 @@ fn lying_cover(analysis: &SceneAnalysis, step: &Step, local: &[(Vec3, u32)], c: 
     let over = |p: &Vec3| surfaces.iter().any(|s| s.covers(*p, 0.0));
     let share = sample.iter().filter(|p| over(p)).count() as f32 / sample.len().max(1) as f32;
     ((share - 0.5) * 2.0).clamp(0.0, 1.0)
+}
+
+/// Strategy S for lying, beyond cover: how nearly the body lies along the lying surface under it,
+/// `cos^4` of the angle between their long axes (1 along, 1/4 at 45 degrees, 0 across). Across a
+/// 1.47 m double bed 84 % of a body was over it, as much as along it, and a third of the lies went
+/// across it, head and feet over the edges.
+fn lying_along(analysis: &SceneAnalysis, step: &Step, body: Option<f32>, c: &Candidate) -> f32 {
+    let Some(body) = body else { return 1.0 };
+    let at = Vec3::from(c.translation);
+    let under = step
+        .objects
+        .iter()
+        .flat_map(|&i| analysis.objects[i].surfaces.iter())
+        .find(|s| s.kind == SurfaceKind::Lying && s.covers(at, 0.0));
+    under.map_or(1.0, |s| (body + c.heading - s.rect.axis.x.atan2(s.rect.axis.y)).cos().powi(4))
 }
 
 /// Strategy S for reaching: the SDF contact of a hand may be with anything (the floor, a wall); the
@@ -306,20 +437,27 @@ pub fn weight(action: StepAction, score: &PoseScore, points: usize) -> f32 {
         * (-(score.penetration_count as f32) / (INSIDE_SHARE * points as f32)).exp()
 }
 
-/// Draws one candidate by weight.
+/// Share of the best weight a candidate needs to be drawn at all. Drawn by weight alone, the many
+/// middling candidates outdrew the few good ones: a lie on a chaise was drawn at 0.09 where the best
+/// weighed 0.30, across it with the legs over its edge.
+const DRAW_FLOOR: f32 = 0.5;
+
+/// Draws one candidate by weight among those weighing at least [`DRAW_FLOOR`] of the best.
 pub fn draw(weights: &[f32], rng: &mut impl Rng) -> Option<usize> {
-    let total: f32 = weights.iter().sum();
-    if total <= 0.0 {
+    let best = weights.iter().copied().fold(0.0, f32::max);
+    if best <= 0.0 {
         return None;
     }
+    let eligible = |w: f32| if w >= DRAW_FLOOR * best { w } else { 0.0 };
+    let total: f32 = weights.iter().map(|&w| eligible(w)).sum();
     let mut r = rng.random::<f32>() * total;
     weights
         .iter()
-        .position(|w| {
-            r -= w;
-            r <= 0.0
+        .position(|&w| {
+            r -= eligible(w);
+            r <= 0.0 && eligible(w) > 0.0
         })
-        .or(Some(weights.len() - 1))
+        .or_else(|| weights.iter().rposition(|&w| eligible(w) > 0.0))
 }
 
 /// Share of the drawn candidate's strategy-S weight the Place Refiner's offset must keep.
@@ -410,14 +548,21 @@ pub fn plant_feet(skel: &Skeleton, analysis: &SceneAnalysis, pose: &mut Pose) {
 /// The Place Refiner's offset (dx, dz, dheading in the world) for a drawn candidate.
 pub type Refiner<'a> = dyn Fn(&Candidate) -> [f32; 3] + 'a;
 
-/// Places `pose` for `step`: scores candidates (`scores` from one pose_scoring dispatch of
-/// [`candidates`]), draws one by strategy S, applies `refine`'s offset, optimises.
+/// The poses a step's candidates place (one point set each) and, for a lie-down's lying pose, where
+/// it stood ([`LieDown::stood`]).
+pub struct Placing<'a> {
+    pub poses: &'a [Pose],
+    pub stood: &'a [Option<Vec2>],
+}
+
+/// Places one of `placing`'s poses for `step`: scores candidates (`scores` from one pose_scoring
+/// dispatch of [`candidates`]), draws one by strategy S, applies `refine`'s offset, optimises its pose.
 #[allow(clippy::too_many_arguments)]
 pub fn choose(
     model: &BodyModel,
     analysis: &SceneAnalysis,
     step: &Step,
-    pose: &Pose,
+    placing: &Placing<'_>,
     candidates: &[Candidate],
     scores: &[PoseScore],
     refine: Option<&Refiner<'_>>,
@@ -428,13 +573,22 @@ pub fn choose(
     }
     let action = step.spec.action;
     let n = model.points.len();
-    let local = model.point_set(pose);
+    let poses = placing.poses;
+    let locals: Vec<Vec<(Vec3, u32)>> = poses.iter().map(|p| model.point_set(p)).collect();
+    let axes: Vec<Option<f32>> = locals.iter().map(|l| body_axis(l)).collect();
     let strategy = |c: &Candidate, s: &PoseScore| {
         let w = weight(action, s, n);
+        let local = &locals[c.set as usize];
+        let w = match placing.stood.get(c.set as usize).copied().flatten() {
+            Some(stood) => w * standing_room(analysis, c, stood),
+            None => w,
+        };
         match action {
             _ if step.objects.is_empty() => w,
-            StepAction::Lie => w * lying_cover(analysis, step, &local, c),
-            StepAction::Reach => w * reach_closeness(analysis, step, &local, c),
+            StepAction::Lie => {
+                w * lying_cover(analysis, step, local, c) * lying_along(analysis, step, axes[c.set as usize], c)
+            }
+            StepAction::Reach => w * reach_closeness(analysis, step, local, c),
             _ => w,
         }
     };
@@ -464,6 +618,7 @@ pub fn choose(
         return Err(AnchorError::NothingFits { best });
     };
     let c = candidates[chosen];
+    let (pose, local) = (&poses[c.set as usize], &locals[c.set as usize]);
     let proposed = refine.map(|f| f(&c)).unwrap_or([0.0; 3]);
     // The Place Refiner's offset is a proposal: the share of it taken is the largest of 1, 1/2, 1/4
     // that strategy S weighs at least REFINER_KEEP of the drawn candidate (its heading offsets of
@@ -471,13 +626,14 @@ pub fn choose(
     let mut one = BodyPointSets::default();
     one.push_set(local.iter().copied());
     let shifted = |k: f32| Candidate {
-        set: 0,
+        set: c.set,
         heading: c.heading + k * proposed[2],
         translation: [c.translation[0] + k * proposed[0], c.translation[1], c.translation[2] + k * proposed[1]],
     };
     let taken = [1.0, 0.5, 0.25].into_iter().find(|&k| {
         let t = shifted(k);
-        strategy(&t, &pose_scoring::cpu(&analysis.sdf, &one, &[t])[0]) >= REFINER_KEEP * weights[chosen]
+        let score = pose_scoring::cpu(&analysis.sdf, &one, &[Candidate { set: 0, ..t }])[0];
+        strategy(&t, &score) >= REFINER_KEEP * weights[chosen]
     });
     let refined = proposed.map(|v| v * taken.unwrap_or(0.0));
     let x0 = [c.translation[0] + refined[0], c.translation[1], c.translation[2] + refined[1], c.heading + refined[2]];
@@ -488,7 +644,7 @@ pub fn choose(
     } else {
         Vec::new()
     };
-    let optimisation = lbfgs::minimise(&mut x, 10, 1e-3, |x| objective(analysis, &local, &parts, &feet, &x0, x));
+    let optimisation = lbfgs::minimise(&mut x, 10, 1e-3, |x| objective(analysis, local, &parts, &feet, &x0, x));
     // The body frame of `point_set` has the root over its origin, so the root lands on the
     // placement's translation, raised by its own height.
     let mut placed = pose.with_heading(x[3]);
@@ -549,5 +705,52 @@ mod tests {
         let mut flat = upright.clone();
         flat.rotations[0] = Quat::from_rotation_x(-FRAC_PI_2);
         assert!(suits(skel, StepAction::Lie, &flat));
+    }
+
+    #[test]
+    fn a_candidate_under_half_the_best_weight_is_never_drawn() {
+        let weights = [1.0, 0.45, 0.6, 0.0];
+        let drawn: Vec<usize> =
+            (0..200).filter_map(|seed| draw(&weights, &mut ChaCha8Rng::seed_from_u64(seed))).collect();
+        assert_eq!(drawn.len(), 200);
+        assert!(drawn.iter().all(|&k| k == 0 || k == 2), "{drawn:?}");
+        assert!(drawn.contains(&0) && drawn.contains(&2), "both eligible ones are drawn");
+        assert_eq!(draw(&[0.0, 0.0], &mut ChaCha8Rng::seed_from_u64(0)), None);
+    }
+
+    #[test]
+    fn a_lie_down_on_the_default_bed_lies_along_it_and_stood_on_walkable_floor() {
+        let model = BodyModel::canonical();
+        let a =
+            crate::scene::analyse(Arc::new(procedural::default_scene()), AnalysisOptions::default(), |_| {}, || false)
+                .unwrap();
+        let path = crate::nn::models_dir().join(networks::MATCHING_FILE);
+        let db = MatchingDb::load(&model.skeleton, &path).expect("models/ holds the matching database");
+        let step =
+            crate::synth::steps::resolve(&crate::synth::steps::parse("lie@bed_1").unwrap(), &a).unwrap().remove(0);
+        let bed = &a.objects[step.objects[0]];
+        let axis = bed.surfaces.iter().find(|s| s.kind == SurfaceKind::Lying).expect("a mattress").rect.axis;
+        for seed in 0..3 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let downs = lie_downs(model, &db, &step, &mut rng);
+            assert_eq!(downs.len(), 2, "one standing on either side");
+            let stood: Vec<Option<Vec2>> = downs.iter().map(|l| Some(l.stood)).collect();
+            let poses: Vec<Pose> = downs.into_iter().map(|l| l.pose).collect();
+            let (sets, cands) = candidates(model, &a, &step, &poses, &mut rng);
+            let scores = pose_scoring::cpu(&a.sdf, &sets, &cands);
+            let placing = Placing { poses: &poses, stood: &stood };
+            let anchor = choose(model, &a, &step, &placing, &cands, &scores, None, &mut rng).expect("an anchor");
+            let j = model.skeleton.joint_positions(&anchor.pose);
+            let along = (j[Joint::Head as usize] - j[Joint::Hips as usize]).normalize();
+            let cos = (along.x * axis.x + along.z * axis.y).abs() / Vec2::new(along.x, along.z).length();
+            assert!(
+                cos > 0.95,
+                "seed {seed}: the body lies {:.0} degrees off the bed's length",
+                cos.acos().to_degrees()
+            );
+            let c = &cands[anchor.chosen];
+            let stood = stood[c.set as usize].expect("a lie-down's pose");
+            assert_eq!(standing_room(&a, c, stood), 1.0, "seed {seed}");
+        }
     }
 }

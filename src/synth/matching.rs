@@ -26,6 +26,13 @@ use crate::scene::{SceneAnalysis, SdfGrid};
 
 /// Frames between searches (Clavet 2016: every few frames is enough and keeps clips playing).
 pub const SEARCH_EVERY: usize = 10;
+
+/// Farthest (squared, normalised) a walking search may land from the ankle positions shown. Over 107
+/// searches of three studio takes, 95 % landed within 2.7; the three beyond 12 went to frames with the
+/// legs the other way round, chosen for a sharp turn of the route, and the inertialised swap kicked an
+/// ankle 0.46 m up, 0.24 m in a frame.
+const ANKLE_GATE: f32 = 6.0;
+
 /// A search landing within this many frames of the frame playing on is not a jump.
 const SAME_PLACE: usize = 4;
 /// A jump must lower the cost by this factor over playing on (against flicker between near-equal frames).
@@ -279,7 +286,13 @@ impl<'a> Walker<'a> {
         let force = set != Set::Locomotion;
         let q = self.db.normalise(&features::raw(self.skel, &self.prev, &self.cur, future));
         let candidates = if set == Set::Starting { &self.loco.starting } else { &self.loco.candidates };
-        let Some((best, best_cost)) = candidates.nearest(self.db, &q) else { return };
+        // Only a forced search may land with the feet elsewhere; otherwise it plays on and searches
+        // again on the next frame, when the feet may match.
+        let gate = if force { f32::INFINITY } else { ANKLE_GATE };
+        let Some((best, best_cost)) = candidates.nearest_gated(self.db, &q, gate) else {
+            self.since_search = SEARCH_EVERY;
+            return;
+        };
         let next = self.frame + 1;
         let playing_on = self.db.has_next(self.frame) && self.db.searchable(next);
         if !force && playing_on {
@@ -586,6 +599,14 @@ const INTRUSION_MARGIN: f32 = 0.02;
 /// in metres) when entries and exits are chosen.
 const INTRUSION_WEIGHT: f32 = 20.0;
 
+/// Farthest an entry's or exit's standing end is moved back from its surface (m), in steps of
+/// [`BACK_STEP`], what a metre of it costs against intrusion, and what a standing spot off the
+/// walkable floor costs ([`Placed::backed_off`]).
+pub const MAX_BACK: f32 = 0.3;
+pub const BACK_STEP: f32 = 0.03;
+const BACK_COST: f32 = 2.0;
+const UNWALKABLE_COST: f32 = 1.0;
+
 /// Root height change under which a segment counts as staying at one height (m).
 const MIN_DESCENT: f32 = 0.05;
 
@@ -599,6 +620,11 @@ pub struct Placed {
     shift: Vec3,
     /// Root height offset at the first and the last frame (the scene's surface against the clip's).
     lift: [f32; 2],
+    /// Floor offset of the standing end (an entry's first frame, an exit's last), fading as the body
+    /// goes down onto or comes up from its surface ([`Placed::backed_off`]).
+    back: Vec3,
+    /// Whether the first frame is the standing end (an entry, placed to end on its anchor).
+    standing_first: bool,
 }
 
 impl Placed {
@@ -607,7 +633,39 @@ impl Placed {
         let shift = flat(pose.root - Quat::from_rotation_y(turn) * db.root[at]);
         let lift = pose.root.y - floor - db.root[at].y;
         let lift = if at == last { [0.0, lift] } else { [lift, 0.0] };
-        Placed { first, last, turn, shift, lift }
+        Placed { first, last, turn, shift, lift, back: Vec3::ZERO, standing_first: at == last }
+    }
+
+    /// The offset [`Placed::back`] at frame `i`: all of it at the standing end, none where the body
+    /// is on its surface, following the root's descent ([`Placed::lift_share`]).
+    fn back_at(&self, db: &MatchingDb, i: usize) -> Vec3 {
+        let u = (i - self.first) as f32 / (self.last - self.first).max(1) as f32;
+        let share = self.lift_share(db, i, u);
+        self.back * if self.standing_first { 1.0 - share } else { share }
+    }
+
+    /// The segment with its standing end moved up to [`MAX_BACK`] away from its surface end (along
+    /// `away`), where that takes the knees and ankles out of the scene or the standing spot onto
+    /// walkable floor, and its cost: intrusion, [`BACK_COST`] a metre and [`UNWALKABLE_COST`] for a
+    /// standing spot off the walkable floor. A lie-down lands its pelvis 0.4-0.5 m from where it
+    /// stood, so beside a chaise solid to the floor its standing feet were inside it (studio, 2 % of
+    /// the take's body inside for 80 frames), and a start too near furniture to walk to had the body
+    /// walk to the anchor and slide from there into the clip's start, through the chaise.
+    fn backed_off(self, db: &MatchingDb, skel: &Skeleton, ground: &Ground<'_>, away: Vec3) -> (f32, Placed) {
+        let away = flat(away).normalize_or_zero();
+        let steps = if away == Vec3::ZERO { 0 } else { (MAX_BACK / BACK_STEP).round() as usize };
+        let standing = if self.standing_first { self.first } else { self.last };
+        (0..=steps)
+            .map(|k| {
+                let placed = Placed { back: away * (k as f32 * BACK_STEP), ..self.clone() };
+                let unwalkable = !(ground.walkable)(placed.placed_root(db, standing, ground.floor));
+                let cost = placed.intrusion(db, skel, ground.sdf, ground.floor)
+                    + BACK_COST * k as f32 * BACK_STEP
+                    + if unwalkable { UNWALKABLE_COST } else { 0.0 };
+                (cost, placed)
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .expect("at least the segment as it is")
     }
 
     /// How much of the way from the first frame's lift to the last's frame `i` (at `u` of the
@@ -677,7 +735,7 @@ impl Placed {
 
     /// Root of frame `i` turned and shifted onto the scene, at `height` over the clip's own.
     fn placed_root(&self, db: &MatchingDb, i: usize, height: f32) -> Vec3 {
-        let r = Quat::from_rotation_y(self.turn) * db.root[i] + self.shift;
+        let r = Quat::from_rotation_y(self.turn) * db.root[i] + self.shift + self.back_at(db, i);
         Vec3::new(r.x, db.root[i].y + height, r.z)
     }
 
@@ -713,7 +771,7 @@ impl Placed {
             let mut p = db.pose(i);
             p.rotations[0] = turn * p.rotations[0];
             let pivot = db.root[self.first];
-            let at = Quat::from_rotation_y(self.turn) * pivot + self.shift + d_pos * w;
+            let at = Quat::from_rotation_y(self.turn) * pivot + self.shift + self.back_at(db, i) + d_pos * w;
             let r = turn * (db.root[i] - pivot);
             p.root = Vec3::new(at.x + r.x, db.root[i].y + floor + self.lift_at(db, i), at.z + r.z);
             let by = feet_down[i - self.first];
@@ -805,39 +863,80 @@ fn bottom(db: &MatchingDb, skel: &Skeleton, r: &std::ops::Range<usize>, label: A
     r.clone().min_by(|&a, &b| key(a).total_cmp(&key(b))).unwrap_or(r.start)
 }
 
-/// Picks one of the best few (cost, value) by `seed`: the same anchor gets different clips.
+/// Cost over the cheapest under which an option can still be picked: a lie anchor taken from one
+/// clip's lying frames matches that clip's entry at 0 and the others' at 0.3, and picked among the
+/// three cheapest regardless, two in three lie-downs came from another clip (and stood elsewhere).
+const PICK_MARGIN: f32 = 0.1;
+
+/// Picks one of the best few (cost, value) by `seed`, within [`PICK_MARGIN`] of the cheapest: the
+/// same anchor gets different clips.
 fn pick<T>(mut options: Vec<(f32, T)>, seed: u64) -> Option<T> {
     options.sort_by(|a, b| a.0.total_cmp(&b.0));
     options.truncate(3);
-    if options.is_empty() {
-        return None;
-    }
+    let cheapest = options.first()?.0;
+    options.retain(|o| o.0 <= cheapest + PICK_MARGIN);
     let k = ChaCha8Rng::seed_from_u64(seed).random_range(0..options.len());
     Some(options.swap_remove(k).1)
 }
 
-/// The clip into `anchor` (a pose of `action`): per run of the held label, the frame among its first
-/// [`HOLD_SEARCH`] (up to where it settles, [`bottom`]) nearest the anchor in shape, with the standing frame before the
-/// run as the start; placed so that it ends on the anchor. `None` for standing actions or when the
-/// database has no such clip.
+/// What entries and exits are placed against: the scene's SDF, whether a floor point is walkable,
+/// and the floor's height.
+pub struct Ground<'a> {
+    pub sdf: &'a SdfGrid,
+    pub walkable: &'a dyn Fn(Vec3) -> bool,
+    pub floor: f32,
+}
+
+/// Of a run of `label` in `clip`, the frames an entry into it may end on (its first [`HOLD_SEARCH`],
+/// up to where it settles, [`bottom`]) and the standing frame before the run it starts from.
+fn entry_span(
+    db: &MatchingDb,
+    skel: &Skeleton,
+    run: &std::ops::Range<usize>,
+    clip: &std::ops::Range<usize>,
+    label: Action,
+) -> Option<(usize, std::ops::RangeInclusive<usize>)> {
+    let first = (clip.start..run.start).rev().find(|&t| db.labels[t] == Action::Stand)?;
+    Some((first, run.start..=bottom(db, skel, run, label).min(run.start + HOLD_SEARCH)))
+}
+
+/// Per lie-down of the database, the frame its entry ends on when the anchor is that frame's pose
+/// (the last it may end on: the most settled) and the standing frame it starts from.
+pub fn lie_downs(db: &MatchingDb, skel: &Skeleton) -> Vec<(usize, usize)> {
+    runs(db, Action::Lie)
+        .into_iter()
+        .filter_map(|run| {
+            let (first, ends) = entry_span(db, skel, &run, &db.clip_of(run.start).range(), Action::Lie)?;
+            Some((*ends.end(), first))
+        })
+        .collect()
+}
+
+/// The clip into `anchor` (a pose of `action`): per run of the held label, the frame of its
+/// [`entry_span`] nearest the anchor in shape, from the standing frame before the run; placed so
+/// that it ends on the anchor, its standing start backed off where that is in the scene or not
+/// walkable ([`Placed::backed_off`]). `None` for standing actions or when the database has no such
+/// clip.
 pub fn entry(
     db: &MatchingDb,
     skel: &Skeleton,
     anchor: &Pose,
     action: StepAction,
-    scene: &SdfGrid,
-    floor: f32,
+    ground: &Ground<'_>,
     seed: u64,
 ) -> Option<Placed> {
     let label = held_label(action)?;
     best_run(db, label, seed, |run, clip| {
-        let first = (clip.start..run.start).rev().find(|&t| db.labels[t] == Action::Stand)?;
-        let end = bottom(db, skel, &run, label).min(run.start + HOLD_SEARCH);
-        let (cost, last) = nearest_in_shape(db, skel, run.start..=end, anchor, floor)?;
+        let (first, ends) = entry_span(db, skel, &run, &clip, label)?;
+        let (cost, last) = nearest_in_shape(db, skel, ends, anchor, ground.floor)?;
         // Long enough to blend into the anchor: earlier standing frames lead in.
         let first = first.min(last.saturating_sub(MIN_SEGMENT)).max(clip.start);
-        let placed = Placed::aligned(db, first, last, last, anchor, floor);
-        (last - first >= MIN_SEGMENT).then(|| (cost + placed.intrusion(db, skel, scene, floor), placed))
+        let placed = Placed::aligned(db, first, last, last, anchor, ground.floor);
+        let away = placed.placed_root(db, first, 0.0) - anchor.root;
+        (last - first >= MIN_SEGMENT).then(|| {
+            let (intrusion, placed) = placed.backed_off(db, skel, ground, away);
+            (cost + intrusion, placed)
+        })
     })
 }
 
@@ -849,8 +948,7 @@ pub fn exit(
     skel: &Skeleton,
     held: &Pose,
     action: StepAction,
-    scene: &SdfGrid,
-    floor: f32,
+    ground: &Ground<'_>,
     seed: u64,
 ) -> Option<Placed> {
     let label = held_label(action)?;
@@ -858,9 +956,11 @@ pub fn exit(
         let last = (run.end..clip.end).find(|&t| db.labels[t] == Action::Stand)?;
         let last = (last + SEARCH_EVERY).min(clip.end - 1);
         let from = bottom(db, skel, &run, label).max(run.end.saturating_sub(HOLD_SEARCH)).min(run.end - 1);
-        let (cost, first) = nearest_in_shape(db, skel, from..run.end, held, floor)?;
-        let placed = Placed::aligned(db, first, last, first, held, floor);
-        Some((cost + placed.intrusion(db, skel, scene, floor), placed))
+        let (cost, first) = nearest_in_shape(db, skel, from..run.end, held, ground.floor)?;
+        let placed = Placed::aligned(db, first, last, first, held, ground.floor);
+        let away = placed.placed_root(db, last, 0.0) - held.root;
+        let (intrusion, placed) = placed.backed_off(db, skel, ground, away);
+        Some((cost + intrusion, placed))
     })
 }
 
@@ -981,6 +1081,11 @@ mod tests {
         assert!(any.candidates.len() > 1000);
     }
 
+    /// `sdf` at `floor` with every floor point walkable.
+    fn open_ground(sdf: &SdfGrid, floor: f32) -> Ground<'_> {
+        Ground { sdf, walkable: &|_| true, floor }
+    }
+
     /// A scene with nothing near the body.
     fn open() -> SdfGrid {
         crate::motion::derive::Support { min: Vec3::splat(50.0), max: Vec3::splat(50.1) }.sdf()
@@ -992,7 +1097,8 @@ mod tests {
         let skel = Skeleton::canonical();
         // Lie-downs turn either way as they lie back (sit-downs all stand where the seat's front is).
         let anchor = db.pose(runs(&db, Action::Lie).remove(0).start);
-        let first_choice = entry(&db, skel, &anchor, StepAction::Lie, &open(), 0.0, 3).expect("an entry clip");
+        let first_choice =
+            entry(&db, skel, &anchor, StepAction::Lie, &open_ground(&open(), 0.0), 3).expect("an entry clip");
         // A low block where that entry stood before it went down.
         let (start, _) = first_choice.start(&db, 0.0);
         let block = crate::motion::derive::Support {
@@ -1002,9 +1108,39 @@ mod tests {
         .sdf();
         let before = first_choice.intrusion(&db, skel, &block, 0.0);
         assert!(before > 0.5, "the block is in the way ({before})");
-        let chosen = entry(&db, skel, &anchor, StepAction::Lie, &block, 0.0, 3).expect("an entry clip");
+        let chosen = entry(&db, skel, &anchor, StepAction::Lie, &open_ground(&block, 0.0), 3).expect("an entry clip");
         let after = chosen.intrusion(&db, skel, &block, 0.0);
         assert!(after < 0.2 * before, "{after} in the block against {before}");
+    }
+
+    #[test]
+    fn a_lie_down_too_near_its_bed_to_walk_to_stands_further_back_and_still_lands_on_the_anchor() {
+        let db = db();
+        let skel = Skeleton::canonical();
+        let (end, stood) = lie_downs(&db, skel)[0];
+        let anchor = db.pose(end);
+        let placed = Placed::aligned(&db, stood.min(end - MIN_SEGMENT), end, end, &anchor, 0.0);
+        let (start, _) = placed.start(&db, 0.0);
+        // The floor within 10 cm more than that of the anchor is the bed's and its clearance.
+        let reach = flat(start - anchor.root).length() + 0.1;
+        let walkable = |p: Vec3| flat(p - anchor.root).length() > reach;
+        assert!(!walkable(start));
+        let ground = Ground { sdf: &open(), walkable: &walkable, floor: 0.0 };
+        let away = placed.placed_root(&db, placed.first, 0.0) - anchor.root;
+        let (_, backed) = placed.backed_off(&db, skel, &ground, away);
+        let (start, _) = backed.start(&db, 0.0);
+        assert!(
+            walkable(start),
+            "starts {:.2} m from the anchor, within {reach:.2}",
+            flat(start - anchor.root).length()
+        );
+        let played = backed.play(&db, skel, &Pose::rest(skel), &Pose::rest(skel), 0.0);
+        let last = played.poses.last().expect("frames");
+        assert!(
+            flat(last.root - anchor.root).length() < 0.02,
+            "ends {:.3} m off",
+            flat(last.root - anchor.root).length()
+        );
     }
 
     fn default_analysis() -> &'static SceneAnalysis {
@@ -1066,7 +1202,7 @@ mod tests {
             let mut anchor = db.pose(run.start).rotate_about_y(1.0);
             anchor.root += Vec3::new(2.0, 0.1, -1.0);
             let floor = 0.0;
-            let e = entry(&db, skel, &anchor, action, &open(), floor, 3).expect("an entry clip");
+            let e = entry(&db, skel, &anchor, action, &open_ground(&open(), floor), 3).expect("an entry clip");
             let (start, yaw) = e.start(&db, floor);
             let mut shown = db.pose(e.first).with_heading(yaw);
             shown.root = Vec3::new(start.x, shown.root.y, start.z);
@@ -1090,7 +1226,7 @@ mod tests {
                 last.root.distance(anchor.root)
             );
             assert!(labels.contains(&label));
-            let x = exit(&db, skel, &anchor, action, &open(), floor, 3).expect("an exit clip");
+            let x = exit(&db, skel, &anchor, action, &open_ground(&open(), floor), 3).expect("an exit clip");
             let Played { poses, labels, .. } = x.play(&db, skel, &anchor, &anchor, floor);
             assert!(poses[0].root.distance(anchor.root) < 0.1, "{action:?}: the exit starts on the anchor");
             assert_eq!(labels.last(), Some(&Action::Stand), "{action:?}: and ends standing");
@@ -1106,7 +1242,7 @@ mod tests {
             let run = runs(&db, label).remove(0);
             let mut anchor = db.pose(run.start);
             anchor.root.y += 0.1;
-            let e = entry(&db, skel, &anchor, action, &open(), 0.0, 3).expect("an entry clip");
+            let e = entry(&db, skel, &anchor, action, &open_ground(&open(), 0.0), 3).expect("an entry clip");
             let (start, yaw) = e.start(&db, 0.0);
             let mut shown = db.pose(e.first).with_heading(yaw);
             shown.root = Vec3::new(start.x, shown.root.y, start.z);

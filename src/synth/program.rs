@@ -458,14 +458,16 @@ fn matching_leg(
     let db = inp.networks.matching();
     let skel = &inp.model.skeleton;
     let floor = inp.analysis.floor.height;
+    let walkable = |p: Vec3| grid.is_walkable(p);
+    let ground = matching::Ground { sdf: &inp.analysis.sdf, walkable: &walkable, floor };
     if let Some((was, pose)) = held
-        && let Some(exit) = matching::exit(db, skel, &pose, was, &inp.analysis.sdf, floor, seed ^ 2)
+        && let Some(exit) = matching::exit(db, skel, &pose, was, &ground, seed ^ 2)
     {
         let (before, shown) = out.shown();
         let frames = exit.play(db, &inp.model.skeleton, before, shown, floor);
         out.extend(frames);
     }
-    let entry = matching::entry(db, skel, &anchor.pose, action, &inp.analysis.sdf, floor, seed ^ 3);
+    let entry = matching::entry(db, skel, &anchor.pose, action, &ground, seed ^ 3);
     // The entry's start, when a body can stand there: the route goes there instead.
     let entry_start = entry.as_ref().map(|e| e.start(db, floor)).filter(|(p, _)| grid.is_walkable(*p));
     let current = out.poses[out.poses.len() - 1].clone();

@@ -22,6 +22,9 @@ use crate::motion::clip::FPS;
 pub const HORIZONS: [usize; 3] = [10, 20, 30];
 pub const FEATURE_DIM: usize = 27;
 
+/// The dimensions of the ankle positions.
+pub const ANKLE_POSITIONS: std::ops::Range<usize> = 12..18;
+
 const GROUPS: [(usize, usize, f32); 5] = [(0, 6, 1.0), (6, 12, 1.5), (12, 18, 0.75), (18, 24, 1.0), (24, 27, 1.0)];
 
 /// Where the body will be at each horizon: root on the floor (y ignored) and facing.

@@ -3,6 +3,7 @@
 //! database's size (about 20k frames x 27 features) that is well under a millisecond natively, so
 //! no acceleration structure is needed (see `benches/matching.rs`).
 
+use super::features::ANKLE_POSITIONS;
 use super::{FEATURE_DIM, MatchingDb};
 use crate::motion::clip::Action;
 
@@ -36,9 +37,21 @@ impl Candidates {
 
     /// The candidate nearest `query` (normalised) and its squared distance; `None` when empty.
     pub fn nearest(&self, db: &MatchingDb, query: &[f32; FEATURE_DIM]) -> Option<(usize, f32)> {
+        self.nearest_gated(db, query, f32::INFINITY)
+    }
+
+    /// [`Candidates::nearest`] among the frames whose ankle positions are within `ankle_gate`
+    /// (squared, normalised) of the query's: a frame that matches the route but not the feet.
+    pub fn nearest_gated(&self, db: &MatchingDb, query: &[f32; FEATURE_DIM], ankle_gate: f32) -> Option<(usize, f32)> {
         let mut best: Option<(usize, f32)> = None;
         for &f in &self.frames {
             let row = db.features(f as usize);
+            if ankle_gate.is_finite() {
+                let ankles: f32 = ANKLE_POSITIONS.map(|i| (row[i] - query[i]) * (row[i] - query[i])).sum();
+                if ankles > ankle_gate {
+                    continue;
+                }
+            }
             let limit = best.map_or(f32::INFINITY, |b| b.1);
             let mut d = 0.0;
             for (a, b) in row.iter().zip(query) {
