@@ -110,7 +110,8 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
             poses.push(l.pose);
             stood.push(Some(l.stood));
         }
-        let (sets, candidates) = candidates(ctx.model, ctx.analysis, step, &poses, &mut rng);
+        let placing = Placing { poses: &poses, stood: &stood };
+        let (sets, candidates) = candidates(ctx.model, ctx.analysis, step, &placing, &mut rng);
         let scores = ctx.compute.pose_scores(&ctx.sdf, &sets, &candidates).await;
         let refine_z = networks::latent(&mut rng);
         let context_seed = rng.random::<u64>();
@@ -132,7 +133,6 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
                 }
             }
         };
-        let placing = Placing { poses: &poses, stood: &stood };
         match choose(ctx.model, ctx.analysis, step, &placing, &candidates, &scores, Some(&refine), &mut rng) {
             Ok(a) => return Ok(a),
             Err(e) => last = e,
@@ -308,27 +308,29 @@ fn positions(analysis: &SceneAnalysis, step: &Step, rng: &mut impl Rng) -> Vec<(
     out
 }
 
-/// The candidates of `poses` for `step` (one point set each, in order): positions x 8 headings, the
-/// translation's y set so the pose's support height rests on the position's height.
+/// The candidates of `placing`'s poses for `step` (one point set each, in order): positions x 8
+/// headings (a lie-down's lying pose on a lying surface: the 2 along it), the translation's y set so
+/// the pose's support height rests on the position's height.
 pub fn candidates(
     model: &BodyModel,
     analysis: &SceneAnalysis,
     step: &Step,
-    poses: &[Pose],
+    placing: &Placing<'_>,
     rng: &mut impl Rng,
 ) -> (BodyPointSets, Vec<Candidate>) {
     let mut sets = BodyPointSets::default();
     let mut shapes = Vec::new();
-    for pose in poses {
+    for (k, pose) in placing.poses.iter().enumerate() {
         let local = model.point_set(pose);
         let support = support_height(step.spec.action, &local);
         let lengthwise = body_axis(&local);
+        let lie_down = placing.stood.get(k).is_some_and(Option::is_some);
         let set = sets.push_set(local);
-        shapes.push((set, support, lengthwise));
+        shapes.push((set, support, lengthwise, lie_down));
     }
     let mut out = Vec::new();
     for (p, along) in positions(analysis, step, rng) {
-        for &(set, support, lengthwise) in &shapes {
+        for &(set, support, lengthwise, lie_down) in &shapes {
             let base = rng.random_range(0.0..std::f32::consts::TAU / HEADINGS as f32);
             // On a lying surface the headings include the two that lay the body along it: the derived
             // lie-downs sit on an edge and lie along it, and a body drawn at 20-40 degrees to a chaise
@@ -337,7 +339,11 @@ pub fn candidates(
                 (Some(axis), Some(body)) => axis.x.atan2(axis.y) - body,
                 _ => base,
             };
-            for h in 0..HEADINGS {
+            // Off the two along it, a lie-down's pose weighs a quarter or less ([`lying_along`]):
+            // scoring them was half the anchors' time of a program with a lie.
+            let headings: Vec<usize> =
+                if lie_down && along.is_some() { vec![0, HEADINGS / 2] } else { (0..HEADINGS).collect() };
+            for h in headings {
                 let heading = base + h as f32 * std::f32::consts::TAU / HEADINGS as f32;
                 out.push(Candidate { set, heading, translation: [p.x, p.y - support, p.z] });
             }
@@ -736,9 +742,9 @@ mod tests {
             assert_eq!(downs.len(), 2, "one standing on either side");
             let stood: Vec<Option<Vec2>> = downs.iter().map(|l| Some(l.stood)).collect();
             let poses: Vec<Pose> = downs.into_iter().map(|l| l.pose).collect();
-            let (sets, cands) = candidates(model, &a, &step, &poses, &mut rng);
-            let scores = pose_scoring::cpu(&a.sdf, &sets, &cands);
             let placing = Placing { poses: &poses, stood: &stood };
+            let (sets, cands) = candidates(model, &a, &step, &placing, &mut rng);
+            let scores = pose_scoring::cpu(&a.sdf, &sets, &cands);
             let anchor = choose(model, &a, &step, &placing, &cands, &scores, None, &mut rng).expect("an anchor");
             let j = model.skeleton.joint_positions(&anchor.pose);
             let along = (j[Joint::Head as usize] - j[Joint::Hips as usize]).normalize();
