@@ -110,8 +110,8 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
             poses.push(l.pose);
             stood.push(Some(l.stood));
         }
-        let placing = Placing { poses: &poses, stood: &stood };
-        let (sets, candidates) = candidates(ctx.model, ctx.analysis, step, &placing, &mut rng);
+        let placing = Placing::new(ctx.model, poses, stood);
+        let (sets, candidates) = candidates(ctx.analysis, step, &placing, &mut rng);
         let scores = ctx.compute.pose_scores(&ctx.sdf, &sets, &candidates).await;
         let refine_z = networks::latent(&mut rng);
         let context_seed = rng.random::<u64>();
@@ -119,7 +119,7 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
             let at = Vec3::from(c.translation);
             let mut points_rng = ChaCha8Rng::seed_from_u64(context_seed);
             let points = crate::scene::points::context(&ctx.cloud, at, floor, c.heading, &mut points_rng);
-            let pose = &poses[c.set as usize];
+            let pose = &placing.poses[c.set as usize];
             match ctx.networks.place_offsets(&[PlaceQuery { pose, points: &points }], &[refine_z]) {
                 // Candidate-frame offsets to world: rotate (dx, dz) by the candidate heading.
                 Ok(o) => {
@@ -312,21 +312,17 @@ fn positions(analysis: &SceneAnalysis, step: &Step, rng: &mut impl Rng) -> Vec<(
 /// headings (a lie-down's lying pose on a lying surface: the 2 along it), the translation's y set so
 /// the pose's support height rests on the position's height.
 pub fn candidates(
-    model: &BodyModel,
     analysis: &SceneAnalysis,
     step: &Step,
-    placing: &Placing<'_>,
+    placing: &Placing,
     rng: &mut impl Rng,
 ) -> (BodyPointSets, Vec<Candidate>) {
     let mut sets = BodyPointSets::default();
     let mut shapes = Vec::new();
-    for (k, pose) in placing.poses.iter().enumerate() {
-        let local = model.point_set(pose);
-        let support = support_height(step.spec.action, &local);
-        let lengthwise = body_axis(&local);
-        let lie_down = placing.stood.get(k).is_some_and(Option::is_some);
-        let set = sets.push_set(local);
-        shapes.push((set, support, lengthwise, lie_down));
+    for (k, local) in placing.locals.iter().enumerate() {
+        let support = support_height(step.spec.action, local);
+        let set = sets.push_set(local.iter().copied());
+        shapes.push((set, support, placing.axes[k], placing.stood[k].is_some()));
     }
     let mut out = Vec::new();
     for (p, along) in positions(analysis, step, rng) {
@@ -554,11 +550,22 @@ pub fn plant_feet(skel: &Skeleton, analysis: &SceneAnalysis, pose: &mut Pose) {
 /// The Place Refiner's offset (dx, dz, dheading in the world) for a drawn candidate.
 pub type Refiner<'a> = dyn Fn(&Candidate) -> [f32; 3] + 'a;
 
-/// The poses a step's candidates place (one point set each) and, for a lie-down's lying pose, where
-/// it stood ([`LieDown::stood`]).
-pub struct Placing<'a> {
-    pub poses: &'a [Pose],
-    pub stood: &'a [Option<Vec2>],
+/// The poses a step's candidates place (one point set each) with their body points and long axes
+/// ([`body_axis`]), and for a lie-down's lying pose where it stood ([`LieDown::stood`]).
+pub struct Placing {
+    poses: Vec<Pose>,
+    stood: Vec<Option<Vec2>>,
+    locals: Vec<Vec<(Vec3, u32)>>,
+    axes: Vec<Option<f32>>,
+}
+
+impl Placing {
+    /// `poses` with `stood` per pose (as long, `None` but for a lie-down's).
+    pub fn new(model: &BodyModel, poses: Vec<Pose>, stood: Vec<Option<Vec2>>) -> Placing {
+        let locals: Vec<Vec<(Vec3, u32)>> = poses.iter().map(|p| model.point_set(p)).collect();
+        let axes = locals.iter().map(|l| body_axis(l)).collect();
+        Placing { poses, stood, locals, axes }
+    }
 }
 
 /// Places one of `placing`'s poses for `step`: scores candidates (`scores` from one pose_scoring
@@ -568,7 +575,7 @@ pub fn choose(
     model: &BodyModel,
     analysis: &SceneAnalysis,
     step: &Step,
-    placing: &Placing<'_>,
+    placing: &Placing,
     candidates: &[Candidate],
     scores: &[PoseScore],
     refine: Option<&Refiner<'_>>,
@@ -579,13 +586,11 @@ pub fn choose(
     }
     let action = step.spec.action;
     let n = model.points.len();
-    let poses = placing.poses;
-    let locals: Vec<Vec<(Vec3, u32)>> = poses.iter().map(|p| model.point_set(p)).collect();
-    let axes: Vec<Option<f32>> = locals.iter().map(|l| body_axis(l)).collect();
+    let (poses, locals, axes) = (&placing.poses, &placing.locals, &placing.axes);
     let strategy = |c: &Candidate, s: &PoseScore| {
         let w = weight(action, s, n);
         let local = &locals[c.set as usize];
-        let w = match placing.stood.get(c.set as usize).copied().flatten() {
+        let w = match placing.stood[c.set as usize] {
             Some(stood) => w * standing_room(analysis, c, stood),
             None => w,
         };
@@ -669,6 +674,12 @@ mod tests {
     use super::*;
     use crate::scene::{AnalysisOptions, procedural};
 
+    /// The default scene's analysis.
+    fn default_analysis() -> SceneAnalysis {
+        crate::scene::analyse(Arc::new(procedural::default_scene()), AnalysisOptions::default(), |_| {}, || false)
+            .unwrap()
+    }
+
     /// A seated shape: thighs forward, shins straight on from them, so the feet stick out in the air.
     fn seated(skel: &Skeleton, pelvis_height: f32) -> Pose {
         let mut p = Pose::rest(skel);
@@ -682,9 +693,7 @@ mod tests {
     #[test]
     fn a_seated_pose_gets_its_feet_on_the_floor() {
         let skel = Skeleton::canonical();
-        let a =
-            crate::scene::analyse(Arc::new(procedural::default_scene()), AnalysisOptions::default(), |_| {}, || false)
-                .unwrap();
+        let a = default_analysis();
         let c = a.walkable.cell_center(a.walkable.width / 2, a.walkable.depth / 2);
         let mut p = seated(skel, a.floor.height + 0.5);
         p.root.x = c.x;
@@ -727,9 +736,7 @@ mod tests {
     #[test]
     fn a_lie_down_on_the_default_bed_lies_along_it_and_stood_on_walkable_floor() {
         let model = BodyModel::canonical();
-        let a =
-            crate::scene::analyse(Arc::new(procedural::default_scene()), AnalysisOptions::default(), |_| {}, || false)
-                .unwrap();
+        let a = default_analysis();
         let path = crate::nn::models_dir().join(networks::MATCHING_FILE);
         let db = MatchingDb::load(&model.skeleton, &path).expect("models/ holds the matching database");
         let step =
@@ -742,8 +749,8 @@ mod tests {
             assert_eq!(downs.len(), 2, "one standing on either side");
             let stood: Vec<Option<Vec2>> = downs.iter().map(|l| Some(l.stood)).collect();
             let poses: Vec<Pose> = downs.into_iter().map(|l| l.pose).collect();
-            let placing = Placing { poses: &poses, stood: &stood };
-            let (sets, cands) = candidates(model, &a, &step, &placing, &mut rng);
+            let placing = Placing::new(model, poses, stood.clone());
+            let (sets, cands) = candidates(&a, &step, &placing, &mut rng);
             let scores = pose_scoring::cpu(&a.sdf, &sets, &cands);
             let anchor = choose(model, &a, &step, &placing, &cands, &scores, None, &mut rng).expect("an anchor");
             let j = model.skeleton.joint_positions(&anchor.pose);

@@ -206,13 +206,18 @@ mod tests {
         }
     }
 
+    /// The body, its hand vertices, the rest pose (arms hanging) and its left wrist.
+    fn hanging() -> (&'static BodyModel, [Vec<usize>; 2], Pose, Vec3) {
+        let model = BodyModel::canonical();
+        let rest = Pose::rest(&model.skeleton);
+        let wrist = model.skeleton.joint_positions(&rest)[Joint::LeftHand as usize];
+        (model, hand_vertices(model), rest, wrist)
+    }
+
     #[test]
     fn a_hand_in_a_block_is_eased_out_and_a_free_one_is_left() {
-        let model = BodyModel::canonical();
+        let (model, hands, rest, wrist) = hanging();
         let skel = &model.skeleton;
-        let hands = hand_vertices(model);
-        let rest = Pose::rest(skel);
-        let wrist = skel.joint_positions(&rest)[Joint::LeftHand as usize];
         // A block whose top face is 3 cm over the left wrist: the hanging hand is inside it.
         let block = Support { min: wrist - Vec3::new(0.3, 0.5, 0.3), max: wrist + Vec3::new(0.3, 0.03, 0.3) }.sdf();
         let depth = |p: &Pose, side: usize| {
@@ -248,11 +253,8 @@ mod tests {
 
     #[test]
     fn a_hand_past_the_middle_of_a_slab_goes_back_out_on_its_shoulders_side() {
-        let model = BodyModel::canonical();
+        let (model, hands, rest, wrist) = hanging();
         let skel = &model.skeleton;
-        let hands = hand_vertices(model);
-        let rest = Pose::rest(skel);
-        let wrist = skel.joint_positions(&rest)[Joint::LeftHand as usize];
         // A 22 cm slab with the hanging hand mostly under its middle: the gradient points down.
         let (top, bottom) = (wrist.y + 0.12, wrist.y - 0.10);
         let slab = Support {
