@@ -1,7 +1,8 @@
 //! A labelled corpus for the geometry-first analysis: rooms furnished at random from the Quaternius
-//! pack, each written as a GLB in five variants (named; names stripped; stripped and turned; stripped,
-//! turned, Z up and in centimetres; stripped, turned and joined into one mesh on one node) and read
-//! back through the importer, with the true class and seat or mattress height of every piece.
+//! pack, each written as a GLB in six variants (named; names stripped; stripped and turned; stripped,
+//! turned, Z up and in centimetres; stripped, turned and joined into one mesh on one node; stripped,
+//! turned and remeshed as one fused surface, as a scan arrives, [`scan`]) and read back through the
+//! importer, with the true class and seat or mattress height of every piece.
 //! [`Score`] counts per class precision and recall, false lying surfaces and height errors.
 //! Native only: it reads the furniture folder.
 
@@ -15,7 +16,7 @@ use rand_chacha::ChaCha8Rng;
 use super::affordance::{Affordance, ObjectInfo, SurfaceKind};
 use super::compose::{self, Item, RoomPlan};
 use super::units::{FrameFix, UpAxis};
-use super::{Category, Mesh, Scene, SceneAnalysis, SceneError, SceneObject, export, import};
+use super::{Category, Mesh, Scene, SceneAnalysis, SceneError, SceneObject, export, import, scan};
 
 /// What a piece is for a body.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -115,6 +116,10 @@ const AMBIGUOUS: &[&str] = &["Bathroom_Toilet2", "Trashcan_Large", "Column_Round
 
 /// The pack is modelled at twice real size.
 const SCALE: f32 = 0.5;
+/// A scanned variant's sampling and how far outside the surfaces it lies: a depth scan's
+/// resolution; the offset keeps the pack's 1-2 cm table tops and chair legs in the surface.
+const SCAN_VOXEL: f32 = 0.025;
+const SCAN_OFFSET: f32 = 0.015;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Variant {
@@ -123,11 +128,12 @@ pub enum Variant {
     Turned,
     ZUpCentimetres,
     OneMesh,
+    Scan,
 }
 
 impl Variant {
-    pub const ALL: [Variant; 5] =
-        [Variant::Named, Variant::Stripped, Variant::Turned, Variant::ZUpCentimetres, Variant::OneMesh];
+    pub const ALL: [Variant; 6] =
+        [Variant::Named, Variant::Stripped, Variant::Turned, Variant::ZUpCentimetres, Variant::OneMesh, Variant::Scan];
 
     pub fn label(self) -> &'static str {
         match self {
@@ -136,6 +142,7 @@ impl Variant {
             Variant::Turned => "stripped, turned",
             Variant::ZUpCentimetres => "stripped, turned, Z up, cm",
             Variant::OneMesh => "stripped, turned, one mesh",
+            Variant::Scan => "stripped, turned, scanned",
         }
     }
 }
@@ -249,6 +256,10 @@ fn variant_of(named: &Scene, variant: Variant, yaw: f32) -> Result<(Scene, Quat)
     for m in scene.objects.iter_mut().flat_map(|o| o.meshes.iter_mut()) {
         m.positions.iter_mut().for_each(|p| *p = to_file.mul_vec3(*p) * scale);
         m.normals.iter_mut().for_each(|n| *n = to_file.mul_vec3(*n));
+    }
+    if variant == Variant::Scan {
+        let mesh = scan::scan_mesh(&scene, SCAN_VOXEL, SCAN_OFFSET);
+        scene.objects = vec![SceneObject { name: "scan".into(), name_category: None, meshes: vec![mesh] }];
     }
     if variant == Variant::OneMesh {
         let mut one = Mesh { color: [0.6, 0.6, 0.6, 1.0], ..Default::default() };

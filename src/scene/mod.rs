@@ -18,11 +18,15 @@ pub mod import;
 pub mod labels;
 pub mod points;
 pub mod procedural;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod scan;
 pub mod sdf;
 pub mod sdf_bake;
 pub mod sdf_sample;
 pub mod segment;
 pub mod surfaces;
+#[cfg(test)]
+mod test_meshes;
 pub mod units;
 pub mod walkable;
 

@@ -11,13 +11,28 @@
 
 use std::collections::HashMap;
 
-use glam::Vec2;
+use glam::{Vec2, Vec3};
 
 use super::surfaces::Rect;
 use super::{Aabb, Mesh, Scene, SceneObject};
 
 const WELD: f32 = 0.001;
 const TOUCH: f32 = 0.02;
+/// Where furniture is fused to the floor (a scan), what lies this close above the floor's top is
+/// floor: the fillet where a leg meets it.
+const FLOOR_CUT: f32 = 0.04;
+/// A wall rises at least this high above the floor ...
+const WALL_RISE: f32 = 1.8;
+/// ... over at least this area of its plane ...
+const MIN_WALL_AREA: f32 = 1.0;
+/// ... and is at most this thick: nothing of the room lies farther behind it (a wardrobe's front
+/// has the wall behind it) but for this share of the triangles (a scan's stray bits).
+const WALL_DEPTH: f32 = 0.35;
+const EMPTY_SHARE: f32 = 0.005;
+/// Furniture against a wall is cut this far in front of it.
+const WALL_CUT: f32 = 0.03;
+/// Bits cut off smaller than this (the fillets at a cut) go to the floor.
+const CRUMB: f32 = 0.1;
 
 /// Split every object of `scene` that holds a room (see the module).
 pub fn split_rooms(scene: &mut Scene) {
@@ -36,22 +51,21 @@ struct Component {
     bounds: Aabb,
     /// The smallest rectangle around it on the floor plane: a turned room's walls stay thin.
     plan: Rect,
-    /// Area of upward faces within 12 cm of the component's bottom (a floor's top).
+    /// Area and height of the upward faces within 12 cm of its bottom (a floor's top, where it is one).
     low_up_area: f32,
+    floor_top: f32,
 }
 
 fn split(object: &SceneObject) -> Option<Vec<SceneObject>> {
     let all = object.bounds();
+    let every =
+        || object.meshes.iter().enumerate().flat_map(|(m, mesh)| (0..mesh.triangle_count()).map(move |t| (m, t)));
     // Cheap first: no floor's worth of upward faces near the bottom (every piece of furniture), no
     // components to weld. A floor piece's own bottom is within 12 cm of the object's.
-    let every = object.meshes.iter().enumerate().flat_map(|(m, mesh)| (0..mesh.triangle_count()).map(move |t| (m, t)));
-    if low_up_area(&object.meshes, every, all.min.y, 0.24) < 1.0 {
+    if low_up(&object.meshes, every(), all.min.y, 0.24).0 < 1.0 {
         return None;
     }
-    let comps = components(&object.meshes);
-    if comps.len() < 2 {
-        return None;
-    }
+    let comps = components(&object.meshes, every());
     let footprint = |b: &Aabb| b.size().x * b.size().z;
     let is_floor = |c: &Component| c.low_up_area >= 1.0 && c.bounds.min.y - all.min.y < 0.12;
     let is_wall = |c: &Component| {
@@ -61,37 +75,209 @@ fn split(object: &SceneObject) -> Option<Vec<SceneObject>> {
     if !comps.iter().any(is_floor) {
         return None;
     }
-    let structural: Vec<bool> = comps.iter().map(|c| is_floor(c) || is_wall(c)).collect();
+    // Floor and walls first (each its own object), then the furniture.
+    let mut structure: Vec<Vec<(usize, usize)>> = Vec::new();
+    let mut furniture: Vec<Component> = Vec::new();
+    for c in comps {
+        if is_floor(&c) {
+            let cut = cut_floor(&object.meshes, &c);
+            let floor = structure.len();
+            structure.push(cut.floor);
+            structure.extend(cut.walls);
+            for piece in components(&object.meshes, cut.rest.into_iter()) {
+                if piece.bounds.size().max_element() < CRUMB {
+                    structure[floor].extend(piece.tris);
+                } else if is_wall(&piece) {
+                    structure.push(piece.tris);
+                } else {
+                    furniture.push(piece);
+                }
+            }
+        } else if is_wall(&c) {
+            structure.push(c.tris);
+        } else {
+            furniture.push(c);
+        }
+    }
+    structure.retain(|s| !s.is_empty());
+    if structure.len() + furniture.len() < 2 {
+        return None;
+    }
     // Union-find over the furniture components whose boxes overlap.
-    let mut parent: Vec<usize> = (0..comps.len()).collect();
-    for i in 0..comps.len() {
-        for j in i + 1..comps.len() {
-            if !structural[i] && !structural[j] && overlaps(&comps[i], &comps[j]) {
+    let mut parent: Vec<usize> = (0..furniture.len()).collect();
+    for i in 0..furniture.len() {
+        for j in i + 1..furniture.len() {
+            if overlaps(&furniture[i], &furniture[j]) {
                 let (a, b) = (root(&mut parent, i), root(&mut parent, j));
                 parent[a.max(b)] = a.min(b);
             }
         }
     }
-    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut groups: Vec<Vec<(usize, usize)>> = structure;
     let mut group_of: HashMap<usize, usize> = HashMap::new();
-    for i in 0..comps.len() {
+    for (i, c) in furniture.iter().enumerate() {
         let r = root(&mut parent, i);
         let g = *group_of.entry(r).or_insert_with(|| {
             groups.push(Vec::new());
             groups.len() - 1
         });
-        groups[g].push(i);
+        groups[g].extend(&c.tris);
     }
+    // In the order of their first triangle, whatever the cut did.
+    groups.iter_mut().for_each(|g| g.sort_unstable());
+    groups.sort_by_key(|g| g[0]);
     let parts = groups
-        .iter()
+        .into_iter()
         .enumerate()
-        .map(|(k, members)| SceneObject {
+        .map(|(k, tris)| SceneObject {
             name: format!("{}_{k}", object.name),
             name_category: None,
-            meshes: meshes_of(&object.meshes, members.iter().flat_map(|&c| comps[c].tris.iter().copied())),
+            meshes: meshes_of(&object.meshes, tris.into_iter()),
         })
         .collect();
     Some(parts)
+}
+
+/// A floor component's triangles: the floor itself, one set per wall, and the rest (furniture fused
+/// to the floor or a wall, as in a scan; nothing for a clean floor).
+struct FloorCut {
+    floor: Vec<(usize, usize)>,
+    walls: Vec<Vec<(usize, usize)>>,
+    rest: Vec<(usize, usize)>,
+}
+
+/// Cuts a floor component where furniture is fused to it: the floor is every triangle within
+/// [`FLOOR_CUT`] of the floor's top; a wall is a vertical plane rising [`WALL_RISE`] above it with
+/// nothing of the room more than [`WALL_DEPTH`] behind it (a wardrobe's front has the wall behind), and
+/// takes every triangle from [`WALL_CUT`] in front of it to its back.
+fn cut_floor(meshes: &[Mesh], c: &Component) -> FloorCut {
+    let corners = |(m, t): (usize, usize)| {
+        let i = &meshes[m].indices[t * 3..t * 3 + 3];
+        [0, 1, 2].map(|k| meshes[m].positions[i[k] as usize])
+    };
+    let top = c.floor_top;
+    let (floor, mut rest): (Vec<_>, Vec<_>) =
+        c.tris.iter().partition(|&&tri| corners(tri).iter().all(|p| p.y <= top + FLOOR_CUT));
+    let mut walls = Vec::new();
+    for plane in wall_planes(&rest, corners, top) {
+        let (wall, others): (Vec<_>, Vec<_>) = rest.into_iter().partition(|&tri| plane.holds(&corners(tri)));
+        rest = others;
+        walls.push(wall);
+    }
+    FloorCut { floor, walls, rest }
+}
+
+/// A wall's plane seen from above: `normal . p = offset`, its run `along` the plane, and the side
+/// (+1 or -1 along the normal) where nothing of the room lies.
+struct WallPlane {
+    normal: Vec2,
+    offset: f32,
+    along: (f32, f32),
+    empty_side: f32,
+}
+
+impl WallPlane {
+    fn holds(&self, t: &[Vec3; 3]) -> bool {
+        let across = Vec2::new(-self.normal.y, self.normal.x);
+        t.iter().all(|p| {
+            let q = Vec2::new(p.x, p.z);
+            let s = q.dot(across);
+            self.empty_side * (q.dot(self.normal) - self.offset) >= -WALL_CUT
+                && s >= self.along.0 - WALL_DEPTH
+                && s <= self.along.1 + WALL_DEPTH
+        })
+    }
+}
+
+/// One vertical face's vote: its bin, its direction (either way, folded to one half-turn), offset
+/// along it, area, and which triangle it is.
+struct Vote {
+    bin: (i32, i32),
+    normal: Vec2,
+    offset: f32,
+    area: f32,
+    tri: usize,
+}
+
+/// The walls among `tris` (a floor component above its floor): peaks of a Hough vote of vertical
+/// faces by direction (5 degrees) and offset (5 cm), weighted by area.
+fn wall_planes(tris: &[(usize, usize)], corners: impl Fn((usize, usize)) -> [Vec3; 3], floor: f32) -> Vec<WallPlane> {
+    const ANGLE_BINS: i32 = 36;
+    const OFFSET_BIN: f32 = 0.05;
+    let pts: Vec<[Vec3; 3]> = tris.iter().map(|&t| corners(t)).collect();
+    let mut votes: Vec<Vote> = Vec::new();
+    for (tri, [a, b, d]) in pts.iter().enumerate() {
+        let n = (*b - *a).cross(*d - *a);
+        let len = n.length();
+        if len < 1e-9 || n.y.abs() > 0.1 * len {
+            continue;
+        }
+        let mut u = Vec2::new(n.x, n.z).normalize();
+        if u.y < 0.0 || (u.y == 0.0 && u.x < 0.0) {
+            u = -u;
+        }
+        let turn = (u.y.atan2(u.x) / std::f32::consts::PI * ANGLE_BINS as f32) as i32;
+        let offset = u.dot(Vec2::new(a.x + b.x + d.x, a.z + b.z + d.z) / 3.0);
+        let bin = (turn.min(ANGLE_BINS - 1), (offset / OFFSET_BIN).floor() as i32);
+        votes.push(Vote { bin, normal: u, offset, area: 0.5 * len, tri });
+    }
+    let mut by_bin: HashMap<(i32, i32), f32> = HashMap::new();
+    for v in &votes {
+        *by_bin.entry(v.bin).or_default() += v.area;
+    }
+    let mut peaks: Vec<((i32, i32), f32)> = by_bin.into_iter().collect();
+    peaks.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    // Neighbouring bins, the direction wrapping round at a half-turn (where the offset changes sign).
+    let near = |a: (i32, i32), b: (i32, i32)| {
+        let turn = (a.0 - b.0).rem_euclid(ANGLE_BINS);
+        let wraps = a.0.min(b.0) == 0 && a.0.max(b.0) == ANGLE_BINS - 1;
+        let offset = if wraps { a.1 + b.1 + 1 } else { a.1 - b.1 };
+        turn.min(ANGLE_BINS - turn) <= 1 && offset.abs() <= 1
+    };
+    let mut taken: Vec<(i32, i32)> = Vec::new();
+    let mut planes = Vec::new();
+    for (peak, _) in peaks {
+        if taken.iter().any(|&t| near(t, peak)) {
+            continue;
+        }
+        taken.push(peak);
+        let members: Vec<&Vote> = votes.iter().filter(|v| near(v.bin, peak)).collect();
+        let area: f32 = members.iter().map(|v| v.area).sum();
+        if area < MIN_WALL_AREA {
+            break; // the peaks only get smaller
+        }
+        let u0 = members[0].normal;
+        let normal = members.iter().map(|v| v.normal * v.normal.dot(u0).signum() * v.area).sum::<Vec2>().normalize();
+        let offset = members.iter().map(|v| v.offset * v.normal.dot(normal).signum() * v.area).sum::<f32>() / area;
+        let across = Vec2::new(-normal.y, normal.x);
+        let flat = |p: &Vec3| Vec2::new(p.x, p.z);
+        let mut along = (f32::MAX, f32::MIN);
+        let mut rise = floor;
+        for p in members.iter().flat_map(|v| pts[v.tri].iter()) {
+            let s = flat(p).dot(across);
+            along = (along.0.min(s), along.1.max(s));
+            rise = rise.max(p.y);
+        }
+        if rise - floor < WALL_RISE {
+            continue;
+        }
+        // Nothing of the room beyond the wall's depth behind it, over its run and height.
+        let behind = |side: f32| {
+            pts.iter()
+                .map(|t| (t[0] + t[1] + t[2]) / 3.0)
+                .filter(|c| {
+                    let s = flat(c).dot(across);
+                    s > along.0 + 0.1 && s < along.1 - 0.1 && c.y < rise
+                })
+                .filter(|c| side * (flat(c).dot(normal) - offset) > WALL_DEPTH)
+                .count()
+        };
+        let limit = (EMPTY_SHARE * pts.len() as f32) as usize;
+        if let Some(empty_side) = [1.0, -1.0].into_iter().find(|&side| behind(side) <= limit) {
+            planes.push(WallPlane { normal, offset, along, empty_side });
+        }
+    }
+    planes
 }
 
 /// Union-find root, halving the path.
@@ -114,74 +300,69 @@ fn overlaps(a: &Component, b: &Component) -> bool {
     heights && axes.iter().all(|&u| d.dot(u).abs() <= radius(&a.plan, u) + radius(&b.plan, u) + TOUCH)
 }
 
-/// Connected components over all meshes, vertices welded by position; in the order of their first
-/// triangle.
-fn components(meshes: &[Mesh]) -> Vec<Component> {
+/// Connected components of `tris` (mesh index, triangle index), vertices welded by position; in the
+/// order of their first triangle.
+fn components(meshes: &[Mesh], tris: impl Iterator<Item = (usize, usize)>) -> Vec<Component> {
+    let tris: Vec<(usize, usize)> = tris.collect();
+    let corner = |(m, t): (usize, usize), k: usize| meshes[m].positions[meshes[m].indices[t * 3 + k] as usize];
     let mut key_of: HashMap<[i64; 3], usize> = HashMap::new();
-    let mut ids: Vec<Vec<usize>> = Vec::new();
-    for m in meshes {
-        ids.push(
-            m.positions
-                .iter()
-                .map(|p| {
-                    let k = (*p / WELD).round().as_i64vec3().to_array();
-                    let next = key_of.len();
-                    *key_of.entry(k).or_insert(next)
-                })
-                .collect(),
-        );
-    }
+    let ids: Vec<[usize; 3]> = tris
+        .iter()
+        .map(|&tri| {
+            [0, 1, 2].map(|k| {
+                let key = (corner(tri, k) / WELD).round().as_i64vec3().to_array();
+                let next = key_of.len();
+                *key_of.entry(key).or_insert(next)
+            })
+        })
+        .collect();
     let mut parent: Vec<usize> = (0..key_of.len()).collect();
-    for (m, mesh) in meshes.iter().enumerate() {
-        for t in mesh.indices.chunks_exact(3) {
-            let a = root(&mut parent, ids[m][t[0] as usize]);
-            for &v in &t[1..] {
-                let b = root(&mut parent, ids[m][v as usize]);
-                parent[b] = a;
-            }
+    for t in &ids {
+        let a = root(&mut parent, t[0]);
+        for &v in &t[1..] {
+            let b = root(&mut parent, v);
+            parent[b] = a;
         }
     }
     // Each component's triangles, in the order of their first triangle.
     let mut groups: Vec<Vec<(usize, usize)>> = Vec::new();
     let mut comp_of: HashMap<usize, usize> = HashMap::new();
-    for (m, mesh) in meshes.iter().enumerate() {
-        for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {
-            let r = root(&mut parent, ids[m][tri[0] as usize]);
-            let c = *comp_of.entry(r).or_insert_with(|| {
-                groups.push(Vec::new());
-                groups.len() - 1
-            });
-            groups[c].push((m, t));
-        }
+    for (&tri, t) in tris.iter().zip(&ids) {
+        let r = root(&mut parent, t[0]);
+        let c = *comp_of.entry(r).or_insert_with(|| {
+            groups.push(Vec::new());
+            groups.len() - 1
+        });
+        groups[c].push(tri);
     }
     groups
         .into_iter()
         .map(|tris| {
-            let corners = || {
-                tris.iter().flat_map(|&(m, t)| {
-                    meshes[m].indices[t * 3..t * 3 + 3].iter().map(move |&i| meshes[m].positions[i as usize])
-                })
-            };
+            let corners = || tris.iter().flat_map(|&tri| (0..3).map(move |k| corner(tri, k)));
             let bounds = Aabb::from_points(corners());
             let points: Vec<Vec2> = corners().map(|p| Vec2::new(p.x, p.z)).collect();
             let plan = Rect::enclosing(&points, 0.0);
-            let low_up_area = low_up_area(meshes, tris.iter().copied(), bounds.min.y, 0.12);
-            Component { tris, bounds, plan, low_up_area }
+            let (low_up_area, floor_top) = low_up(meshes, tris.iter().copied(), bounds.min.y, 0.12);
+            Component { tris, bounds, plan, low_up_area, floor_top }
         })
         .collect()
 }
 
-/// Area of the upward faces among `tris` (mesh index, triangle index) whose centres are within `band`
-/// above `bottom`.
-fn low_up_area(meshes: &[Mesh], tris: impl Iterator<Item = (usize, usize)>, bottom: f32, band: f32) -> f32 {
-    tris.map(|(m, t)| {
+/// The upward faces among `tris` (mesh index, triangle index) whose centres are within `band` above
+/// `bottom`: their area and area-weighted height (a floor's area and top, where there is one).
+fn low_up(meshes: &[Mesh], tris: impl Iterator<Item = (usize, usize)>, bottom: f32, band: f32) -> (f32, f32) {
+    let (area, weighted) = tris.fold((0.0, 0.0), |(area, weighted), (m, t)| {
         let i = &meshes[m].indices[t * 3..t * 3 + 3];
         let [a, b, d] = [0, 1, 2].map(|k| meshes[m].positions[i[k] as usize]);
         let n = (b - a).cross(d - a);
-        let up = n.y > 0.95 * n.length() && (a.y + b.y + d.y) / 3.0 - bottom <= band;
-        if up { 0.5 * n.length() } else { 0.0 }
-    })
-    .sum()
+        let y = (a.y + b.y + d.y) / 3.0;
+        if n.y > 0.95 * n.length() && y - bottom <= band {
+            (area + 0.5 * n.length(), weighted + 0.5 * n.length() * y)
+        } else {
+            (area, weighted)
+        }
+    });
+    (area, if area > 0.0 { weighted / area } else { bottom })
 }
 
 /// New meshes holding only `tris` (mesh index, triangle index) of `meshes`, vertices renumbered.
@@ -218,42 +399,8 @@ fn meshes_of(meshes: &[Mesh], tris: impl Iterator<Item = (usize, usize)>) -> Vec
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::test_meshes::{boxed, joined};
     use glam::Vec3;
-
-    fn boxed(min: Vec3, max: Vec3) -> Mesh {
-        let c = |i: usize| {
-            Vec3::new(
-                if i & 1 == 0 { min.x } else { max.x },
-                if i & 2 == 0 { min.y } else { max.y },
-                if i & 4 == 0 { min.z } else { max.z },
-            )
-        };
-        let positions: Vec<Vec3> = (0..8).map(c).collect();
-        let faces = [
-            0, 1, 3, 0, 3, 2, 4, 6, 7, 4, 7, 5, 0, 4, 5, 0, 5, 1, 2, 3, 7, 2, 7, 6, 0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3,
-        ];
-        // Wound counter-clockwise seen from outside, as glTF fronts are.
-        let centre = (min + max) * 0.5;
-        let indices = faces
-            .chunks_exact(3)
-            .flat_map(|t| {
-                let [a, b, d] = [0, 1, 2].map(|k| positions[t[k] as usize]);
-                let outward = (b - a).cross(d - a).dot(a + b + d - centre * 3.0) > 0.0;
-                if outward { [t[0], t[1], t[2]] } else { [t[0], t[2], t[1]] }
-            })
-            .collect();
-        Mesh { positions, indices, ..Default::default() }
-    }
-
-    fn joined(parts: &[Mesh]) -> Mesh {
-        let mut m = Mesh::default();
-        for p in parts {
-            let base = m.positions.len() as u32;
-            m.positions.extend(&p.positions);
-            m.indices.extend(p.indices.iter().map(|i| i + base));
-        }
-        m
-    }
 
     #[test]
     fn a_one_mesh_room_splits_into_floor_walls_and_furniture() {
@@ -271,11 +418,41 @@ mod tests {
         };
         split_rooms(&mut scene);
         let sizes: Vec<Vec3> = scene.objects.iter().map(|o| o.bounds().size()).collect();
-        // The wall stands on the floor's corners: the two weld into one shell.
-        assert_eq!(scene.objects.len(), 3, "{sizes:?}");
-        assert_eq!(scene.objects[1].triangle_count(), 24, "frame and mattress are one bed");
-        assert_eq!(scene.objects[2].name, "scan_2");
+        // The wall stands on the floor's corners and welds to it; the cut parts them again.
+        assert_eq!(scene.objects.len(), 4, "{sizes:?}");
+        assert!(sizes[1].y > 2.5 && sizes[1].z < 0.11, "the wall: {sizes:?}");
+        assert_eq!(scene.objects[2].triangle_count(), 24, "frame and mattress are one bed");
+        assert_eq!(scene.objects[3].name, "scan_3");
         assert_eq!(scene.triangle_count(), 60);
+    }
+
+    #[test]
+    fn a_scanned_room_is_cut_from_its_floor_and_walls() {
+        // A bed with its headboard against the wall and a chair, fused by the scan into one surface.
+        let parts = [
+            boxed(Vec3::new(-3.0, -0.1, -2.0), Vec3::new(3.0, 0.0, 2.0)),
+            boxed(Vec3::new(-3.0, 0.0, -2.1), Vec3::new(3.0, 2.6, -2.0)),
+            boxed(Vec3::new(0.0, 0.0, -1.9), Vec3::new(1.0, 0.45, 0.0)),
+            boxed(Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.9, -1.9)),
+            boxed(Vec3::new(-2.0, 0.0, 0.0), Vec3::new(-1.6, 0.45, 0.4)),
+        ];
+        let objects = parts.map(|m| SceneObject { name: "p".into(), name_category: None, meshes: vec![m] });
+        let frame = super::super::units::FrameFix::identity();
+        let solid = Scene { name: "room".into(), objects: objects.into(), frame: frame.clone() };
+        let scan = crate::scene::scan::scan_mesh(&solid, 0.025, 0.015);
+        let object = SceneObject { name: "scan".into(), name_category: None, meshes: vec![scan] };
+        let cs = components(&object.meshes, (0..object.meshes[0].triangle_count()).map(|t| (0, t)));
+        assert_eq!(cs.len(), 1, "{:?}", cs.iter().map(|c| (c.bounds, c.tris.len())).collect::<Vec<_>>());
+        let mut scene = Scene { name: "scan".into(), objects: vec![object], frame };
+        split_rooms(&mut scene);
+        let furniture: Vec<_> =
+            scene.objects.iter().map(|o| o.bounds()).filter(|b| b.size().y > 0.3 && b.size().y < 1.5).collect();
+        assert_eq!(furniture.len(), 2, "{:?}", scene.objects.iter().map(|o| o.bounds()).collect::<Vec<_>>());
+        let (bed, chair) = (furniture[0], furniture[1]);
+        // Each within the scan's offset and cuts of the real piece.
+        assert!((bed.max - Vec3::new(1.0, 0.9, 0.0)).abs().max_element() < 0.04, "{bed:?}");
+        assert!(bed.min.z < -1.9 && bed.min.z > -1.98, "cut off the wall: {bed:?}");
+        assert!((chair.max - Vec3::new(-1.6, 0.45, 0.4)).abs().max_element() < 0.04, "{chair:?}");
     }
 
     #[test]

@@ -209,10 +209,21 @@ fn measure(own: &SceneBvh, scene: &SceneBvh, floor: f32, b: Aabb, height: f32, c
     let free_above = median(
         samples.iter().map(|&p| scene.ray_cast(at(p, height + 0.01), Vec3::Y, 2.5).map_or(2.5, |h| h.t)).collect(),
     );
+    // Nothing of the object under a top: an open sheet, or a solid standing on the floor with no
+    // bottom face (a scan: fused to the floor). Inside a solid, rays out sideways leave through
+    // the backs of its faces.
+    let within_solid = |p: Vec2| {
+        let o = at(p, height - 0.05);
+        let out = [Vec3::X, -Vec3::X, Vec3::Z, -Vec3::Z];
+        out.iter()
+            .filter(|&&d| own.ray_cast(o, d, b.size().max_element()).is_some_and(|h| h.winding_normal.dot(d) > 0.0))
+            .count()
+            >= 3
+    };
     let knee_space = |p: Vec2| {
         // Below the top face: its own bottom face (a slab's thickness), then what stands under it.
         let below = |y: f32| own.ray_cast(at(p, y), -Vec3::Y, y - b.min.y + 0.02);
-        let Some(first) = below(height - 0.005) else { return height - floor >= 0.3 };
+        let Some(first) = below(height - 0.005) else { return height - floor >= 0.3 && !within_solid(p) };
         let (thickness, bottom) =
             if first.winding_normal.y < -0.5 { (height - first.point.y, first.point.y) } else { (0.0, height) };
         let next = if thickness > 0.0 { below(bottom - 0.005).map_or(floor, |h| h.point.y) } else { first.point.y };

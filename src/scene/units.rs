@@ -14,9 +14,10 @@
 //!    1/2 .. 1/5, 0.01 cm, 0.001 mm, 0.0254 in, 0.3048 ft) and is left at 1 when the file
 //!    is already plausible (ratio within 0.6-1.6).
 
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Vec2, Vec3};
 
 use super::Aabb;
+use super::surfaces::Rect;
 use serde::Serialize;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -156,21 +157,25 @@ fn bottom_facing_area(objects: &[RawObject<'_>], axis: usize) -> f32 {
         .sum::<f32>()
 }
 
-/// Whether the geometry is a room by its shape, names aside: a floor under 45 % of its box's
-/// footprint (a room turned 45 degrees fills half its box), and as tall as a quarter to 1.5 times its shorter side (walls, or tall furniture at
-/// least; a rug with a few low pieces on it is not, nor a lone tall piece standing on its base).
+/// Whether the geometry is a room by its shape, names aside: a floor over 45 % of the smallest turned
+/// rectangle around everything (a scan's floor has holes where furniture stands on it), and as tall as
+/// a quarter to 1.5 times its shorter side (walls, or tall furniture at least; a rug with a few low
+/// pieces on it is not, nor a lone tall piece standing on its base).
 fn looks_like_a_room(objects: &[RawObject<'_>], up: UpAxis) -> bool {
     let (up_axis, others) = match up {
         UpAxis::Y => (1, [0, 2]),
         UpAxis::Z => (2, [0, 1]),
     };
-    let size = |a: usize| {
-        let (lo, hi) = span(objects, a);
-        (hi - lo).max(0.0)
-    };
-    let (a, b) = (size(others[0]), size(others[1]));
-    let h = size(up_axis) / a.min(b).max(1e-9);
-    a * b > 0.0 && bottom_facing_area(objects, up_axis) >= 0.45 * a * b && (0.25..=1.5).contains(&h)
+    let plan: Vec<Vec2> = objects
+        .iter()
+        .flat_map(|o| o.triangles.iter().flatten())
+        .map(|p| Vec2::new(p[others[0]], p[others[1]]))
+        .collect();
+    let size = Rect::enclosing(&plan, 0.0).size;
+    let (lo, hi) = span(objects, up_axis);
+    let h = (hi - lo).max(0.0) / size.y.max(1e-9);
+    let footprint = size.x * size.y;
+    footprint > 0.0 && bottom_facing_area(objects, up_axis) >= 0.45 * footprint && (0.25..=1.5).contains(&h)
 }
 
 /// Typical real height of a named piece of furniture, metres.
