@@ -15,13 +15,22 @@
 //! 4. A **sofa's lying run**: a seat, or seats of one object at one height whose cushions join
 //!    (within 20 cm), at least 1.6 x 0.45 m (a lying body, as for a bed); a sofa is lain on
 //!    when a room has no bed.
-//! 5. **Table**: 0.35-1.3 m up, at least 25 cm across and 0.1 m², filling half its rectangle; hands
-//!    rest or reach there.
+//! 5. **Table**: 0.35-1.2 m up (a standing adult's elbow is about 1.1 m: higher tops, a mantel, a
+//!    fridge, are reached, not leant on), at least 25 cm across and 0.1 m², filling half its
+//!    rectangle. Hands touch it, or any top up to 1.3 m.
+//!
+//! A **bed** is an object whose mattress (rule 2) is half its footprint, has no seat, and is at most
+//! 2.3 m long (a body's length and a little: a 3.5 m lounge with one flat cushion run is a sofa).
 
 use glam::{Vec2, Vec3};
 use serde::Serialize;
 
 use super::surfaces::{self, Edge, Rect, Region};
+
+/// Rule 5's highest table top above the floor.
+const TABLE_TOP_MAX: f32 = 1.2;
+/// The longest mattress a bed has.
+const MATTRESS_LONGEST: f32 = 2.3;
 use super::{Aabb, Category, SceneObject, accel::SceneBvh};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, serde::Deserialize)]
@@ -225,8 +234,8 @@ fn kind_of(r: &Region, above: f32) -> (SurfaceKind, String) {
     if let Some(why) = seat(r, above) {
         return (SurfaceKind::Seat, format!("{dims}: {why} (rule 3)"));
     }
-    if (0.35..=1.3).contains(&above) && short >= 0.25 && r.area >= 0.1 && r.fill >= 0.5 {
-        return (SurfaceKind::Table, format!("{dims}: a top hands reach (rule 5)"));
+    if (0.35..=TABLE_TOP_MAX).contains(&above) && short >= 0.25 && r.area >= 0.1 && r.fill >= 0.5 {
+        return (SurfaceKind::Table, format!("{dims}: a top hands rest on (rule 5)"));
     }
     (SurfaceKind::Other, format!("{dims}: no rule fits"))
 }
@@ -260,7 +269,8 @@ fn category_from_shape(surfaces: &[SupportSurface], b: Aabb, floor: f32, footpri
     let seats = of(SurfaceKind::Seat).count();
     let longest_seat = of(SurfaceKind::Seat).map(|s| s.rect.size.x).fold(0.0, f32::max);
     // A mattress is most of a bed seen from above; a sofa's run or chaise is a part of the sofa.
-    let mattress = of(SurfaceKind::Lying).any(|s| s.rect.size.y >= 0.8 && s.area >= 0.5 * footprint);
+    let mattress = of(SurfaceKind::Lying)
+        .any(|s| s.rect.size.y >= 0.8 && s.rect.size.x <= MATTRESS_LONGEST && s.area >= 0.5 * footprint);
     // Shelf boards: surfaces with room for books and another board close above (not a hearth's
     // covered floor).
     let boards = surfaces.iter().filter(|s| s.height_above_floor > 0.2 && (0.15..0.5).contains(&s.free_above)).count();

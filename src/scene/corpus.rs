@@ -118,8 +118,8 @@ const AMBIGUOUS: &[&str] = &["Bathroom_Toilet2", "Trashcan_Large", "Column_Round
 const SCALE: f32 = 0.5;
 /// A scanned variant's sampling and how far outside the surfaces it lies: a depth scan's
 /// resolution; the offset keeps the pack's 1-2 cm table tops and chair legs in the surface.
-const SCAN_VOXEL: f32 = 0.025;
-const SCAN_OFFSET: f32 = 0.015;
+const SCAN_VOXEL: f32 = 0.035;
+const SCAN_OFFSET: f32 = 0.02;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Variant {

@@ -428,10 +428,14 @@ mod tests {
 
     #[test]
     fn a_scanned_room_is_cut_from_its_floor_and_walls() {
-        // A bed with its headboard against the wall and a chair, fused by the scan into one surface.
+        // A closed room, a bed with its headboard against a wall and a chair, fused by the scan into
+        // one surface.
         let parts = [
             boxed(Vec3::new(-3.0, -0.1, -2.0), Vec3::new(3.0, 0.0, 2.0)),
             boxed(Vec3::new(-3.0, 0.0, -2.1), Vec3::new(3.0, 2.6, -2.0)),
+            boxed(Vec3::new(-3.0, 0.0, 2.0), Vec3::new(3.0, 2.6, 2.1)),
+            boxed(Vec3::new(-3.1, 0.0, -2.1), Vec3::new(-3.0, 2.6, 2.1)),
+            boxed(Vec3::new(3.0, 0.0, -2.1), Vec3::new(3.1, 2.6, 2.1)),
             boxed(Vec3::new(0.0, 0.0, -1.9), Vec3::new(1.0, 0.45, 0.0)),
             boxed(Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.9, -1.9)),
             boxed(Vec3::new(-2.0, 0.0, 0.0), Vec3::new(-1.6, 0.45, 0.4)),
@@ -441,8 +445,10 @@ mod tests {
         let solid = Scene { name: "room".into(), objects: objects.into(), frame: frame.clone() };
         let scan = crate::scene::scan::scan_mesh(&solid, 0.025, 0.015);
         let object = SceneObject { name: "scan".into(), name_category: None, meshes: vec![scan] };
+        // One surface, but for a few crumbs where the walls meet the floor slab.
         let cs = components(&object.meshes, (0..object.meshes[0].triangle_count()).map(|t| (0, t)));
-        assert_eq!(cs.len(), 1, "{:?}", cs.iter().map(|c| (c.bounds, c.tris.len())).collect::<Vec<_>>());
+        let largest = cs.iter().map(|c| c.tris.len()).max().unwrap_or(0);
+        assert!(largest as f32 >= 0.99 * object.meshes[0].triangle_count() as f32);
         let mut scene = Scene { name: "scan".into(), objects: vec![object], frame };
         split_rooms(&mut scene);
         let furniture: Vec<_> =
