@@ -2,6 +2,8 @@
 //! with every triangle split into four, 1 to 5 times (8.5k, 34k, 135k, 542k, 2.2M triangles: the same
 //! shapes, finer meshes), read back from GLB bytes (import, unit detection, room splitting) and
 //! analysed whole (BVH, floor, SDF, walkable grid, objects), with the process' peak memory after each.
+//! Then the same scene as a scan (`scene::scan`: one fused surface at 5, 3.5 and 2.5 cm), whose import
+//! also cuts it into floor, walls and furniture.
 //! `cargo bench --bench analysis` (the figures are in the README).
 
 use std::sync::Arc;
@@ -59,6 +61,23 @@ fn bench_analysis(c: &mut Criterion) {
             b.iter(|| scene::analyse(s.clone(), Default::default(), |_| {}, || false).expect("analysis"));
         });
         eprintln!("analysis of {n} triangles: peak memory so far {:.0} MiB", peak_mib().unwrap_or(f64::NAN));
+    }
+    for voxel in [0.05, 0.035, 0.025] {
+        let solid = scene::procedural::default_scene();
+        let mesh = scene::scan::scan_mesh(&solid, voxel, 0.6 * voxel);
+        let object = scene::SceneObject { name: "scan".into(), name_category: None, meshes: vec![mesh] };
+        let s = Scene { name: "scan".into(), objects: vec![object], frame: solid.frame.clone() };
+        let n = s.triangle_count();
+        let glb = scene::export::to_glb(&s).expect("export");
+        group.bench_with_input(BenchmarkId::new("scan import", n), &glb, |b, glb| {
+            b.iter(|| scene::import::from_bytes(glb, "scan", None).expect("import"));
+        });
+        let s = Arc::new(scene::import::from_bytes(&glb, "scan", None).expect("import"));
+        eprintln!("scan of {n} triangles at {voxel} m: {} objects after the cut", s.objects.len());
+        group.bench_with_input(BenchmarkId::new("scan analyse", n), &s, |b, s| {
+            b.iter(|| scene::analyse(s.clone(), Default::default(), |_| {}, || false).expect("analysis"));
+        });
+        eprintln!("analysis of the scan: peak memory so far {:.0} MiB", peak_mib().unwrap_or(f64::NAN));
     }
     group.finish();
 }

@@ -2,7 +2,8 @@
 # The pipeline's figures on the default apartment and on the rooms furnished from
 # ../shared/data/furniture (assets/rooms/*.json): each room's 20 programs (assets/rooms/*.programs)
 # x 3 seeds, through `scenewalk eval`, and on the same rooms with every object named node_N
-# (`scene compose --strip-names`) with 20 programs of bare actions (assets/rooms/bare.programs).
+# (`scene compose --strip-names`) or remeshed as one fused surface, as a scan (`--scan 0.035`), with
+# 20 programs of bare actions (assets/rooms/bare.programs).
 # Tables on stdout, JSON in target/bench/<base>/.
 #   scripts/bench-rooms.sh [--data ../shared/data] [--takes 3] [--gpu] [--base matching|network]
 set -euo pipefail
@@ -36,5 +37,10 @@ done
 for plan in assets/rooms/quaternius_*.json; do
   name="$(basename "$plan" .json)_stripped"
   "$bin" scene compose "$plan" --data "$data" --strip-names --out "target/rooms/$name.glb"
+  run "$name" assets/rooms/bare.programs "target/rooms/$name.glb"
+done
+for plan in assets/rooms/quaternius_*.json; do
+  name="$(basename "$plan" .json)_scanned"
+  "$bin" scene compose "$plan" --data "$data" --scan 0.035 --out "target/rooms/$name.glb"
   run "$name" assets/rooms/bare.programs "target/rooms/$name.glb"
 done

@@ -16,6 +16,9 @@ ROOMS = [
     ("quaternius_living_stripped", "living, names stripped"),
     ("quaternius_bedroom_stripped", "bedroom, names stripped"),
     ("quaternius_studio_stripped", "studio, names stripped"),
+    ("quaternius_living_scanned", "living, scanned"),
+    ("quaternius_bedroom_scanned", "bedroom, scanned"),
+    ("quaternius_studio_scanned", "studio, scanned"),
 ]
 
 

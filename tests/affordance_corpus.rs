@@ -1,7 +1,7 @@
 //! The geometry-first analysis on a labelled corpus (`scene::corpus`): random rooms from the
-//! Quaternius pack, named, stripped, turned, Z up in centimetres and joined into one mesh. Per class
-//! precision and recall of at least 95 %, no lying surface on anything but a bed or a sofa, and 98 %
-//! of seats, sofas and beds found within 5 cm of their height. Prints the table (`-- --nocapture`;
+//! Quaternius pack, named, stripped, turned, Z up in centimetres, joined into one mesh and scanned
+//! (one fused surface). Per class precision and recall of at least 95 %, no lying surface on anything
+//! but a bed or a sofa, and 98 % of seats, sofas and beds found within 5 cm of their height. Prints the table (`-- --nocapture`;
 //! `SCENEWALK_CORPUS=10,99` draws other rooms).
 
 use std::path::Path;

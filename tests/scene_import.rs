@@ -1,5 +1,6 @@
 //! Import and analysis of real files: every CC0 Quaternius furniture GLB imports with the scale fix,
-//! seats are found on chairs and couches and lying surfaces on beds; malformed glTF gives errors.
+//! seats are found on chairs and couches and lying surfaces on beds; malformed glTF gives errors;
+//! instanced meshes, several primitives per mesh and texture-only materials load.
 
 use std::{path::PathBuf, sync::Arc};
 
@@ -178,4 +179,60 @@ fn units_can_be_overridden() {
     let auto = import::from_path(&furniture("Chair_1.glb"), None).unwrap();
     let ratio = s.bounds().size().y / auto.bounds().size().y;
     assert!((ratio - 1.0 / auto.frame.scale).abs() < 1e-3, "override ignored: {ratio}");
+}
+
+#[test]
+fn instanced_meshes_several_primitives_and_texture_only_materials_load() {
+    // One mesh of two primitives (a quad each), drawn by two nodes; the second primitive's material
+    // has only a base colour texture (an embedded 4x4 PNG, sRGB (0, 128, 255)).
+    let quad: Vec<f32> = vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 1.0];
+    let indices: Vec<u16> = vec![0, 2, 1, 0, 3, 2];
+    let mut png = Vec::new();
+    image::RgbImage::from_pixel(4, 4, image::Rgb([0, 128, 255]))
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    let mut bin: Vec<u8> = quad.iter().flat_map(|f| f.to_le_bytes()).collect();
+    bin.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
+    let png_at = bin.len();
+    bin.extend(&png);
+    let json = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0, 1]}],
+        "nodes": [
+            {"name": "left", "mesh": 0},
+            {"name": "right", "mesh": 0, "translation": [3.0, 0.0, 0.0]}
+        ],
+        "meshes": [{"primitives": [
+            {"attributes": {"POSITION": 0}, "indices": 1, "material": 0},
+            {"attributes": {"POSITION": 0}, "indices": 1, "material": 1}
+        ]}],
+        "materials": [
+            {"pbrMetallicRoughness": {"baseColorFactor": [1.0, 0.0, 0.0, 1.0]}},
+            {"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}
+        ],
+        "textures": [{"source": 0}],
+        "images": [{"bufferView": 2, "mimeType": "image/png"}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [1.0, 0.0, 1.0]},
+            {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}
+        ],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 48},
+            {"buffer": 0, "byteOffset": 48, "byteLength": 12},
+            {"buffer": 0, "byteOffset": png_at, "byteLength": png.len()}
+        ],
+        "buffers": [{"byteLength": bin.len()}]
+    });
+    let s = import::from_bytes(&glb(&json, &bin), "instanced.glb", Some(scene::units::FrameFix::identity()))
+        .expect("imports");
+    assert_eq!(s.objects.len(), 2, "a node each");
+    for (o, dx) in s.objects.iter().zip([0.0, 3.0]) {
+        assert_eq!(o.meshes.len(), 2, "{}: a mesh per primitive", o.name);
+        assert!((o.bounds().min.x - dx).abs() < 1e-6, "{} placed by its own node", o.name);
+        assert_eq!(o.meshes[0].color, [1.0, 0.0, 0.0, 1.0]);
+        // sRGB 128 is linear 0.216; the factor (white by default) times the texture's mean.
+        let c = o.meshes[1].color;
+        assert!(c[0].abs() < 1e-3 && (c[1] - 0.216).abs() < 0.01 && (c[2] - 1.0).abs() < 1e-3, "{c:?}");
+    }
 }

@@ -106,6 +106,10 @@ enum SceneCommand {
         /// seats, beds and tables from their shapes alone; programs then use bare actions.
         #[arg(long)]
         strip_names: bool,
+        /// Remesh the room as one fused surface sampled every SCAN metres, as a scanner delivers it
+        /// (no objects, no names; `scene::scan`).
+        #[arg(long, value_name = "VOXEL")]
+        scan: Option<f32>,
     },
     /// Analyse a scene: units and up axis, floor, walkable area, objects and their affordances.
     Analyse {
@@ -218,7 +222,7 @@ pub fn main() -> anyhow::Result<()> {
             println!("wrote {} ({} objects, {} triangles)", out.display(), scene.objects.len(), scene.triangle_count());
             Ok(())
         }
-        Command::Scene { command: SceneCommand::Compose { plan, data, out, strip_names } } => {
+        Command::Scene { command: SceneCommand::Compose { plan, data, out, strip_names, scan } } => {
             let plan = scene::compose::load_plan(&plan)?;
             let mut scene = scene::compose::compose(&plan, &data.join("furniture/quaternius-house-interior"))?;
             if strip_names {
@@ -226,6 +230,14 @@ pub fn main() -> anyhow::Result<()> {
                     o.name = format!("node_{i}");
                     o.name_category = None;
                 }
+            }
+            if let Some(voxel) = scan {
+                if !(voxel.is_finite() && (0.01..=0.1).contains(&voxel)) {
+                    bail!("--scan must be 0.01-0.1 m, got {voxel}");
+                }
+                let mesh = scene::scan::scan_mesh(&scene, voxel, 0.6 * voxel);
+                scene.objects =
+                    vec![scene::SceneObject { name: "scan".into(), name_category: None, meshes: vec![mesh] }];
             }
             crate::atomic::write(&out, scene::export::to_glb(&scene)?)
                 .with_context(|| format!("writing {}", out.display()))?;

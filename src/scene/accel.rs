@@ -3,12 +3,14 @@
 //! obvhs has no closest-point query, so [`SceneBvh::closest`] is a branch-and-bound over its nodes:
 //! visit the nearer child first and skip any node whose box is farther than the best hit so far.
 //! The build calls obvhs' PLOC builder, reinsertion and collapse steps directly rather than
-//! `build_bvh2_from_tris`, which reads the clock and panics on wasm32.
+//! `build_bvh2_from_tris`, which reads the clock and panics on wasm32, and gives PLOC a box with a
+//! margin (see [`SceneBvh::from_triangles`]).
 
 use glam::{Vec3, Vec3A};
 use obvhs::{
     BvhBuildParams,
-    bvh2::{Bvh2, leaf_collapser::collapse, reinsertion::ReinsertionOptimizer},
+    aabb::Aabb,
+    bvh2::{Bvh2, leaf_collapser::collapse, node::Bvh2Node, reinsertion::ReinsertionOptimizer},
     ploc::PlocBuilder,
     ray::{Ray, RayHit},
     triangle::Triangle,
@@ -55,13 +57,23 @@ impl SceneBvh {
             return SceneBvh { bvh: Bvh2::default(), tris, object_of: Vec::new() };
         }
         let p = BvhBuildParams::medium_build();
-        let mut bvh = PlocBuilder::with_capacity(tris.len()).build(
-            p.ploc_search_distance,
-            &tris,
-            (0..tris.len() as u32).collect(),
-            p.sort_precision,
-            p.search_depth_threshold,
-        );
+        let mut builder = PlocBuilder::with_capacity(tris.len());
+        let mut bvh = Bvh2::default();
+        bvh.reset_for_reuse(tris.len(), Some((0..tris.len() as u32).collect()));
+        builder.current_nodes = tris.iter().zip(0..).map(|(t, i)| Bvh2Node::new(t.aabb(), 1, i)).collect();
+        let mut total = Aabb::empty();
+        for n in &builder.current_nodes {
+            total.extend(n.aabb().min);
+            total.extend(n.aabb().max);
+        }
+        // obvhs quantises a centre at the box's far side (1.0) to 2^21, which wraps to 0 in its 21-bit
+        // Morton codes: a room's outer wall on the far side then sorts among the near wall's faces,
+        // leaves span the room, and a closest-point query opens thousands of nodes (a 240k-triangle
+        // scan took 24 s to bake instead of 1). A margin keeps every centre below 1.
+        let margin = total.diagonal() * 1e-3 + Vec3A::splat(1e-4);
+        let total = Aabb::new(total.min - margin, total.max + margin);
+        // Medium's search distance.
+        builder.build_ploc_from_leaves::<14, false>(&mut bvh, total, p.sort_precision, p.search_depth_threshold);
         let mut reinsertion = ReinsertionOptimizer::default();
         reinsertion.run(&mut bvh, p.reinsertion_batch_ratio, None);
         collapse(&mut bvh, p.max_prims_per_leaf.clamp(1, 255), p.collapse_traversal_cost);
@@ -128,10 +140,11 @@ impl SceneBvh {
                 let (l, r) = (node.first_index, node.first_index + 1);
                 let (dl, dr) = (box_dist2(l), box_dist2(r));
                 // Push the farther child first so the nearer one is visited next.
-                if dl < dr {
-                    stack.extend([r, l]);
-                } else {
-                    stack.extend([l, r]);
+                let (near, far) = if dl < dr { ((l, dl), (r, dr)) } else { ((r, dr), (l, dl)) };
+                for (child, d2) in [far, near] {
+                    if d2 <= best2 {
+                        stack.push(child);
+                    }
                 }
             }
         }

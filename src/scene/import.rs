@@ -80,6 +80,7 @@ fn import_checked(
     let parse = |reason: String| SceneError::Parse { file: file.to_string(), reason };
     let gltf = crate::gltf_check::open(bytes).map_err(parse)?;
     let buffers = load_buffers(&gltf, external).map_err(parse)?;
+    let image_means = super::texture::image_means(&gltf, &buffers, external);
 
     let declared: usize = gltf
         .meshes()
@@ -105,7 +106,7 @@ fn import_checked(
     let mut raw: Vec<(String, Vec<Mesh>)> = Vec::new();
     for (i, (node, parent)) in roots.iter().enumerate() {
         let mut meshes = Vec::new();
-        collect_meshes(node, *parent, &buffers, file, &mut meshes)?;
+        collect_meshes(node, *parent, (&buffers, &image_means), file, &mut meshes)?;
         if meshes.iter().any(|m| !m.indices.is_empty()) {
             let label = node.name().or_else(|| node.mesh().and_then(|m| m.name())).map(str::to_string);
             raw.push((label.unwrap_or_else(|| format!("object_{i}")), meshes));
@@ -183,13 +184,15 @@ fn load_buffers(gltf: &gltf::Gltf, external: &ExternalLoader<'_>) -> Result<Vec<
         .collect()
 }
 
+/// `data`: the file's buffers and its images' mean colours.
 fn collect_meshes(
     node: &gltf::Node<'_>,
     parent: Mat4,
-    buffers: &[Vec<u8>],
+    data: (&[Vec<u8>], &[Option<[f32; 3]>]),
     file: &str,
     out: &mut Vec<Mesh>,
 ) -> Result<(), SceneError> {
+    let (buffers, image_means) = data;
     let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
     let bad = |reason: String| SceneError::InvalidGeometry { file: file.to_string(), reason };
     if let Some(mesh) = node.mesh() {
@@ -245,7 +248,12 @@ fn collect_meshes(
             let normals: Option<Vec<Vec3>> = reader
                 .read_normals()
                 .map(|ns| ns.map(|n| normal_matrix.transform_vector3(Vec3::from(n)).normalize_or(Vec3::Y)).collect());
-            let color = prim.material().pbr_metallic_roughness().base_color_factor();
+            let pbr = prim.material().pbr_metallic_roughness();
+            let mut color = pbr.base_color_factor();
+            // The texture's mean tints the factor: a texture-only material is not drawn white.
+            if let Some(mean) = pbr.base_color_texture().and_then(|t| *image_means.get(t.texture().source().index())?) {
+                (0..3).for_each(|k| color[k] *= mean[k]);
+            }
             let mut m = Mesh { positions, normals: Vec::new(), indices, color };
             match normals {
                 Some(n) if n.len() == m.positions.len() && n.iter().all(|v| v.is_finite()) => m.normals = n,
@@ -255,7 +263,7 @@ fn collect_meshes(
         }
     }
     for child in node.children() {
-        collect_meshes(&child, world, buffers, file, out)?;
+        collect_meshes(&child, world, data, file, out)?;
     }
     Ok(())
 }

@@ -27,6 +27,7 @@ pub mod segment;
 pub mod surfaces;
 #[cfg(test)]
 mod test_meshes;
+mod texture;
 pub mod units;
 pub mod walkable;
 
