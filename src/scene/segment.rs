@@ -5,7 +5,9 @@
 //! piece of furniture has no floor. The pieces are the object's connected components (vertices welded
 //! at 1 mm, across its meshes); the floor and walls (at least 1.8 m tall and at most 35 cm thick, or
 //! covering half the room's footprint) stay apart, and the other components join wherever their turned
-//! boxes overlap (a cushion on its frame, a lamp's shade on its stand) into one object each.
+//! boxes overlap (a cushion on its frame, a lamp's shade on its stand) into one object each. Where
+//! furniture is fused to the floor and the walls (a scan), the floor's component is first cut into
+//! the floor, its walls and the rest ([`cut_floor`]).
 //! Named `<object>_<k>`, in the order of their first triangle, so that a sidecar of user labels keeps
 //! naming the same pieces.
 
