@@ -64,7 +64,7 @@ fn bench_analysis(c: &mut Criterion) {
     }
     for voxel in [0.05, 0.035, 0.025] {
         let solid = scene::procedural::default_scene();
-        let mesh = scene::scan::scan_mesh(&solid, voxel, 0.6 * voxel);
+        let mesh = scene::scan::scan_mesh(&solid, voxel);
         let object = scene::SceneObject { name: "scan".into(), name_category: None, meshes: vec![mesh] };
         let s = Scene { name: "scan".into(), objects: vec![object], frame: solid.frame.clone() };
         let n = s.triangle_count();

@@ -116,10 +116,8 @@ const AMBIGUOUS: &[&str] = &["Bathroom_Toilet2", "Trashcan_Large", "Column_Round
 
 /// The pack is modelled at twice real size.
 const SCALE: f32 = 0.5;
-/// A scanned variant's sampling and how far outside the surfaces it lies: a depth scan's
-/// resolution; the offset keeps the pack's 1-2 cm table tops and chair legs in the surface.
+/// A scanned variant's sampling: a depth scan's resolution.
 const SCAN_VOXEL: f32 = 0.035;
-const SCAN_OFFSET: f32 = 0.02;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Variant {
@@ -258,7 +256,7 @@ fn variant_of(named: &Scene, variant: Variant, yaw: f32) -> Result<(Scene, Quat)
         m.normals.iter_mut().for_each(|n| *n = to_file.mul_vec3(*n));
     }
     if variant == Variant::Scan {
-        let mesh = scan::scan_mesh(&scene, SCAN_VOXEL, SCAN_OFFSET);
+        let mesh = scan::scan_mesh(&scene, SCAN_VOXEL);
         scene.objects = vec![SceneObject { name: "scan".into(), name_category: None, meshes: vec![mesh] }];
     }
     if variant == Variant::OneMesh {

@@ -11,8 +11,13 @@ use glam::{UVec3, Vec3};
 use super::accel::SceneBvh;
 use super::{Mesh, Scene, analysis, sdf_bake};
 
-/// The surface `offset` metres outside every triangle of `scene`, sampled every `voxel` metres.
-pub fn scan_mesh(scene: &Scene, voxel: f32, offset: f32) -> Mesh {
+/// How far outside the surfaces a scan lies, in voxels: a part of no thickness comes out 1.2 voxels
+/// thick, so that no sample falls through it (the pack's 1-2 cm table tops and chair legs).
+const OFFSET_VOXELS: f32 = 0.6;
+
+/// The surface a little outside every triangle of `scene`, sampled every `voxel` metres.
+pub fn scan_mesh(scene: &Scene, voxel: f32) -> Mesh {
+    let offset = OFFSET_VOXELS * voxel;
     let tris: Vec<[Vec3; 3]> = scene.triangles().map(|(t, _)| t).collect();
     let b = scene.bounds();
     // Two voxels beyond the offset surface on every side, so that it closes inside the grid.
@@ -105,7 +110,7 @@ mod tests {
         ];
         let objects = parts.map(|m| SceneObject { name: "p".into(), name_category: None, meshes: vec![m] });
         let scene = Scene { name: "two".into(), objects: objects.into(), frame: FrameFix::identity() };
-        let m = scan_mesh(&scene, 0.025, 0.015);
+        let m = scan_mesh(&scene, 0.025);
         // Within both boxes: no outer face of the pair comes closer than the offset.
         let within = |p: Vec3| p.x > 0.51 && p.x < 0.99 && p.y > 0.01 && p.y < 0.49 && p.z > 0.01 && p.z < 0.99;
         let inner = m.triangles().filter(|t| within((t[0] + t[1] + t[2]) / 3.0)).count();
@@ -125,7 +130,7 @@ mod tests {
         ];
         let objects = parts.map(|m| SceneObject { name: "p".into(), name_category: None, meshes: vec![m] });
         let scene = Scene { name: "room".into(), objects: objects.into(), frame: FrameFix::identity() };
-        let m = scan_mesh(&scene, 0.025, 0.015);
+        let m = scan_mesh(&scene, 0.025);
         let centre = |t: &[Vec3; 3]| (t[0] + t[1] + t[2]) / 3.0;
         let on_box = |c: Vec3| c.x.abs() < 0.6 && c.z.abs() < 0.4 && c.y > 0.1;
         let b = Aabb::from_points(m.triangles().filter(|t| on_box(centre(t))).flatten());

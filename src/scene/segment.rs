@@ -445,7 +445,7 @@ mod tests {
         let objects = parts.map(|m| SceneObject { name: "p".into(), name_category: None, meshes: vec![m] });
         let frame = super::super::units::FrameFix::identity();
         let solid = Scene { name: "room".into(), objects: objects.into(), frame: frame.clone() };
-        let scan = crate::scene::scan::scan_mesh(&solid, 0.025, 0.015);
+        let scan = crate::scene::scan::scan_mesh(&solid, 0.025);
         let object = SceneObject { name: "scan".into(), name_category: None, meshes: vec![scan] };
         // One surface, but for a few crumbs where the walls meet the floor slab.
         let cs = components(&object.meshes, (0..object.meshes[0].triangle_count()).map(|t| (0, t)));
