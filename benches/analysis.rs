@@ -64,9 +64,7 @@ fn bench_analysis(c: &mut Criterion) {
     }
     for voxel in [0.05, 0.035, 0.025] {
         let solid = scene::procedural::default_scene();
-        let mesh = scene::scan::scan_mesh(&solid, voxel);
-        let object = scene::SceneObject { name: "scan".into(), name_category: None, meshes: vec![mesh] };
-        let s = Scene { name: "scan".into(), objects: vec![object], frame: solid.frame.clone() };
+        let s = scene::scan::scanned(&solid, voxel);
         let n = s.triangle_count();
         let glb = scene::export::to_glb(&s).expect("export");
         group.bench_with_input(BenchmarkId::new("scan import", n), &glb, |b, glb| {

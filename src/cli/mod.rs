@@ -235,9 +235,7 @@ pub fn main() -> anyhow::Result<()> {
                 if !(voxel.is_finite() && (0.01..=0.1).contains(&voxel)) {
                     bail!("--scan must be 0.01-0.1 m, got {voxel}");
                 }
-                let mesh = scene::scan::scan_mesh(&scene, voxel);
-                scene.objects =
-                    vec![scene::SceneObject { name: "scan".into(), name_category: None, meshes: vec![mesh] }];
+                scene = scene::scan::scanned(&scene, voxel);
             }
             crate::atomic::write(&out, scene::export::to_glb(&scene)?)
                 .with_context(|| format!("writing {}", out.display()))?;

@@ -256,8 +256,7 @@ fn variant_of(named: &Scene, variant: Variant, yaw: f32) -> Result<(Scene, Quat)
         m.normals.iter_mut().for_each(|n| *n = to_file.mul_vec3(*n));
     }
     if variant == Variant::Scan {
-        let mesh = scan::scan_mesh(&scene, SCAN_VOXEL);
-        scene.objects = vec![SceneObject { name: "scan".into(), name_category: None, meshes: vec![mesh] }];
+        scene = scan::scanned(&scene, SCAN_VOXEL);
     }
     if variant == Variant::OneMesh {
         let mut one = Mesh { color: [0.6, 0.6, 0.6, 1.0], ..Default::default() };

@@ -9,11 +9,17 @@ use fast_surface_nets::{SurfaceNetsBuffer, surface_nets};
 use glam::{UVec3, Vec3};
 
 use super::accel::SceneBvh;
-use super::{Mesh, Scene, analysis, sdf_bake};
+use super::{Mesh, Scene, SceneObject, analysis, sdf_bake};
 
 /// How far outside the surfaces a scan lies, in voxels: a part of no thickness comes out 1.2 voxels
 /// thick, so that no sample falls through it (the pack's 1-2 cm table tops and chair legs).
 const OFFSET_VOXELS: f32 = 0.6;
+
+/// `scene` as a scanner delivers it: one object, "scan", of [`scan_mesh`].
+pub fn scanned(scene: &Scene, voxel: f32) -> Scene {
+    let object = SceneObject { name: "scan".into(), name_category: None, meshes: vec![scan_mesh(scene, voxel)] };
+    Scene { name: scene.name.clone(), objects: vec![object], frame: scene.frame.clone() }
+}
 
 /// The surface a little outside every triangle of `scene`, sampled every `voxel` metres.
 pub fn scan_mesh(scene: &Scene, voxel: f32) -> Mesh {
@@ -97,19 +103,16 @@ fn compacted(positions: &[Vec3], indices: &[u32]) -> Mesh {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::test_meshes::boxed;
-    use crate::scene::units::FrameFix;
-    use crate::scene::{Aabb, SceneObject};
+    use crate::scene::Aabb;
+    use crate::scene::test_meshes::{boxed, closed_room, scene_of};
 
     #[test]
     fn overlapping_parts_leave_no_cavity() {
         // Two boxes overlapping: the overlap is even-parity "outside" to the sign votes.
-        let parts = [
+        let scene = scene_of(vec![
             boxed(Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.5, 1.0)),
             boxed(Vec3::new(0.5, 0.0, 0.0), Vec3::new(1.5, 0.5, 1.0)),
-        ];
-        let objects = parts.map(|m| SceneObject { name: "p".into(), name_category: None, meshes: vec![m] });
-        let scene = Scene { name: "two".into(), objects: objects.into(), frame: FrameFix::identity() };
+        ]);
         let m = scan_mesh(&scene, 0.025);
         // Within both boxes: no outer face of the pair comes closer than the offset.
         let within = |p: Vec3| p.x > 0.51 && p.x < 0.99 && p.y > 0.01 && p.y < 0.49 && p.z > 0.01 && p.z < 0.99;
@@ -120,16 +123,9 @@ mod tests {
     #[test]
     fn a_box_in_a_room_comes_back_larger_and_wound_outwards_with_nothing_under_the_floor() {
         let (lo, hi) = (Vec3::new(-0.5, 0.0, -0.3), Vec3::new(0.5, 0.4, 0.3));
-        let parts = [
-            boxed(Vec3::new(-1.1, -0.1, -1.1), Vec3::new(1.1, 0.0, 1.1)),
-            boxed(Vec3::new(-1.1, 0.0, -1.1), Vec3::new(1.1, 1.0, -1.0)),
-            boxed(Vec3::new(-1.1, 0.0, 1.0), Vec3::new(1.1, 1.0, 1.1)),
-            boxed(Vec3::new(-1.1, 0.0, -1.0), Vec3::new(-1.0, 1.0, 1.0)),
-            boxed(Vec3::new(1.0, 0.0, -1.0), Vec3::new(1.1, 1.0, 1.0)),
-            boxed(lo, hi),
-        ];
-        let objects = parts.map(|m| SceneObject { name: "p".into(), name_category: None, meshes: vec![m] });
-        let scene = Scene { name: "room".into(), objects: objects.into(), frame: FrameFix::identity() };
+        let mut parts = closed_room([1.0, 1.0], 1.0);
+        parts.push(boxed(lo, hi));
+        let scene = scene_of(parts);
         let m = scan_mesh(&scene, 0.025);
         let centre = |t: &[Vec3; 3]| (t[0] + t[1] + t[2]) / 3.0;
         let on_box = |c: Vec3| c.x.abs() < 0.6 && c.z.abs() < 0.4 && c.y > 0.1;

@@ -401,7 +401,7 @@ fn meshes_of(meshes: &[Mesh], tris: impl Iterator<Item = (usize, usize)>) -> Vec
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::test_meshes::{boxed, joined};
+    use crate::scene::test_meshes::{boxed, closed_room, joined, scene_of};
     use glam::Vec3;
 
     #[test]
@@ -432,26 +432,18 @@ mod tests {
     fn a_scanned_room_is_cut_from_its_floor_and_walls() {
         // A closed room, a bed with its headboard against a wall and a chair, fused by the scan into
         // one surface.
-        let parts = [
-            boxed(Vec3::new(-3.0, -0.1, -2.0), Vec3::new(3.0, 0.0, 2.0)),
-            boxed(Vec3::new(-3.0, 0.0, -2.1), Vec3::new(3.0, 2.6, -2.0)),
-            boxed(Vec3::new(-3.0, 0.0, 2.0), Vec3::new(3.0, 2.6, 2.1)),
-            boxed(Vec3::new(-3.1, 0.0, -2.1), Vec3::new(-3.0, 2.6, 2.1)),
-            boxed(Vec3::new(3.0, 0.0, -2.1), Vec3::new(3.1, 2.6, 2.1)),
+        let mut parts = closed_room([3.0, 2.0], 2.6);
+        parts.extend([
             boxed(Vec3::new(0.0, 0.0, -1.9), Vec3::new(1.0, 0.45, 0.0)),
             boxed(Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.9, -1.9)),
             boxed(Vec3::new(-2.0, 0.0, 0.0), Vec3::new(-1.6, 0.45, 0.4)),
-        ];
-        let objects = parts.map(|m| SceneObject { name: "p".into(), name_category: None, meshes: vec![m] });
-        let frame = super::super::units::FrameFix::identity();
-        let solid = Scene { name: "room".into(), objects: objects.into(), frame: frame.clone() };
-        let scan = crate::scene::scan::scan_mesh(&solid, 0.025);
-        let object = SceneObject { name: "scan".into(), name_category: None, meshes: vec![scan] };
+        ]);
+        let mut scene = crate::scene::scan::scanned(&scene_of(parts), 0.025);
         // One surface, but for a few crumbs where the walls meet the floor slab.
-        let cs = components(&object.meshes, (0..object.meshes[0].triangle_count()).map(|t| (0, t)));
+        let mesh = &scene.objects[0].meshes;
+        let cs = components(mesh, (0..mesh[0].triangle_count()).map(|t| (0, t)));
         let largest = cs.iter().map(|c| c.tris.len()).max().unwrap_or(0);
-        assert!(largest as f32 >= 0.99 * object.meshes[0].triangle_count() as f32);
-        let mut scene = Scene { name: "scan".into(), objects: vec![object], frame };
+        assert!(largest as f32 >= 0.99 * mesh[0].triangle_count() as f32);
         split_rooms(&mut scene);
         let furniture: Vec<_> =
             scene.objects.iter().map(|o| o.bounds()).filter(|b| b.size().y > 0.3 && b.size().y < 1.5).collect();

@@ -2,7 +2,8 @@
 
 use glam::Vec3;
 
-use super::Mesh;
+use super::units::FrameFix;
+use super::{Mesh, Scene, SceneObject};
 
 /// A closed box, wound counter-clockwise seen from outside.
 pub fn boxed(min: Vec3, max: Vec3) -> Mesh {
@@ -38,4 +39,23 @@ pub fn joined(parts: &[Mesh]) -> Mesh {
         m.indices.extend(p.indices.iter().map(|i| i + base));
     }
     m
+}
+
+/// A closed room's shell around the interior `-half..half` (x, z): a 10 cm floor slab under the
+/// interior and the walls, and four walls `height` tall and 10 cm thick outside the interior.
+pub fn closed_room(half: [f32; 2], height: f32) -> Vec<Mesh> {
+    let ([x, z], t) = (half, 0.1);
+    vec![
+        boxed(Vec3::new(-x - t, -0.1, -z - t), Vec3::new(x + t, 0.0, z + t)),
+        boxed(Vec3::new(-x - t, 0.0, -z - t), Vec3::new(x + t, height, -z)),
+        boxed(Vec3::new(-x - t, 0.0, z), Vec3::new(x + t, height, z + t)),
+        boxed(Vec3::new(-x - t, 0.0, -z), Vec3::new(-x, height, z)),
+        boxed(Vec3::new(x, 0.0, -z), Vec3::new(x + t, height, z)),
+    ]
+}
+
+/// A scene of one object per mesh.
+pub fn scene_of(parts: Vec<Mesh>) -> Scene {
+    let objects = parts.into_iter().map(|m| SceneObject { name: "p".into(), name_category: None, meshes: vec![m] });
+    Scene { name: "test".into(), objects: objects.collect(), frame: FrameFix::identity() }
 }
