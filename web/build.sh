@@ -2,7 +2,7 @@
 # Builds the static web site into web/dist:
 #   cargo build --release --lib --target wasm32-unknown-unknown   (own target dir: target/wasm)
 #   wasm-bindgen --target web --no-typescript --out-dir web/dist
-#   (wasm-opt -O2 when binaryen is installed and SCENEWALK_WASM_OPT is not 0)
+#   (wasm-opt -O2 when binaryen 116 or newer is installed and SCENEWALK_WASM_OPT is not 0)
 #   cp web/index.html web/dist/, models/*.onnx + *.json and matching.bin to web/dist/models/ (fetched on first use)
 # Then: node web/serve.mjs  ->  http://127.0.0.1:8080/
 #
@@ -61,7 +61,17 @@ mkdir -p "$dist"
 wasm-bindgen --target web --no-typescript --out-dir "$dist" "$wasm"
 
 bg="$dist/${crate}_bg.wasm"
-if [ "${SCENEWALK_WASM_OPT:-1}" != 0 ] && command -v wasm-opt >/dev/null; then
+# binaryen before 116 (Debian bookworm ships 108) renumbers the tables when it writes a module with two,
+# so the export wasm-bindgen's JS fills with externrefs names the function table and the page fails to
+# start ("WebAssembly.Table.set(): Argument 1 is invalid for table"): such a wasm-opt is skipped.
+wasm_opt_min=116
+if [ "${SCENEWALK_WASM_OPT:-1}" = 0 ]; then
+  log "wasm-opt skipped (SCENEWALK_WASM_OPT=0)"
+elif ! command -v wasm-opt >/dev/null; then
+  log "wasm-opt not installed: the wasm stays unoptimised"
+elif v="$(wasm-opt --version | awk '{ print $3 }')"; ! [[ "$v" =~ ^[0-9]+$ ]] || [ "$v" -lt "$wasm_opt_min" ]; then
+  log "wasm-opt '$v' is not $wasm_opt_min or newer, whose output wasm-bindgen's tables survive: skipped"
+else
   log "wasm-opt -O2 ($(wasm-opt --version))"
   if wasm-opt -O2 --enable-simd --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
       --enable-mutable-globals --enable-reference-types --enable-multivalue "$bg" -o "$bg.opt"; then
