@@ -16,6 +16,9 @@ pub struct Autorun {
     /// Wait for a scene file (given at start) instead of running on the generated default scene.
     on_file: bool,
     state: State,
+    /// When the app started, and seconds from then to the networks loaded.
+    created: Instant,
+    networks_ready_s: Option<f64>,
 }
 
 enum State {
@@ -37,11 +40,11 @@ struct Report<'a> {
     characters: Vec<CharacterReport>,
 }
 
-/// Seconds from Go to the networks loaded (on the web they load at the first Go), to the first motion
-/// on screen, and to the end of the take.
+/// Seconds from the app's start to the networks loaded (they load at start, before Go), and from Go
+/// to the first motion on screen and to the end of the take.
 #[derive(Clone, Copy, Default, Serialize)]
 struct Times {
-    networks_s: Option<f64>,
+    networks_ready_s: Option<f64>,
     first_motion_s: Option<f64>,
     seconds: f64,
 }
@@ -62,7 +65,7 @@ struct CharacterReport {
 
 impl Autorun {
     pub fn new(program: String, seed: u64, on_file: bool) -> Autorun {
-        Autorun { program, seed, on_file, state: State::Waiting }
+        Autorun { program, seed, on_file, state: State::Waiting, created: Instant::now(), networks_ready_s: None }
     }
 
     /// Still waiting to start or for its take: the app must keep drawing frames.
@@ -74,6 +77,10 @@ impl Autorun {
 /// Moves the autorun on by one frame: starts the take when the scene is ready, reports when it ends.
 pub fn step(app: &mut SceneWalkApp) {
     let Some(run) = &mut app.autorun else { return };
+    if run.networks_ready_s.is_none() && matches!(app.director.runner.networks, NetworksState::Ready(_)) {
+        run.networks_ready_s = Some(run.created.elapsed().as_secs_f64());
+    }
+    let networks_ready_s = run.networks_ready_s;
     match &mut run.state {
         State::Done => {}
         State::Waiting => {
@@ -89,7 +96,7 @@ pub fn step(app: &mut SceneWalkApp) {
             let on_file = matches!(app.source, super::loader::SceneSource::File { .. });
             if app.loading.is_some()
                 || run.on_file != on_file
-                || matches!(app.director.runner.networks, NetworksState::Loading)
+                || matches!(app.director.runner.networks, NetworksState::Loading(_))
             {
                 return;
             }
@@ -105,7 +112,8 @@ pub fn step(app: &mut SceneWalkApp) {
             app.director.go(&app.scene, &analysis, false);
             match (&app.director.notice, app.director.takes.in_flight()) {
                 (None, Some(take)) => {
-                    run.state = State::Running { job: take.job, since: Instant::now(), times: Times::default() }
+                    let times = Times { networks_ready_s, ..Times::default() };
+                    run.state = State::Running { job: take.job, since: Instant::now(), times };
                 }
                 (notice, _) => {
                     let error = notice.clone().unwrap_or_else(|| "the take did not start".into());
@@ -119,9 +127,6 @@ pub fn step(app: &mut SceneWalkApp) {
         State::Running { job, since, times } => {
             let Some(take) = app.director.takes.list.iter().find(|t| t.job == *job) else { return };
             let now = since.elapsed().as_secs_f64();
-            if times.networks_s.is_none() && matches!(app.director.runner.networks, NetworksState::Ready(_)) {
-                times.networks_s = Some(now);
-            }
             if times.first_motion_s.is_none() && take.frames(false) > 1 {
                 times.first_motion_s = Some(now);
             }

@@ -235,8 +235,7 @@ pub fn section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
 fn networks_note(state: &super::director::runner::NetworksState) -> String {
     use super::director::runner::NetworksState;
     match state {
-        NetworksState::Loading => "loading…".into(),
-        NetworksState::OnFirstUse => "load on first use".into(),
+        NetworksState::Loading(step) => step.clone().unwrap_or_else(|| "loading…".into()),
         NetworksState::Ready(r) => format!("ready ({r})"),
         NetworksState::Missing(why) => why.clone(),
     }

@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex, OnceLock};
 
+use super::director::runner::NetworksState;
 use super::{SceneWalkApp, loader::SceneSource};
 use crate::{
     render::OrbitCamera,
@@ -123,6 +124,11 @@ pub fn status_bar(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
                 if ui.button("Cancel").clicked() {
                     task.cancel();
                 }
+            }
+            if let NetworksState::Loading(step) = &app.director.runner.networks {
+                ui.separator();
+                ui.spinner();
+                ui.label(step.as_deref().unwrap_or("loading the networks…"));
             }
         });
     });

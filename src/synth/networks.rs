@@ -93,22 +93,6 @@ fn run_batched(model: &Model, inputs: &[(&str, usize, Vec<f32>)], count: usize) 
     Ok(outputs)
 }
 
-/// A model from its card (label, JSON, ONNX path) once its ONNX fetch is done.
-#[cfg(target_arch = "wasm32")]
-async fn fetched(
-    (label, card, file): &(String, String, String),
-    onnx: impl Future<Output = Result<Vec<u8>, String>>,
-    backend: Backend,
-    started: web_time::Instant,
-) -> Result<Model, NnError> {
-    let onnx = onnx.await.map_err(|reason| NnError::Fetch { url: file.clone(), reason })?;
-    crate::par::yield_now().await;
-    let model = Model::from_bytes(&onnx, card, label, backend)?;
-    let mb = onnx.len() as f64 / 1e6;
-    log::info!("scenewalk: {file} ({mb:.1} MB) ready {:.2} s after the first fetch", started.elapsed().as_secs_f64());
-    Ok(model)
-}
-
 /// A placed candidate for the Place Refiner: where and how it faces, and its scene context.
 pub struct PlaceQuery<'a> {
     pub pose: &'a Pose,
@@ -140,40 +124,64 @@ impl Networks {
         })
     }
 
-    /// The four models for the web app, fetched from the site's `models/` folder: the cards first,
-    /// then the four ONNX files at once; the browser draws between models (parsing and optimising
-    /// the motion transformer takes about a second in wasm).
+    /// The four models and the matching database for the web app, from the site's `models/` folder:
+    /// the cards first (small; each names its file's hash), then every file at once, from the page's
+    /// Cache Storage where a copy of that hash is there; then the models one by one, the browser
+    /// drawing between them (parsing and optimising the motion transformer takes about a second in
+    /// wasm). `progress` hears each step, for the status bar.
     #[cfg(target_arch = "wasm32")]
-    pub async fn load_yielding(backend: Backend) -> Result<Networks, NnError> {
+    pub async fn load_yielding(backend: Backend, progress: &dyn Fn(String)) -> Result<Networks, NnError> {
         const NAMES: [&str; 4] = ["pose", "place_refiner", "mapper", "motion"];
         let started = web_time::Instant::now();
-        // (card label, card JSON, ONNX path)
-        let mut cards: [(String, String, String); 4] = Default::default();
-        for (card, name) in cards.iter_mut().zip(NAMES) {
-            let label = format!("models/{name}.json");
-            let text =
-                crate::fetch::bytes(&label).await.map_err(|reason| NnError::Fetch { url: label.clone(), reason })?;
-            let text = String::from_utf8_lossy(&text).into_owned();
-            let file = format!("models/{}", crate::nn::ModelCard::from_json(&text, &label)?.onnx_file());
-            *card = (label, text, file);
+        let text = async |url: &str| -> Result<String, NnError> {
+            let bytes = crate::fetch::bytes(url).await.map_err(|reason| NnError::Fetch { url: url.into(), reason })?;
+            Ok(String::from_utf8_lossy(&bytes).into_owned())
+        };
+        // (card label, card JSON, file URL, version), the matching database last (its JSON is its card).
+        let labels: Vec<String> =
+            NAMES.iter().map(|n| format!("models/{n}.json")).chain(["models/matching.json".into()]).collect();
+        let jsons = futures_util::future::join_all(labels.iter().map(|l| text(l))).await;
+        let mut files = Vec::with_capacity(labels.len());
+        for (k, (label, json)) in labels.into_iter().zip(jsons).enumerate() {
+            let json = json?;
+            let (file, version) = if k < NAMES.len() {
+                let card = crate::nn::ModelCard::from_json(&json, &label)?;
+                (card.onnx_file(), card.expected_sha256().unwrap_or_else(|| crate::nn::sha256_hex(json.as_bytes())))
+            } else {
+                (MATCHING_FILE.to_string(), crate::nn::sha256_hex(json.as_bytes()))
+            };
+            files.push((label, json, format!("models/{file}"), version));
         }
-        let [pose, place, mapper, motion] = cards.each_ref().map(|(_, _, file)| crate::fetch::bytes(file));
-        let matching_url = format!("models/{MATCHING_FILE}");
-        let matching = crate::fetch::bytes(&matching_url);
-        let ready = |k: usize, onnx| fetched(&cards[k], onnx, backend, started);
-        let pose = ready(0, pose).await?;
-        let bytes = matching.await.map_err(|reason| NnError::Fetch { url: matching_url.clone(), reason })?;
-        let matching = read_matching(&bytes, &matching_url)?;
-        crate::par::yield_now().await;
-        Ok(Networks {
-            pose,
-            place: ready(1, place).await?,
-            mapper: ready(2, mapper).await?,
-            motion: ready(3, motion).await?,
-            pose_one: None,
-            place_one: None,
-            matching,
-        })
+
+        let total = files.len();
+        let (done, cached_files) = (&std::cell::Cell::new(0), &std::cell::Cell::new(0));
+        let fetches = files.iter().map(|(_, _, url, version)| async move {
+            let (bytes, cached) = crate::fetch::cached_bytes(url, &version[..16.min(version.len())])
+                .await
+                .map_err(|reason| NnError::Fetch { url: url.clone(), reason })?;
+            done.set(done.get() + 1);
+            cached_files.set(cached_files.get() + usize::from(cached));
+            let from = if cached { "from the cache" } else { "downloaded" };
+            let mb = bytes.len() as f64 / 1e6;
+            progress(format!("networks: {} of {total} files ({url}, {mb:.1} MB, {from})", done.get()));
+            Ok::<_, NnError>(bytes)
+        });
+        let bytes = futures_util::future::join_all(fetches).await.into_iter().collect::<Result<Vec<_>, _>>()?;
+        let (seconds, cached) = (started.elapsed().as_secs_f64(), cached_files.get());
+        log::info!(
+            "scenewalk: the networks' {total} files fetched ({cached} of {total} from the cache) in {seconds:.2} s"
+        );
+
+        let matching = read_matching(&bytes[total - 1], &files[total - 1].2)?;
+        let load = async |k: usize| {
+            let (label, json, url, _) = &files[k];
+            progress(format!("networks: loading {url}"));
+            crate::par::yield_now().await;
+            Model::from_bytes(&bytes[k], json, label, backend)
+        };
+        let (pose, place, mapper, motion) = (load(0).await?, load(1).await?, load(2).await?, load(3).await?);
+        log::info!("scenewalk: the networks ready {:.2} s after the first request", started.elapsed().as_secs_f64());
+        Ok(Networks { pose, place, mapper, motion, pose_one: None, place_one: None, matching })
     }
 
     /// The motion-matching database.

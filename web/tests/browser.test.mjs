@@ -198,7 +198,7 @@ test('WebGL2: the app starts, draws frames and a picture that is not blank', { t
 const programWaitMs = Number(process.env.SCENEWALK_PROGRAM_TIMEOUT_MS ?? 300_000);
 const FIXTURES = path.join(webDir, 'tests', 'fixtures');
 
-async function runProgram(t, { program, scene, output, expectScene }) {
+async function runProgram(t, { program, scene, output, expectScene, revisit = false }) {
   const t0 = Date.now();
   const { browser, page, log, problems } = await openPage(WEBGL_FLAGS);
   try {
@@ -228,9 +228,26 @@ async function runProgram(t, { program, scene, output, expectScene }) {
     assert.equal(c.reached, steps, `only ${c.reached} of ${steps} steps reached`);
     assert.ok(c.frames > steps * 60, `only ${c.frames} frames`);
     assert.equal(c.any_nan, false, 'NaN in the motion');
-    assert.ok(report.first_motion_s !== null && report.first_motion_s <= report.seconds, 'no motion played before the end');
+    // The order of events, not their seconds: the networks load at page load, before Go; the first
+    // motion plays before the take is done.
+    assert.ok(report.networks.startsWith('Ready'), `networks: ${report.networks}`);
+    assert.ok(report.networks_ready_s !== null, 'the networks were never reported ready');
+    assert.ok(report.first_motion_s !== null && report.first_motion_s < report.seconds, 'no motion played before the end');
     const frames = await page.evaluate(() => window.__scenewalk_frames);
     assert.ok(frames > 10, `the page drew only ${frames} frames while the program ran: it froze`);
+    if (revisit) {
+      // A second visit reads every network file from the page's Cache Storage.
+      const seen = log.length;
+      await page.goto(server.url, { waitUntil: 'load' });
+      const fetched = () => log.slice(seen).find((l) => /files fetched \(\d+ of \d+ from the cache\)/.test(l));
+      const until = Date.now() + programWaitMs;
+      while (!fetched() && Date.now() < until) await new Promise((r) => setTimeout(r, 250));
+      const line = fetched();
+      assert.ok(line, `no fetch report on the second visit; console:\n${tail(log)}`);
+      const [, cached, total] = line.match(/\((\d+) of (\d+) from the cache\)/);
+      assert.equal(cached, total, `second visit: ${line}`);
+      t.diagnostic(`second visit: ${line}`);
+    }
     assert.deepEqual(problems, [], `page errors / panics:\n${problems.join('\n')}`);
   } finally {
     writeFileSync(path.join(outDir, `${output}.console.log`), log.join('\n') + '\n');
@@ -239,7 +256,7 @@ async function runProgram(t, { program, scene, output, expectScene }) {
 }
 
 test('WebGL2: a three-step program runs in the page and reaches every step', { timeout: programWaitMs + 60_000 }, async (t) => {
-  await runProgram(t, { program: 'sit@sofa_1; lie@bed_1; stand@table_1', output: 'program', expectScene: 'apartment_0' });
+  await runProgram(t, { program: 'sit@sofa_1; lie@bed_1; stand@table_1', output: 'program', expectScene: 'apartment_0', revisit: true });
 });
 
 test('WebGL2: a program runs on a GLB opened in the page', { timeout: programWaitMs + 60_000 }, async (t) => {

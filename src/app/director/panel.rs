@@ -59,14 +59,11 @@ pub fn panel(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
 
 fn networks_line(p: &ProgramState, ui: &mut egui::Ui) {
     match &p.runner.networks {
-        NetworksState::Loading => {
+        NetworksState::Loading(step) => {
             ui.horizontal(|ui| {
                 ui.spinner();
-                ui.label("loading the networks…");
+                ui.label(step.as_deref().unwrap_or("loading the networks…"));
             });
-        }
-        NetworksState::OnFirstUse => {
-            ui.weak("networks: fetched and loaded at the first Go");
         }
         NetworksState::Ready(backend) => {
             ui.weak(format!("networks ready ({backend})"));

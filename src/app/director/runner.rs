@@ -1,24 +1,17 @@
-//! Runs programs off the UI's critical path: natively a worker thread that loads the networks once
-//! and then takes jobs; on the web a spawned local future per job (the networks load on the first
-//! Go). Events come back through an inbox the UI drains each frame; each new event asks for a repaint.
+//! Runs programs off the UI's critical path: natively a worker thread that loads the networks at
+//! start and then takes jobs; on the web a local future that loads them at page load (from the
+//! page's cache after the first visit) and one spawned future per job, which waits for them. Events
+//! come back through an inbox the UI drains each frame; each new event asks for a repaint.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
 
 use super::work::{Event, Job, SampleRequest, Task};
 
-#[cfg(target_arch = "wasm32")]
-thread_local! {
-    /// Whether a task has started loading the networks (the page has one thread).
-    static LOADING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
 #[derive(Clone, Debug, PartialEq)]
 pub enum NetworksState {
-    Loading,
-    /// On the web: fetched from the site and loaded on the first Go (or sample).
-    #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
-    OnFirstUse,
+    /// With the step under way, when the loader says (the web's fetches).
+    Loading(Option<String>),
     /// Loaded, on this runtime.
     Ready(String),
     /// Why they could not be loaded.
@@ -27,7 +20,7 @@ pub enum NetworksState {
 
 type Inbox = Arc<Mutex<Vec<Event>>>;
 
-/// On the web: the networks once the first task has loaded them (or why it could not).
+/// On the web: the networks once the page-load task has loaded them (or why it could not).
 #[cfg(target_arch = "wasm32")]
 type WebNetworks =
     std::rc::Rc<std::cell::RefCell<Option<Result<std::rc::Rc<crate::synth::networks::Networks>, String>>>>;
@@ -77,7 +70,7 @@ impl Runner {
                 native_worker(rx, gpu, &worker_sink, &stop);
             });
             let (networks, jobs) = match spawned {
-                Ok(_) => (NetworksState::Loading, Some(tx)),
+                Ok(_) => (NetworksState::Loading(None), Some(tx)),
                 Err(e) => (NetworksState::Missing(format!("could not start the worker thread: {e}")), None),
             };
             Runner {
@@ -94,22 +87,23 @@ impl Runner {
         #[cfg(target_arch = "wasm32")]
         {
             let _ = gpu;
-            let networks = NetworksState::OnFirstUse;
+            let loaded = WebNetworks::default();
+            spawn_web_load(sink.clone(), loaded.clone());
             Runner {
                 sink,
-                networks,
+                networks: NetworksState::Loading(None),
                 styles: Vec::new(),
                 cancelled,
                 next_id: 1,
                 running: None,
                 compute_fault: None,
-                loaded: Default::default(),
+                loaded,
             }
         }
     }
 
     pub fn can_run(&self) -> bool {
-        matches!(self.networks, NetworksState::Ready(_) | NetworksState::OnFirstUse)
+        matches!(self.networks, NetworksState::Ready(_))
     }
 
     /// Starts `make(id)`, cancelling the job in flight. Returns the new job's id.
@@ -157,6 +151,7 @@ impl Runner {
         let mut out = Vec::with_capacity(events.len());
         for e in events {
             match &e {
+                Event::NetworksLoading(step) => self.networks = NetworksState::Loading(Some(step.clone())),
                 Event::Networks(Ok(backend)) => self.networks = NetworksState::Ready(backend.clone()),
                 Event::Networks(Err(why)) => self.networks = NetworksState::Missing(why.clone()),
                 Event::Styles(styles) => self.styles = styles.clone(),
@@ -173,30 +168,10 @@ impl Runner {
 
     #[cfg(target_arch = "wasm32")]
     fn spawn_web(&mut self, task: Task) {
-        use std::rc::Rc;
-        if self.networks == NetworksState::OnFirstUse {
-            self.networks = NetworksState::Loading;
-        }
         let (sink, loaded, stop) = (self.sink.clone(), self.loaded.clone(), self.cancelled.clone());
         wasm_bindgen_futures::spawn_local(async move {
-            // One task loads the networks (yielding between models); the others wait for it.
-            if loaded.borrow().is_none() {
-                let loading = LOADING.with(|l| l.replace(true));
-                if loading {
-                    while loaded.borrow().is_none() {
-                        crate::par::yield_now().await;
-                    }
-                } else {
-                    let r = crate::synth::networks::Networks::load_yielding(crate::nn::Backend::Tract)
-                        .await
-                        .map(Rc::new)
-                        .map_err(|e| e.to_string());
-                    sink.emit(Event::Networks(r.as_ref().map(|_| "tract".to_string()).map_err(Clone::clone)));
-                    if let Ok(n) = &r {
-                        sink.emit(Event::Styles(n.matching().styles()));
-                    }
-                    *loaded.borrow_mut() = Some(r);
-                }
+            while loaded.borrow().is_none() {
+                crate::par::yield_now().await;
             }
             let networks = match loaded.borrow().as_ref() {
                 Some(Ok(n)) => Ok(n.clone()),
@@ -218,6 +193,23 @@ impl Runner {
     }
 }
 
+/// Loads the networks in the page's background (yielding between files and models), telling each step.
+#[cfg(target_arch = "wasm32")]
+fn spawn_web_load(sink: Sink, loaded: WebNetworks) {
+    wasm_bindgen_futures::spawn_local(async move {
+        let progress = |step: String| sink.emit(Event::NetworksLoading(step));
+        let r = crate::synth::networks::Networks::load_yielding(crate::nn::Backend::Tract, &progress)
+            .await
+            .map(std::rc::Rc::new)
+            .map_err(|e| e.to_string());
+        sink.emit(Event::Networks(r.as_ref().map(|_| "tract".to_string()).map_err(Clone::clone)));
+        if let Ok(n) = &r {
+            sink.emit(Event::Styles(n.matching().styles()));
+        }
+        *loaded.borrow_mut() = Some(r);
+    });
+}
+
 /// The native worker: loads the networks, then runs tasks until the app drops its sender. Takes queued
 /// behind a newer one are skipped (a newer Go replaces them); sample requests all run, first.
 #[cfg(not(target_arch = "wasm32"))]
@@ -228,6 +220,8 @@ fn native_worker(
     cancelled: &AtomicU64,
 ) {
     let backend = crate::nn::Backend::default_native();
+    let dir = crate::nn::models_dir();
+    sink.emit(Event::NetworksLoading(format!("loading the networks from {} ({})", dir.display(), backend.name())));
     let networks = crate::guard::catch(|| crate::synth::networks::Networks::load(backend).map_err(|e| e.to_string()))
         .unwrap_or_else(|panic| Err(format!("loading the networks failed unexpectedly: {panic}")));
     sink.emit(Event::Networks(networks.as_ref().map(|_| backend.name().to_string()).map_err(Clone::clone)));

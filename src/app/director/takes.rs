@@ -181,7 +181,11 @@ impl Takes {
                     self.viewing = 0;
                 }
             }
-            Event::Networks(_) | Event::Styles(_) | Event::Samples(_) | Event::ComputeFault(_) => {}
+            Event::NetworksLoading(_)
+            | Event::Networks(_)
+            | Event::Styles(_)
+            | Event::Samples(_)
+            | Event::ComputeFault(_) => {}
         }
     }
 

@@ -52,6 +52,8 @@ pub enum Task {
 }
 
 pub enum Event {
+    /// A step of loading the networks (a file fetched, a model being read).
+    NetworksLoading(String),
     /// The networks loaded (the runtime's name) or could not (why).
     Networks(Result<String, String>),
     /// The walking styles of the matching database, once it is loaded.
@@ -92,7 +94,11 @@ impl Event {
     /// The job an event belongs to (`None` for the networks).
     pub fn job(&self) -> Option<u64> {
         match self {
-            Event::Networks(_) | Event::Styles(_) | Event::Samples(_) | Event::ComputeFault(_) => None,
+            Event::NetworksLoading(_)
+            | Event::Networks(_)
+            | Event::Styles(_)
+            | Event::Samples(_)
+            | Event::ComputeFault(_) => None,
             Event::Progress { job, .. }
             | Event::Motion { job, .. }
             | Event::Character { job, .. }
