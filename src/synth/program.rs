@@ -180,32 +180,53 @@ impl<P: FnMut(Progress), C: Fn() -> bool> Monitor<'_, P, C> {
     }
 }
 
-/// The anchors of every step and the neural map (the first two stages).
-pub async fn plan(
+/// The first anchors (up to the first step that gets one) and the neural map: what the first leg
+/// needs. The walk places each later anchor just before its leg, so the first piece plays while the
+/// rest of the program is still being planned; each anchor has its own seed, so the order changes
+/// nothing.
+async fn plan_first(
     inp: &Inputs<'_>,
     ctx: &Context<'_>,
-    mut progress: impl FnMut(Progress),
-    cancel: impl Fn() -> bool,
+    m: &mut Monitor<'_, impl FnMut(Progress), impl Fn() -> bool>,
 ) -> Result<Plan, RunError> {
-    let mut m = Monitor { progress: &mut progress, cancel: &cancel };
-    let mut timings = Vec::new();
-    let t0 = web_time::Instant::now();
-    let mut anchors = Vec::new();
-    let mut anchor_errors = Vec::new();
-    for (i, step) in inp.steps.iter().enumerate() {
-        m.check(Stage::Anchors, i as f32 / inp.steps.len() as f32)?;
-        crate::par::yield_now().await;
-        match anchor::place(ctx, step, stage_seed(inp.seed, Stage::Anchors, i as u64)).await {
-            Ok(a) => anchors.push((i, a)),
-            Err(e) => anchor_errors.push((i, e.to_string())),
+    let mut placed = Placed::default();
+    let mut seconds = 0.0;
+    for i in 0..inp.steps.len() {
+        seconds += place_anchor(inp, ctx, i, &mut placed, m).await?;
+        if !placed.anchors.is_empty() {
+            break;
         }
     }
-    timings.push((Stage::Anchors.name(), t0.elapsed().as_secs_f64()));
     m.check(Stage::Map, 0.0)?;
     let t0 = web_time::Instant::now();
     let map = mapper::neural_map(ctx, stage_seed(inp.seed, Stage::Map, 0)).await?;
-    timings.push((Stage::Map.name(), t0.elapsed().as_secs_f64()));
-    Ok(Plan { anchors, anchor_errors, map, timings })
+    let timings = vec![(Stage::Anchors.name(), seconds), (Stage::Map.name(), t0.elapsed().as_secs_f64())];
+    Ok(Plan { anchors: placed.anchors, anchor_errors: placed.anchor_errors, map, timings })
+}
+
+/// The anchors placed so far, and why the steps without one have none.
+#[derive(Default)]
+struct Placed {
+    anchors: Vec<(usize, Anchor)>,
+    anchor_errors: Vec<(usize, String)>,
+}
+
+/// Places step `i`'s anchor into `placed` (or its error); returns the seconds it took.
+async fn place_anchor(
+    inp: &Inputs<'_>,
+    ctx: &Context<'_>,
+    i: usize,
+    placed: &mut Placed,
+    m: &mut Monitor<'_, impl FnMut(Progress), impl Fn() -> bool>,
+) -> Result<f64, RunError> {
+    m.check(Stage::Anchors, i as f32 / inp.steps.len() as f32)?;
+    crate::par::yield_now().await;
+    let t0 = web_time::Instant::now();
+    match anchor::place(ctx, &inp.steps[i], stage_seed(inp.seed, Stage::Anchors, i as u64)).await {
+        Ok(a) => placed.anchors.push((i, a)),
+        Err(e) => placed.anchor_errors.push((i, e.to_string())),
+    }
+    Ok(t0.elapsed().as_secs_f64())
 }
 
 /// Runs the program (see the module docs). `on_motion` receives the motion made so far after each
@@ -217,8 +238,8 @@ pub async fn run(
     on_motion: impl FnMut(&[Pose]),
 ) -> Result<ProgramResult, RunError> {
     let ctx = Context::prepare(inp.scene, inp.analysis, inp.model, inp.networks, inp.compute).await;
-    let plan = plan(inp, &ctx, &mut progress, &cancel).await?;
-    walk(inp, plan, false, progress, cancel, on_motion).await
+    let plan = plan_first(inp, &ctx, &mut Monitor { progress: &mut progress, cancel: &cancel }).await?;
+    walk(inp, plan, Planning::AsItGoes(&ctx), progress, cancel, on_motion).await
 }
 
 /// Re-runs only the routes, the motion and the refinement of `inp` on an earlier run's `plan`
@@ -232,28 +253,34 @@ pub async fn replan_routes(
     cancel: impl Fn() -> bool,
     on_motion: impl FnMut(&[Pose]),
 ) -> Result<ProgramResult, RunError> {
-    walk(inp, plan, earlier_take, progress, cancel, on_motion).await
+    walk(inp, plan, Planning::Kept { earlier_take }, progress, cancel, on_motion).await
 }
 
-/// The stages after the plan: per leg the route and its pieces, then the post-optimisation.
+/// Where the walk's anchors come from.
+enum Planning<'c> {
+    /// All in the plan already; `earlier_take`: it came from another take (its timings are not this run's).
+    Kept { earlier_take: bool },
+    /// The plan holds the first; the rest are placed as the walk reaches their steps.
+    AsItGoes(&'c Context<'c>),
+}
+
+/// The stages after the plan: per leg (its anchor first, when placed as it goes) the route and its
+/// pieces, then the post-optimisation.
 async fn walk(
     inp: &Inputs<'_>,
-    plan: Plan,
-    kept_plan: bool,
+    mut plan: Plan,
+    planning: Planning<'_>,
     mut progress: impl FnMut(Progress),
     cancel: impl Fn() -> bool,
     mut on_motion: impl FnMut(&[Pose]),
 ) -> Result<ProgramResult, RunError> {
     let mut m = Monitor { progress: &mut progress, cancel: &cancel };
-    let mut timings = if kept_plan { Vec::new() } else { plan.timings.clone() };
+    let kept_plan = matches!(planning, Planning::Kept { earlier_take: true });
     let mut reports: Vec<StepReport> = inp
         .steps
         .iter()
         .map(|s| StepReport { step: s.spec.to_string(), reached: false, error: None, frame: None })
         .collect();
-    for (i, e) in &plan.anchor_errors {
-        reports[*i].error = Some(e.clone());
-    }
     let grid = if inp.avoid.is_empty() {
         inp.analysis.walkable.clone()
     } else {
@@ -275,11 +302,28 @@ async fn walk(
     };
     let loco = (inp.base == MotionBase::Matching)
         .then(|| matching::Locomotion::new(inp.networks.matching(), style.as_deref()));
-    let (mut path_seconds, motion_started) = (0.0, web_time::Instant::now());
-    let legs = plan.anchors.len().max(1) as f32;
-    for (leg, (step_index, anchor)) in plan.anchors.iter().enumerate() {
-        m.check(Stage::Motion, leg as f32 / legs)?;
-        let action = inp.steps[*step_index].spec.action;
+    let (mut path_seconds, mut anchor_seconds, motion_started) = (0.0, 0.0, web_time::Instant::now());
+    let legs = inp.steps.len().max(1) as f32;
+    let mut placed =
+        Placed { anchors: std::mem::take(&mut plan.anchors), anchor_errors: std::mem::take(&mut plan.anchor_errors) };
+    let mut legs_done = 0;
+    for step in 0..inp.steps.len() {
+        if let Planning::AsItGoes(ctx) = planning
+            && !placed.anchors.iter().any(|(i, _)| *i == step)
+            && !placed.anchor_errors.iter().any(|(i, _)| *i == step)
+        {
+            anchor_seconds += place_anchor(inp, ctx, step, &mut placed, &mut m).await?;
+        }
+        if let Some((_, e)) = placed.anchor_errors.iter().find(|(i, _)| *i == step) {
+            reports[step].error = Some(e.clone());
+        }
+        let Some((_, anchor)) = placed.anchors.iter().find(|(i, _)| *i == step).cloned() else { continue };
+        let anchor = &anchor;
+        // The leg's index among the steps with an anchor: its pieces' seeds.
+        let leg = legs_done;
+        legs_done += 1;
+        m.check(Stage::Motion, step as f32 / legs)?;
+        let action = inp.steps[step].spec.action;
         let seed = stage_seed(inp.seed, Stage::Motion, (leg as u64) << 16);
         let t0 = web_time::Instant::now();
         let leg_result = match inp.base {
@@ -296,7 +340,7 @@ async fn walk(
                 }
             }
             MotionBase::Matching => {
-                let targets = &inp.steps[*step_index].objects;
+                let targets = &inp.steps[step].objects;
                 let r = matching_leg(
                     inp,
                     &grid,
@@ -316,12 +360,12 @@ async fn walk(
         let (route, pose) = match leg_result {
             Ok(r) => r,
             Err(e) => {
-                reports[*step_index].error = Some(e.to_string());
+                reports[step].error = Some(e.to_string());
                 continue;
             }
         };
-        reports[*step_index].frame = Some(out.poses.len());
-        reports[*step_index].reached = true;
+        reports[step].frame = Some(out.poses.len());
+        reports[step].reached = true;
         anchored.resize(out.poses.len(), false);
         anchored.extend(std::iter::repeat_n(true, HOLD_FRAMES));
         out.extend(Played::not_played(
@@ -337,9 +381,14 @@ async fn walk(
     if inp.base == MotionBase::Matching {
         lock_between_anchors(&inp.model.skeleton, &mut poses, &contacts, &anchored, floor);
     }
-    // Route planning ran inside the motion loop: report it apart, not twice.
+    (plan.anchors, plan.anchor_errors) = (placed.anchors, placed.anchor_errors);
+    if let (Planning::AsItGoes(_), Some((_, seconds))) = (&planning, plan.timings.first_mut()) {
+        *seconds += anchor_seconds;
+    }
+    let mut timings = if kept_plan { Vec::new() } else { plan.timings.clone() };
+    // Route planning and the later anchors ran inside the motion loop: report them apart, not twice.
     timings.push((Stage::Paths.name(), path_seconds));
-    let motion_seconds = motion_started.elapsed().as_secs_f64() - path_seconds;
+    let motion_seconds = motion_started.elapsed().as_secs_f64() - path_seconds - anchor_seconds;
     timings.push((Stage::Motion.name(), motion_seconds));
     if !reports.iter().any(|r| r.reached) {
         let why: Vec<String> =
