@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 
 use scenewalk::nn::{Backend, Dim, Model, ModelCard, NnError, Tensor, ort_backend, parse_golden};
 
-/// Absolute error allowed, scaled up for outputs larger than 1 (raw, de-normalised features).
+/// Absolute error allowed where the golden file states none, scaled up for outputs larger than 1 (raw,
+/// de-normalised features). A file with compressed weights states its own (`tolerance`: what its
+/// int8 / float16 weights cost against the float32 PyTorch outputs, training/.../compress.py).
 const TOL: f32 = 1e-4;
 
 fn root() -> PathBuf {
@@ -59,6 +61,9 @@ fn replay_all(backend: Backend) -> usize {
             };
             let golden_text = std::fs::read_to_string(&golden_path).unwrap();
             let cases = parse_golden(&golden_text, &golden_path.display().to_string()).unwrap();
+            let tol = serde_json::from_str::<serde_json::Value>(&golden_text).unwrap()["tolerance"]
+                .as_f64()
+                .map_or(TOL, |t| t as f32);
             assert!(!cases.is_empty(), "{}: no cases", golden_path.display());
             let mut worst = 0.0f32;
             for (ci, case) in cases.iter().enumerate() {
@@ -75,9 +80,9 @@ fn replay_all(backend: Backend) -> usize {
                     };
                     let scale = want.data.iter().fold(1.0f32, |m, v| m.max(v.abs()));
                     match got.max_abs_diff(want) {
-                        Some(d) if d <= TOL * scale => worst = worst.max(d / scale),
+                        Some(d) if d <= tol * scale => worst = worst.max(d / scale),
                         Some(d) => failures.push(format!(
-                            "{label}: case {ci}: `{}` differs by {d:e} (> {TOL:e} x {scale})",
+                            "{label}: case {ci}: `{}` differs by {d:e} (> {tol:e} x {scale})",
                             spec.name
                         )),
                         None => failures.push(format!(
@@ -88,7 +93,7 @@ fn replay_all(backend: Backend) -> usize {
                 }
             }
             eprintln!(
-                "{label}: {} case(s) replayed, worst error {worst:.1e} (relative to max(1, |output|))",
+                "{label}: {} case(s) replayed, worst error {worst:.1e} (relative to max(1, |output|), tolerance {tol:.0e})",
                 cases.len()
             );
             models += 1;

@@ -1,4 +1,4 @@
-"""CLI: `python -m scenewalk_training {train,export,eval} ...` (see README.md)."""
+"""CLI: `python -m scenewalk_training {train,export,compress,eval} ...` (see README.md)."""
 
 from __future__ import annotations
 
@@ -33,6 +33,9 @@ def main(argv=None) -> int:
     e.add_argument("--batch", type=int, default=None, help="fixed batch of the export (default per network); "
                    "another batch is written as <name>_b<batch>")
 
+    c = sub.add_parser("compress", help="int8 / float16 weights in the exported models (export does it too)")
+    c.add_argument("--models", default="../models")
+
     v = sub.add_parser("eval", help="validation metrics of trained networks")
     v.add_argument("net", choices=[*T.NETS, "all"])
     v.add_argument("--runs", default="../runs")
@@ -42,6 +45,11 @@ def main(argv=None) -> int:
     v.add_argument("--seed", type=int, default=0)
 
     a = p.parse_args(argv)
+    if a.cmd == "compress":
+        from . import compress as C
+
+        C.compress_all(a.models)
+        return 0
     nets = list(T.NETS) if a.net == "all" else [a.net]
     if a.cmd == "train":
         epochs_default = {"pose": 30, "place": 20, "mapper": 40, "motion": 1000}

@@ -23,19 +23,12 @@ from .models import MapperDecoderExport, MotionDecoderExport, PlaceRefinerExport
 from .train import git_commit, load
 
 OPSET = 17
-# Why a model file is over 20 MiB (kept in its card): the clone-size budget's exception, stated.
-SIZE_NOTES = {
-    "motion": "35 MB because the decoder keeps the supplement's size (256-d, 8 transformer layers, 1024-d feed-forward: "
-              "35.2 MB / 4 bytes = about 8.8 M float32 weights in the exported decoder); shrinking it would change the "
-              "architecture the issue asks for; float16 weights (half the size) were not tried against the 1e-4 golden replay. Re-exports grow the git history "
-              "by this much each: export motion only for a new training result.",
-}
 TOLERANCE = 1e-4
 NAMES = {"pose": "pose", "place": "place_refiner", "mapper": "mapper", "motion": "motion"}
 BATCH = {"pose": 16, "place": 16, "mapper": 16, "motion": 1}
 # Ops the Rust runtimes (tract 0.23, ONNX Runtime) are known to run; anything else fails the export.
 ALLOWED_OPS = {"MatMul", "Gemm", "Add", "Sub", "Mul", "Div", "Relu", "LayerNormalization", "Softmax", "Transpose", "Reshape",
-               "Concat", "Gather", "Sin", "Cos", "Slice", "Unsqueeze", "Squeeze", "ReduceMax", "Constant", "Identity", "Sqrt", "Flatten"}
+               "Concat", "Gather", "Sin", "Cos", "Slice", "Unsqueeze", "Squeeze", "ReduceMax", "Constant", "Identity", "Sqrt", "Flatten", "Cast"}
 
 DATA_SOURCES = [
     {"name": "Bandai-Namco-Research-Motiondataset (dataset-1, dataset-2)", "licence": "CC BY-NC 4.0",
@@ -186,8 +179,9 @@ def _check_ops(model_proto) -> list[str]:
 
 
 def export(net: str, runs: str | Path, out: str | Path, data: str | Path | None = None, which: str = "best",
-           batch: int | None = None) -> dict:
-    """Exports `net` at its default batch (BATCH) as `<name>`, or at `batch` as `<name>_b<batch>`."""
+           batch: int | None = None, compress: bool = True) -> dict:
+    """Exports `net` at its default batch (BATCH) as `<name>`, or at `batch` as `<name>_b<batch>`, its
+    weights then compressed (compress.py) unless `compress` is off."""
     import onnx
     import onnxruntime as ort
 
@@ -236,7 +230,6 @@ def export(net: str, runs: str | Path, out: str | Path, data: str | Path | None 
                     "mapper": "Neural Mapper CVAE decoder", "motion": "Path Refiner + Motion Synthesizer transformer CVAE decoder"}[net],
         "paper": "Wang et al., Towards Diverse and Natural Scene-aware 3D Human Motion Synthesis, CVPR 2022 (supplement 1.1, 1.2)",
         "file": onnx_path.name, "size_bytes": len(blob), "sha256": hashlib.sha256(blob).hexdigest(),
-        **({"size_note": SIZE_NOTES[net]} if net in SIZE_NOTES else {}),
         "format": {"opset": OPSET, "exporter": "torch.onnx.export(dynamo=False)", "fixed_batch": B, "ops": ops},
         "inputs": ins, "outputs": outs,
         "skeleton": {"net_joints": "skeleton.json net_joint_names (25 joints, Hips first); the other 6 joints keep the identity rotation",
@@ -258,6 +251,11 @@ def export(net: str, runs: str | Path, out: str | Path, data: str | Path | None 
     }
     (out / f"{name}.json").write_text(json.dumps(card, indent=1))
     print(f"[export] {onnx_path} {len(blob) / 1e6:.2f} MB, ops {ops}, onnxruntime max err {err:.2e}", flush=True)
+    if compress:
+        from .compress import compress as shrink
+
+        shrink(out, name)
+        card = json.loads((out / f"{name}.json").read_text())
     return card
 
 

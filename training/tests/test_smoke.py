@@ -1,5 +1,6 @@
 """Smoke step (CI): every network trains one epoch on a tiny synthetic dataset and exports; the ONNX
-graph must run in onnxruntime within 1e-4 of PyTorch (export checks it) and its golden file replay."""
+graph must run in onnxruntime within 1e-4 of PyTorch (export checks it), and the compressed file
+(int8 / float16 weights) replay its golden outputs within the tolerance its golden file states."""
 
 import json
 
@@ -33,9 +34,12 @@ def test_train_one_epoch_and_export(net, tiny_dataset, tmp_path):
     saved = json.loads((tmp_path / "models" / f"{name}.json").read_text())
     assert saved["inputs"] == card["inputs"] and saved["licence"]
     golden = json.loads((tmp_path / "models" / f"{name}.golden.json").read_text())
+    weights = saved["weights"]
+    assert weights["bytes"] < weights["float32_bytes"] and weights["tolerance"] == golden["tolerance"]
+    assert weights["max_abs_err_vs_pytorch"] <= golden["tolerance"] <= 0.1
     sess = ort.InferenceSession(str(tmp_path / "models" / f"{name}.onnx"), providers=["CPUExecutionProvider"])
     feeds = {i["name"]: np.asarray(i["data"], np.float32).reshape(i["shape"]) for i in golden["inputs"]}
     assert [i.name for i in sess.get_inputs()] == [i["name"] for i in card["inputs"]]
     for got, want in zip(sess.run(None, feeds), golden["outputs"]):
         assert list(got.shape) == want["shape"]
-        assert np.abs(got - np.asarray(want["data"], np.float32).reshape(want["shape"])).max() <= 1e-4
+        assert np.abs(got - np.asarray(want["data"], np.float32).reshape(want["shape"])).max() <= golden["tolerance"]
