@@ -65,6 +65,9 @@ bg="$dist/${crate}_bg.wasm"
 # so the export wasm-bindgen's JS fills with externrefs names the function table and the page fails to
 # start ("WebAssembly.Table.set(): Argument 1 is invalid for table"): such a wasm-opt is skipped.
 wasm_opt_min=116
+# What the page downloads on a first visit, in MB (printed, not enforced: issue 12's goals).
+wasm_budget_mb=15
+models_budget_mb=8
 if [ "${SCENEWALK_WASM_OPT:-1}" = 0 ]; then
   log "wasm-opt skipped (SCENEWALK_WASM_OPT=0)"
 elif ! command -v wasm-opt >/dev/null; then
@@ -88,6 +91,7 @@ if [ -d "$here/assets" ]; then cp -r "$here/assets" "$dist/assets"; fi
 mkdir -p "$dist/models"
 for card in "$root"/models/*.json; do
   [ -e "$card" ] || { log "warning: no models in $root/models: the site will say the networks are missing"; break; }
+  case "$card" in *_b[0-9]*.json) continue ;; esac # fixed-batch variants: native only
   onnx="${card%.json}.onnx"
   [ -f "$onnx" ] && cp "$card" "$onnx" "$dist/models/"
 done
@@ -100,5 +104,11 @@ fi
 
 size=$(stat -c %s "$bg")
 gz=$(gzip -c "$bg" | wc -c)
-awk -v d="$dist" -v n="${crate}_bg.wasm" -v s="$size" -v g="$gz" -v t="$((SECONDS - start))" \
-  'BEGIN { printf "web/build.sh: built %s: %s %d bytes (%.1f MB, gzip %.1f MB) in %d s\n", d, n, s, s / 1e6, g / 1e6, t }'
+models=$(cat "$dist"/models/*.onnx 2>/dev/null | wc -c)
+matching=$(cat "$dist"/models/matching.bin 2>/dev/null | wc -c)
+awk -v d="$dist" -v n="${crate}_bg.wasm" -v s="$size" -v g="$gz" -v t="$((SECONDS - start))" -v m="$models" \
+  -v db="$matching" -v wb="$wasm_budget_mb" -v mb="$models_budget_mb" 'BEGIN {
+    printf "web/build.sh: built %s: %s %d bytes (%.1f MB, gzip %.1f MB) in %d s\n", d, n, s, s / 1e6, g / 1e6, t
+    printf "web/build.sh: size budget: wasm %.1f of %d MB (%s); networks %.1f of %d MB (%s); matching database %.1f MB\n",
+      s / 1e6, wb, s / 1e6 <= wb ? "within" : "OVER", m / 1e6, mb, m / 1e6 <= mb ? "within" : "OVER", db / 1e6
+  }'

@@ -13,6 +13,14 @@ pub struct Pose {
 }
 
 impl Pose {
+    /// `self` moved `w` of the way to `other` (0: self, 1: other): root lerped, rotations slerped.
+    pub fn blend(&self, other: &Pose, w: f32) -> Pose {
+        Pose {
+            root: self.root.lerp(other.root, w),
+            rotations: self.rotations.iter().zip(&other.rotations).map(|(x, y)| x.slerp(*y, w).normalize()).collect(),
+        }
+    }
+
     /// The rest pose: root at its rest position (hips height above feet on y = 0), identity rotations.
     pub fn rest(skel: &Skeleton) -> Pose {
         Pose { root: skel.offsets.first().copied().unwrap_or(Vec3::ZERO), rotations: vec![Quat::IDENTITY; skel.len()] }

@@ -34,14 +34,7 @@ fn sample(poses: &[Pose], t: f32) -> Pose {
     let i = (t.floor() as usize).min(poses.len() - 1);
     let j = (i + 1).min(poses.len() - 1);
     let w = t - i as f32;
-    blend(&poses[i], &poses[j], w)
-}
-
-fn blend(a: &Pose, b: &Pose, w: f32) -> Pose {
-    Pose {
-        root: a.root.lerp(b.root, w),
-        rotations: a.rotations.iter().zip(&b.rotations).map(|(x, y)| x.slerp(*y, w).normalize()).collect(),
-    }
+    poses[i].blend(&poses[j], w)
 }
 
 /// Frames of `walk` at mid-stance (the ankles closest on the floor, a local minimum), at least
@@ -112,7 +105,7 @@ pub fn stop(skel: &Skeleton, walk: &Clip, rest: usize, stand: &Pose, stand_from:
     let last = poses.last()?.clone();
     let standing = standing_at(stand, &last);
     for k in 1..=SETTLE_FRAMES {
-        poses.push(blend(&last, &standing, smoothstep(k as f32 / SETTLE_FRAMES as f32)));
+        poses.push(last.blend(&standing, smoothstep(k as f32 / SETTLE_FRAMES as f32)));
         labels.push(Action::WalkToStand);
     }
     poses.extend(std::iter::repeat_n(standing, HOLD_FRAMES));
@@ -139,7 +132,7 @@ pub fn start(skel: &Skeleton, walk: &Clip, from: usize, stand: &Pose, stand_from
     let mut poses = vec![standing.clone(); HOLD_FRAMES];
     let mut labels = vec![Action::Stand; HOLD_FRAMES];
     for k in 1..=SETTLE_FRAMES {
-        poses.push(blend(&standing, first, smoothstep(k as f32 / SETTLE_FRAMES as f32)));
+        poses.push(standing.blend(first, smoothstep(k as f32 / SETTLE_FRAMES as f32)));
         labels.push(Action::StandToWalk);
     }
     labels.extend(std::iter::repeat_n(Action::StandToWalk, rising.len()));

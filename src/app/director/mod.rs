@@ -135,16 +135,21 @@ impl ProgramState {
                 e => self.takes.apply(e),
             }
         }
-        // A take that just finished plays from the start of its final motion.
+        // A take that just finished goes on from the frame its stream was playing (the final motion
+        // fades in there); one that had not started playing plays from the start.
         if before.is_some() && self.takes.in_flight().is_none() {
-            self.timeline.rewind();
-            self.timeline.playing = true;
+            let frames = self.takes.viewed().map_or(0, |t| t.frames(self.optimised));
+            if !self.timeline.playing || self.timeline.frame(frames) == 0 {
+                self.timeline.rewind();
+                self.timeline.playing = true;
+            }
         }
         let Some(take) = self.takes.viewed() else { return false };
         let frames = take.frames(self.optimised);
         let complete = take.finished;
         self.timeline.advance(dt, frames, complete);
-        (self.timeline.playing && frames > 1) || !complete
+        let fading = take.characters.iter().any(takes::TakeCharacter::fading);
+        (self.timeline.playing && frames > 1) || !complete || fading
     }
 
     /// Each character's start spot (cached: the search looks at every walkable cell).
@@ -177,12 +182,11 @@ impl ProgramState {
             .enumerate()
             .map(|(i, (m, spot))| {
                 let character = take.and_then(|t| t.characters.get(i));
-                let motion = character.map(|c| c.motion(self.optimised)).unwrap_or(&[]);
-                let f = frame.min(motion.len().saturating_sub(1));
-                let pose = match motion.get(f) {
-                    Some(p) => p.clone(),
-                    None => start_pose(model, analysis, *spot),
-                };
+                let motion = character.map_or(0, |c| c.motion(self.optimised).len());
+                let f = frame.min(motion.saturating_sub(1));
+                let pose = character
+                    .and_then(|c| c.pose(self.optimised, f))
+                    .unwrap_or_else(|| start_pose(model, analysis, *spot));
                 let mut draw = CharacterDraw::new(pose, m.color);
                 if contacts && let Some(c) = character {
                     draw.contacts = c.contacts(self.optimised, f);

@@ -11,6 +11,9 @@ use crate::motion::clip::Action;
 use crate::synth::program::Stage;
 
 pub const MAX_TAKES: usize = 10;
+/// Seconds over which a character's finished motion fades in over the streamed one it was playing
+/// (the post-optimisation moves feet and hips by centimetres: switched at once, the body would jump).
+const FADE_SECONDS: f32 = 0.4;
 /// K of the anchor-diversity K-means (DESIGN.md, "Metrics").
 const DIVERSITY_K: usize = 20;
 
@@ -21,9 +24,31 @@ pub struct TakeCharacter {
     pub outcome: Option<Result<std::sync::Arc<CharacterTake>, String>>,
     pub metrics: Option<Box<CharacterMetrics>>,
     pub progress: Option<(Stage, f32)>,
+    /// The streamed motion that was playing when the result came, and when it came: the result fades
+    /// in over it.
+    fading_from: Option<(Vec<Pose>, web_time::Instant)>,
 }
 
 impl TakeCharacter {
+    /// The pose to draw at `frame` of [`TakeCharacter::motion`] (clamped to its end); `None` without
+    /// motion. Just after the result came, on its way from the streamed pose at the same frame.
+    pub fn pose(&self, optimised: bool, frame: usize) -> Option<Pose> {
+        let motion = self.motion(optimised);
+        let f = frame.min(motion.len().checked_sub(1)?);
+        let shown = &motion[f];
+        let Some((from, since)) = &self.fading_from else { return Some(shown.clone()) };
+        let w = since.elapsed().as_secs_f32() / FADE_SECONDS;
+        match from.get(f) {
+            Some(old) if w < 1.0 => Some(old.blend(shown, w.max(0.0))),
+            _ => Some(shown.clone()),
+        }
+    }
+
+    /// Whether a result is still fading in (the view must keep drawing).
+    pub fn fading(&self) -> bool {
+        self.fading_from.as_ref().is_some_and(|(_, since)| since.elapsed().as_secs_f32() < FADE_SECONDS)
+    }
+
     /// The motion to play: the post-optimised one when asked for and there, else the raw one.
     pub fn motion(&self, optimised: bool) -> &[Pose] {
         match &self.outcome {
@@ -157,7 +182,10 @@ impl Takes {
             Event::Character { character, outcome, .. } => {
                 let c = slot(take, character);
                 let ch = &mut take.characters[c];
-                ch.streamed.clear();
+                let streamed = std::mem::take(&mut ch.streamed);
+                // A result that waited at its start has other frame numbers than its stream: no fade.
+                let aligned = matches!(&outcome, Ok(t) if t.delay == 0);
+                ch.fading_from = (aligned && !streamed.is_empty()).then(|| (streamed, web_time::Instant::now()));
                 ch.progress = None;
                 ch.outcome = Some(outcome);
             }
@@ -294,5 +322,24 @@ mod tests {
         }
         takes.start(4, 4, 1, false);
         assert_eq!(takes.list.iter().map(|t| t.job).collect::<Vec<_>>(), [1, 4], "failed takes go, the good one stays");
+    }
+
+    #[test]
+    fn a_result_fades_in_over_the_stream_it_replaces() {
+        let (old, new) = (walk(61, 0.0), walk(61, 1.0));
+        let at = |seconds_ago: f32| {
+            let since = web_time::Instant::now() - std::time::Duration::from_secs_f32(seconds_ago);
+            let c =
+                TakeCharacter { streamed: new.clone(), fading_from: Some((old.clone(), since)), ..Default::default() };
+            (c.pose(false, 10).unwrap().root.x - old[10].root.x, c.fading())
+        };
+        let (just, fading) = at(0.0);
+        assert!(just < 0.05 && fading, "just after the result: the streamed pose ({just})");
+        let (half, _) = at(FADE_SECONDS / 2.0);
+        assert!((0.3..0.7).contains(&half), "half way: {half}");
+        assert_eq!(at(FADE_SECONDS * 2.0), (1.0, false), "then the result alone");
+        let plain = TakeCharacter { streamed: new.clone(), ..Default::default() };
+        assert_eq!(plain.pose(false, 500).unwrap().root, new[60].root, "past the end: the last frame");
+        assert!(TakeCharacter::default().pose(false, 0).is_none());
     }
 }
