@@ -86,7 +86,7 @@ fn render(renderer: &SceneRenderer, ctx: &GpuContext, characters: &[CharacterDra
 
 fn setup(ctx: &GpuContext) -> SceneRenderer {
     let mut renderer = SceneRenderer::new(&ctx.device, 1);
-    renderer.set_scene(&ctx.device, &floor_scene(), 0.0);
+    renderer.set_scene(&ctx.device, &ctx.queue, &floor_scene(), 0.0);
     renderer
 }
 

@@ -24,7 +24,7 @@ fn default_scene_matches_golden_image() {
     let scene = Arc::new(scene::procedural::default_scene());
     let analysis = scene::analyse(scene.clone(), Default::default(), |_| {}, || false).expect("analysis");
     let mut renderer = SceneRenderer::new(&ctx.device, 1);
-    renderer.set_scene(&ctx.device, &scene, 0.0);
+    renderer.set_scene(&ctx.device, &ctx.queue, &scene, 0.0);
     // As the app places it (app::SceneWalkApp::character_spot).
     let spot = analysis.walkable.open_spot_near(scene.bounds().center(), 1.0).expect("a walkable spot");
     let mut pose = Pose::rest(Skeleton::canonical());

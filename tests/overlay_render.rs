@@ -93,7 +93,7 @@ fn render(ctx: &GpuContext, renderer: &mut SceneRenderer, overlay: &Overlay) -> 
 fn overlays_show_where_they_project_and_the_scene_hides_them() {
     let ctx = GpuContext::headless_blocking().expect("no GPU adapter: install mesa-vulkan-drivers");
     let mut renderer = SceneRenderer::new(&ctx.device, 1);
-    renderer.set_scene(&ctx.device, &scene(), 0.0);
+    renderer.set_scene(&ctx.device, &ctx.queue, &scene(), 0.0);
     let plain = render(&ctx, &mut renderer, &Overlay::default());
 
     let open = Vec3::new(1.5, 0.01, 1.0);

@@ -202,7 +202,7 @@ impl SceneWalkApp {
                 None => crate::scene::analysis::detect_floor(&self.scene).height,
             };
             if let Some(r) = rs.renderer.write().callback_resources.get_mut::<ViewportResources>() {
-                r.renderer.set_scene(&rs.device, &self.scene, floor);
+                r.renderer.set_scene(&rs.device, &rs.queue, &self.scene, floor);
             }
         }
         self.upload_pending = false;
@@ -335,24 +335,17 @@ fn enable_gpu_skinning(rs: &egui_wgpu::RenderState, resources: &ViewportResource
     let _ = (rs, resources);
 }
 
-/// Natively, the GPU the compute kernels of the programs run on: eframe's device when it is a real
-/// one (a software rasteriser is slower than the CPU twins). None on the web: the twins serve there.
+/// The GPU the compute kernels of the programs run on: eframe's device when it is a real one (a
+/// software rasteriser is slower than the CPU twins); on the web a WebGPU device (WebGL2 has no
+/// compute shaders: `Compute::with_gpu` keeps the twins there).
 fn compute_gpu(cc: &eframe::CreationContext<'_>) -> Option<crate::gpu::GpuContext> {
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        let rs = cc.wgpu_render_state.as_ref()?;
-        let info = rs.adapter.get_info();
-        if info.device_type == wgpu::DeviceType::Cpu {
-            return None;
-        }
-        let flags = rs.adapter.get_downlevel_capabilities().flags;
-        Some(crate::gpu::GpuContext::from_parts(rs.device.clone(), rs.queue.clone(), info, flags))
+    let rs = cc.wgpu_render_state.as_ref()?;
+    let info = rs.adapter.get_info();
+    if info.device_type == wgpu::DeviceType::Cpu {
+        return None;
     }
-    #[cfg(target_arch = "wasm32")]
-    {
-        let _ = cc;
-        None
-    }
+    let flags = rs.adapter.get_downlevel_capabilities().flags;
+    Some(crate::gpu::GpuContext::from_parts(rs.device.clone(), rs.queue.clone(), info, flags))
 }
 
 fn skinning_backend(frame: &eframe::Frame) -> &'static str {

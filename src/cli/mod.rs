@@ -299,7 +299,7 @@ fn print_summary(r: &scene::analysis::AnalysisReport<'_>) {
 fn render_png(scene: &Scene, out: &Path, size: [u32; 2]) -> anyhow::Result<()> {
     let ctx = crate::gpu::GpuContext::headless_blocking()?;
     let mut renderer = crate::render::SceneRenderer::new(&ctx.device, 4);
-    renderer.set_scene(&ctx.device, scene, scene::analysis::detect_floor(scene).height);
+    renderer.set_scene(&ctx.device, &ctx.queue, scene, scene::analysis::detect_floor(scene).height);
     let params = crate::render::FrameParams {
         camera: crate::render::OrbitCamera::framing(scene.bounds()),
         selected: None,

@@ -18,7 +18,6 @@ use glam::{
     Mat4, Vec3,
     camera::rh::{proj::directx::orthographic, view::look_at_mat4},
 };
-use wgpu::util::DeviceExt;
 
 use crate::scene::{Aabb, Scene};
 pub use camera::OrbitCamera;
@@ -186,7 +185,7 @@ impl SceneRenderer {
     }
 
     /// Upload a scene's meshes (replacing the previous one); object ids are indices into `scene.objects`.
-    pub fn set_scene(&mut self, device: &wgpu::Device, scene: &Scene, floor: f32) {
+    pub fn set_scene(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene, floor: f32) {
         let mut vertices = Vec::new();
         let mut indices = Vec::new();
         for (id, object) in scene.objects.iter().enumerate() {
@@ -201,8 +200,20 @@ impl SceneRenderer {
                 indices.extend(mesh.indices.iter().map(|i| base + i));
             }
         }
-        let buffer = |label, contents: &[u8], usage| {
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
+        // Created empty and written through the queue: a buffer mapped at creation fails in some
+        // WebGPU implementations from a size of 140 KB (headless Chromium on SwiftShader).
+        let buffer = |label, contents: &[u8], usage: wgpu::BufferUsages| {
+            let size = (contents.len() as u64).next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT).max(16);
+            let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: usage | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let mut padded = contents.to_vec();
+            padded.resize(size as usize, 0);
+            queue.write_buffer(&buffer, 0, &padded);
+            buffer
         };
         self.scene = Some(SceneBuffers {
             vertices: buffer("scene vertices", bytemuck::cast_slice(&vertices), wgpu::BufferUsages::VERTEX),

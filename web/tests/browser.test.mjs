@@ -23,7 +23,10 @@
 //     SwiftShader WebGPU adapter that computes but cannot present to a canvas in headless Chromium, so
 //     this run only checks compute: a plain-JS probe first, then `?selftest=1`.
 // (c) WebGL2 with `?program=`: a program runs in the page, on the default scene and on a GLB opened
-//     with `?scene=` (see the tests below).
+//     with `?scene=` (see the tests below); the first run also visits again, reading the networks
+//     from the page's Cache Storage.
+// (d) WebGPU with `?program=`: the app itself on the WebGPU renderer runs the same program (its
+//     kernels stay on the CPU twins: SwiftShader reports a CPU device).
 // Screenshots, console logs, the self-test and program reports go to web/test-output/ (git-ignored).
 //
 // Environment: CHROMIUM (default /usr/bin/chromium), SCENEWALK_BROWSER_TIMEOUT_MS (default 90000: software
@@ -198,9 +201,9 @@ test('WebGL2: the app starts, draws frames and a picture that is not blank', { t
 const programWaitMs = Number(process.env.SCENEWALK_PROGRAM_TIMEOUT_MS ?? 300_000);
 const FIXTURES = path.join(webDir, 'tests', 'fixtures');
 
-async function runProgram(t, { program, scene, output, expectScene, revisit = false }) {
+async function runProgram(t, { program, scene, output, expectScene, revisit = false, flags = WEBGL_FLAGS, backend = 'Gl' }) {
   const t0 = Date.now();
-  const { browser, page, log, problems } = await openPage(WEBGL_FLAGS);
+  const { browser, page, log, problems } = await openPage(flags);
   try {
     const query = `?program=${encodeURIComponent(program)}&seed=0${scene ? `&scene=${encodeURIComponent(scene)}` : ''}`;
     await page.goto(`${server.url}${query}`, { waitUntil: 'load' });
@@ -219,6 +222,7 @@ async function runProgram(t, { program, scene, output, expectScene, revisit = fa
     const report = JSON.parse(state.report);
     t.diagnostic(`${output} report after ${Date.now() - t0} ms: ${state.report}`);
     assert.equal(report.error, null, `the take failed: ${report.error}`);
+    assert.ok(log.some((l) => l.includes(`wgpu adapter ${backend} `)), `the app did not draw on ${backend}:\n${tail(log)}`);
     assert.equal(report.scene, expectScene);
     assert.equal(report.characters.length, 1);
     const c = report.characters[0];
@@ -257,6 +261,16 @@ async function runProgram(t, { program, scene, output, expectScene, revisit = fa
 
 test('WebGL2: a three-step program runs in the page and reaches every step', { timeout: programWaitMs + 60_000 }, async (t) => {
   await runProgram(t, { program: 'sit@sofa_1; lie@bed_1; stand@table_1', output: 'program', expectScene: 'apartment_0', revisit: true });
+});
+
+test('WebGPU: the same program runs on the WebGPU renderer', { timeout: programWaitMs + 60_000 }, async (t) => {
+  await runProgram(t, {
+    program: 'sit@sofa_1; lie@bed_1; stand@table_1',
+    output: 'program_webgpu',
+    expectScene: 'apartment_0',
+    flags: WEBGPU_FLAGS,
+    backend: 'BrowserWebGpu',
+  });
 });
 
 test('WebGL2: a program runs on a GLB opened in the page', { timeout: programWaitMs + 60_000 }, async (t) => {

@@ -55,6 +55,9 @@ pub struct Runner {
     jobs: Option<std::sync::mpsc::Sender<Task>>,
     #[cfg(target_arch = "wasm32")]
     loaded: WebNetworks,
+    /// On the web: where the kernels run (the page's WebGPU device, or the CPU twins).
+    #[cfg(target_arch = "wasm32")]
+    compute: std::rc::Rc<crate::gpu::Compute>,
 }
 
 impl Runner {
@@ -86,7 +89,8 @@ impl Runner {
         }
         #[cfg(target_arch = "wasm32")]
         {
-            let _ = gpu;
+            let compute =
+                std::rc::Rc::new(gpu.map_or_else(crate::gpu::Compute::cpu_only, crate::gpu::Compute::with_gpu));
             let loaded = WebNetworks::default();
             spawn_web_load(sink.clone(), loaded.clone());
             Runner {
@@ -98,6 +102,7 @@ impl Runner {
                 running: None,
                 compute_fault: None,
                 loaded,
+                compute,
             }
         }
     }
@@ -169,6 +174,7 @@ impl Runner {
     #[cfg(target_arch = "wasm32")]
     fn spawn_web(&mut self, task: Task) {
         let (sink, loaded, stop) = (self.sink.clone(), self.loaded.clone(), self.cancelled.clone());
+        let compute = self.compute.clone();
         wasm_bindgen_futures::spawn_local(async move {
             while loaded.borrow().is_none() {
                 crate::par::yield_now().await;
@@ -180,7 +186,6 @@ impl Runner {
             };
             match (task, networks) {
                 (Task::Take(job), Ok(networks)) => {
-                    let compute = crate::gpu::Compute::cpu_only();
                     let id = job.id;
                     let stop = || stop.load(Ordering::Relaxed) >= id;
                     super::work::run_job(&networks, &compute, &job, &|e| sink.emit(e), &stop).await;
