@@ -2,7 +2,9 @@
 //! ([`anchor::place`]), the neural map ([`mapper::neural_map`]), per leg a route ([`path::route`])
 //! cut into pieces with intermediate anchors and 60 frames per piece ([`motion::piece`]), then the
 //! post-optimisation ([`refine::refine`]). This file only orders them, reports progress, checks
-//! cancellation and hands out the motion as each piece is made.
+//! cancellation and hands out the motion as each piece is made. The first leg comes first: its anchor
+//! and the map, then its motion, and each later anchor just before its leg, so that playback starts
+//! while the rest is planned.
 //!
 //! Every stage draws from its own seed ([`stage_seed`]), so a stage can be re-run alone: [`walk`]
 //! takes the [`Plan`] (anchors and map) of an earlier run and re-plans only the routes and the
