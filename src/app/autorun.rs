@@ -1,5 +1,6 @@
 //! A program given at start (`scenewalk app --program P [--scene F]`, or `?program=P[&scene=URL]` on
-//! the web page) runs by itself once the scene (the file, when one is given) is analysed, exactly as
+//! the web page) runs by itself once the scene (the file, when one is given) is analysed and prepared
+//! for takes (`Runner::warm`) and the networks are loaded, exactly as
 //! if it were typed for the first character (`P1 | P2 | P3`: one per character) and Go pressed; when
 //! the take ends a JSON report (steps reached, frames, per-stage timings, wall time to the first
 //! motion and to the end) goes to stdout natively and to `window.__scenewalk_program` on the web. The browser test drives the app through it.
@@ -40,11 +41,13 @@ struct Report<'a> {
     characters: Vec<CharacterReport>,
 }
 
-/// Seconds from the app's start to the networks loaded (they load at start, before Go), and from Go
-/// to the first motion on screen and to the end of the take.
+/// Seconds from the app's start to the networks loaded (they load at start, before Go) and to Go (the
+/// scene analysed and prepared for takes: the autorun presses Go then, as a person would once it is
+/// shown), and from Go to the first motion on screen and to the end of the take.
 #[derive(Clone, Copy, Default, Serialize)]
 struct Times {
     networks_ready_s: Option<f64>,
+    go_s: Option<f64>,
     first_motion_s: Option<f64>,
     seconds: f64,
 }
@@ -97,6 +100,7 @@ pub fn step(app: &mut SceneWalkApp) {
             if app.loading.is_some()
                 || run.on_file != on_file
                 || matches!(app.director.runner.networks, NetworksState::Loading(_))
+                || app.director.runner.warming > 0
             {
                 return;
             }
@@ -112,7 +116,8 @@ pub fn step(app: &mut SceneWalkApp) {
             app.director.go(&app.scene, &analysis, false);
             match (&app.director.notice, app.director.takes.in_flight()) {
                 (None, Some(take)) => {
-                    let times = Times { networks_ready_s, ..Times::default() };
+                    let go_s = Some(run.created.elapsed().as_secs_f64());
+                    let times = Times { networks_ready_s, go_s, ..Times::default() };
                     run.state = State::Running { job: take.job, since: Instant::now(), times };
                 }
                 (notice, _) => {

@@ -171,6 +171,7 @@ impl SceneWalkApp {
                 let new_file = loaded.scene.name != self.scene.name;
                 self.source = loaded.source;
                 self.scene = loaded.scene;
+                self.director.runner.warm(self.scene.clone(), loaded.analysis.clone());
                 self.analysis = Some(loaded.analysis);
                 // A re-analysis (a correction, another unit) keeps the objects and the selection.
                 if new_file {

@@ -58,6 +58,8 @@ pub struct SceneAnalysis {
     pub warnings: Vec<String>,
     /// (stage, seconds).
     pub timings: Vec<(&'static str, f64)>,
+    /// The BPS features of the neural map's cells, once computed (`synth::mapper::cell_features`).
+    pub map_features: crate::scene::bps::FeatureCache,
 }
 
 /// What `scenewalk scene analyse --json` prints.
@@ -275,6 +277,7 @@ impl AnalysisJob {
                     objects: std::mem::take(&mut self.objects),
                     warnings: std::mem::take(&mut self.warnings),
                     timings: std::mem::take(&mut self.timings),
+                    map_features: Default::default(),
                 }))
             }
         }

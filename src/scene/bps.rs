@@ -63,6 +63,30 @@ impl BasisPoints {
     }
 }
 
+/// BPS features of one set of centres, kept with the scene's analysis: they depend on the scene alone
+/// (no seed), so a take reuses what the warm-up after loading, or an earlier take, computed.
+#[derive(Default)]
+pub struct FeatureCache(std::sync::Mutex<Option<KeptFeatures>>);
+
+/// Centres and their features, centre-major (as [`cpu`] returns them).
+type KeptFeatures = (Vec<Vec3>, std::sync::Arc<[f32]>);
+
+impl FeatureCache {
+    /// The features of exactly these centres, when they are kept.
+    pub fn get(&self, centres: &[Vec3]) -> Option<std::sync::Arc<[f32]>> {
+        let kept = self.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        kept.as_ref().filter(|(c, _)| c.as_slice() == centres).map(|(_, f)| f.clone())
+    }
+
+    pub fn put(&self, centres: Vec<Vec3>, features: std::sync::Arc<[f32]>) {
+        *self.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some((centres, features));
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner).is_none()
+    }
+}
+
 /// The world point basis point `b` stands for around `centre`.
 pub fn world_point(centre: Vec3, b: Vec3) -> Vec3 {
     centre + b * BPS_SCALE
@@ -74,4 +98,21 @@ pub fn cpu(grid: &SdfGrid, basis: &BasisPoints, centres: &[Vec3]) -> Vec<f32> {
         basis.points.iter().map(|&b| grid.sample(world_point(c, b)).abs() / BPS_SCALE).collect::<Vec<_>>()
     })
     .concat()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kept_features_answer_only_their_own_centres() {
+        let cache = FeatureCache::default();
+        let centres = vec![Vec3::ZERO, Vec3::X];
+        assert!(cache.is_empty() && cache.get(&centres).is_none());
+        cache.put(centres.clone(), vec![1.0, 2.0].into());
+        assert_eq!(cache.get(&centres).as_deref(), Some(&[1.0, 2.0][..]));
+        // Another walkable grid (a correction, an avoided region changing the cells) is not served stale.
+        assert!(cache.get(&[Vec3::ZERO]).is_none());
+        assert!(cache.get(&[Vec3::ZERO, Vec3::Y]).is_none());
+    }
 }

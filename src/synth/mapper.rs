@@ -14,17 +14,29 @@ use crate::scene::bps::BasisPoints;
 use crate::scene::{SceneAnalysis, WalkableGrid};
 
 /// Stage: the neural map of the scene for the latent drawn from `seed` (one latent per map): the BPS
-/// feature of every map cell in one batch, then the Mapper's direction distribution per cell.
+/// feature of every map cell, then the Mapper's direction distribution per cell.
 pub async fn neural_map(ctx: &Context<'_>, seed: u64) -> Result<NeuralMap, NnError> {
-    let (_, _, _, cells) = cells(&ctx.analysis.walkable);
-    let centres = bps_centres(&cells);
-    let basis = BasisPoints::new(BPS_SEED, BPS_COUNT);
-    let prepared = ctx.compute.prepare_basis(&basis).await;
-    let features = ctx.compute.bps(&ctx.sdf, &prepared, &centres).await;
+    let (count, features) = cell_features(ctx).await;
     crate::par::yield_now().await;
     let z = networks::latent(&mut ChaCha8Rng::seed_from_u64(seed));
-    let distributions = ctx.networks.directions(&features, centres.len(), &z)?;
+    let distributions = ctx.networks.directions(&features, count, &z)?;
     Ok(NeuralMap::new(ctx.analysis, &distributions))
+}
+
+/// The BPS features of every map cell, in one batch, and how many cells: kept with the analysis, so
+/// the app computes them once after loading a scene (before Go) and every take reuses them.
+pub async fn cell_features(ctx: &Context<'_>) -> (usize, std::sync::Arc<[f32]>) {
+    let (_, _, _, cells) = cells(&ctx.analysis.walkable);
+    let centres = bps_centres(&cells);
+    if let Some(kept) = ctx.analysis.map_features.get(&centres) {
+        return (centres.len(), kept);
+    }
+    let basis = BasisPoints::new(BPS_SEED, BPS_COUNT);
+    let prepared = ctx.compute.prepare_basis(&basis).await;
+    let features: std::sync::Arc<[f32]> = ctx.compute.bps(&ctx.sdf, &prepared, &centres).await.into();
+    let count = centres.len();
+    ctx.analysis.map_features.put(centres, features.clone());
+    (count, features)
 }
 
 /// Map cells are coarser than the walkable grid: the BPS cube is 2 m wide, so 0.2 m loses nothing.
@@ -155,6 +167,26 @@ mod tests {
         let mut row = vec![0.01; bins];
         row[peak] = 1.0;
         NeuralMap { origin: Vec2::ZERO, cell: 0.2, width: 1, depth: 1, bins, probs: row, valid: vec![true] }
+    }
+
+    #[test]
+    fn the_map_of_kept_features_is_the_map_of_fresh_ones() {
+        use crate::body::BodyModel;
+        use crate::gpu::Compute;
+        use crate::synth::networks::Networks;
+        let scene = std::sync::Arc::new(crate::scene::procedural::default_scene());
+        let analyse = || crate::scene::analyse(scene.clone(), Default::default(), |_| {}, || false).unwrap();
+        let (fresh, kept) = (analyse(), analyse());
+        let networks = Networks::load(crate::nn::Backend::Tract).expect("models/ holds the trained networks");
+        let compute = Compute::cpu_only();
+        let map = |analysis: &SceneAnalysis| {
+            let ctx = pollster::block_on(Context::prepare(&scene, analysis, BodyModel::canonical(), &networks, &compute));
+            pollster::block_on(neural_map(&ctx, 7)).unwrap()
+        };
+        let ctx = pollster::block_on(Context::prepare(&scene, &kept, BodyModel::canonical(), &networks, &compute));
+        let (cells, _) = pollster::block_on(cell_features(&ctx));
+        assert!(cells > 100 && !kept.map_features.is_empty(), "{cells} cells");
+        assert_eq!(map(&kept).probs, map(&fresh).probs);
     }
 
     #[test]

@@ -49,6 +49,8 @@ pub struct Runner {
     next_id: u64,
     /// The job in flight.
     pub running: Option<u64>,
+    /// Scenes still being prepared ([`Runner::warm`]).
+    pub warming: usize,
     /// Why the kernels left the GPU, when they did.
     pub compute_fault: Option<String>,
     #[cfg(not(target_arch = "wasm32"))]
@@ -83,6 +85,7 @@ impl Runner {
                 cancelled,
                 next_id: 1,
                 running: None,
+                warming: 0,
                 compute_fault: None,
                 jobs,
             }
@@ -100,6 +103,7 @@ impl Runner {
                 cancelled,
                 next_id: 1,
                 running: None,
+                warming: 0,
                 compute_fault: None,
                 loaded,
                 compute,
@@ -122,6 +126,13 @@ impl Runner {
             self.sink.emit(Event::Finished { job: id, error: Some("the worker thread has stopped".into()) });
         }
         id
+    }
+
+    /// Prepares a just-loaded scene for the takes to come (see [`Task::Warm`]).
+    pub fn warm(&mut self, scene: Arc<crate::scene::Scene>, analysis: Arc<crate::scene::SceneAnalysis>) {
+        if self.send(Task::Warm { scene, analysis }) {
+            self.warming += 1;
+        }
     }
 
     /// Asks for network samples; the answer comes back as an `Event::Samples`. A take in flight goes on.
@@ -160,6 +171,7 @@ impl Runner {
                 Event::Networks(Ok(backend)) => self.networks = NetworksState::Ready(backend.clone()),
                 Event::Networks(Err(why)) => self.networks = NetworksState::Missing(why.clone()),
                 Event::Styles(styles) => self.styles = styles.clone(),
+                Event::Warmed => self.warming = self.warming.saturating_sub(1),
                 Event::ComputeFault(why) => self.compute_fault = Some(why.clone()),
                 Event::Finished { job, .. } if Some(*job) == self.running => self.running = None,
                 _ => {}
@@ -193,6 +205,11 @@ impl Runner {
                 (Task::Take(job), Err(e)) => sink.emit(Event::Finished { job: job.id, error: Some(e) }),
                 (Task::Samples(request), Ok(networks)) => sink.emit(super::work::run_samples(&networks, request)),
                 (Task::Samples(_), Err(e)) => sink.emit(Event::Samples(Err(e))),
+                (Task::Warm { scene, analysis }, Ok(networks)) => {
+                    super::work::warm(&networks, &compute, &scene, &analysis).await;
+                    sink.emit(Event::Warmed);
+                }
+                (Task::Warm { .. }, Err(_)) => sink.emit(Event::Warmed),
             }
         });
     }
@@ -239,6 +256,17 @@ fn native_worker(
         for task in std::iter::once(first).chain(rx.try_iter()) {
             match task {
                 Task::Take(job) => take = Some(job),
+                Task::Warm { scene, analysis } => {
+                    if let Ok(n) = &networks {
+                        let ran = crate::guard::catch(|| {
+                            pollster::block_on(super::work::warm(n, &compute, &scene, &analysis));
+                        });
+                        if let Err(panic) = ran {
+                            log::warn!("preparing the scene failed unexpectedly: {panic}");
+                        }
+                    }
+                    sink.emit(Event::Warmed);
+                }
                 Task::Samples(request) => sink.emit(match &networks {
                     Ok(n) => crate::guard::catch(|| super::work::run_samples(n, request))
                         .unwrap_or_else(|panic| Event::Samples(Err(format!("sampling failed unexpectedly: {panic}")))),

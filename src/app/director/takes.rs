@@ -210,6 +210,7 @@ impl Takes {
                 }
             }
             Event::NetworksLoading(_)
+            | Event::Warmed
             | Event::Networks(_)
             | Event::Styles(_)
             | Event::Samples(_)

@@ -49,11 +49,19 @@ pub struct Samples {
 pub enum Task {
     Take(Job),
     Samples(SampleRequest),
+    /// A scene just loaded: compute what every take on it needs and no seed changes (the BPS
+    /// features of the neural map's cells), before the user presses Go.
+    Warm {
+        scene: Arc<Scene>,
+        analysis: Arc<SceneAnalysis>,
+    },
 }
 
 pub enum Event {
     /// A step of loading the networks (a file fetched, a model being read).
     NetworksLoading(String),
+    /// A [`Task::Warm`] is over (what it computed, if anything, stays with the analysis).
+    Warmed,
     /// The networks loaded (the runtime's name) or could not (why).
     Networks(Result<String, String>),
     /// The walking styles of the matching database, once it is loaded.
@@ -95,6 +103,7 @@ impl Event {
     pub fn job(&self) -> Option<u64> {
         match self {
             Event::NetworksLoading(_)
+            | Event::Warmed
             | Event::Networks(_)
             | Event::Styles(_)
             | Event::Samples(_)
@@ -147,6 +156,14 @@ pub async fn run_job(
         emit(Event::ComputeFault(why));
     }
     emit(Event::Finished { job: id, error });
+}
+
+/// Runs [`Task::Warm`]: what it computes stays with the analysis.
+pub async fn warm(networks: &Networks, compute: &Compute, scene: &Scene, analysis: &SceneAnalysis) {
+    let started = web_time::Instant::now();
+    let ctx = crate::synth::context::Context::prepare(scene, analysis, BodyModel::canonical(), networks, compute).await;
+    let (cells, _) = crate::synth::mapper::cell_features(&ctx).await;
+    log::info!("scenewalk: {cells} neural-map cells' BPS features ready in {:.2} s", started.elapsed().as_secs_f64());
 }
 
 /// Runs a sample request (fast: one or two decoder calls).
