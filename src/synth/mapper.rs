@@ -180,7 +180,8 @@ mod tests {
         let networks = Networks::load(crate::nn::Backend::Tract).expect("models/ holds the trained networks");
         let compute = Compute::cpu_only();
         let map = |analysis: &SceneAnalysis| {
-            let ctx = pollster::block_on(Context::prepare(&scene, analysis, BodyModel::canonical(), &networks, &compute));
+            let ctx =
+                pollster::block_on(Context::prepare(&scene, analysis, BodyModel::canonical(), &networks, &compute));
             pollster::block_on(neural_map(&ctx, 7)).unwrap()
         };
         let ctx = pollster::block_on(Context::prepare(&scene, &kept, BodyModel::canonical(), &networks, &compute));

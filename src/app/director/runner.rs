@@ -60,6 +60,10 @@ pub struct Runner {
     /// On the web: where the kernels run (the page's WebGPU device, or the CPU twins).
     #[cfg(target_arch = "wasm32")]
     compute: std::rc::Rc<crate::gpu::Compute>,
+    /// On the web: scene preparations under way. A take waits for them, as the native worker's queue
+    /// makes it, instead of computing the same features beside them on the page's one thread.
+    #[cfg(target_arch = "wasm32")]
+    preparing: std::rc::Rc<std::cell::Cell<usize>>,
 }
 
 impl Runner {
@@ -107,6 +111,7 @@ impl Runner {
                 compute_fault: None,
                 loaded,
                 compute,
+                preparing: Default::default(),
             }
         }
     }
@@ -186,9 +191,13 @@ impl Runner {
     #[cfg(target_arch = "wasm32")]
     fn spawn_web(&mut self, task: Task) {
         let (sink, loaded, stop) = (self.sink.clone(), self.loaded.clone(), self.cancelled.clone());
-        let compute = self.compute.clone();
+        let (compute, preparing) = (self.compute.clone(), self.preparing.clone());
+        let (warm, take) = (matches!(task, Task::Warm { .. }), matches!(task, Task::Take(_)));
+        if warm {
+            preparing.set(preparing.get() + 1);
+        }
         wasm_bindgen_futures::spawn_local(async move {
-            while loaded.borrow().is_none() {
+            while loaded.borrow().is_none() || (take && preparing.get() > 0) {
                 crate::par::yield_now().await;
             }
             let networks = match loaded.borrow().as_ref() {
@@ -207,9 +216,13 @@ impl Runner {
                 (Task::Samples(_), Err(e)) => sink.emit(Event::Samples(Err(e))),
                 (Task::Warm { scene, analysis }, Ok(networks)) => {
                     super::work::warm(&networks, &compute, &scene, &analysis).await;
+                    preparing.set(preparing.get() - 1);
                     sink.emit(Event::Warmed);
                 }
-                (Task::Warm { .. }, Err(_)) => sink.emit(Event::Warmed),
+                (Task::Warm { .. }, Err(_)) => {
+                    preparing.set(preparing.get() - 1);
+                    sink.emit(Event::Warmed);
+                }
             }
         });
     }
