@@ -33,11 +33,20 @@ pub async fn cell_features(ctx: &Context<'_>) -> (usize, std::sync::Arc<[f32]>) 
     }
     let basis = BasisPoints::new(BPS_SEED, BPS_COUNT);
     let prepared = ctx.compute.prepare_basis(&basis).await;
-    let features: std::sync::Arc<[f32]> = ctx.compute.bps(&ctx.sdf, &prepared, &centres).await.into();
+    let mut features = Vec::with_capacity(centres.len() * BPS_COUNT);
+    // In chunks, yielding between them: on the web the twin shares the page's one thread.
+    for chunk in centres.chunks(FEATURE_CHUNK) {
+        features.extend(ctx.compute.bps(&ctx.sdf, &prepared, chunk).await);
+        crate::par::yield_now().await;
+    }
+    let features: std::sync::Arc<[f32]> = features.into();
     let count = centres.len();
     ctx.analysis.map_features.put(centres, features.clone());
     (count, features)
 }
+
+/// Map cells whose BPS features are computed between two yields (about 0.1 s of the twin in wasm).
+const FEATURE_CHUNK: usize = 128;
 
 /// Map cells are coarser than the walkable grid: the BPS cube is 2 m wide, so 0.2 m loses nothing.
 pub const MAP_CELL: f32 = 0.2;
