@@ -60,6 +60,9 @@ pub struct SceneAnalysis {
     pub timings: Vec<(&'static str, f64)>,
     /// The BPS features of the neural map's cells, once computed (`synth::mapper::cell_features`).
     pub map_features: crate::scene::bps::FeatureCache,
+    /// The scene's surface points the Place Refiner's contexts are drawn from, once drawn
+    /// (`synth::context::Context::prepare`: seeded by the scene alone, the same for every take).
+    pub surface_cloud: std::sync::OnceLock<Arc<[Vec3]>>,
 }
 
 /// What `scenewalk scene analyse --json` prints.
@@ -278,6 +281,7 @@ impl AnalysisJob {
                     warnings: std::mem::take(&mut self.warnings),
                     timings: std::mem::take(&mut self.timings),
                     map_features: Default::default(),
+                    surface_cloud: Default::default(),
                 }))
             }
         }

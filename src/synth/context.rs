@@ -20,8 +20,9 @@ pub struct Context<'a> {
     pub compute: &'a Compute,
     /// The SDF, on the GPU when there is one, for every stage that samples it.
     pub sdf: PreparedSdf<'a>,
-    /// Scene surface points, seeded by the scene alone so every program sees the same cloud.
-    pub cloud: Vec<Vec3>,
+    /// Scene surface points, seeded by the scene alone so every program sees the same cloud (drawn
+    /// once per analysed scene and kept with it).
+    pub cloud: std::sync::Arc<[Vec3]>,
 }
 
 impl<'a> Context<'a> {
@@ -33,7 +34,12 @@ impl<'a> Context<'a> {
         compute: &'a Compute,
     ) -> Context<'a> {
         let sdf = compute.prepare_sdf(&analysis.sdf).await;
-        let cloud = crate::scene::points::surface_points(scene, CLOUD_DENSITY, &mut ChaCha8Rng::seed_from_u64(0));
+        let cloud = analysis
+            .surface_cloud
+            .get_or_init(|| {
+                crate::scene::points::surface_points(scene, CLOUD_DENSITY, &mut ChaCha8Rng::seed_from_u64(0)).into()
+            })
+            .clone();
         Context { analysis, model, networks, compute, sdf, cloud }
     }
 }
