@@ -91,7 +91,6 @@ if [ -d "$here/assets" ]; then cp -r "$here/assets" "$dist/assets"; fi
 mkdir -p "$dist/models"
 for card in "$root"/models/*.json; do
   [ -e "$card" ] || { log "warning: no models in $root/models: the site will say the networks are missing"; break; }
-  case "$card" in *_b[0-9]*.json) continue ;; esac # fixed-batch variants: native only
   onnx="${card%.json}.onnx"
   [ -f "$onnx" ] && cp "$card" "$onnx" "$dist/models/"
 done

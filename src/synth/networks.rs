@@ -20,7 +20,7 @@ pub struct Networks {
     mapper: Model,
     motion: Model,
     /// Batch-1 exports of the pose and place decoders, for the calls with one row (the anchors of a
-    /// program); `None` where they are absent (the web fetches only the four above).
+    /// program); `None` where models/ (or the site) has none.
     pose_one: Option<Model>,
     place_one: Option<Model>,
     matching: MatchingDb,
@@ -124,38 +124,47 @@ impl Networks {
         })
     }
 
-    /// The four models and the matching database for the web app, from the site's `models/` folder:
+    /// The four models, their batch-1 exports where the site has them, and the matching database for
+    /// the web app, from the site's `models/` folder:
     /// the cards first (small; each names its file's hash), then every file at once, from the page's
     /// Cache Storage where a copy of that hash is there; then the models one by one, the browser
     /// drawing between them (parsing and optimising the motion transformer takes about a second in
     /// wasm). `progress` hears each step, for the status bar.
     #[cfg(target_arch = "wasm32")]
     pub async fn load_yielding(backend: Backend, progress: &dyn Fn(String)) -> Result<Networks, NnError> {
-        const NAMES: [&str; 4] = ["pose", "place_refiner", "mapper", "motion"];
+        // The four decoders, then the batch-1 exports when the site has them (a Place Refiner call on
+        // one candidate is 3 ms in wasm at batch 1, 51 ms at the fixed 16).
+        const NAMES: [&str; 6] = ["pose", "place_refiner", "mapper", "motion", "pose_b1", "place_refiner_b1"];
+        const REQUIRED: usize = 4;
         let started = web_time::Instant::now();
         let text = async |url: &str| -> Result<String, NnError> {
             let bytes = crate::fetch::bytes(url).await.map_err(|reason| NnError::Fetch { url: url.into(), reason })?;
             Ok(String::from_utf8_lossy(&bytes).into_owned())
         };
-        // (card label, card JSON, file URL, version), the matching database last (its JSON is its card).
+        // (card label, card JSON, file URL, version, index in NAMES), the matching database last (its
+        // JSON is its card).
         let labels: Vec<String> =
             NAMES.iter().map(|n| format!("models/{n}.json")).chain(["models/matching.json".into()]).collect();
         let jsons = futures_util::future::join_all(labels.iter().map(|l| text(l))).await;
         let mut files = Vec::with_capacity(labels.len());
         for (k, (label, json)) in labels.into_iter().zip(jsons).enumerate() {
-            let json = json?;
+            let json = match json {
+                Ok(json) => json,
+                Err(_) if (REQUIRED..NAMES.len()).contains(&k) => continue,
+                Err(e) => return Err(e),
+            };
             let (file, version) = if k < NAMES.len() {
                 let card = crate::nn::ModelCard::from_json(&json, &label)?;
                 (card.onnx_file(), card.expected_sha256().unwrap_or_else(|| crate::nn::sha256_hex(json.as_bytes())))
             } else {
                 (MATCHING_FILE.to_string(), crate::nn::sha256_hex(json.as_bytes()))
             };
-            files.push((label, json, format!("models/{file}"), version));
+            files.push((label, json, format!("models/{file}"), version, k));
         }
 
         let total = files.len();
         let (done, cached_files) = (&std::cell::Cell::new(0), &std::cell::Cell::new(0));
-        let fetches = files.iter().map(|(_, _, url, version)| async move {
+        let fetches = files.iter().map(|(_, _, url, version, _)| async move {
             let (bytes, cached) = crate::fetch::cached_bytes(url, &version[..16.min(version.len())])
                 .await
                 .map_err(|reason| NnError::Fetch { url: url.clone(), reason })?;
@@ -173,15 +182,22 @@ impl Networks {
         );
 
         let matching = read_matching(&bytes[total - 1], &files[total - 1].2)?;
-        let load = async |k: usize| {
-            let (label, json, url, _) = &files[k];
+        let load = async |k: usize| -> Result<Option<Model>, NnError> {
+            let Some(at) = files.iter().position(|f| f.4 == k) else { return Ok(None) };
+            let (label, json, url, _, _) = &files[at];
             progress(format!("networks: loading {url}"));
             crate::par::yield_now().await;
-            Model::from_bytes(&bytes[k], json, label, backend)
+            Model::from_bytes(&bytes[at], json, label, backend).map(Some)
         };
-        let (pose, place, mapper, motion) = (load(0).await?, load(1).await?, load(2).await?, load(3).await?);
+        let required = async |k: usize| {
+            let url = format!("models/{}.json", NAMES[k]);
+            load(k).await?.ok_or(NnError::Fetch { url, reason: "not fetched".into() })
+        };
+        let (pose, place, mapper, motion) =
+            (required(0).await?, required(1).await?, required(2).await?, required(3).await?);
+        let (pose_one, place_one) = (load(4).await?, load(5).await?);
         log::info!("scenewalk: the networks ready {:.2} s after the first request", started.elapsed().as_secs_f64());
-        Ok(Networks { pose, place, mapper, motion, pose_one: None, place_one: None, matching })
+        Ok(Networks { pose, place, mapper, motion, pose_one, place_one, matching })
     }
 
     /// The motion-matching database.
