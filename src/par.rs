@@ -1,7 +1,5 @@
 //! Data parallelism that degrades to a plain loop where threads are unavailable (wasm32).
 
-use std::future::Future;
-
 /// `f(i)` for `i in 0..n`, in order; rayon natively, serial on the web.
 pub fn map_range<R: Send>(n: usize, f: impl Fn(usize) -> R + Sync + Send) -> Vec<R> {
     #[cfg(not(target_arch = "wasm32"))]
@@ -18,25 +16,6 @@ pub fn map_range<R: Send>(n: usize, f: impl Fn(usize) -> R + Sync + Send) -> Vec
 /// `f(item)` for every item, in order; rayon natively, serial on the web.
 pub fn map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync + Send) -> Vec<R> {
     map_range(items.len(), |i| f(&items[i]))
-}
-
-/// Both futures to completion: natively side by side (each blocked on in a rayon task), on the web
-/// one after the other.
-#[cfg(not(target_arch = "wasm32"))]
-pub async fn join<A, B>(a: A, b: B) -> (A::Output, B::Output)
-where
-    A: Future + Send,
-    B: Future + Send,
-    A::Output: Send,
-    B::Output: Send,
-{
-    rayon::join(|| pollster::block_on(a), || pollster::block_on(b))
-}
-
-/// Both futures to completion: natively side by side, on the web (one thread) one after the other.
-#[cfg(target_arch = "wasm32")]
-pub async fn join<A: Future, B: Future>(a: A, b: B) -> (A::Output, B::Output) {
-    (a.await, b.await)
 }
 
 /// Lets the browser run its event loop (draw a frame, take input) before the future goes on: the

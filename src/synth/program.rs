@@ -192,32 +192,18 @@ async fn plan_first(
     m: &mut Monitor<'_, impl FnMut(Progress), impl Fn() -> bool>,
 ) -> Result<Plan, RunError> {
     let mut placed = Placed::default();
-    let Some(first) = inp.steps.first() else {
-        return Err(RunError::NothingDone("the program has no steps".into()));
-    };
-    // The first anchor and the map need nothing of each other: natively they run side by side.
-    m.check(Stage::Anchors, 0.0)?;
-    let anchor = async {
-        let t0 = web_time::Instant::now();
-        (anchor::place(ctx, first, stage_seed(inp.seed, Stage::Anchors, 0)).await, t0.elapsed().as_secs_f64())
-    };
-    let map = async {
-        let t0 = web_time::Instant::now();
-        (mapper::neural_map(ctx, stage_seed(inp.seed, Stage::Map, 0)).await, t0.elapsed().as_secs_f64())
-    };
-    let ((anchor, mut seconds), (map, map_seconds)) = crate::par::join(anchor, map).await;
-    match anchor {
-        Ok(a) => placed.anchors.push((0, a)),
-        Err(e) => placed.anchor_errors.push((0, e.to_string())),
-    }
-    for i in 1..inp.steps.len() {
+    let mut seconds = 0.0;
+    for i in 0..inp.steps.len() {
+        seconds += place_anchor(inp, ctx, i, &mut placed, m).await?;
         if !placed.anchors.is_empty() {
             break;
         }
-        seconds += place_anchor(inp, ctx, i, &mut placed, m).await?;
     }
-    let timings = vec![(Stage::Anchors.name(), seconds), (Stage::Map.name(), map_seconds)];
-    Ok(Plan { anchors: placed.anchors, anchor_errors: placed.anchor_errors, map: map?, timings })
+    m.check(Stage::Map, 0.0)?;
+    let t0 = web_time::Instant::now();
+    let map = mapper::neural_map(ctx, stage_seed(inp.seed, Stage::Map, 0)).await?;
+    let timings = vec![(Stage::Anchors.name(), seconds), (Stage::Map.name(), t0.elapsed().as_secs_f64())];
+    Ok(Plan { anchors: placed.anchors, anchor_errors: placed.anchor_errors, map, timings })
 }
 
 /// The anchors placed so far, and why the steps without one have none.
