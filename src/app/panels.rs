@@ -129,6 +129,10 @@ pub fn status_bar(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
                 ui.separator();
                 ui.spinner();
                 ui.label(step.as_deref().unwrap_or("loading the networks…"));
+            } else if app.director.runner.warming > 0 {
+                ui.separator();
+                ui.spinner();
+                ui.label("preparing the scene for takes (the neural map's BPS features)…");
             }
         });
     });
