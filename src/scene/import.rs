@@ -55,7 +55,7 @@ pub fn from_bytes(bytes: &[u8], name: &str, fix: Option<FrameFix>) -> Result<Sce
     })
 }
 
-type ExternalLoader<'a> = dyn Fn(&str) -> Result<Vec<u8>, String> + 'a;
+pub(super) type ExternalLoader<'a> = dyn Fn(&str) -> Result<Vec<u8>, String> + 'a;
 
 /// Every import runs behind a panic guard: a dependency's panic on a file becomes that file's error.
 fn import(
@@ -161,20 +161,23 @@ fn unique_name(label: &str, used: &mut HashMap<String, usize>) -> String {
     if *n == 1 { base } else { format!("{base}_{n}") }
 }
 
+/// What a buffer's or an image's URI holds: a base64 data URI decoded, anything else from `external`.
+pub(super) fn uri_bytes(uri: &str, external: &ExternalLoader<'_>) -> Result<Vec<u8>, String> {
+    match uri.strip_prefix("data:") {
+        Some(rest) => {
+            let (_, b64) = rest.split_once(";base64,").ok_or("a data URI that is not base64")?;
+            base64::engine::general_purpose::STANDARD.decode(b64).map_err(|e| format!("bad base64 data: {e}"))
+        }
+        None => external(uri),
+    }
+}
+
 fn load_buffers(gltf: &gltf::Gltf, external: &ExternalLoader<'_>) -> Result<Vec<Vec<u8>>, String> {
     gltf.buffers()
         .map(|b| {
             let data = match b.source() {
                 gltf::buffer::Source::Bin => gltf.blob.clone().ok_or("the GLB has no binary chunk")?,
-                gltf::buffer::Source::Uri(uri) => match uri.strip_prefix("data:") {
-                    Some(rest) => {
-                        let (_, b64) = rest.split_once(";base64,").ok_or("a data URI that is not base64")?;
-                        base64::engine::general_purpose::STANDARD
-                            .decode(b64)
-                            .map_err(|e| format!("bad base64 buffer: {e}"))?
-                    }
-                    None => external(uri)?,
-                },
+                gltf::buffer::Source::Uri(uri) => uri_bytes(uri, external)?,
             };
             if data.len() < b.length() {
                 return Err(format!("buffer {} is truncated: {} of {} bytes", b.index(), data.len(), b.length()));

@@ -1,35 +1,21 @@
 //! The mean colour of each image of a glTF file, so that a material coloured only by its base colour
 //! texture is drawn in that colour rather than white (the renderer draws one colour per mesh).
 
-use base64::Engine;
+use super::import::ExternalLoader;
 
 /// Per image of the file: its mean colour, linear RGB (base colour textures are sRGB), or `None`
 /// where it cannot be read or decoded (the mesh keeps its factor alone).
-pub fn image_means(
-    gltf: &gltf::Gltf,
-    buffers: &[Vec<u8>],
-    external: &dyn Fn(&str) -> Result<Vec<u8>, String>,
-) -> Vec<Option<[f32; 3]>> {
+pub fn image_means(gltf: &gltf::Gltf, buffers: &[Vec<u8>], external: &ExternalLoader<'_>) -> Vec<Option<[f32; 3]>> {
     gltf.images().map(|image| encoded(&image, buffers, external).and_then(|b| mean_colour(&b))).collect()
 }
 
-fn encoded(
-    image: &gltf::Image<'_>,
-    buffers: &[Vec<u8>],
-    external: &dyn Fn(&str) -> Result<Vec<u8>, String>,
-) -> Option<Vec<u8>> {
+fn encoded(image: &gltf::Image<'_>, buffers: &[Vec<u8>], external: &ExternalLoader<'_>) -> Option<Vec<u8>> {
     match image.source() {
         gltf::image::Source::View { view, .. } => {
             let data = buffers.get(view.buffer().index())?;
             Some(data.get(view.offset()..view.offset().checked_add(view.length())?)?.to_vec())
         }
-        gltf::image::Source::Uri { uri, .. } => match uri.strip_prefix("data:") {
-            Some(rest) => {
-                let (_, b64) = rest.split_once(";base64,")?;
-                base64::engine::general_purpose::STANDARD.decode(b64).ok()
-            }
-            None => external(uri).ok(),
-        },
+        gltf::image::Source::Uri { uri, .. } => super::import::uri_bytes(uri, external).ok(),
     }
 }
 
