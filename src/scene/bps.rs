@@ -81,10 +81,6 @@ impl FeatureCache {
     pub fn put(&self, centres: Vec<Vec3>, features: std::sync::Arc<[f32]>) {
         *self.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some((centres, features));
     }
-
-    pub fn is_empty(&self) -> bool {
-        self.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner).is_none()
-    }
 }
 
 /// The world point basis point `b` stands for around `centre`.
@@ -108,7 +104,7 @@ mod tests {
     fn kept_features_answer_only_their_own_centres() {
         let cache = FeatureCache::default();
         let centres = vec![Vec3::ZERO, Vec3::X];
-        assert!(cache.is_empty() && cache.get(&centres).is_none());
+        assert!(cache.get(&centres).is_none());
         cache.put(centres.clone(), vec![1.0, 2.0].into());
         assert_eq!(cache.get(&centres).as_deref(), Some(&[1.0, 2.0][..]));
         // Another walkable grid (a correction, an avoided region changing the cells) is not served stale.

@@ -195,7 +195,8 @@ mod tests {
         };
         let ctx = pollster::block_on(Context::prepare(&scene, &kept, BodyModel::canonical(), &networks, &compute));
         let (cells, _) = pollster::block_on(cell_features(&ctx));
-        assert!(cells > 100 && !kept.map_features.is_empty(), "{cells} cells");
+        let centres = bps_centres(&super::cells(&kept.walkable).3);
+        assert!(cells > 100 && kept.map_features.get(&centres).is_some(), "{cells} cells");
         assert_eq!(map(&kept).probs, map(&fresh).probs);
     }
 
