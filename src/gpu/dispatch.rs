@@ -76,16 +76,34 @@ pub(crate) fn uniform_init(ctx: &GpuContext, label: &str, contents: &[u8]) -> wg
     init(ctx, label, contents, wgpu::BufferUsages::UNIFORM)
 }
 
-/// Created empty and filled through the queue rather than `create_buffer_init`, which panics
-/// instead of reporting when the device is lost.
 fn init(ctx: &GpuContext, label: &str, contents: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
-    let buffer = buffer(ctx, label, contents.len() as u64, usage | wgpu::BufferUsages::COPY_DST);
+    filled_buffer(&ctx.device, &ctx.queue, label, contents, usage)
+}
+
+/// A buffer holding `contents`, created empty and filled through the queue rather than by
+/// `create_buffer_init`, which panics instead of reporting when the device is lost, and whose
+/// mapping at creation fails in some WebGPU implementations from 140 KB (headless Chromium on
+/// SwiftShader).
+pub(crate) fn filled_buffer(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    contents: &[u8],
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    let size = (contents.len() as u64).max(16).next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT);
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size,
+        usage: usage | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
     if contents.len().is_multiple_of(4) {
-        ctx.queue.write_buffer(&buffer, 0, contents);
+        queue.write_buffer(&buffer, 0, contents);
     } else {
         let mut padded = contents.to_vec();
         padded.resize(contents.len().next_multiple_of(4), 0);
-        ctx.queue.write_buffer(&buffer, 0, &padded);
+        queue.write_buffer(&buffer, 0, &padded);
     }
     buffer
 }

@@ -21,6 +21,7 @@ pub mod shader;
 
 pub use compute::{Compute, PreparedBasis, PreparedSdf};
 pub use context::{DEFAULT_MAX_CHUNK_BYTES, GpuContext};
+pub(crate) use dispatch::filled_buffer;
 pub use error::GpuError;
 pub use kernels::sdf_sample::GpuSdf;
 

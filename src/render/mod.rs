@@ -200,21 +200,7 @@ impl SceneRenderer {
                 indices.extend(mesh.indices.iter().map(|i| base + i));
             }
         }
-        // Created empty and written through the queue: a buffer mapped at creation fails in some
-        // WebGPU implementations from a size of 140 KB (headless Chromium on SwiftShader).
-        let buffer = |label, contents: &[u8], usage: wgpu::BufferUsages| {
-            let size = (contents.len() as u64).next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT).max(16);
-            let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size,
-                usage: usage | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            let mut padded = contents.to_vec();
-            padded.resize(size as usize, 0);
-            queue.write_buffer(&buffer, 0, &padded);
-            buffer
-        };
+        let buffer = |label, contents: &[u8], usage| crate::gpu::filled_buffer(device, queue, label, contents, usage);
         self.scene = Some(SceneBuffers {
             vertices: buffer("scene vertices", bytemuck::cast_slice(&vertices), wgpu::BufferUsages::VERTEX),
             indices: buffer("scene indices", bytemuck::cast_slice(&indices), wgpu::BufferUsages::INDEX),
