@@ -5,6 +5,7 @@
 
 pub mod atomic;
 pub mod body;
+pub mod character;
 pub mod contract;
 pub mod dataset;
 pub mod eval;

@@ -134,6 +134,41 @@ pub enum Joint {
 }
 
 impl Joint {
+    /// Every joint, index order.
+    pub const ALL: [Joint; JOINT_COUNT] = [
+        Joint::Hips,
+        Joint::LHipJoint,
+        Joint::LeftUpLeg,
+        Joint::LeftLeg,
+        Joint::LeftFoot,
+        Joint::LeftToeBase,
+        Joint::RHipJoint,
+        Joint::RightUpLeg,
+        Joint::RightLeg,
+        Joint::RightFoot,
+        Joint::RightToeBase,
+        Joint::LowerBack,
+        Joint::Spine,
+        Joint::Spine1,
+        Joint::Neck,
+        Joint::Neck1,
+        Joint::Head,
+        Joint::LeftShoulder,
+        Joint::LeftArm,
+        Joint::LeftForeArm,
+        Joint::LeftHand,
+        Joint::LeftFingerBase,
+        Joint::LeftHandFinger1,
+        Joint::LThumb,
+        Joint::RightShoulder,
+        Joint::RightArm,
+        Joint::RightForeArm,
+        Joint::RightHand,
+        Joint::RightFingerBase,
+        Joint::RightHandFinger1,
+        Joint::RThumb,
+    ];
+
     pub const fn index(self) -> usize {
         self as usize
     }

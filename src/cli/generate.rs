@@ -10,6 +10,7 @@ use serde_json::json;
 
 use super::{LayoutArg, SceneInput};
 use crate::body::BodyModel;
+use crate::character::{Character, export};
 use crate::eval::judge::Expect;
 use crate::eval::report;
 use crate::gpu::{Compute, GpuContext};
@@ -53,6 +54,11 @@ pub struct ProgramArgs {
     /// Bandai-Namco style of the matching database, or "any".
     #[arg(long, default_value = "any")]
     style: String,
+    /// A rigged humanoid (.glb / .gltf) per character ("F1 | F2"; one for all when there is one;
+    /// "mannequin" for the canonical body): it plans, collides and is measured with its own body, and
+    /// `--out take.glb` / `.bvh` is written on its own skeleton.
+    #[arg(long)]
+    character: Option<String>,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -100,6 +106,30 @@ struct Prepared {
     compute: Compute,
     base: MotionBase,
     styles: Vec<Option<String>>,
+    /// Per `--character` entry its body (`None`: the mannequin); empty without the option.
+    bodies: Vec<Option<Arc<Character>>>,
+}
+
+impl Prepared {
+    fn body(&self, c: usize) -> Option<&Arc<Character>> {
+        self.bodies.get(c).or(self.bodies.last()).and_then(Option::as_ref)
+    }
+
+    fn model(&self, c: usize) -> &BodyModel {
+        self.body(c).map_or(BodyModel::canonical(), |b| &b.body)
+    }
+}
+
+/// The characters of `--character` ("F1 | F2"), each loaded once.
+fn bodies(text: Option<&str>) -> anyhow::Result<Vec<Option<Arc<Character>>>> {
+    let Some(text) = text else { return Ok(Vec::new()) };
+    steps::characters(text)
+        .into_iter()
+        .map(|f| match f.trim() {
+            "" | "mannequin" => Ok(None),
+            f => crate::cli::load_character(Path::new(f)).map(|c| Some(Arc::new(c))),
+        })
+        .collect()
 }
 
 fn prepare(args: &ProgramArgs) -> anyhow::Result<Prepared> {
@@ -161,7 +191,8 @@ fn prepare(args: &ProgramArgs) -> anyhow::Result<Prepared> {
         Compute::cpu_only()
     };
     let styles = styles(&args.style, &networks)?;
-    Ok(Prepared { scene, analysis, programs, networks, compute, base: args.base.into(), styles })
+    let bodies = bodies(args.character.as_deref())?;
+    Ok(Prepared { scene, analysis, programs, networks, compute, base: args.base.into(), styles, bodies })
 }
 
 /// The programs of a programs file ([`steps::program_lines`]).
@@ -176,7 +207,6 @@ fn program_lines(path: &Path) -> anyhow::Result<Vec<String>> {
 
 /// Runs one take of `program` with `seed`; every character starts on open floor near the middle.
 fn run_take(p: &Prepared, program: &TakeProgram, seed: u64) -> anyhow::Result<Take> {
-    let model = BodyModel::canonical();
     let grid = &p.analysis.walkable;
     let centre = (grid.cell_center(0, 0) + grid.cell_center(grid.width - 1, grid.depth - 1)) * 0.5;
     let spots = grid.start_spots(centre, &vec![None; program.characters.len()]);
@@ -186,16 +216,17 @@ fn run_take(p: &Prepared, program: &TakeProgram, seed: u64) -> anyhow::Result<Ta
         .zip(spots)
         .enumerate()
         .map(|(c, (steps, spot))| {
-            let start = program::standing_start(model, &p.analysis, spot, 0.0)
+            let start = program::standing_start(p.model(c), &p.analysis, spot, 0.0)
                 .context("the scene has no walkable floor to start on")?;
             let style = p.styles.get(c).or(p.styles.last()).cloned().flatten();
-            Ok(CharacterProgram { steps: steps.clone(), start, keep: None, style })
+            let body = p.body(c).cloned();
+            Ok(CharacterProgram { steps: steps.clone(), start, keep: None, style, body })
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     let inputs = TakeInputs {
         scene: &p.scene,
         analysis: &p.analysis,
-        model,
+        model: BodyModel::canonical(),
         networks: &p.networks,
         compute: &p.compute,
         characters: &characters,
@@ -251,12 +282,12 @@ fn clip_of(result: &ProgramResult, name: &str) -> crate::motion::clip::Clip {
 }
 
 fn character_json(
+    model: &BodyModel,
     analysis: &SceneAnalysis,
     text: &str,
     steps: &[steps::Step],
     outcome: &take::Outcome,
 ) -> serde_json::Value {
-    let model = BodyModel::canonical();
     let t = match outcome {
         Ok(t) => t,
         Err(e) => return json!({ "program": text, "error": e }),
@@ -295,6 +326,27 @@ fn character_json(
     })
 }
 
+/// `clip` (a character's whole take) cut into one clip per reached step, named by the step.
+fn step_clips(result: &ProgramResult, clip: &crate::motion::clip::Clip) -> Vec<crate::motion::clip::Clip> {
+    let holds: Vec<(String, Option<usize>)> =
+        result.steps.iter().map(|s| (s.step.clone(), s.frame.filter(|_| s.reached))).collect();
+    let spans = export::step_spans(&holds, &clip.labels, clip.poses.len());
+    if spans.is_empty() {
+        return vec![clip.clone()];
+    }
+    spans
+        .into_iter()
+        .enumerate()
+        .map(|(k, (step, range))| crate::motion::clip::Clip {
+            name: format!("{} {step}", k + 1),
+            meta: clip.meta.clone(),
+            poses: clip.poses[range.clone()].to_vec(),
+            labels: clip.labels[range].to_vec(),
+            contacts: Vec::new(),
+        })
+        .collect()
+}
+
 /// `path` for character `c` of `n`: itself for one character, `<stem>_<c+1>.<ext>` for several.
 fn character_path(path: &Path, c: usize, n: usize) -> PathBuf {
     if n == 1 {
@@ -321,7 +373,6 @@ pub fn generate(args: &ProgramArgs, out: &Path) -> anyhow::Result<()> {
         bail!("no character's program could be done: {}", why.join("; "));
     }
     let texts = steps::characters(&program.text);
-    let model = BodyModel::canonical();
     let mut written = Vec::new();
     if ext == "json" {
         let characters: Vec<_> = take
@@ -329,7 +380,8 @@ pub fn generate(args: &ProgramArgs, out: &Path) -> anyhow::Result<()> {
             .iter()
             .zip(&texts)
             .zip(&program.characters)
-            .map(|(((o, _), t), s)| character_json(&p.analysis, t, s, o))
+            .enumerate()
+            .map(|(c, (((o, _), t), s))| character_json(p.model(c), &p.analysis, t, s, o))
             .collect();
         let v = json!({ "program": program.text, "seed": args.seed, "scene": p.scene.name, "characters": characters });
         crate::atomic::write(out, serde_json::to_vec_pretty(&v)?)
@@ -340,9 +392,11 @@ pub fn generate(args: &ProgramArgs, out: &Path) -> anyhow::Result<()> {
         for (c, (outcome, _)) in take.characters.iter().enumerate() {
             let Ok(t) = outcome else { continue };
             let clip = clip_of(&t.result, &format!("character_{}", c + 1));
-            let bytes = match ext.as_str() {
-                "glb" => crate::motion::clip_to_glb(&clip, model, Some(&p.scene))?,
-                _ => crate::motion::write_bvh(&crate::motion::to_source(&clip, &model.skeleton)).into_bytes(),
+            let bytes = match (ext.as_str(), p.body(c)) {
+                ("glb", Some(body)) => export::to_glb(body, &step_clips(&t.result, &clip), Some(&p.scene))?,
+                ("glb", None) => crate::motion::clip_to_glb(&clip, p.model(c), Some(&p.scene))?,
+                (_, Some(body)) => export::to_bvh(body, &clip).into_bytes(),
+                (_, None) => crate::motion::write_bvh(&crate::motion::to_source(&clip, &p.model(c).skeleton)).into_bytes(),
             };
             let path = character_path(out, c, n);
             crate::atomic::write(&path, bytes).with_context(|| format!("writing {}", path.display()))?;
@@ -365,7 +419,10 @@ pub fn generate(args: &ProgramArgs, out: &Path) -> anyhow::Result<()> {
 
 pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow::Result<()> {
     let p = prepare(args)?;
-    let model = BodyModel::canonical();
+    if p.bodies.len() > 1 {
+        bail!("eval pools its figures over one body: give one --character (or none)");
+    }
+    let model = p.model(0);
     let mut groups: Vec<Vec<Take>> = Vec::new();
     let mut per_program = Vec::new();
     let started = web_time::Instant::now();

@@ -193,6 +193,19 @@ impl SceneInput {
 
 /// Applies the user's corrections to an analysis: `labels` if given, else the scene file's sidecar
 /// where it exists. Labels naming no object are warned about, never fatal.
+/// A user's character from a .glb / .gltf file, its joint mapping printed when the geometry had to
+/// correct the names.
+pub(crate) fn load_character(path: &Path) -> anyhow::Result<crate::character::Character> {
+    let bytes = std::fs::read(path).with_context(|| format!("reading the character {}", path.display()))?;
+    let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("character");
+    let c = crate::character::Character::from_glb(name, &bytes)
+        .with_context(|| format!("loading the character {}", path.display()))?;
+    for note in &c.map.notes {
+        eprintln!("{}: {note}", path.display());
+    }
+    Ok(c)
+}
+
 fn apply_labels(analysis: &mut SceneAnalysis, file: Option<&Path>, labels: Option<&Path>) -> anyhow::Result<()> {
     let path = match (labels, file) {
         (Some(p), _) => p.to_path_buf(),

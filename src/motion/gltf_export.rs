@@ -45,12 +45,41 @@ pub enum GlbExportError {
 /// Encode `clip` (poses on `model.skeleton`) as a GLB with the skinned body playing it, in `scene`
 /// when one is given.
 pub fn clip_to_glb(clip: &Clip, model: &BodyModel, scene: Option<&Scene>) -> Result<Vec<u8>, GlbExportError> {
-    check_clip(clip, model.skeleton.len())?;
+    let skin = SkinMaterial { name: "skin".into(), color: SKIN_COLOR, indices: 0..model.indices.len() };
+    clips_to_glb(std::slice::from_ref(clip), model, &[skin], scene)
+}
+
+/// One material of a skinned body: its base colour over a range of the body's index list.
+#[derive(Clone, Debug)]
+pub struct SkinMaterial {
+    pub name: String,
+    /// Linear RGBA.
+    pub color: [f32; 4],
+    pub indices: std::ops::Range<usize>,
+}
+
+/// Encode `clips` (poses on `model.skeleton`, one animation each, named after the clip) as one GLB of
+/// the skinned body with `materials`, in `scene` when one is given. Provenance is the first clip's.
+pub fn clips_to_glb(
+    clips: &[Clip],
+    model: &BodyModel,
+    materials: &[SkinMaterial],
+    scene: Option<&Scene>,
+) -> Result<Vec<u8>, GlbExportError> {
+    let first = clips.first().ok_or_else(|| GlbExportError::Empty { clip: "(no clip)".into() })?;
+    for clip in clips {
+        check_clip(clip, model.skeleton.len())?;
+    }
     check_model(model)?;
+    if let Some(m) = materials.iter().find(|m| m.indices.end > model.indices.len() || m.indices.len() % 3 != 0) {
+        return Err(GlbExportError::Model(format!("material {} covers no whole triangles of the body", m.name)));
+    }
     let mut w = GlbWriter::new();
     let joints = push_joints(&mut w, model);
-    let body = push_body(&mut w, model, &joints);
-    push_animation(&mut w, clip, &joints);
+    let body = push_body(&mut w, model, materials, &joints);
+    for clip in clips {
+        push_animation(&mut w, clip, &joints);
+    }
 
     let skel = &model.skeleton;
     let mut roots: Vec<_> = (0..skel.len()).filter(|&j| skel.parent(j).is_none()).map(|j| joints[j]).collect();
@@ -58,19 +87,21 @@ pub fn clip_to_glb(clip: &Clip, model: &BodyModel, scene: Option<&Scene>) -> Res
     if let Some(scene) = scene {
         roots.extend(push_scene(&mut w, scene)?);
     }
-    w.root.asset.copyright = (!clip.meta.licence.is_empty()).then(|| format!("motion: {}", clip.meta.licence));
-    let meta = serde_json::to_value(&clip.meta).map_err(|e| GlbExportError::Encode(e.to_string()))?;
+    w.root.asset.copyright = (!first.meta.licence.is_empty()).then(|| format!("motion: {}", first.meta.licence));
+    let meta = serde_json::to_value(&first.meta).map_err(|e| GlbExportError::Encode(e.to_string()))?;
+    let names: Vec<&str> = clips.iter().map(|c| c.name.as_str()).collect();
     let extras = value!({
-        "clip": clip.name,
+        "clip": first.name,
+        "clips": names,
         "meta": meta,
         "fps": FPS,
-        "frames": clip.frame_count(),
+        "frames": first.frame_count(),
         "units": "metres",
         "up": "+Y",
         "facing": "+Z",
     });
     w.set_extras(ExtrasOf::Asset, extras);
-    w.finish(&clip.name, roots).map_err(GlbExportError::Encode)
+    w.finish(&first.name, roots).map_err(GlbExportError::Encode)
 }
 
 fn check_clip(clip: &Clip, joints: usize) -> Result<(), GlbExportError> {
@@ -160,7 +191,12 @@ fn push_joints(w: &mut GlbWriter, model: &BodyModel) -> Vec<json::Index<json::No
 }
 
 /// The skinned mesh node (mesh, skin, material).
-fn push_body(w: &mut GlbWriter, model: &BodyModel, joints: &[json::Index<json::Node>]) -> json::Index<json::Node> {
+fn push_body(
+    w: &mut GlbWriter,
+    model: &BodyModel,
+    materials: &[SkinMaterial],
+    joints: &[json::Index<json::Node>],
+) -> json::Index<json::Node> {
     use json::accessor::{ComponentType as C, Type as T};
     use json::buffer::Target::{ArrayBuffer, ElementArrayBuffer};
     let spec = |type_, component, target, bounds| AccessorSpec { type_, component, target: Some(target), bounds };
@@ -180,13 +216,18 @@ fn push_body(w: &mut GlbWriter, model: &BodyModel, joints: &[json::Index<json::N
     let vertex_joints = w.push_accessor(&vertex_joints, n, spec(T::Vec4, C::U8, ArrayBuffer, None));
     let weights =
         w.push_accessor(&le_f32s(model.weights.iter().flatten().copied()), n, spec(T::Vec4, C::F32, ArrayBuffer, None));
-    let indices = if n <= usize::from(u16::MAX) {
-        let bytes: Vec<u8> = model.indices.iter().flat_map(|&i| (i as u16).to_le_bytes()).collect();
-        w.push_accessor(&bytes, model.indices.len(), spec(T::Scalar, C::U16, ElementArrayBuffer, None))
-    } else {
-        let bytes: Vec<u8> = model.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
-        w.push_accessor(&bytes, model.indices.len(), spec(T::Scalar, C::U32, ElementArrayBuffer, None))
+    let wide = n > usize::from(u16::MAX);
+    let mut index_accessor = |range: std::ops::Range<usize>| {
+        let slice = &model.indices[range];
+        if wide {
+            let bytes: Vec<u8> = slice.iter().flat_map(|i| i.to_le_bytes()).collect();
+            w.push_accessor(&bytes, slice.len(), spec(T::Scalar, C::U32, ElementArrayBuffer, None))
+        } else {
+            let bytes: Vec<u8> = slice.iter().flat_map(|&i| (i as u16).to_le_bytes()).collect();
+            w.push_accessor(&bytes, slice.len(), spec(T::Scalar, C::U16, ElementArrayBuffer, None))
+        }
     };
+    let parts: Vec<_> = materials.iter().filter(|m| !m.indices.is_empty()).map(|m| (m, index_accessor(m.indices.clone()))).collect();
 
     // World-aligned rest frames: the inverse of a joint's rest world transform is a translation.
     let ibms: Vec<f32> = model
@@ -201,21 +242,24 @@ fn push_body(w: &mut GlbWriter, model: &BodyModel, joints: &[json::Index<json::N
         AccessorSpec { type_: T::Mat4, component: C::F32, target: None, bounds: None },
     );
 
-    let material = w.root.push(crate::scene::glb_write::matte_material("skin".into(), SKIN_COLOR, 0.7));
+    let attributes = [
+        (json::mesh::Semantic::Positions, positions),
+        (json::mesh::Semantic::Normals, normals),
+        (json::mesh::Semantic::Joints(0), vertex_joints),
+        (json::mesh::Semantic::Weights(0), weights),
+    ];
+    let primitives = parts
+        .into_iter()
+        .map(|(m, indices)| {
+            let material = w.root.push(crate::scene::glb_write::matte_material(m.name.clone(), m.color, 0.7));
+            triangles(attributes.clone(), indices, material)
+        })
+        .collect();
     let mesh = w.root.push(json::Mesh {
         extensions: None,
         extras: Default::default(),
         name: Some("body".into()),
-        primitives: vec![triangles(
-            [
-                (json::mesh::Semantic::Positions, positions),
-                (json::mesh::Semantic::Normals, normals),
-                (json::mesh::Semantic::Joints(0), vertex_joints),
-                (json::mesh::Semantic::Weights(0), weights),
-            ],
-            indices,
-            material,
-        )],
+        primitives,
         weights: None,
     });
     let skin = w.root.push(json::Skin {

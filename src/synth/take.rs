@@ -12,6 +12,7 @@ use super::networks::Networks;
 use super::program::{self, Inputs, MotionBase, Plan, ProgramResult, RunError, Stage};
 use super::steps::Step;
 use crate::body::{BodyModel, Pose};
+use crate::character::Character;
 use crate::eval::judge::{self, MotionFigures, StepJudgement};
 use crate::eval::report::{self, BodyMetrics, JudgeAt, Measured};
 use crate::gpu::Compute;
@@ -33,6 +34,15 @@ pub struct CharacterProgram {
     pub keep: Option<Plan>,
     /// Walking style of the matching base (a Bandai-Namco style name); `None`: any.
     pub style: Option<String>,
+    /// The user's character this one is ([`crate::character`]); `None`: the canonical body.
+    pub body: Option<Arc<Character>>,
+}
+
+impl CharacterProgram {
+    /// The body this character plans, collides and is measured with.
+    pub fn model<'a>(&'a self, canonical: &'a BodyModel) -> &'a BodyModel {
+        self.body.as_deref().map_or(canonical, |c| &c.body)
+    }
 }
 
 pub struct TakeInputs<'a> {
@@ -145,7 +155,7 @@ async fn plan_around(
         Inputs {
             scene: inp.scene,
             analysis: inp.analysis,
-            model: inp.model,
+            model: cp.model(inp.model),
             networks: inp.networks,
             compute: inp.compute,
             steps: &cp.steps,
@@ -241,9 +251,10 @@ pub async fn run(
         let conflicts = crowd::conflicts(&result.refined, &placed).len();
         placed.push(result.refined.clone());
         let floor = inp.analysis.floor.height;
+        let model = cp.model(inp.model);
         let take = Arc::new(CharacterTake {
-            contacts_raw: feet::on_floor(&inp.model.skeleton, &result.raw, floor).contacts(),
-            contacts_refined: feet::on_floor(&inp.model.skeleton, &result.refined, floor).contacts(),
+            contacts_raw: feet::on_floor(&model.skeleton, &result.raw, floor).contacts(),
+            contacts_refined: feet::on_floor(&model.skeleton, &result.refined, floor).contacts(),
             result,
             delay: wait,
             replans,
@@ -253,7 +264,7 @@ pub async fn run(
         emit(TakeEvent::Character { character: c, outcome: Ok(take.clone()) });
         crate::par::yield_now().await;
         let metrics =
-            inp.metrics.then(|| character_metrics(inp.model, inp.analysis, &measured(&take.result, &cp.steps)));
+            inp.metrics.then(|| character_metrics(model, inp.analysis, &measured(&take.result, &cp.steps)));
         if let Some(m) = &metrics {
             emit(TakeEvent::Metrics { character: c, metrics: Box::new(m.clone()) });
         }
@@ -334,6 +345,7 @@ mod tests {
                 start: program::standing_start(BodyModel::canonical(), analysis, *spot, 0.0).unwrap(),
                 keep: None,
                 style: None,
+                body: None,
             })
             .collect()
     }

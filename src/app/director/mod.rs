@@ -255,7 +255,7 @@ impl ProgramState {
             };
             let keep = kept.get(characters.len()).cloned().flatten();
             let style = m.style.clone();
-            characters.push(CharacterProgram { steps, start: start_pose(model, analysis, *spot), keep, style });
+            characters.push(CharacterProgram { steps, start: start_pose(model, analysis, *spot), keep, style, body: None });
         }
         if characters.iter().all(|c| c.steps.is_empty()) {
             self.notice = Some("no character has a step yet: click an object or the floor, or type a program".into());
