@@ -1,5 +1,6 @@
 // Lit pass of the skinned characters: the skinned body (position, normal; from the skinning kernel's
-// output or the CPU twin's upload) plus one colour and highlight per character as instance data, lit
+// output or the CPU twin's upload) and its per-vertex material colour, times one colour and highlight
+// per character as instance data, lit
 // like the room by common/lighting.wgsl. The body mesh is closed and wound counter-clockwise
 // outwards, so the pipeline culls back faces and the normals need no flip.
 
@@ -11,13 +12,15 @@ struct VertexIn {
     @location(2) color: vec4<f32>,
     // rgb: highlight colour, a: its strength (0 for none).
     @location(3) highlight: vec4<f32>,
+    // The body's material colour (white for the mannequin, whose colour is the instance's).
+    @location(4) tint: vec3<f32>,
 };
 
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
-    @location(2) @interpolate(flat) color: vec4<f32>,
+    @location(2) color: vec4<f32>,
     @location(3) @interpolate(flat) highlight: vec4<f32>,
 };
 
@@ -27,7 +30,7 @@ fn vs_main(v: VertexIn) -> VertexOut {
     o.clip = frame.view_proj * vec4<f32>(v.position, 1.0);
     o.world = v.position;
     o.normal = v.normal;
-    o.color = v.color;
+    o.color = vec4<f32>(v.color.rgb * v.tint, v.color.a);
     o.highlight = v.highlight;
     return o;
 }

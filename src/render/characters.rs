@@ -1,13 +1,14 @@
-//! Skinned characters in the scene: the canonical body posed per character, lit like the room, casting
-//! shadows, with a flat disc under each foot in contact.
+//! Skinned characters in the scene: the canonical body (or a user's character, [`BodyRef`]) posed per
+//! character, lit like the room, casting shadows, with a flat disc under each foot in contact.
 //!
 //! Skinning runs on the GPU ([`GpuSkinning`], its output bound straight as the vertex buffer) once
 //! [`super::SceneRenderer::enable_gpu_skinning`] succeeded on a compute-capable device; otherwise, and
 //! for good after a GPU failure, on the CPU ([`crate::body::skin_characters`]) with the vertices uploaded. WebGL2 has
-//! no compute, so the browser always takes the CPU path.
+//! no compute, so the browser always takes the CPU path. A user's character is skinned on the CPU
+//! into its own buffer ([`CharacterRenderer::set_bodies`]) and keeps its materials' colours.
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Mutex, PoisonError};
+use std::sync::{Arc, Mutex, PoisonError};
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
@@ -16,6 +17,7 @@ use wgpu::util::DeviceExt;
 use super::{DEPTH_FORMAT, NO_OBJECT, Vertex};
 use crate::body::SkinnedVertex;
 use crate::body::{BodyModel, Joint, Pose};
+use crate::character::Character;
 use crate::gpu::kernels::skinning::{self, GpuSkinning};
 use crate::gpu::{GpuContext, GpuError};
 
@@ -42,11 +44,23 @@ const DISC_LIFT: f32 = 0.004;
 /// Object id of the discs: never a scene object, so never selected or hovered.
 const DISC_OBJECT: u32 = NO_OBJECT - 1;
 
+/// A user's character to draw, equal by identity (the same loaded file).
+#[derive(Clone, Debug)]
+pub struct BodyRef(pub Arc<Character>);
+
+impl PartialEq for BodyRef {
+    fn eq(&self, other: &BodyRef) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
 /// One character in one frame.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CharacterDraw {
-    /// On the canonical skeleton ([`crate::body::Skeleton::canonical`]).
+    /// On the body's skeleton: the canonical one, or `body`'s fitted one.
     pub pose: Pose,
+    /// A user's character ([`super::SceneRenderer::set_bodies`] must have it); `None`: the mannequin.
+    pub body: Option<BodyRef>,
     /// Linear RGB.
     pub color: [f32; 3],
     /// Tints and rims the body (selection, hover); `None` draws it plain.
@@ -57,7 +71,7 @@ pub struct CharacterDraw {
 
 impl CharacterDraw {
     pub fn new(pose: Pose, color: [f32; 3]) -> CharacterDraw {
-        CharacterDraw { pose, color, highlight: None, contacts: [false; 2] }
+        CharacterDraw { pose, color, highlight: None, contacts: [false; 2], body: None }
     }
 }
 
@@ -87,6 +101,25 @@ struct GpuSkinner {
 struct State {
     skinner: Skinner,
     last: Vec<Mat4>,
+    /// Per drawn character: `None` the canonical body's `k`-th skinned copy, `Some(b)` slot `c` of
+    /// user body `b`'s buffer.
+    drawn: Vec<(Option<usize>, u32)>,
+}
+
+/// A user's character on the GPU: its indices, per-vertex colours, and skinned copies (one slot per
+/// character that may wear it).
+struct UserBody {
+    body: BodyRef,
+    indices: wgpu::Buffer,
+    index_count: u32,
+    colors: wgpu::Buffer,
+    vertices: wgpu::Buffer,
+}
+
+impl UserBody {
+    fn vertex_bytes(&self) -> u64 {
+        (self.body.0.body.vertex_count() * size_of::<SkinnedVertex>()) as u64
+    }
 }
 
 /// Draws up to [`MAX_CHARACTERS`] skinned bodies into the renderer's shadow and lit passes.
@@ -100,6 +133,9 @@ pub(super) struct CharacterRenderer {
     cpu_vertices: wgpu::Buffer,
     instances: wgpu::Buffer,
     discs: wgpu::Buffer,
+    /// The canonical body's per-vertex colour: white (its colour is the instance's).
+    white: wgpu::Buffer,
+    users: Vec<UserBody>,
     state: Mutex<State>,
     /// Too many characters is said once, not every frame.
     warned_crowd: AtomicBool,
@@ -153,7 +189,7 @@ impl CharacterRenderer {
                 module: &module,
                 entry_point: Some("vs_main"),
                 compilation_options: Default::default(),
-                buffers: &[Some(skinning::vertex_layout()), Some(instance_layout)],
+                buffers: &[Some(skinning::vertex_layout()), Some(instance_layout), Some(tint_layout())],
             },
             // The body is closed and wound counter-clockwise outwards (tests/character_render.rs).
             primitive: wgpu::PrimitiveState { cull_mode: Some(wgpu::Face::Back), ..Default::default() },
@@ -214,9 +250,39 @@ impl CharacterRenderer {
                 (size_of::<Vertex>() * DISC_VERTICES * 2 * MAX_CHARACTERS) as u64,
                 wgpu::BufferUsages::VERTEX,
             ),
-            state: Mutex::new(State { skinner: Skinner::Cpu, last: Vec::new() }),
+            white: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("body colours"),
+                contents: bytemuck::cast_slice(&vec![[1.0f32; 3]; model.vertex_count()]),
+                usage: wgpu::BufferUsages::VERTEX,
+            }),
+            users: Vec::new(),
+            state: Mutex::new(State { skinner: Skinner::Cpu, last: Vec::new(), drawn: Vec::new() }),
             warned_crowd: AtomicBool::new(false),
         }
+    }
+
+    /// The users' characters later frames may draw (replacing the previous set).
+    pub(super) fn set_bodies(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, bodies: &[BodyRef]) {
+        let buffer = |label, contents: &[u8], usage| crate::gpu::filled_buffer(device, queue, label, contents, usage);
+        self.users = bodies
+            .iter()
+            .map(|b| {
+                let body = &b.0.body;
+                UserBody {
+                    body: b.clone(),
+                    indices: buffer("user body indices", bytemuck::cast_slice(&body.indices), wgpu::BufferUsages::INDEX),
+                    index_count: body.indices.len() as u32,
+                    colors: buffer("user body colours", bytemuck::cast_slice(&b.0.colors), wgpu::BufferUsages::VERTEX),
+                    vertices: device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("user body skinned"),
+                        size: ((body.vertex_count() * size_of::<SkinnedVertex>()) as u64 * MAX_CHARACTERS as u64).max(16),
+                        usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    }),
+                }
+            })
+            .collect();
+        self.state.lock().unwrap_or_else(PoisonError::into_inner).last.clear();
     }
 
     /// Skins on the GPU from now on. `ctx` must wrap the device this renderer was made on; a device
@@ -250,15 +316,44 @@ impl CharacterRenderer {
         if characters.is_empty() {
             return Prepared::default();
         }
+        // Which buffer each character is drawn from: the canonical copies, or its user body's slot.
+        let user_of = |c: &CharacterDraw| c.body.as_ref().and_then(|b| self.users.iter().position(|u| u.body == *b));
+        let mut drawn = Vec::with_capacity(characters.len());
+        let mut canonical = 0u32;
+        for (c, draw) in characters.iter().enumerate() {
+            match user_of(draw) {
+                Some(u) => drawn.push((Some(u), c as u32)),
+                None => {
+                    drawn.push((None, canonical));
+                    canonical += 1;
+                }
+            }
+        }
         let skel = &self.model.skeleton;
-        let skins: Vec<Mat4> = characters.iter().flat_map(|c| skel.skin_matrices(&c.pose)).collect();
+        let per: Vec<Vec<Mat4>> = characters
+            .iter()
+            .zip(&drawn)
+            .map(|(c, (user, _))| match user {
+                Some(u) => self.users[*u].body.0.body.skeleton.skin_matrices(&c.pose),
+                None => skel.skin_matrices(&c.pose),
+            })
+            .collect();
+        let skins: Vec<Mat4> = per.concat();
         let mut state = self.state.lock().unwrap_or_else(PoisonError::into_inner);
-        if state.last != skins {
-            if !self.skin_on_gpu(&mut state, &skins) {
-                let vertices = crate::body::skin_characters(self.model, &skins);
+        if state.last != skins || state.drawn != drawn {
+            let canonical: Vec<Mat4> =
+                per.iter().zip(&drawn).filter(|(_, (user, _))| user.is_none()).flat_map(|(m, _)| m.clone()).collect();
+            if !canonical.is_empty() && !self.skin_on_gpu(&mut state, &canonical) {
+                let vertices = crate::body::skin_characters(self.model, &canonical);
                 queue.write_buffer(&self.cpu_vertices, 0, bytemuck::cast_slice(&vertices));
             }
+            for (m, (user, slot)) in per.iter().zip(&drawn) {
+                let Some(u) = user.map(|u| &self.users[u]) else { continue };
+                let vertices = crate::body::skin_characters(&u.body.0.body, m);
+                queue.write_buffer(&u.vertices, u64::from(*slot) * u.vertex_bytes(), bytemuck::cast_slice(&vertices));
+            }
             state.last = skins;
+            state.drawn = drawn;
         }
         drop(state);
 
@@ -300,8 +395,22 @@ impl CharacterRenderer {
         }
     }
 
-    /// The vertex buffer holding character `c`'s skinned body, and its byte range.
-    fn body<'s>(&'s self, state: &'s State, c: u32) -> wgpu::BufferSlice<'s> {
+    /// Character `c`'s skinned vertices, its per-vertex colours, its indices and their count.
+    fn body<'s>(&'s self, state: &'s State, c: u32) -> (wgpu::BufferSlice<'s>, wgpu::BufferSlice<'s>, wgpu::BufferSlice<'s>, u32) {
+        match state.drawn.get(c as usize) {
+            Some(&(Some(u), slot)) => {
+                let u = &self.users[u];
+                let bytes = u.vertex_bytes();
+                let at = u64::from(slot) * bytes;
+                (u.vertices.slice(at..at + bytes), u.colors.slice(..), u.indices.slice(..), u.index_count)
+            }
+            Some(&(None, k)) => (self.canonical(state, k), self.white.slice(..), self.indices.slice(..), self.index_count),
+            None => (self.canonical(state, c), self.white.slice(..), self.indices.slice(..), self.index_count),
+        }
+    }
+
+    /// The vertex buffer holding the `k`-th skinned copy of the canonical body.
+    fn canonical<'s>(&'s self, state: &'s State, c: u32) -> wgpu::BufferSlice<'s> {
         let bytes = (self.model.vertex_count() * size_of::<SkinnedVertex>()) as u64;
         match &state.skinner {
             Skinner::Gpu(gpu) => {
@@ -320,10 +429,11 @@ impl CharacterRenderer {
         let state = self.state.lock().unwrap_or_else(PoisonError::into_inner);
         pass.set_pipeline(&self.shadow);
         pass.set_bind_group(0, light_group, &[]);
-        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
         for c in 0..p.characters {
-            pass.set_vertex_buffer(0, self.body(&state, c));
-            pass.draw_indexed(0..self.index_count, 0, 0..1);
+            let (vertices, _, indices, count) = self.body(&state, c);
+            pass.set_vertex_buffer(0, vertices);
+            pass.set_index_buffer(indices, wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..count, 0, 0..1);
         }
     }
 
@@ -341,13 +451,15 @@ impl CharacterRenderer {
         let state = self.state.lock().unwrap_or_else(PoisonError::into_inner);
         pass.set_pipeline(&self.lit);
         pass.set_bind_group(0, frame_group, &[]);
-        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
         for c in 0..p.characters {
-            pass.set_vertex_buffer(0, self.body(&state, c));
+            let (vertices, colors, indices, count) = self.body(&state, c);
+            pass.set_vertex_buffer(0, vertices);
             // One instance per draw, picked by the buffer offset: WebGL2 has no base instance.
             let at = u64::from(c) * INSTANCE_BYTES;
             pass.set_vertex_buffer(1, self.instances.slice(at..at + INSTANCE_BYTES));
-            pass.draw_indexed(0..self.index_count, 0, 0..1);
+            pass.set_vertex_buffer(2, colors);
+            pass.set_index_buffer(indices, wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..count, 0, 0..1);
         }
         if p.disc_vertices > 0 {
             pass.set_pipeline(scene_lit);
@@ -359,6 +471,12 @@ impl CharacterRenderer {
 }
 
 /// Where a foot's contact disc goes: under the middle of the foot (ankle to toe), on the floor.
+/// Per-vertex colour (linear RGB, location 4): the body's materials, white for the mannequin.
+fn tint_layout() -> wgpu::VertexBufferLayout<'static> {
+    const ATTRS: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![4 => Float32x3];
+    wgpu::VertexBufferLayout { array_stride: 12, step_mode: wgpu::VertexStepMode::Vertex, attributes: &ATTRS }
+}
+
 pub fn foot_centres(skel: &crate::body::Skeleton, pose: &Pose) -> [Vec3; 2] {
     let joints = skel.joint_positions(pose);
     let at = |j: Joint| joints.get(j.index()).copied().unwrap_or(pose.root);

@@ -22,7 +22,7 @@ use glam::{
 use crate::scene::{Aabb, Scene};
 pub use camera::OrbitCamera;
 use characters::CharacterRenderer;
-pub use characters::{CharacterDraw, MAX_CHARACTERS};
+pub use characters::{BodyRef, CharacterDraw, MAX_CHARACTERS};
 pub use overlay::Overlay;
 use overlay::OverlayRenderer;
 
@@ -208,6 +208,11 @@ impl SceneRenderer {
             bounds: scene.bounds(),
             floor,
         });
+    }
+
+    /// The users' characters ([`BodyRef`]) that following frames may draw.
+    pub fn set_bodies(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, bodies: &[BodyRef]) {
+        self.characters.set_bodies(device, queue, bodies);
     }
 
     /// What every following frame draws over the scene (replacing the previous overlay; an empty one

@@ -106,7 +106,7 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
         }
         let mut poses = vec![pose];
         let mut stood = vec![None];
-        for l in lie_downs(ctx.model, ctx.networks.matching(), step, &mut rng) {
+        for l in lie_downs(ctx.model, &ctx.networks.matching_for(&ctx.model.skeleton), step, &mut rng) {
             poses.push(l.pose);
             stood.push(Some(l.stood));
         }

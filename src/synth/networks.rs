@@ -3,10 +3,12 @@
 //! motion-matching database (models/matching.bin), the other thing made from the data that every
 //! take needs.
 
+use std::sync::{Arc, Mutex};
+
 use glam::{Quat, Vec3};
 use rand::Rng;
 
-use crate::body::{JOINT_COUNT, NET_JOINTS, Pose, rot6d};
+use crate::body::{JOINT_COUNT, NET_JOINTS, Pose, Skeleton, rot6d};
 use crate::motion::clip::Action;
 use crate::motion::matching::MatchingDb;
 use crate::nn::{Backend, Model, NnError, Tensor};
@@ -23,14 +25,16 @@ pub struct Networks {
     /// program); `None` where models/ (or the site) has none.
     pose_one: Option<Model>,
     place_one: Option<Model>,
-    matching: MatchingDb,
+    matching: Arc<MatchingDb>,
+    /// The database scaled for bodies of other sizes ([`Networks::matching_for`]), by scale's bits.
+    scaled: Mutex<Vec<(u32, Arc<MatchingDb>)>>,
 }
 
 /// The database file beside the models.
 pub const MATCHING_FILE: &str = "matching.bin";
 
 fn read_matching(bytes: &[u8], file: &str) -> Result<MatchingDb, NnError> {
-    MatchingDb::from_bytes(crate::body::Skeleton::canonical(), bytes, file)
+    MatchingDb::from_bytes(Skeleton::canonical(), bytes, file)
         .map_err(|e| NnError::Matching(e.to_string()))
 }
 
@@ -119,8 +123,9 @@ impl Networks {
                 let path = crate::nn::models_dir().join(MATCHING_FILE);
                 let bytes =
                     std::fs::read(&path).map_err(|source| NnError::Io { path: path.display().to_string(), source })?;
-                read_matching(&bytes, &path.display().to_string())?
+                Arc::new(read_matching(&bytes, &path.display().to_string())?)
             },
+            scaled: Mutex::default(),
         })
     }
 
@@ -197,12 +202,31 @@ impl Networks {
             (required(0).await?, required(1).await?, required(2).await?, required(3).await?);
         let (pose_one, place_one) = (load(4).await?, load(5).await?);
         log::info!("scenewalk: the networks ready {:.2} s after the first request", started.elapsed().as_secs_f64());
-        Ok(Networks { pose, place, mapper, motion, pose_one, place_one, matching })
+        let (matching, scaled) = (Arc::new(matching), Mutex::default());
+        Ok(Networks { pose, place, mapper, motion, pose_one, place_one, matching, scaled })
     }
 
     /// The motion-matching database.
     pub fn matching(&self) -> &MatchingDb {
         &self.matching
+    }
+
+    /// The database for a body of `skel`'s size: scaled by its rest pelvis height against the
+    /// canonical body's, so a taller character's clips stand as tall and step as far as its legs
+    /// reach (made once per size).
+    pub fn matching_for(&self, skel: &Skeleton) -> Arc<MatchingDb> {
+        let canonical = Skeleton::canonical().offsets[0].y;
+        let k = skel.offsets.first().map_or(1.0, |o| o.y / canonical);
+        if !k.is_finite() || (k - 1.0).abs() < 1e-3 {
+            return self.matching.clone();
+        }
+        let mut scaled = self.scaled.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some((_, db)) = scaled.iter().find(|(bits, _)| *bits == k.to_bits()) {
+            return db.clone();
+        }
+        let db = Arc::new(self.matching.scaled(k));
+        scaled.push((k.to_bits(), db.clone()));
+        db
     }
 
     /// The pose model's action order (its card's `actions`).

@@ -506,7 +506,7 @@ fn matching_leg(
     out: &mut Played,
     seed: u64,
 ) -> Result<(Vec<Vec3>, Pose), RouteError> {
-    let db = inp.networks.matching();
+    let db = &*inp.networks.matching_for(&inp.model.skeleton);
     let skel = &inp.model.skeleton;
     let floor = inp.analysis.floor.height;
     let walkable = |p: Vec3| grid.is_walkable(p);

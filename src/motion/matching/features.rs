@@ -135,6 +135,17 @@ impl Table {
         &self.rows[frame * FEATURE_DIM..(frame + 1) * FEATURE_DIM]
     }
 
+    /// The normalisation for the same motion `k` times the size: every group but the facing
+    /// directions is a length, so the raw features of a scaled body normalise to the same rows.
+    pub fn scaled(&self, k: f32) -> Table {
+        let mut t = self.clone();
+        for d in (0..FEATURE_DIM).filter(|d| !(6..12).contains(d)) {
+            t.mean[d] *= k;
+            t.scale[d] /= k;
+        }
+        t
+    }
+
     pub fn normalise(&self, raw: &[f32; FEATURE_DIM]) -> [f32; FEATURE_DIM] {
         std::array::from_fn(|i| (raw[i] - self.mean[i]) * self.scale[i])
     }

@@ -125,6 +125,16 @@ impl MatchingDb {
         frame + HORIZONS[HORIZONS.len() - 1] < end || self.labels[end - 1] == Action::Stand
     }
 
+    /// The database for a body `k` times the canonical one's size: root motion scaled, the joints'
+    /// rotations as they are (the same motion, bigger), features normalised to match.
+    pub fn scaled(&self, k: f32) -> MatchingDb {
+        MatchingDb {
+            root: self.root.iter().map(|&r| r * k).collect(),
+            features: self.features.scaled(k),
+            ..self.clone()
+        }
+    }
+
     /// The styles of the database's clips, sorted.
     pub fn styles(&self) -> Vec<String> {
         let mut s: Vec<String> = self.clips.iter().filter_map(|c| c.style.clone()).collect();
