@@ -2,7 +2,7 @@
 //! reached, from the skinned body points against the scene, and each motion judged as walking.
 //!
 //! Per step, the rules (tolerances in metres):
-//! - **sit** is right when the pelvis is over a *seat* ([`is_seat`]: not a bed's or a table's) of an object
+//! - **sit** is right when the buttocks (the middle of the pelvis points) are over a *seat* ([`is_seat`]: not a bed's or a table's) of an object
 //!   that affords sitting (or over the object the step named: `sit@bed` may sit on the bed's edge), the lowest buttock point is within [`TOUCH`] above it (and not more than
 //!   [`SUNK`] below), and a foot point is within [`FOOT_DOWN`] of the floor;
 //! - **lie** is right when the torso (hips to neck) is within [`LIE_TILT`] of horizontal, at least half
@@ -13,7 +13,7 @@
 //!   [`SQUAT_PELVIS`] above the floor; **reach** when the feet are down and a hand is within [`REACH`]
 //!   of the target object's box.
 //!
-//! Every step reports the object it used: the one whose surface the pelvis is over, else the nearest.
+//! Every step reports the object it used: the one whose surface the buttocks are over, else the nearest.
 //!
 //! Per motion: stepping cadence over the walking frames (root faster than [`WALKING_SPEED`]) and the
 //! left/right alternation of the foot strikes; the median slide of near-floor feet (the median: the
@@ -91,6 +91,15 @@ fn world_points(model: &BodyModel, pose: &Pose) -> Vec<(Vec3, BodyPart)> {
         .collect()
 }
 
+/// Where the body sits: the middle of its pelvis points, at their lowest (what a person looks at,
+/// whatever height a rig puts its pelvis joint at).
+fn buttocks(points: &[(Vec3, BodyPart)]) -> Option<Vec3> {
+    let pelvis: Vec<Vec3> = points.iter().filter(|(_, part)| *part == BodyPart::Pelvis).map(|(p, _)| *p).collect();
+    let n = pelvis.len() as f32;
+    let mid = pelvis.iter().copied().sum::<Vec3>() / n.max(1.0);
+    (!pelvis.is_empty()).then(|| Vec3::new(mid.x, lowest(points, &[BodyPart::Pelvis]), mid.z))
+}
+
 fn lowest(points: &[(Vec3, BodyPart)], parts: &[BodyPart]) -> f32 {
     points.iter().filter(|(_, part)| parts.contains(part)).map(|(p, _)| p.y).fold(f32::INFINITY, f32::min)
 }
@@ -153,8 +162,8 @@ pub fn judge_step(
 ) -> StepJudgement {
     let floor = analysis.floor.height;
     let points = world_points(model, pose);
-    let joints = model.skeleton.joint_positions(pose);
-    let pelvis = joints[Joint::Hips as usize];
+    let hips = model.skeleton.joint_positions(pose)[Joint::Hips as usize];
+    let pelvis = buttocks(&points).unwrap_or(hips);
     let feet = [BodyPart::LeftFoot, BodyPart::RightFoot];
     let foot_gap = lowest(&points, &feet) - floor;
     let both_feet = lowest(&points, &feet[..1]).max(lowest(&points, &feet[1..])) - floor;
@@ -213,8 +222,8 @@ pub fn judge_step(
             if matches!(expect, Expect::Stand | Expect::Walk) && from_vertical > UPRIGHT_TILT {
                 why.push(format!("the torso leans {:.0} degrees", from_vertical.to_degrees()));
             }
-            if expect == Expect::Squat && pelvis.y - floor > SQUAT_PELVIS {
-                why.push(format!("the pelvis is {:.2} m up: not a squat", pelvis.y - floor));
+            if expect == Expect::Squat && hips.y - floor > SQUAT_PELVIS {
+                why.push(format!("the pelvis is {:.2} m up: not a squat", hips.y - floor));
             }
             // Of the step's objects, the one the hands are nearest (a bare reach may touch any).
             let hand_to = |o: &ObjectInfo| {
