@@ -61,6 +61,7 @@ fn characters(room: &Room, programs: &[Vec<steps::Step>]) -> Vec<CharacterProgra
             start: program::standing_start(BodyModel::canonical(), &room.analysis, spot, 0.0).expect("a start"),
             keep: None,
             style: None,
+            body: None,
         })
         .collect()
 }

@@ -71,6 +71,8 @@ pub struct SceneWalkApp {
     samples: network_samples::NetworkSamples,
     /// A program given at start, run by itself (see [`autorun`]).
     autorun: Option<autorun::Autorun>,
+    /// Character files parsed off the UI thread, waiting to join the cast.
+    bodies_loaded: Arc<std::sync::Mutex<Vec<Result<crate::character::Character, String>>>>,
 }
 
 impl SceneWalkApp {
@@ -118,9 +120,41 @@ impl SceneWalkApp {
             show_program: true,
             samples: Default::default(),
             autorun: None,
+            bodies_loaded: Default::default(),
         };
         app.load(source, None, &cc.egui_ctx);
         app
+    }
+
+    /// The bodies given at start (`app --character "F1 | F2"`): character `i` wears `bodies[i]`
+    /// (`None`: the mannequin); the cast grows to hold them.
+    pub fn set_bodies(&mut self, bodies: Vec<Option<Arc<crate::character::Character>>>) {
+        let selected = self.director.cast.selected;
+        for (i, body) in bodies.into_iter().enumerate() {
+            if i >= self.director.cast.members.len() && self.director.cast.add().is_none() {
+                break;
+            }
+            if let Some(b) = body {
+                self.director.cast.selected = i;
+                self.director.add_body(b);
+            }
+        }
+        self.director.cast.selected = selected;
+    }
+
+    /// Characters parsed since the last frame join the cast (or say why they could not).
+    fn poll_bodies(&mut self) {
+        let done: Vec<_> =
+            std::mem::take(&mut *self.bodies_loaded.lock().unwrap_or_else(std::sync::PoisonError::into_inner));
+        for r in done {
+            match r {
+                Ok(c) => self.director.add_body(Arc::new(c)),
+                Err(e) => {
+                    self.director.body_error = Some(e.clone());
+                    self.error = Some(e);
+                }
+            }
+        }
     }
 
     /// Runs `program` with `seed` by itself once the scene is ready (a scene file when `on_file`: one
@@ -149,6 +183,15 @@ impl SceneWalkApp {
     /// Loads a scene file; `path` (native) is where it was read, so that its sidecar of corrections
     /// is read and written beside it.
     fn load_bytes(&mut self, name: String, bytes: Arc<[u8]>, path: Option<&std::path::Path>, ctx: &egui::Context) {
+        // A file whose every mesh is skinned is a character for the selected cast member, not a scene.
+        if crate::character::rig::is_character(&bytes) {
+            let (slot, ctx) = (self.bodies_loaded.clone(), ctx.clone());
+            director::bodies::load(name, bytes, move |r| {
+                slot.lock().unwrap_or_else(std::sync::PoisonError::into_inner).push(r);
+                ctx.request_repaint();
+            });
+            return;
+        }
         self.fix_override = None;
         let sidecar = path.map(crate::scene::labels::sidecar);
         let labels = match sidecar.as_deref().filter(|p| p.is_file()).map(crate::scene::labels::Labels::load) {
@@ -279,6 +322,7 @@ impl eframe::App for SceneWalkApp {
         let dt = ctx.input(|i| i.unstable_dt) * 1000.0;
         self.frame_ms = if self.frame_ms == 0.0 { dt } else { self.frame_ms * 0.95 + dt * 0.05 };
         self.poll_loading();
+        self.poll_bodies();
         self.handle_dropped_files(&ctx);
         panels::poll_file_dialog(self, &ctx);
         clip_browser::poll(self);

@@ -2,10 +2,32 @@
 //! the default command call it).
 
 use std::path::PathBuf;
+use std::sync::Arc;
+
+use anyhow::Context as _;
+
+use crate::character::Character;
 
 /// Opens the app window and runs it until it closes. `autorun`: a program (and seed) the first
-/// character runs by itself once the scene is ready; `scene`: a glTF/GLB opened at start.
-pub fn run_native(autorun: Option<(String, u64)>, scene: Option<PathBuf>) -> anyhow::Result<()> {
+/// character runs by itself once the scene is ready; `scene`: a glTF/GLB opened at start;
+/// `characters`: per cast member its character file (`None`: the mannequin).
+pub fn run_native(
+    autorun: Option<(String, u64)>,
+    scene: Option<PathBuf>,
+    characters: Vec<Option<PathBuf>>,
+) -> anyhow::Result<()> {
+    // Read before the window opens, so a bad file is a clear error on the command line.
+    let bodies = characters
+        .iter()
+        .map(|path| {
+            let Some(path) = path else { return Ok(None) };
+            let bytes = std::fs::read(path).with_context(|| format!("reading the character {}", path.display()))?;
+            let name = path.file_stem().map_or_else(|| "character".into(), |s| s.to_string_lossy().into_owned());
+            let c = Character::from_glb(&name, &bytes)
+                .with_context(|| format!("loading the character {}", path.display()))?;
+            Ok(Some(Arc::new(c)))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("scenewalk")
@@ -16,6 +38,7 @@ pub fn run_native(autorun: Option<(String, u64)>, scene: Option<PathBuf>) -> any
     };
     let start = move |cc: &eframe::CreationContext<'_>| -> Result<Box<dyn eframe::App>, _> {
         let mut app = super::SceneWalkApp::new(cc);
+        app.set_bodies(bodies);
         if let Some((program, seed)) = autorun {
             app.set_autorun(program, seed, scene.is_some());
         }

@@ -25,10 +25,11 @@ fn picked() -> &'static Picked {
     PICKED.get_or_init(Default::default)
 }
 
-fn open_file_dialog(ctx: &egui::Context) {
+pub fn open_file_dialog(ctx: &egui::Context) {
     let ctx = ctx.clone();
     let task = async move {
-        let file = rfd::AsyncFileDialog::new().add_filter("glTF scene", &["glb", "gltf"]).pick_file().await;
+        let file =
+            rfd::AsyncFileDialog::new().add_filter("glTF scene or character", &["glb", "gltf"]).pick_file().await;
         if let Some(file) = file {
             let bytes = file.read().await;
             #[cfg(not(target_arch = "wasm32"))]
@@ -63,7 +64,11 @@ pub fn menu_bar(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
     egui::Panel::top("menu").show(ui, |ui| {
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| {
-                if ui.button("Open glTF / GLB…").clicked() {
+                if ui
+                    .button("Open glTF / GLB…")
+                    .on_hover_text("A scene, or a rigged character for the selected cast member")
+                    .clicked()
+                {
                     open_file_dialog(ui.ctx());
                     ui.close();
                 }

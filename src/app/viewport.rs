@@ -79,9 +79,24 @@ pub fn show(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
 
     let ppp = ui.ctx().pixels_per_point();
     let size = [(rect.width() * ppp).round().max(1.0) as u32, (rect.height() * ppp).round().max(1.0) as u32];
+    let characters = app.characters();
+    let cast = app.director.cast.members.len() == characters.len();
+    if app.director.follow
+        && cast
+        && let Some(c) = characters.get(app.director.cast.selected)
+    {
+        // Eased, so the view does not shake with the pelvis.
+        let at = head(c) - Vec3::new(0.0, 0.6, 0.0);
+        app.camera.target = app.camera.target.lerp(at, 0.15);
+        ui.ctx().request_repaint();
+    }
     let params =
         FrameParams { camera: app.camera, selected: app.selected, hovered: app.hovered, show_grid: app.show_grid };
-    let characters = app.characters();
+    let labels: Vec<(String, [f32; 3], Vec3)> = if cast {
+        app.director.cast.members.iter().zip(&characters).map(|(m, c)| (m.name.clone(), m.color, head(c))).collect()
+    } else {
+        Vec::new()
+    };
     let overlay = match (&app.analysis, app.show_program) {
         (Some(a), true) => {
             let a = a.clone();
@@ -91,6 +106,7 @@ pub fn show(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
     };
     ui.painter()
         .add(egui_wgpu::Callback::new_paint_callback(rect, ViewportCallback { params, characters, overlay, size }));
+    name_labels(app, ui, rect, &labels);
     if painting && let Some(pos) = response.hover_pos() {
         let (hit, ray) = hit_at(app, pos);
         if let Some(Picked::Floor(c)) = floor_point(app, hit, ray) {
@@ -105,6 +121,32 @@ pub fn show(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
             egui::FontId::proportional(16.0),
             egui::Color32::from_gray(40),
         );
+    }
+}
+
+/// The top of a drawn character's head.
+fn head(c: &crate::render::CharacterDraw) -> Vec3 {
+    let skel = c.body.as_ref().map_or(crate::body::Skeleton::canonical(), |b| &b.0.body.skeleton);
+    let head = crate::body::Joint::Head as usize;
+    let top = skel.end_sites[head].map_or(0.15, |e| e.length());
+    skel.joint_positions(&c.pose)[head] + Vec3::new(0.0, top, 0.0)
+}
+
+/// Each character's name over its head, in its colour, on a light plate.
+fn name_labels(app: &SceneWalkApp, ui: &egui::Ui, rect: egui::Rect, labels: &[(String, [f32; 3], Vec3)]) {
+    let vp = app.camera.view_proj(rect.width() / rect.height().max(1.0));
+    let painter = ui.painter_at(rect);
+    for (name, color, at) in labels {
+        let q = vp.project_point3(*at + Vec3::new(0.0, 0.12, 0.0));
+        if !(q.z > 0.0 && q.z < 1.0 && q.x.abs() < 1.0 && q.y.abs() < 1.0) {
+            continue; // behind the camera or off screen
+        }
+        let pos = rect.min + Vec2::new((q.x * 0.5 + 0.5) * rect.width(), (0.5 - q.y * 0.5) * rect.height());
+        let font = egui::FontId::proportional(13.0);
+        let galley = painter.layout_no_wrap(name.clone(), font, super::director::panel::swatch(*color));
+        let plate = egui::Rect::from_center_size(pos, galley.size() + Vec2::new(8.0, 4.0));
+        painter.rect_filled(plate, 3.0, egui::Color32::from_white_alpha(200));
+        painter.galley(plate.min + Vec2::new(4.0, 2.0), galley, egui::Color32::BLACK);
     }
 }
 

@@ -39,7 +39,8 @@ impl Character {
         let f = &self.fitted;
         let world = self.rig_world(pose);
         // A joint's turn from its file rest: what a world-aligned rest frame carries.
-        let delta: Vec<Quat> = world.iter().zip(&f.rest_rotation).map(|((w, _), r)| (*w * r.inverse()).normalize()).collect();
+        let delta: Vec<Quat> =
+            world.iter().zip(&f.rest_rotation).map(|((w, _), r)| (*w * r.inverse()).normalize()).collect();
         let rotations = (0..world.len())
             .map(|j| match self.rig.joints[j].parent {
                 Some(p) => (delta[p].inverse() * delta[j]).normalize(),

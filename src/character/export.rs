@@ -39,7 +39,8 @@ pub fn step_spans(holds: &[(String, Option<usize>)], labels: &[Action], frames: 
     let mut starts = vec![0];
     for w in reached.windows(2) {
         let (hold, next) = (w[0].1, w[1].1);
-        let walk = (hold..next).find(|&t| labels.get(t) == Some(&Action::Walk)).unwrap_or(hold.max(next.saturating_sub(1)));
+        let walk =
+            (hold..next).find(|&t| labels.get(t) == Some(&Action::Walk)).unwrap_or(hold.max(next.saturating_sub(1)));
         starts.push(walk);
     }
     starts.push(frames);

@@ -145,16 +145,7 @@ pub fn fit(rig: &Rig, map: &JointMap) -> Fitted {
         points: crate::body::BodyPoints { parts: Vec::new(), vertices: Vec::new(), labels: Vec::new() },
     };
     body.points = super::points::body_points(&body);
-    Fitted {
-        body,
-        driver,
-        rest_rotation,
-        rest_position,
-        posed_rotation,
-        posed_position,
-        rest_mesh,
-        rest_normals,
-    }
+    Fitted { body, driver, rest_rotation, rest_position, posed_rotation, posed_position, rest_mesh, rest_normals }
 }
 
 /// Each vertex's rig joints replaced by their drivers, equal drivers merged, the heaviest four kept.
@@ -198,7 +189,8 @@ fn fitted_skeleton(
     let mut scale = vec![1.0f32; JOINT_COUNT];
     let overall = {
         let leg = |a: Joint, b: Joint| Some((posed[map.get(a)?] - posed[map.get(b)?]).length());
-        let rig_leg = leg(Joint::LeftUpLeg, Joint::LeftLeg).zip(leg(Joint::LeftLeg, Joint::LeftFoot)).map(|(a, b)| a + b);
+        let rig_leg =
+            leg(Joint::LeftUpLeg, Joint::LeftLeg).zip(leg(Joint::LeftLeg, Joint::LeftFoot)).map(|(a, b)| a + b);
         rig_leg.map_or(1.0, |l| l / canon.leg_length().max(1e-3))
     };
     for c in 0..JOINT_COUNT {
@@ -215,7 +207,9 @@ fn fitted_skeleton(
         // Scaled like the segment to the next mapped joint down the chain, else like the parent.
         let next = aim_chain(Joint::ALL[c]).iter().find_map(|&t| Some((t as usize, map.get(t)?)));
         let s = match next {
-            Some((t, r)) if (rest[t] - rest[p]).length() > 1e-4 => (posed[r] - pos[p]).length() / (rest[t] - rest[p]).length(),
+            Some((t, r)) if (rest[t] - rest[p]).length() > 1e-4 => {
+                (posed[r] - pos[p]).length() / (rest[t] - rest[p]).length()
+            }
             _ => scale[p],
         };
         scale[c] = s;
@@ -228,8 +222,7 @@ fn fitted_skeleton(
             pos[toe as usize] = ball;
         }
     }
-    let mut end_sites: Vec<Option<Vec3>> =
-        canon.end_sites.iter().zip(&scale).map(|(e, &s)| e.map(|e| e * s)).collect();
+    let mut end_sites: Vec<Option<Vec3>> = canon.end_sites.iter().zip(&scale).map(|(e, &s)| e.map(|e| e * s)).collect();
     let top = mesh.iter().map(|p| p[1]).fold(f32::NEG_INFINITY, f32::max);
     let head = Joint::Head as usize;
     if top > pos[head].y {
@@ -251,5 +244,6 @@ fn ball_of_foot(ankle: Vec3, foot: u32, mesh: &[[f32; 3]], joints: &[[u32; 4]], 
         .collect();
     let reach = feet.iter().map(|p| p.z - ankle.z).fold(f32::NEG_INFINITY, f32::max);
     let sole = feet.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
-    (reach.is_finite() && reach > 0.02).then(|| Vec3::new(ankle.x, (0.5 * (ankle.y + sole)).max(sole + 0.02), ankle.z + 0.7 * reach))
+    (reach.is_finite() && reach > 0.02)
+        .then(|| Vec3::new(ankle.x, (0.5 * (ankle.y + sole)).max(sole + 0.02), ankle.z + 0.7 * reach))
 }

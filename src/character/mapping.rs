@@ -84,11 +84,12 @@ impl JointMap {
         if !missing.is_empty() {
             return Err(format!("no rig joint for {}", missing.join(", ")));
         }
-        for (a, b) in self.rig_of.iter().enumerate().filter_map(|(c, r)| Some((c, (*r)?))).flat_map(|(c, r)| {
-            self.rig_of.iter().enumerate().skip(c + 1).filter(move |(_, s)| **s == Some(r)).map(move |(d, _)| (c, d))
-        }) {
-            let rig_name = &rig.joints[self.rig_of[a].unwrap_or_default()].name;
-            return Err(format!("rig joint {rig_name} plays both {} and {}", JOINT_NAMES[a], JOINT_NAMES[b]));
+        for a in 0..JOINT_COUNT {
+            let Some(r) = self.rig_of[a] else { continue };
+            if let Some(b) = (a + 1..JOINT_COUNT).find(|&b| self.rig_of[b] == Some(r)) {
+                let rig_name = &rig.joints[r].name;
+                return Err(format!("rig joint {rig_name} plays both {} and {}", JOINT_NAMES[a], JOINT_NAMES[b]));
+            }
         }
         // A canonical parent's joint must be an ancestor of its child's, or hang from the same unmapped
         // joint (legs under a `Root` beside the `Hips`): what moves the child then moves with the parent.
@@ -159,7 +160,8 @@ impl JointMap {
             (
                 "legs",
                 [Joint::LeftUpLeg, Joint::LeftLeg, Joint::LeftFoot, Joint::LeftToeBase, Joint::LHipJoint].as_slice(),
-                [Joint::RightUpLeg, Joint::RightLeg, Joint::RightFoot, Joint::RightToeBase, Joint::RHipJoint].as_slice(),
+                [Joint::RightUpLeg, Joint::RightLeg, Joint::RightFoot, Joint::RightToeBase, Joint::RHipJoint]
+                    .as_slice(),
             ),
             (
                 "arms",
@@ -252,9 +254,12 @@ fn rule(c: usize) -> (Option<Side>, &'static [&'static str]) {
     const ARM: &[&str] = &["arm", "upperarm", "humerus", "uparm", "armupper"];
     const FORE_ARM: &[&str] = &["forearm", "lowerarm", "elbow", "radius", "loarm", "armlower"];
     const HAND: &[&str] = &["hand", "wrist"];
-    const FINGER_BASE: &[&str] = &["fingerbase", "middle1", "middle01", "middlefinger1", "handmiddle1", "fingermiddle1", "middleproximal"];
-    const FINGER: &[&str] = &["handfinger1", "middle2", "middle02", "middlefinger2", "handmiddle2", "fingermiddle2", "middleintermediate"];
-    const THUMB: &[&str] = &["thumb1", "thumb01", "thumbfinger1", "handthumb1", "thumb", "thumbproximal", "thumbmetacarpal"];
+    const FINGER_BASE: &[&str] =
+        &["fingerbase", "middle1", "middle01", "middlefinger1", "handmiddle1", "fingermiddle1", "middleproximal"];
+    const FINGER: &[&str] =
+        &["handfinger1", "middle2", "middle02", "middlefinger2", "handmiddle2", "fingermiddle2", "middleintermediate"];
+    const THUMB: &[&str] =
+        &["thumb1", "thumb01", "thumbfinger1", "handthumb1", "thumb", "thumbproximal", "thumbmetacarpal"];
     let (l, r) = (Some(Side::Left), Some(Side::Right));
     let joint = Joint::ALL[c];
     match joint {
@@ -317,7 +322,9 @@ mod tests {
     fn every_canonical_joint_has_a_rule_of_its_own_side() {
         for (c, name) in JOINT_NAMES.iter().enumerate() {
             let (side, _) = rule(c);
-            let named = if name.starts_with("Left") || name.starts_with('L') && name.len() > 1 && name[1..2].chars().all(char::is_uppercase) {
+            let named = if name.starts_with("Left")
+                || name.starts_with('L') && name.len() > 1 && name[1..2].chars().all(char::is_uppercase)
+            {
                 Some(Side::Left)
             } else if name.starts_with("Right") || name.starts_with('R') && name[1..2].chars().all(char::is_uppercase) {
                 Some(Side::Right)

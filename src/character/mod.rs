@@ -55,7 +55,9 @@ impl Character {
     pub fn from_glb(name: &str, bytes: &[u8]) -> Result<Character, CharacterError> {
         let rig = Rig::from_glb(bytes)?;
         if rig.joints.iter().filter(|j| j.parent.is_none()).count() != 1 {
-            return Err(CharacterError::Rig("the skin's joints form more than one tree; a character has one root".into()));
+            return Err(CharacterError::Rig(
+                "the skin's joints form more than one tree; a character has one root".into(),
+            ));
         }
         let map = JointMap::guess(&rig);
         Character::new(name, rig, map)

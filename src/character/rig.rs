@@ -131,7 +131,10 @@ impl Rig {
             };
             if ibms.len() != skin_joints.len() {
                 let (i, j) = (ibms.len(), skin_joints.len());
-                return Err(CharacterError::Rig(format!("skin {}: {i} inverse bind matrices for {j} joints", skin.index())));
+                return Err(CharacterError::Rig(format!(
+                    "skin {}: {i} inverse bind matrices for {j} joints",
+                    skin.index()
+                )));
             }
             let bind: Vec<Mat4> = skin_joints.iter().zip(&ibms).map(|(&j, ibm)| rig.rest_world[j] * *ibm).collect();
             for primitive in mesh.primitives() {
@@ -141,7 +144,8 @@ impl Rig {
         if rig.indices.is_empty() {
             return Err(CharacterError::Rig("the skinned meshes have no triangles".into()));
         }
-        let (lo, hi) = rig.positions.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), p| (lo.min(p.y), hi.max(p.y)));
+        let (lo, hi) =
+            rig.positions.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), p| (lo.min(p.y), hi.max(p.y)));
         let height = hi - lo;
         if !(HEIGHT_RANGE.0..=HEIGHT_RANGE.1).contains(&height) {
             return Err(CharacterError::Rig(format!(
@@ -193,7 +197,8 @@ impl Rig {
         }
         let missing = |what: &str| CharacterError::Rig(format!("a skinned primitive has no {what}"));
         let reader = primitive.reader(|b| bin_only(b, blob));
-        let positions: Vec<Vec3> = reader.read_positions().ok_or_else(|| missing("POSITION"))?.map(Vec3::from).collect();
+        let positions: Vec<Vec3> =
+            reader.read_positions().ok_or_else(|| missing("POSITION"))?.map(Vec3::from).collect();
         let n = positions.len();
         let normals: Vec<Vec3> = match reader.read_normals() {
             Some(r) => r.map(Vec3::from).collect(),
@@ -209,7 +214,9 @@ impl Rig {
             return Err(CharacterError::Rig("a skinned primitive's attributes differ in length".into()));
         }
         if !indices.len().is_multiple_of(3) || indices.iter().any(|&i| i as usize >= n) {
-            return Err(CharacterError::Rig("a skinned primitive's indices are no triangle list of its vertices".into()));
+            return Err(CharacterError::Rig(
+                "a skinned primitive's indices are no triangle list of its vertices".into(),
+            ));
         }
         let base = self.positions.len() as u32;
         for v in 0..n {
@@ -229,7 +236,10 @@ impl Rig {
                     continue;
                 }
                 let Some(&joint) = skin_joints.get(usize::from(joints[v][k])) else {
-                    return Err(CharacterError::Rig(format!("vertex {v} names joint {} beyond its skin", joints[v][k])));
+                    return Err(CharacterError::Rig(format!(
+                        "vertex {v} names joint {} beyond its skin",
+                        joints[v][k]
+                    )));
                 };
                 js[k] = joint as u32;
                 let m = bind[usize::from(joints[v][k])];
@@ -251,6 +261,13 @@ impl Rig {
         });
         Ok(())
     }
+}
+
+/// Whether `bytes` is a character file rather than a scene: a glTF whose every mesh is skinned.
+pub fn is_character(bytes: &[u8]) -> bool {
+    let Ok(gltf) = crate::gltf_check::open(bytes) else { return false };
+    let meshes: Vec<gltf::Node<'_>> = gltf.nodes().filter(|n| n.mesh().is_some()).collect();
+    !meshes.is_empty() && meshes.iter().all(|n| n.skin().is_some())
 }
 
 /// The GLB's own binary chunk; a character does not reference external buffers.

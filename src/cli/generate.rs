@@ -123,12 +123,9 @@ impl Prepared {
 /// The characters of `--character` ("F1 | F2"), each loaded once.
 fn bodies(text: Option<&str>) -> anyhow::Result<Vec<Option<Arc<Character>>>> {
     let Some(text) = text else { return Ok(Vec::new()) };
-    steps::characters(text)
+    super::character_files(text)
         .into_iter()
-        .map(|f| match f.trim() {
-            "" | "mannequin" => Ok(None),
-            f => crate::cli::load_character(Path::new(f)).map(|c| Some(Arc::new(c))),
-        })
+        .map(|f| f.map(|f| super::load_character(&f).map(Arc::new)).transpose())
         .collect()
 }
 
@@ -396,7 +393,9 @@ pub fn generate(args: &ProgramArgs, out: &Path) -> anyhow::Result<()> {
                 ("glb", Some(body)) => export::to_glb(body, &step_clips(&t.result, &clip), Some(&p.scene))?,
                 ("glb", None) => crate::motion::clip_to_glb(&clip, p.model(c), Some(&p.scene))?,
                 (_, Some(body)) => export::to_bvh(body, &clip).into_bytes(),
-                (_, None) => crate::motion::write_bvh(&crate::motion::to_source(&clip, &p.model(c).skeleton)).into_bytes(),
+                (_, None) => {
+                    crate::motion::write_bvh(&crate::motion::to_source(&clip, &p.model(c).skeleton)).into_bytes()
+                }
             };
             let path = character_path(out, c, n);
             crate::atomic::write(&path, bytes).with_context(|| format!("writing {}", path.display()))?;

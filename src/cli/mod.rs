@@ -38,6 +38,9 @@ enum Command {
         /// Open this scene (.glb / .gltf) at start instead of the generated apartment.
         #[arg(long)]
         scene: Option<PathBuf>,
+        /// A rigged humanoid (.glb / .gltf) per character ("F1 | F2"; "mannequin" for the canonical body).
+        #[arg(long)]
+        character: Option<String>,
     },
     /// Scene tools: export a generated room, compose one from furniture, analyse.
     Scene {
@@ -193,6 +196,17 @@ impl SceneInput {
 
 /// Applies the user's corrections to an analysis: `labels` if given, else the scene file's sidecar
 /// where it exists. Labels naming no object are warned about, never fatal.
+/// The files of `--character "F1 | F2"`: `None` for "mannequin" (or an empty entry).
+pub(crate) fn character_files(text: &str) -> Vec<Option<PathBuf>> {
+    crate::synth::steps::characters(text)
+        .into_iter()
+        .map(|f| match f.trim() {
+            "" | "mannequin" => None,
+            f => Some(PathBuf::from(f)),
+        })
+        .collect()
+}
+
 /// A user's character from a .glb / .gltf file, its joint mapping printed when the geometry had to
 /// correct the names.
 pub(crate) fn load_character(path: &Path) -> anyhow::Result<crate::character::Character> {
@@ -226,8 +240,11 @@ pub fn main() -> anyhow::Result<()> {
     )
     .init();
     let cli = Cli::parse();
-    match cli.command.unwrap_or(Command::App { program: None, seed: 0, scene: None }) {
-        Command::App { program, seed, scene } => crate::app::run_native(program.map(|p| (p, seed)), scene),
+    match cli.command.unwrap_or(Command::App { program: None, seed: 0, scene: None, character: None }) {
+        Command::App { program, seed, scene, character } => {
+            let characters = character.as_deref().map(character_files).unwrap_or_default();
+            crate::app::run_native(program.map(|p| (p, seed)), scene, characters)
+        }
         Command::Scene { command: SceneCommand::Export { seed, layout, out } } => {
             let scene = scene::procedural::generate(&RoomSpec { layout: layout.into(), seed });
             let bytes = scene::export::to_glb(&scene)?;

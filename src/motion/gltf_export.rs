@@ -227,7 +227,8 @@ fn push_body(
             w.push_accessor(&bytes, slice.len(), spec(T::Scalar, C::U16, ElementArrayBuffer, None))
         }
     };
-    let parts: Vec<_> = materials.iter().filter(|m| !m.indices.is_empty()).map(|m| (m, index_accessor(m.indices.clone()))).collect();
+    let parts: Vec<_> =
+        materials.iter().filter(|m| !m.indices.is_empty()).map(|m| (m, index_accessor(m.indices.clone()))).collect();
 
     // World-aligned rest frames: the inverse of a joint's rest world transform is a translation.
     let ibms: Vec<f32> = model

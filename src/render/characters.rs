@@ -270,12 +270,17 @@ impl CharacterRenderer {
                 let body = &b.0.body;
                 UserBody {
                     body: b.clone(),
-                    indices: buffer("user body indices", bytemuck::cast_slice(&body.indices), wgpu::BufferUsages::INDEX),
+                    indices: buffer(
+                        "user body indices",
+                        bytemuck::cast_slice(&body.indices),
+                        wgpu::BufferUsages::INDEX,
+                    ),
                     index_count: body.indices.len() as u32,
                     colors: buffer("user body colours", bytemuck::cast_slice(&b.0.colors), wgpu::BufferUsages::VERTEX),
                     vertices: device.create_buffer(&wgpu::BufferDescriptor {
                         label: Some("user body skinned"),
-                        size: ((body.vertex_count() * size_of::<SkinnedVertex>()) as u64 * MAX_CHARACTERS as u64).max(16),
+                        size: ((body.vertex_count() * size_of::<SkinnedVertex>()) as u64 * MAX_CHARACTERS as u64)
+                            .max(16),
                         usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
                         mapped_at_creation: false,
                     }),
@@ -396,7 +401,11 @@ impl CharacterRenderer {
     }
 
     /// Character `c`'s skinned vertices, its per-vertex colours, its indices and their count.
-    fn body<'s>(&'s self, state: &'s State, c: u32) -> (wgpu::BufferSlice<'s>, wgpu::BufferSlice<'s>, wgpu::BufferSlice<'s>, u32) {
+    fn body<'s>(
+        &'s self,
+        state: &'s State,
+        c: u32,
+    ) -> (wgpu::BufferSlice<'s>, wgpu::BufferSlice<'s>, wgpu::BufferSlice<'s>, u32) {
         match state.drawn.get(c as usize) {
             Some(&(Some(u), slot)) => {
                 let u = &self.users[u];
@@ -404,7 +413,9 @@ impl CharacterRenderer {
                 let at = u64::from(slot) * bytes;
                 (u.vertices.slice(at..at + bytes), u.colors.slice(..), u.indices.slice(..), u.index_count)
             }
-            Some(&(None, k)) => (self.canonical(state, k), self.white.slice(..), self.indices.slice(..), self.index_count),
+            Some(&(None, k)) => {
+                (self.canonical(state, k), self.white.slice(..), self.indices.slice(..), self.index_count)
+            }
             None => (self.canonical(state, c), self.white.slice(..), self.indices.slice(..), self.index_count),
         }
     }

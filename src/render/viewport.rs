@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use egui_wgpu::wgpu;
 
-use super::{CharacterDraw, FrameParams, Overlay, SceneRenderer, ViewportTarget};
+use super::{BodyRef, CharacterDraw, FrameParams, Overlay, SceneRenderer, ViewportTarget};
 
 /// Lives in egui_wgpu's callback resources for the whole session.
 pub struct ViewportResources {
@@ -18,6 +18,8 @@ pub struct ViewportResources {
     decode: wgpu::Buffer,
     /// The overlay last uploaded: an unchanged one (the same `Arc`) is not uploaded again.
     overlay: Option<Arc<Overlay>>,
+    /// The users' characters the renderer holds: uploaded again only when the drawn set changes.
+    bodies: Vec<BodyRef>,
 }
 
 impl ViewportResources {
@@ -98,6 +100,7 @@ impl ViewportResources {
             sampler: device.create_sampler(&wgpu::SamplerDescriptor::default()),
             decode,
             overlay: None,
+            bodies: Vec::new(),
         }
     }
 
@@ -142,6 +145,16 @@ impl egui_wgpu::CallbackTrait for ViewportCallback {
             if !r.overlay.as_ref().is_some_and(|o| Arc::ptr_eq(o, &self.overlay)) {
                 r.renderer.set_overlay(device, queue, &self.overlay);
                 r.overlay = Some(self.overlay.clone());
+            }
+            let mut bodies: Vec<BodyRef> = Vec::new();
+            for b in self.characters.iter().filter_map(|c| c.body.as_ref()) {
+                if !bodies.contains(b) {
+                    bodies.push(b.clone());
+                }
+            }
+            if bodies != r.bodies {
+                r.renderer.set_bodies(device, queue, &bodies);
+                r.bodies = bodies;
             }
             if let Some(target) = &r.target {
                 r.renderer.render(queue, encoder, target, &self.params, &self.characters);

@@ -34,8 +34,7 @@ pub struct Networks {
 pub const MATCHING_FILE: &str = "matching.bin";
 
 fn read_matching(bytes: &[u8], file: &str) -> Result<MatchingDb, NnError> {
-    MatchingDb::from_bytes(Skeleton::canonical(), bytes, file)
-        .map_err(|e| NnError::Matching(e.to_string()))
+    MatchingDb::from_bytes(Skeleton::canonical(), bytes, file).map_err(|e| NnError::Matching(e.to_string()))
 }
 
 /// `wide`, or `one` for a single row when there is one.

@@ -263,8 +263,7 @@ pub async fn run(
         // The take plays first; its metrics (the full mesh skinned at every 5th frame) follow.
         emit(TakeEvent::Character { character: c, outcome: Ok(take.clone()) });
         crate::par::yield_now().await;
-        let metrics =
-            inp.metrics.then(|| character_metrics(model, inp.analysis, &measured(&take.result, &cp.steps)));
+        let metrics = inp.metrics.then(|| character_metrics(model, inp.analysis, &measured(&take.result, &cp.steps)));
         if let Some(m) = &metrics {
             emit(TakeEvent::Metrics { character: c, metrics: Box::new(m.clone()) });
         }

@@ -1,9 +1,13 @@
 //! The characters that get programs: each has a name, a body colour, a start spot and a program.
 //! Spots the user did not pick are spread over open floor so no two start on top of each other.
 
+use std::sync::Arc;
+
 use glam::Vec3;
 
 use super::editor::ProgramEditor;
+use crate::body::BodyModel;
+use crate::character::Character;
 use crate::render::characters::PALETTE;
 use crate::scene::SceneAnalysis;
 
@@ -22,6 +26,15 @@ pub struct CastMember {
     pub program: ProgramEditor,
     /// Walking style (a style of the matching database); `None`: any.
     pub style: Option<String>,
+    /// The user's character this one wears; `None`: the mannequin in `color`.
+    pub body: Option<Arc<Character>>,
+}
+
+impl CastMember {
+    /// The body it plans and is drawn with.
+    pub fn model(&self) -> &BodyModel {
+        self.body.as_deref().map_or(BodyModel::canonical(), |c| &c.body)
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -55,6 +68,7 @@ impl Cast {
             start: None,
             program: ProgramEditor::default(),
             style: None,
+            body: None,
         });
         self.selected = self.members.len() - 1;
         Some(self.selected)
@@ -121,7 +135,7 @@ mod tests {
 
     #[test]
     fn default_spots_are_walkable_and_apart() {
-        let scene = std::sync::Arc::new(crate::scene::procedural::default_scene());
+        let scene = Arc::new(crate::scene::procedural::default_scene());
         let analysis = crate::scene::analyse(scene.clone(), Default::default(), |_| {}, || false).expect("analysis");
         let mut cast = Cast::default();
         cast.add();

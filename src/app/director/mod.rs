@@ -5,6 +5,7 @@
 //! Only [`panel`], [`pick_menu`] and [`metrics_panel`] draw with egui; the rest is plain state.
 
 pub mod avoid;
+pub mod bodies;
 pub mod cast;
 pub mod editor;
 pub mod metrics_panel;
@@ -21,7 +22,8 @@ use std::sync::Arc;
 use glam::Vec3;
 
 use crate::body::{BodyModel, Pose};
-use crate::render::{CharacterDraw, Overlay};
+use crate::character::Character;
+use crate::render::{BodyRef, CharacterDraw, Overlay};
 use crate::scene::{Scene, SceneAnalysis};
 use crate::synth::program::{self, MotionBase};
 use crate::synth::take::CharacterProgram;
@@ -84,6 +86,12 @@ pub struct ProgramState {
     spots: Option<(SpotsKey, Vec<Vec3>)>,
     /// Network samples that came back, for the clip browser to take.
     pub samples: Vec<Result<work::Samples, String>>,
+    /// The users' characters loaded this session, for any cast member to wear.
+    pub bodies: Vec<Arc<Character>>,
+    /// The camera follows the selected character.
+    pub follow: bool,
+    /// Why the last character file or joint correction was refused.
+    pub body_error: Option<String>,
 }
 
 impl ProgramState {
@@ -110,6 +118,26 @@ impl ProgramState {
             overlay: None,
             spots: None,
             samples: Vec::new(),
+            bodies: Vec::new(),
+            follow: false,
+            body_error: None,
+        }
+    }
+
+    /// A loaded character: kept for the session and worn by the selected cast member.
+    pub fn add_body(&mut self, body: Arc<Character>) {
+        self.body_error = None;
+        self.bodies.push(body.clone());
+        self.cast.selected_mut().body = Some(body);
+    }
+
+    /// `new` (a corrected joint mapping) in place of `old`, for everyone wearing it.
+    pub fn replace_body(&mut self, old: &Arc<Character>, new: Arc<Character>) {
+        for b in self.bodies.iter_mut().filter(|b| Arc::ptr_eq(b, old)) {
+            *b = new.clone();
+        }
+        for m in self.cast.members.iter_mut().filter(|m| m.body.as_ref().is_some_and(|b| Arc::ptr_eq(b, old))) {
+            m.body = Some(new.clone());
         }
     }
 
@@ -171,7 +199,6 @@ impl ProgramState {
     /// marked when `contacts`), or standing at its start.
     pub fn characters(&mut self, analysis: &Arc<SceneAnalysis>, scene: &Scene, contacts: bool) -> Vec<CharacterDraw> {
         let spots = self.spots(analysis, scene);
-        let model = BodyModel::canonical();
         let take = self.takes.viewed();
         let frames = take.map_or(0, |t| t.frames(self.optimised));
         let frame = self.timeline.frame(frames);
@@ -186,8 +213,9 @@ impl ProgramState {
                 let f = frame.min(motion.saturating_sub(1));
                 let pose = character
                     .and_then(|c| c.pose(self.optimised, f))
-                    .unwrap_or_else(|| start_pose(model, analysis, *spot));
+                    .unwrap_or_else(|| start_pose(m.model(), analysis, *spot));
                 let mut draw = CharacterDraw::new(pose, m.color);
+                draw.body = m.body.clone().map(BodyRef);
                 if contacts && let Some(c) = character {
                     draw.contacts = c.contacts(self.optimised, f);
                 }
@@ -200,7 +228,9 @@ impl ProgramState {
     /// routes from a new program.
     fn signature(&self, spots: &[Vec3]) -> String {
         let programs: Vec<String> = self.cast.members.iter().map(|m| m.program.text.clone()).collect();
-        format!("{programs:?} {spots:?}")
+        let bodies: Vec<usize> =
+            self.cast.members.iter().map(|m| m.body.as_ref().map_or(0, |b| Arc::as_ptr(b) as usize)).collect();
+        format!("{programs:?} {spots:?} {bodies:?}")
     }
 
     /// Whether the listed takes ran with these programs and spots, and with these painted regions.
@@ -239,7 +269,6 @@ impl ProgramState {
             return;
         }
         let spots = self.spots(analysis, scene);
-        let model = BodyModel::canonical();
         let mut characters = Vec::new();
         for (m, spot) in self.cast.members.iter().zip(&spots) {
             if let Some(e) = m.program.parse_error() {
@@ -255,7 +284,8 @@ impl ProgramState {
             };
             let keep = kept.get(characters.len()).cloned().flatten();
             let style = m.style.clone();
-            characters.push(CharacterProgram { steps, start: start_pose(model, analysis, *spot), keep, style, body: None });
+            let (start, body) = (start_pose(m.model(), analysis, *spot), m.body.clone());
+            characters.push(CharacterProgram { steps, start, keep, style, body });
         }
         if characters.iter().all(|c| c.steps.is_empty()) {
             self.notice = Some("no character has a step yet: click an object or the floor, or type a program".into());

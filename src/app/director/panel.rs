@@ -13,7 +13,7 @@ use crate::motion::clip::FPS;
 use crate::synth::program::Stage;
 use crate::synth::steps::StepAction;
 
-const ERROR: Color32 = Color32::from_rgb(200, 40, 40);
+pub(super) const ERROR: Color32 = Color32::from_rgb(200, 40, 40);
 const GOOD: Color32 = Color32::from_rgb(40, 140, 60);
 
 /// A character's colour (linear RGB) as egui paints it.
@@ -121,6 +121,8 @@ fn cast_section(p: &mut ProgramState, ui: &mut egui::Ui) {
     })
     .response
     .on_hover_text("The Bandai-Namco walking style of the clips this character walks on (matching base).");
+    super::bodies::body_section(p, ui);
+    let m = p.cast.selected_mut();
     ui.horizontal(|ui| match m.start {
         Some(s) => {
             ui.label(format!("starts at ({:.2}, {:.2})", s.x, s.z));
