@@ -100,3 +100,20 @@ fn bad_input_gives_clear_errors() {
         assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
     }
 }
+
+#[test]
+fn a_file_that_is_no_character_is_refused_with_why() {
+    let couch =
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/furniture/quaternius-house-interior/Couch_Medium1.glb");
+    let dir = std::env::temp_dir().join(format!("scenewalk-cli-character-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("take.json");
+    for (file, needle) in [(couch, "no skinned mesh"), ("/nonexistent/hero.glb", "reading the character")] {
+        let args = ["generate", "--program", "stand", "--character", file, "--out", out.to_str().unwrap()];
+        let run = scenewalk(&args);
+        assert!(!run.status.success(), "{file} was taken as a character");
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(err.contains(needle) && !err.contains("panicked"), "{file}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
