@@ -30,7 +30,7 @@ use crate::body::pose_scoring::{self, BodyPointSets, Candidate, PoseScore};
 use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton};
 use crate::motion::matching::MatchingDb;
 use crate::scene::SceneAnalysis;
-use crate::scene::affordance::{SupportSurface, SurfaceKind, is_seat};
+use crate::scene::affordance::{Affordance, SupportSurface, SurfaceKind, is_seat};
 
 pub use crate::contract::HEADINGS;
 /// Cap on candidate positions (x 8 headings) so one dispatch stays small.
@@ -375,10 +375,10 @@ const ELONGATED: f32 = 4.0;
 
 /// Strategy S for lying, beyond contact: the share of the body over the step's lying surfaces (a
 /// person lies on the bed, not across its edge with the legs in the air), as a weight that is 0 under
-/// half and 1 when all of the body is over it.
-fn lying_cover(analysis: &SceneAnalysis, step: &Step, local: &[(Vec3, u32)], c: &Candidate) -> f32 {
-    let surfaces: Vec<&SupportSurface> = step
-        .objects
+/// half and 1 when all of the body is over it, cubed: at 80 % over (the shins over the foot end) it
+/// weighs a fifth of a body wholly on the bed, which the draw then rarely passes over.
+fn lying_cover(analysis: &SceneAnalysis, beds: &[usize], local: &[(Vec3, u32)], c: &Candidate) -> f32 {
+    let surfaces: Vec<&SupportSurface> = beds
         .iter()
         .flat_map(|&i| analysis.objects[i].surfaces.iter())
         .filter(|s| s.kind == SurfaceKind::Lying)
@@ -387,18 +387,26 @@ fn lying_cover(analysis: &SceneAnalysis, step: &Step, local: &[(Vec3, u32)], c: 
     let sample: Vec<Vec3> = local.iter().step_by(8).map(|(p, _)| c.world_point(*p)).collect();
     let over = |p: &Vec3| surfaces.iter().any(|s| s.covers(*p, 0.0));
     let share = sample.iter().filter(|p| over(p)).count() as f32 / sample.len().max(1) as f32;
-    ((share - 0.5) * 2.0).clamp(0.0, 1.0)
+    ((share - 0.5) * 2.0).clamp(0.0, 1.0).powi(3)
+}
+
+/// What a lie may lie on: the step's objects, or for a bare `lie` every object that affords lying (a
+/// bare lie weighed by contact alone lay diagonally across the bed, its shins over the side).
+fn lying_targets(analysis: &SceneAnalysis, step: &Step) -> Vec<usize> {
+    if !step.objects.is_empty() {
+        return step.objects.clone();
+    }
+    (0..analysis.objects.len()).filter(|&i| analysis.objects[i].affordances.contains(&Affordance::Lie)).collect()
 }
 
 /// Strategy S for lying, beyond cover: how nearly the body lies along the lying surface under it,
 /// `cos^4` of the angle between their long axes (1 along, 1/4 at 45 degrees, 0 across). Across a
 /// 1.47 m double bed 84 % of a body was over it, as much as along it, and a third of the lies went
 /// across it, head and feet over the edges.
-fn lying_along(analysis: &SceneAnalysis, step: &Step, body: Option<f32>, c: &Candidate) -> f32 {
+fn lying_along(analysis: &SceneAnalysis, beds: &[usize], body: Option<f32>, c: &Candidate) -> f32 {
     let Some(body) = body else { return 1.0 };
     let at = Vec3::from(c.translation);
-    let under = step
-        .objects
+    let under = beds
         .iter()
         .flat_map(|&i| analysis.objects[i].surfaces.iter())
         .find(|s| s.kind == SurfaceKind::Lying && s.covers(at, 0.0));
@@ -587,6 +595,7 @@ pub fn choose(
     let action = step.spec.action;
     let n = model.points.len();
     let (poses, locals, axes) = (&placing.poses, &placing.locals, &placing.axes);
+    let beds = lying_targets(analysis, step);
     let strategy = |c: &Candidate, s: &PoseScore| {
         let w = weight(action, s, n);
         let local = &locals[c.set as usize];
@@ -595,10 +604,10 @@ pub fn choose(
             None => w,
         };
         match action {
-            _ if step.objects.is_empty() => w,
-            StepAction::Lie => {
-                w * lying_cover(analysis, step, local, c) * lying_along(analysis, step, axes[c.set as usize], c)
+            StepAction::Lie if !beds.is_empty() => {
+                w * lying_cover(analysis, &beds, local, c) * lying_along(analysis, &beds, axes[c.set as usize], c)
             }
+            _ if step.objects.is_empty() => w,
             StepAction::Reach => w * reach_closeness(analysis, step, local, c),
             _ => w,
         }
