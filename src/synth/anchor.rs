@@ -413,6 +413,45 @@ fn lying_along(analysis: &SceneAnalysis, beds: &[usize], body: Option<f32>, c: &
     under.map_or(1.0, |s| (body + c.heading - s.rect.axis.x.atan2(s.rect.axis.y)).cos().powi(4))
 }
 
+/// How much nearer the scene is over one end of a bed than over the other (m) before that end counts
+/// as the head end: a headboard, pillows or a wall there.
+const HEAD_END_MARGIN: f32 = 0.04;
+/// Strategy S of a lie with the head at the foot end of a bed.
+const FEET_TO_PILLOWS: f32 = 0.2;
+
+/// Strategy S for lying, beyond alignment: the head at the bed's head end, the end where something
+/// rises over the mattress (the scene 25 cm above it, 20 cm in from each end, is nearer there by
+/// [`HEAD_END_MARGIN`]). 1 without such an end (a chaise, a bare mattress), [`FEET_TO_PILLOWS`]
+/// with the head at the other end: along the bed, half the lies had their head at its foot.
+fn head_end(analysis: &SceneAnalysis, beds: &[usize], local: &[(Vec3, u32)], c: &Candidate) -> f32 {
+    let at = Vec3::from(c.translation);
+    let Some(s) = beds
+        .iter()
+        .flat_map(|&i| analysis.objects[i].surfaces.iter())
+        .find(|s| s.kind == SurfaceKind::Lying && s.covers(at, 0.0))
+    else {
+        return 1.0;
+    };
+    let centroid = |part: BodyPart| {
+        let ps: Vec<Vec3> = local.iter().filter(|(_, l)| *l == part as u32).map(|(p, _)| c.world_point(*p)).collect();
+        (!ps.is_empty()).then(|| ps.iter().copied().sum::<Vec3>() / ps.len() as f32)
+    };
+    let (Some(head), Some(pelvis)) = (centroid(BodyPart::Head), centroid(BodyPart::Pelvis)) else { return 1.0 };
+    let axis = s.rect.axis;
+    let reach = (s.rect.size.x * 0.5 - 0.2).max(0.0);
+    let over_end = |sign: f32| {
+        let p = s.rect.center + axis * (sign * reach);
+        analysis.sdf.sample(Vec3::new(p.x, s.height + 0.25, p.y))
+    };
+    let (plus, minus) = (over_end(1.0), over_end(-1.0));
+    if (plus - minus).abs() < HEAD_END_MARGIN {
+        return 1.0;
+    }
+    let head_way = if plus < minus { 1.0 } else { -1.0 };
+    let toward = (head - pelvis).x * axis.x + (head - pelvis).z * axis.y;
+    if toward * head_way > 0.0 { 1.0 } else { FEET_TO_PILLOWS }
+}
+
 /// Strategy S for reaching: the SDF contact of a hand may be with anything (the floor, a wall); the
 /// hand should be at the step's object. 1 within 2 cm of one of its boxes, falling off over 5 cm, 0
 /// beyond 30 cm.
@@ -605,7 +644,9 @@ pub fn choose(
         };
         match action {
             StepAction::Lie if !beds.is_empty() => {
-                w * lying_cover(analysis, &beds, local, c) * lying_along(analysis, &beds, axes[c.set as usize], c)
+                w * lying_cover(analysis, &beds, local, c)
+                    * lying_along(analysis, &beds, axes[c.set as usize], c)
+                    * head_end(analysis, &beds, local, c)
             }
             _ if step.objects.is_empty() => w,
             StepAction::Reach => w * reach_closeness(analysis, step, local, c),
@@ -746,13 +787,26 @@ mod tests {
     fn a_lie_down_on_the_default_bed_lies_along_it_and_stood_on_walkable_floor() {
         let model = BodyModel::canonical();
         let a = default_analysis();
+        // The headboard: the bed's parts that rise over 0.8 m (the mattress is at about 0.55 m).
+        let scene = procedural::default_scene();
+        let high: Vec<Vec3> = scene
+            .objects
+            .iter()
+            .find(|o| o.name == "bed_1")
+            .expect("the default bed")
+            .meshes
+            .iter()
+            .flat_map(|m| m.positions.iter().copied())
+            .filter(|p| p.y > a.floor.height + 0.8)
+            .collect();
+        let headboard = high.iter().copied().sum::<Vec3>() / high.len() as f32;
         let path = crate::nn::models_dir().join(networks::MATCHING_FILE);
         let db = MatchingDb::load(&model.skeleton, &path).expect("models/ holds the matching database");
         let step =
             crate::synth::steps::resolve(&crate::synth::steps::parse("lie@bed_1").unwrap(), &a).unwrap().remove(0);
         let bed = &a.objects[step.objects[0]];
         let axis = bed.surfaces.iter().find(|s| s.kind == SurfaceKind::Lying).expect("a mattress").rect.axis;
-        for seed in 0..3 {
+        for seed in 0..6 {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let downs = lie_downs(model, &db, &step, &mut rng);
             assert_eq!(downs.len(), 2, "one standing on either side");
@@ -769,6 +823,11 @@ mod tests {
                 cos > 0.95,
                 "seed {seed}: the body lies {:.0} degrees off the bed's length",
                 cos.acos().to_degrees()
+            );
+            let to_headboard = headboard - j[Joint::Hips as usize];
+            assert!(
+                along.x * to_headboard.x + along.z * to_headboard.z > 0.0,
+                "seed {seed}: the head is at the bed's foot"
             );
             let c = &cands[anchor.chosen];
             let stood = stood[c.set as usize].expect("a lie-down's pose");
