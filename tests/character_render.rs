@@ -230,3 +230,52 @@ fn body_mesh_is_wound_counter_clockwise_outwards() {
     let all = m.triangle_count();
     assert!(outward * 1000 >= all * 999, "{outward} of {all} triangles face along their normals");
 }
+
+/// A user's character is drawn with its own mesh and its materials' colours, beside a mannequin in the
+/// palette colour: the canonical body written as a GLB (its one skin-coloured material) and loaded as a
+/// character is warm where the mannequin beside it is blue.
+#[test]
+fn a_users_character_wears_its_own_materials() {
+    use scenewalk::character::Character;
+    use scenewalk::motion::clip::{Clip, ClipMeta};
+    use scenewalk::render::BodyRef;
+    let ctx = GpuContext::headless_blocking().expect("no GPU adapter: install mesa-vulkan-drivers");
+    let mut renderer = setup(&ctx);
+    let model = BodyModel::canonical();
+    let meta = ClipMeta {
+        dataset: String::new(),
+        files: Vec::new(),
+        performer: String::new(),
+        style: None,
+        content: "rest".into(),
+        licence: String::new(),
+        derived: None,
+    };
+    let clip = Clip { name: "rest".into(), meta, poses: vec![rest()], labels: Vec::new(), contacts: Vec::new() };
+    let glb = scenewalk::motion::clip_to_glb(&clip, model, None).unwrap();
+    let user = BodyRef(std::sync::Arc::new(Character::from_glb("user", &glb).unwrap()));
+    renderer.set_bodies(&ctx.device, &ctx.queue, std::slice::from_ref(&user));
+    let mut characters = two(rest(), Pose { root: user.0.body.skeleton.offsets[0], ..rest() });
+    characters[1].body = Some(user);
+    let img = render(&renderer, &ctx, &characters);
+    img.save("user_character");
+    let mask = img.body_mask();
+    let mean = |lo: u32, hi: u32| {
+        let (mut sum, mut n) = ([0f32; 3], 0f32);
+        for y in 0..SIZE[1] {
+            for x in lo..hi {
+                if mask[(y * SIZE[0] + x) as usize] {
+                    let p = img.px(x, y);
+                    (0..3).for_each(|k| sum[k] += f32::from(p[k]));
+                    n += 1.0;
+                }
+            }
+        }
+        assert!(n > 200.0, "a body between columns {lo} and {hi}");
+        sum.map(|s| s / n)
+    };
+    let half = SIZE[0] / 2;
+    let (mannequin, user) = (mean(0, half), mean(half, SIZE[0]));
+    assert!(mannequin[2] > mannequin[0] + 20.0, "the mannequin is in its palette blue: {mannequin:?}");
+    assert!(user[0] > user[2] + 10.0, "the user's character is in its warm skin material: {user:?}");
+}
