@@ -9,6 +9,7 @@
 //! - `?program=sit@sofa_1;lie@bed_1&seed=K` (URL-encoded): the first character runs this program by
 //!   itself once the scene is ready ([`crate::app::autorun`]);
 //! - `?scene=URL`: open this glTF/GLB (relative to the page) at start, as if it were dropped;
+//! - `?character=URL`: the first character wears this rigged humanoid (a `?program=` waits for it);
 //! - `?selftest=1`: index.html sets `window.__scenewalk_autostart = false`, the app is NOT started and
 //!   the page calls [`scenewalk_selftest`] instead (GPU kernel parity checks on WebGPU, no canvas);
 //! - `?matchbench=1`: likewise, the page calls [`scenewalk_matching_bench`] (the matching search's
@@ -86,6 +87,13 @@ async fn start_app() -> Result<(), String> {
                     let seed = query_param("seed").and_then(|s| s.parse().ok()).unwrap_or(0);
                     log::info!("scenewalk: will run the program '{program}' (seed {seed})");
                     app.set_autorun(program, seed, query_param("scene").is_some());
+                }
+                if let Some(url) = query_text("character") {
+                    let deliver = app.open_character_later();
+                    wasm_bindgen_futures::spawn_local(async move {
+                        let name = url.rsplit('/').next().unwrap_or(&url).trim_end_matches(".glb").to_owned();
+                        deliver(name, crate::fetch::bytes(&url).await);
+                    });
                 }
                 if let Some(url) = query_text("scene") {
                     let ctx = cc.egui_ctx.clone();

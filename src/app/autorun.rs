@@ -16,6 +16,8 @@ pub struct Autorun {
     pub seed: u64,
     /// Wait for a scene file (given at start) instead of running on the generated default scene.
     on_file: bool,
+    /// Wait for a character file (the page's `?character=`) for the first cast member.
+    on_body: bool,
     state: State,
     /// When the app started, and seconds from then to the networks loaded.
     created: Instant,
@@ -63,12 +65,20 @@ struct CharacterReport {
     replans: usize,
     waited_frames: usize,
     conflict_frames: usize,
+    /// The body it wore: a character's name, or "mannequin".
+    body: String,
     error: Option<String>,
 }
 
 impl Autorun {
     pub fn new(program: String, seed: u64, on_file: bool) -> Autorun {
-        Autorun { program, seed, on_file, state: State::Waiting, created: Instant::now(), networks_ready_s: None }
+        let (state, created) = (State::Waiting, Instant::now());
+        Autorun { program, seed, on_file, on_body: false, state, created, networks_ready_s: None }
+    }
+
+    /// Waits for a character file too before it presses Go.
+    pub fn wait_for_body(&mut self) {
+        self.on_body = true;
     }
 
     /// Still waiting to start or for its take: the app must keep drawing frames.
@@ -96,7 +106,18 @@ pub fn step(app: &mut SceneWalkApp) {
                 }
                 return;
             }
+            if let Some(e) = app.director.body_error.clone().filter(|_| run.on_body) {
+                // The character did not load: say so instead of running on the mannequin.
+                publish(&report(app, Some(e), Times::default()));
+                if let Some(run) = &mut app.autorun {
+                    run.state = State::Done;
+                }
+                return;
+            }
             let on_file = matches!(app.source, super::loader::SceneSource::File { .. });
+            if run.on_body && app.director.bodies.is_empty() {
+                return;
+            }
             if app.loading.is_some()
                 || run.on_file != on_file
                 || matches!(app.director.runner.networks, NetworksState::Loading(_))
@@ -157,7 +178,9 @@ fn report(app: &SceneWalkApp, error: Option<String>, times: Times) -> String {
         .map(|take| {
             take.characters
                 .iter()
-                .map(|c| match &c.outcome {
+                .zip(&app.director.cast.members)
+                .map(|(c, m)| (c, m.body.as_ref().map_or_else(|| "mannequin".to_string(), |b| b.name.clone())))
+                .map(|(c, body)| match &c.outcome {
                     Some(Ok(t)) => CharacterReport {
                         steps: t.result.steps.len(),
                         reached: t.result.steps.iter().filter(|s| s.reached).count(),
@@ -171,10 +194,11 @@ fn report(app: &SceneWalkApp, error: Option<String>, times: Times) -> String {
                         replans: t.replans,
                         waited_frames: t.delay,
                         conflict_frames: t.conflicts,
+                        body,
                         error: None,
                     },
-                    Some(Err(e)) => CharacterReport { error: Some(e.clone()), ..Default::default() },
-                    None => CharacterReport { error: Some("no result".into()), ..Default::default() },
+                    Some(Err(e)) => CharacterReport { error: Some(e.clone()), body, ..Default::default() },
+                    None => CharacterReport { error: Some("no result".into()), body, ..Default::default() },
                 })
                 .collect()
         })

@@ -142,6 +142,22 @@ impl SceneWalkApp {
         self.director.cast.selected = selected;
     }
 
+    /// Where a character fetched after start (the page's `?character=`) goes: parsed, then worn by
+    /// the selected cast member; an autorun waits for it.
+    pub fn open_character_later(&mut self) -> impl FnOnce(String, Result<Vec<u8>, String>) + 'static {
+        if let Some(run) = &mut self.autorun {
+            run.wait_for_body();
+        }
+        let slot = self.bodies_loaded.clone();
+        move |name, bytes| {
+            let push = move |r| slot.lock().unwrap_or_else(std::sync::PoisonError::into_inner).push(r);
+            match bytes {
+                Ok(bytes) => director::bodies::load(name, bytes.into(), push),
+                Err(e) => push(Err(format!("{name}: {e}"))),
+            }
+        }
+    }
+
     /// Characters parsed since the last frame join the cast (or say why they could not).
     fn poll_bodies(&mut self) {
         let done: Vec<_> =

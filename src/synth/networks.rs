@@ -72,7 +72,7 @@ fn rot_rows(pose: &Pose) -> Vec<f32> {
 
 /// Runs `model` on `rows` of per-sample inputs, padding to its fixed batch; returns `count` rows of
 /// each output.
-fn run_batched(model: &Model, inputs: &[(&str, usize, Vec<f32>)], count: usize) -> Result<Vec<Vec<f32>>, NnError> {
+fn run_batched(model: &Model, inputs: &[(&str, usize, &[f32])], count: usize) -> Result<Vec<Vec<f32>>, NnError> {
     let batch = batch_of(model, inputs[0].0);
     let mut outputs: Vec<Vec<f32>> = Vec::new();
     for start in (0..count).step_by(batch.max(1)) {
@@ -245,7 +245,7 @@ impl Networks {
         }
         let z: Vec<f32> = zs.iter().flatten().copied().collect();
         let pose = fitting(&self.pose, &self.pose_one, zs.len());
-        let out = run_batched(pose, &[("z", LATENT, z), ("action", width, onehot)], zs.len())?;
+        let out = run_batched(pose, &[("z", LATENT, &z), ("action", width, &onehot)], zs.len())?;
         Ok((0..zs.len()).map(|i| pose_from(&out[0][i * 150..(i + 1) * 150], out[1][i])).collect())
     }
 
@@ -272,7 +272,7 @@ impl Networks {
         }
         let out = run_batched(
             fitting(&self.place, &self.place_one, n),
-            &[("z", LATENT, z), ("rot6d", 150, rot), ("root_height", 1, heights), ("points", count * 3, points)],
+            &[("z", LATENT, &z), ("rot6d", 150, &rot), ("root_height", 1, &heights), ("points", count * 3, &points)],
             n,
         )?;
         Ok((0..n).map(|i| [out[0][i * 3], out[0][i * 3 + 1], out[0][i * 3 + 2]]).collect())
@@ -282,7 +282,7 @@ impl Networks {
     pub fn directions(&self, bps: &[f32], cells: usize, z: &[f32; LATENT]) -> Result<Vec<Vec<f32>>, NnError> {
         let zs: Vec<f32> = (0..cells).flat_map(|_| z.iter().copied()).collect();
         let width = bps.len() / cells.max(1);
-        let out = run_batched(&self.mapper, &[("z", LATENT, zs), ("bps", width, bps.to_vec())], cells)?;
+        let out = run_batched(&self.mapper, &[("z", LATENT, &zs), ("bps", width, bps)], cells)?;
         let bins = out[0].len() / cells.max(1);
         Ok(out[0].chunks(bins.max(1)).map(|c| c.to_vec()).collect())
     }
@@ -319,7 +319,7 @@ impl Networks {
         }
         let out = run_batched(
             &self.motion,
-            &[("z", LATENT, z.to_vec()), ("start", FRAME_DIM, s), ("end", FRAME_DIM, e), ("path", PIECE_FRAMES * 4, p)],
+            &[("z", LATENT, z), ("start", FRAME_DIM, &s), ("end", FRAME_DIM, &e), ("path", PIECE_FRAMES * 4, &p)],
             1,
         )?;
         let back = Quat::from_rotation_y(h0);

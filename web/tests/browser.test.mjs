@@ -23,8 +23,8 @@
 //     SwiftShader WebGPU adapter that computes but cannot present to a canvas in headless Chromium, so
 //     this run only checks compute: a plain-JS probe first, then `?selftest=1`.
 // (c) WebGL2 with `?program=`: a program runs in the page, on the default scene and on a GLB opened
-//     with `?scene=` (see the tests below); the first run also visits again, reading the networks
-//     from the page's Cache Storage.
+//     with `?scene=` (see the tests below), and worn by a user's character fetched with `?character=`;
+//     the first run also visits again, reading the networks from the page's Cache Storage.
 // (d) WebGPU with `?program=`: the app itself on the WebGPU renderer runs the same program (its
 //     kernels stay on the CPU twins: SwiftShader reports a CPU device).
 // Screenshots, console logs, the self-test and program reports go to web/test-output/ (git-ignored).
@@ -201,11 +201,13 @@ test('WebGL2: the app starts, draws frames and a picture that is not blank', { t
 const programWaitMs = Number(process.env.SCENEWALK_PROGRAM_TIMEOUT_MS ?? 300_000);
 const FIXTURES = path.join(webDir, 'tests', 'fixtures');
 
-async function runProgram(t, { program, scene, output, expectScene, revisit = false, flags = WEBGL_FLAGS, backend = 'Gl' }) {
+async function runProgram(t, { program, scene, character, output, expectScene, revisit = false, flags = WEBGL_FLAGS, backend = 'Gl' }) {
   const t0 = Date.now();
   const { browser, page, log, problems } = await openPage(flags);
   try {
-    const query = `?program=${encodeURIComponent(program)}&seed=0${scene ? `&scene=${encodeURIComponent(scene)}` : ''}`;
+    const query =
+      `?program=${encodeURIComponent(program)}&seed=0${scene ? `&scene=${encodeURIComponent(scene)}` : ''}` +
+      (character ? `&character=${encodeURIComponent(character)}` : '');
     await page.goto(`${server.url}${query}`, { waitUntil: 'load' });
     try {
       await page.waitForFunction(
@@ -228,6 +230,7 @@ async function runProgram(t, { program, scene, output, expectScene, revisit = fa
     const c = report.characters[0];
     const steps = program.split(';').length;
     assert.equal(c.error, null, `the character failed: ${c.error}`);
+    assert.equal(c.body, character ? path.basename(character, '.glb') : 'mannequin', 'the body it wore');
     assert.equal(c.steps, steps);
     assert.equal(c.reached, steps, `only ${c.reached} of ${steps} steps reached`);
     assert.ok(c.frames > steps * 60, `only ${c.frames} frames`);
@@ -282,6 +285,23 @@ test('WebGL2: a program runs on a GLB opened in the page', { timeout: programWai
     scene: 'test-scenes/bedroom_3.glb',
     output: 'program_glb',
     expectScene: 'bedroom_3.glb',
+  });
+});
+
+test('WebGL2: a program runs on a user\'s rigged character fetched by the page', { timeout: programWaitMs + 60_000 }, async (t) => {
+  // A CC0 Quaternius humanoid from ../shared/data, served beside the site for the test.
+  const file = path.resolve(webDir, '../../shared/data/characters/quaternius-modular/women/Witch.glb');
+  if (!existsSync(file)) {
+    t.skip(`${file} is missing`);
+    return;
+  }
+  mkdirSync(path.join(dist, 'test-characters'), { recursive: true });
+  copyFileSync(file, path.join(dist, 'test-characters', 'Witch.glb'));
+  await runProgram(t, {
+    program: 'sit; lie; stand',
+    character: 'test-characters/Witch.glb',
+    output: 'program_character',
+    expectScene: 'apartment_0',
   });
 });
 
