@@ -15,7 +15,7 @@ pub fn body_points(body: &BodyModel) -> BodyPoints {
     let rest = body.skeleton.rest_positions();
     let labels: Vec<u32> = (0..body.positions.len()).map(|v| label(body, &rest, v).label()).collect();
     let positions: Vec<Vec3> = body.positions.iter().map(|&p| Vec3::from(p)).collect();
-    let all: Vec<usize> = (0..positions.len()).collect();
+    let all = distinct(&positions, &labels);
     let mut chosen = farthest_points(&positions, &all, &[], POINT_COUNT);
     for part in BodyPart::ALL {
         let members: Vec<usize> = all.iter().copied().filter(|&v| labels[v] == part.label()).collect();
@@ -59,6 +59,18 @@ fn label(body: &BodyModel, rest: &[Vec3], v: usize) -> BodyPart {
         J::Head | J::Neck1 => BodyPart::Head,
         _ => BodyPart::Other,
     }
+}
+
+/// One vertex per position and part (to the millimetre): files split vertices along every seam of
+/// normals and materials, and a copy adds nothing to a sampling but its cost.
+fn distinct(positions: &[Vec3], labels: &[u32]) -> Vec<usize> {
+    let mut seen = std::collections::HashSet::with_capacity(positions.len());
+    (0..positions.len())
+        .filter(|&v| {
+            let q = (positions[v] * 1000.0).round().as_ivec3();
+            seen.insert((q.x, q.y, q.z, labels[v]))
+        })
+        .collect()
 }
 
 /// Farthest-point sampling over `candidates` until `chosen` holds `count` (deterministic: an empty
