@@ -99,8 +99,8 @@ fn every_humanoid_maps_and_its_rig_moves_as_its_fitted_body() {
     }
 }
 
-/// Every humanoid reaches every step; at least 95 % of the steps are judged right (one seed each:
-/// the witch's seed-0 take sits on the side of the chair, its seeds 1-3 on it).
+/// Every humanoid reaches every step; at least 95 % of the steps are judged right (one seed each; 63
+/// of 63 when written, 61 before the sit anchors weighed how much of the buttocks is over the seat).
 #[test]
 fn every_humanoid_sits_lies_and_stands_on_its_own_body() {
     let (_, analysis, _) = fixture();

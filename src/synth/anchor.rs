@@ -30,7 +30,7 @@ use crate::body::pose_scoring::{self, BodyPointSets, Candidate, PoseScore};
 use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton};
 use crate::motion::matching::MatchingDb;
 use crate::scene::SceneAnalysis;
-use crate::scene::affordance::{Affordance, SupportSurface, SurfaceKind, is_seat};
+use crate::scene::affordance::{SupportSurface, SurfaceKind, is_seat};
 
 pub use crate::contract::HEADINGS;
 /// Cap on candidate positions (x 8 headings) so one dispatch stays small.
@@ -390,13 +390,22 @@ fn lying_cover(analysis: &SceneAnalysis, beds: &[usize], local: &[(Vec3, u32)], 
     ((share - 0.5) * 2.0).clamp(0.0, 1.0).powi(3)
 }
 
-/// What a lie may lie on: the step's objects, or for a bare `lie` every object that affords lying (a
-/// bare lie weighed by contact alone lay diagonally across the bed, its shins over the side).
-fn lying_targets(analysis: &SceneAnalysis, step: &Step) -> Vec<usize> {
-    if !step.objects.is_empty() {
-        return step.objects.clone();
+/// Strategy S for sitting, beyond contact: the share of the buttocks (the pelvis points) over a seat
+/// of the step's objects, cubed like [`lying_cover`]. Contact alone let a body sit on a chair's side
+/// rail, half its buttocks beside the seat (2 of 21 rigged characters on the default scene).
+fn seat_cover(analysis: &SceneAnalysis, seats: &[usize], local: &[(Vec3, u32)], c: &Candidate) -> f32 {
+    let surfaces: Vec<&SupportSurface> = seats
+        .iter()
+        .map(|&i| &analysis.objects[i])
+        .flat_map(|o| o.surfaces.iter().filter(move |s| is_seat(o, s) || s.kind == SurfaceKind::Lying))
+        .collect();
+    let buttocks: Vec<Vec3> =
+        local.iter().filter(|(_, l)| *l == BodyPart::Pelvis as u32).map(|(p, _)| c.world_point(*p)).collect();
+    if buttocks.is_empty() || surfaces.is_empty() {
+        return 1.0;
     }
-    (0..analysis.objects.len()).filter(|&i| analysis.objects[i].affordances.contains(&Affordance::Lie)).collect()
+    let over = buttocks.iter().filter(|p| surfaces.iter().any(|s| s.covers(**p, 0.0))).count();
+    (over as f32 / buttocks.len() as f32).powi(3)
 }
 
 /// Strategy S for lying, beyond cover: how nearly the body lies along the lying surface under it,
@@ -634,7 +643,6 @@ pub fn choose(
     let action = step.spec.action;
     let n = model.points.len();
     let (poses, locals, axes) = (&placing.poses, &placing.locals, &placing.axes);
-    let beds = lying_targets(analysis, step);
     let strategy = |c: &Candidate, s: &PoseScore| {
         let w = weight(action, s, n);
         let local = &locals[c.set as usize];
@@ -643,12 +651,14 @@ pub fn choose(
             None => w,
         };
         match action {
-            StepAction::Lie if !beds.is_empty() => {
-                w * lying_cover(analysis, &beds, local, c)
-                    * lying_along(analysis, &beds, axes[c.set as usize], c)
-                    * head_end(analysis, &beds, local, c)
-            }
             _ if step.objects.is_empty() => w,
+            StepAction::Lie => {
+                let beds = &step.objects;
+                w * lying_cover(analysis, beds, local, c)
+                    * lying_along(analysis, beds, axes[c.set as usize], c)
+                    * head_end(analysis, beds, local, c)
+            }
+            StepAction::Sit => w * seat_cover(analysis, &step.objects, local, c),
             StepAction::Reach => w * reach_closeness(analysis, step, local, c),
             _ => w,
         }
@@ -759,6 +769,26 @@ mod tests {
         }
         // The hips did not move: only the legs bent.
         assert!(after[Joint::Hips as usize].abs_diff_eq(before[Joint::Hips as usize], 1e-5));
+    }
+
+    #[test]
+    fn the_buttocks_must_be_over_the_seat() {
+        let model = BodyModel::canonical();
+        let a = default_analysis();
+        let step =
+            crate::synth::steps::resolve(&crate::synth::steps::parse("sit@chair_1").unwrap(), &a).unwrap().remove(0);
+        let chair = &a.objects[step.objects[0]];
+        let seat = chair.surfaces.iter().find(|s| is_seat(chair, s)).expect("a seat");
+        let local = model.point_set(&seated(&model.skeleton, 0.5));
+        let at = |dx: f32| Candidate {
+            set: 0,
+            heading: 0.0,
+            translation: [seat.center.x + dx, seat.height - 0.45, seat.center.z],
+        };
+        // The buttocks sit behind the pelvis joint; over the seat's middle all of them are on it.
+        let centred = (0..20).map(|k| seat_cover(&a, &step.objects, &local, &at(k as f32 * 0.01 - 0.1)));
+        assert!(centred.fold(0.0, f32::max) > 0.9);
+        assert!(seat_cover(&a, &step.objects, &local, &at(0.45)) < 0.05, "beside the seat");
     }
 
     #[test]
