@@ -25,6 +25,8 @@ pub mod render;
 pub mod cli;
 
 #[cfg(target_arch = "wasm32")]
+pub mod download;
+#[cfg(target_arch = "wasm32")]
 pub mod fetch;
 #[cfg(target_arch = "wasm32")]
 mod web;

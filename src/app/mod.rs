@@ -12,6 +12,7 @@ mod native;
 mod network_samples;
 mod panels;
 mod playback;
+mod take_export;
 mod viewport;
 
 #[cfg(not(target_arch = "wasm32"))]
@@ -71,6 +72,9 @@ pub struct SceneWalkApp {
     samples: network_samples::NetworkSamples,
     /// A program given at start, run by itself (see [`autorun`]).
     autorun: Option<autorun::Autorun>,
+    /// How the last File > Export take ended, and what the status bar says of it.
+    export_outcome: take_export::Outcome,
+    status_note: Option<String>,
     /// Character files parsed off the UI thread, waiting to join the cast.
     bodies_loaded: Arc<std::sync::Mutex<Vec<Result<crate::character::Character, String>>>>,
 }
@@ -121,6 +125,8 @@ impl SceneWalkApp {
             samples: Default::default(),
             autorun: None,
             bodies_loaded: Default::default(),
+            export_outcome: Default::default(),
+            status_note: None,
         };
         app.load(source, None, &cc.egui_ctx);
         app
@@ -339,6 +345,11 @@ impl eframe::App for SceneWalkApp {
         self.frame_ms = if self.frame_ms == 0.0 { dt } else { self.frame_ms * 0.95 + dt * 0.05 };
         self.poll_loading();
         self.poll_bodies();
+        match self.export_outcome.lock().unwrap_or_else(std::sync::PoisonError::into_inner).take() {
+            Some(Ok(note)) => self.status_note = Some(note),
+            Some(Err(e)) => self.error = Some(e),
+            None => {}
+        }
         self.handle_dropped_files(&ctx);
         panels::poll_file_dialog(self, &ctx);
         clip_browser::poll(self);

@@ -72,6 +72,18 @@ pub fn menu_bar(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
                     open_file_dialog(ui.ctx());
                     ui.close();
                 }
+                let finished = app.director.takes.viewed().is_some_and(|t| t.finished);
+                for (label, format) in [
+                    ("Export take as GLB…", crate::synth::export::Format::Glb),
+                    ("Export take as BVH…", crate::synth::export::Format::Bvh),
+                ] {
+                    let hint =
+                        "Each character's motion, on its own rig when it wears a character (one animation per step)";
+                    if ui.add_enabled(finished, egui::Button::new(label)).on_hover_text(hint).clicked() {
+                        super::take_export::export(app, format, app.export_outcome.clone(), ui.ctx());
+                        ui.close();
+                    }
+                }
                 if ui.button("Open motion file…").clicked() {
                     app.show_clips = true;
                     super::clip_browser::open_motion_dialog(ui.ctx());
@@ -122,6 +134,10 @@ pub fn status_bar(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
             ui.label(format!("skinning: {}", app.skinning));
             ui.separator();
             ui.label(format!("{} · {} triangles", app.scene.name, app.scene.triangle_count()));
+            if let Some(note) = &app.status_note {
+                ui.separator();
+                ui.label(note);
+            }
             if let Some(task) = &app.loading {
                 ui.separator();
                 ui.label(format!("loading {}: {}", task.label, task.progress.stage));
