@@ -386,12 +386,13 @@ pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow
             .collect::<anyhow::Result<Vec<_>>>()?;
         let seconds = program_started.elapsed().as_secs_f64() / group.len() as f64;
         if p.programs.len() > 1 {
-            let m = report::ProgramMetrics::of_takes(
+            let mut m = report::ProgramMetrics::of_takes(
                 model,
                 &p.analysis,
                 &measured_groups(&[(program, group.as_slice())], takes.max(1)),
                 seconds,
             );
+            m.piece_apd = piece_apd(&p, std::slice::from_ref(&group), args.seed)?;
             eprintln!("{}: {:.0}% of steps, {seconds:.2} s per take", program.text, m.steps_reached * 100.0);
             per_program.push(json!({ "program": program.text, "metrics": m }));
         }
@@ -400,7 +401,8 @@ pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow
     let takes_run: usize = groups.iter().map(Vec::len).sum();
     let seconds = started.elapsed().as_secs_f64() / takes_run as f64;
     let slices: Vec<(&TakeProgram, &[Take])> = p.programs.iter().zip(groups.iter().map(Vec::as_slice)).collect();
-    let m = report::ProgramMetrics::of_takes(model, &p.analysis, &measured_groups(&slices, takes.max(1)), seconds);
+    let mut m = report::ProgramMetrics::of_takes(model, &p.analysis, &measured_groups(&slices, takes.max(1)), seconds);
+    m.piece_apd = piece_apd(&p, &groups, args.seed)?;
     println!("{}", m.table());
     let real = real_figures(args);
     if let Some(r) = &real {
@@ -423,6 +425,21 @@ pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow
             .with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
+}
+
+/// The motion network's per-piece APD ([`crate::synth::motion::piece_apd`]) averaged over every
+/// finished character of `groups`; `None` when no program has a route.
+fn piece_apd(p: &Prepared, groups: &[Vec<Take>], seed: u64) -> anyhow::Result<Option<f32>> {
+    let mut values = Vec::new();
+    for (t, take) in groups.iter().flatten().enumerate() {
+        for (c, ch) in finished(take).enumerate() {
+            let seed = seed.wrapping_add((t * 16 + c) as u64);
+            let skel = &p.model(c).skeleton;
+            let floor = p.analysis.floor.height;
+            values.extend(crate::synth::motion::piece_apd(&p.networks, skel, &ch.result, floor, seed)?);
+        }
+    }
+    Ok((!values.is_empty()).then(|| values.iter().sum::<f32>() / values.len() as f32))
 }
 
 /// The figures' groups: per program and character, that character in each take (APD compares one

@@ -156,6 +156,9 @@ pub struct ProgramMetrics {
     pub skating_raw: f32,
     pub skating_refined: f32,
     pub apd: f32,
+    /// The motion network's APD over samples of one piece's inputs (`synth::motion::piece_apd`),
+    /// averaged over the takes; set by `eval`, which has the networks.
+    pub piece_apd: Option<f32>,
     pub anchor_entropy: f32,
     pub anchor_cluster_distance: f32,
     /// Mean seconds per stage over the takes.
@@ -252,6 +255,7 @@ impl ProgramMetrics {
             skating_raw: takes.iter().map(|r| foot_skating(model, analysis, r.raw)).sum::<f32>() / n,
             skating_refined: takes.iter().map(|r| foot_skating(model, analysis, r.refined)).sum::<f32>() / n,
             apd,
+            piece_apd: None,
             anchor_entropy: diversity.entropy,
             anchor_cluster_distance: diversity.mean_distance,
             timings,
@@ -273,6 +277,9 @@ impl ProgramMetrics {
         row("foot skating w/o opt (cm/frame)", format!("{:.3}", self.skating_raw));
         row("foot skating w/ opt (cm/frame)", format!("{:.3}", self.skating_refined));
         row("APD (m)", format!("{:.3}", self.apd));
+        if let Some(p) = self.piece_apd {
+            row("per-piece APD (m), motion network", format!("{p:.3}"));
+        }
         row("anchor entropy (max ln 20 = 3.00)", format!("{:.3}", self.anchor_entropy));
         row("anchor cluster distance", format!("{:.3}", self.anchor_cluster_distance));
         for (s, v) in &self.timings {

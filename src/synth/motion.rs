@@ -81,6 +81,45 @@ pub fn piece(
     networks.motion(start, end, samples, &z)
 }
 
+/// Latent samples of [`piece_apd`] (issue 15: "10 samples of the same anchors and path").
+pub const PIECE_APD_SAMPLES: usize = 10;
+
+/// The motion network's diversity for one input: the APD (m, [`crate::eval::metrics::apd`] over the
+/// network joints) of [`PIECE_APD_SAMPLES`] pieces of the same start, end anchor and path, each with
+/// its own latent drawn from `seed`. The input is the first piece of `result`'s first route: from the
+/// program's first frame to the route's first intermediate anchor (or the step's anchor, when the
+/// route is one piece long). `None` for a program without a route.
+pub fn piece_apd(
+    networks: &Networks,
+    skel: &crate::body::Skeleton,
+    result: &super::program::ProgramResult,
+    floor: f32,
+    seed: u64,
+) -> Result<Option<f32>, NnError> {
+    let (Some(route), Some(start), Some((_, anchor))) =
+        (result.routes.first(), result.refined.first(), result.anchors().first())
+    else {
+        return Ok(None);
+    };
+    let Some(&(s0, s1)) = pieces(route).first() else { return Ok(None) };
+    let last = (path::length(route) - s1).abs() < 1e-3;
+    let end = if last { anchor.pose.clone() } else { intermediate_anchor(networks, route, s1, floor, seed)? };
+    let samples = piece_path(route, s0, s1, last.then(|| anchor.pose.heading()));
+    let tracks = (0..PIECE_APD_SAMPLES as u64)
+        .map(|k| {
+            let poses = piece(networks, start, &end, &samples, seed.wrapping_add(k + 1))?;
+            Ok(poses
+                .iter()
+                .map(|p| {
+                    let j = skel.joint_positions(p);
+                    crate::body::NET_JOINTS.iter().map(|&k| j[k]).collect()
+                })
+                .collect())
+        })
+        .collect::<Result<Vec<Vec<Vec<Vec3>>>, NnError>>()?;
+    Ok(Some(crate::eval::metrics::apd(&tracks)))
+}
+
 /// Frames over which a step's last piece blends into its anchor pose.
 pub const LANDING_FRAMES: usize = 15;
 

@@ -394,6 +394,12 @@ mod tests {
             assert_eq!(t.conflicts, 0, "frames too close to another character");
             assert_eq!(t.contacts_refined.len(), t.result.refined.len());
             assert!(metrics.as_ref().is_some_and(|m| m.reached == t.result.steps.len()));
+            // The network's samples of one piece differ, and by less than a body's size.
+            let (networks, floor) = (&f.2, f.1.floor.height);
+            let apd =
+                crate::synth::motion::piece_apd(networks, crate::body::Skeleton::canonical(), &t.result, floor, 3)
+                    .unwrap();
+            assert!(apd.is_some_and(|a| a > 0.005 && a < 1.0), "piece APD {apd:?}");
         }
         let events = events.into_inner().unwrap();
         assert_eq!(events.iter().filter(|e| matches!(e, TakeEvent::Character { outcome: Ok(_), .. })).count(), 3);
