@@ -180,10 +180,6 @@ impl Rig {
         }
     }
 
-    pub fn index(&self, name: &str) -> Option<usize> {
-        self.joints.iter().position(|j| j.name == name)
-    }
-
     /// One triangle primitive, skinned to rest and appended.
     fn push_primitive(
         &mut self,
