@@ -232,28 +232,17 @@ fn body_mesh_is_wound_counter_clockwise_outwards() {
 }
 
 /// A user's character is drawn with its own mesh and its materials' colours, beside a mannequin in the
-/// palette colour: the canonical body written as a GLB (its one skin-coloured material) and loaded as a
-/// character is warm where the mannequin beside it is blue.
+/// palette colour: the canonical body's GLB (its one skin-coloured material) loaded as a character is
+/// warm where the mannequin beside it is blue.
 #[test]
 fn a_users_character_wears_its_own_materials() {
     use scenewalk::character::Character;
-    use scenewalk::motion::clip::{Clip, ClipMeta};
     use scenewalk::render::BodyRef;
     let ctx = GpuContext::headless_blocking().expect("no GPU adapter: install mesa-vulkan-drivers");
     let mut renderer = setup(&ctx);
-    let model = BodyModel::canonical();
-    let meta = ClipMeta {
-        dataset: String::new(),
-        files: Vec::new(),
-        performer: String::new(),
-        style: None,
-        content: "rest".into(),
-        licence: String::new(),
-        derived: None,
-    };
-    let clip = Clip { name: "rest".into(), meta, poses: vec![rest()], labels: Vec::new(), contacts: Vec::new() };
-    let glb = scenewalk::motion::clip_to_glb(&clip, model, None).unwrap();
-    let user = BodyRef(std::sync::Arc::new(Character::from_glb("user", &glb).unwrap()));
+    // The canonical body's own file, as a user would hand in any rigged GLB.
+    let glb = include_bytes!("../assets/body/body.glb");
+    let user = BodyRef(std::sync::Arc::new(Character::from_glb("user", glb).unwrap()));
     renderer.set_bodies(&ctx.device, &ctx.queue, std::slice::from_ref(&user));
     let mut characters = two(rest(), Pose { root: user.0.body.skeleton.offsets[0], ..rest() });
     characters[1].body = Some(user);

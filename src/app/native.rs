@@ -21,10 +21,7 @@ pub fn run_native(
         .iter()
         .map(|path| {
             let Some(path) = path else { return Ok(None) };
-            let bytes = std::fs::read(path).with_context(|| format!("reading the character {}", path.display()))?;
-            let name = path.file_stem().map_or_else(|| "character".into(), |s| s.to_string_lossy().into_owned());
-            let c = Character::from_glb(&name, &bytes)
-                .with_context(|| format!("loading the character {}", path.display()))?;
+            let c = Character::from_file(path).with_context(|| format!("loading the character {}", path.display()))?;
             Ok(Some(Arc::new(c)))
         })
         .collect::<anyhow::Result<Vec<_>>>()?;

@@ -169,6 +169,23 @@ impl Joint {
         Joint::RThumb,
     ];
 
+    /// The same joint on the other side (itself on the midline).
+    pub fn mirrored(self) -> Joint {
+        let name = self.name();
+        let other = if let Some(rest) = name.strip_prefix("Left") {
+            format!("Right{rest}")
+        } else if let Some(rest) = name.strip_prefix("Right") {
+            format!("Left{rest}")
+        } else if let Some(rest) = name.strip_prefix('L').filter(|r| r.starts_with(char::is_uppercase)) {
+            format!("R{rest}")
+        } else if let Some(rest) = name.strip_prefix('R').filter(|r| r.starts_with(char::is_uppercase)) {
+            format!("L{rest}")
+        } else {
+            return self;
+        };
+        Joint::ALL.into_iter().find(|j| j.name() == other).unwrap_or(self)
+    }
+
     pub const fn index(self) -> usize {
         self as usize
     }
@@ -181,6 +198,17 @@ impl Joint {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mirroring_swaps_the_sides_and_keeps_the_midline() {
+        assert_eq!(Joint::LeftUpLeg.mirrored(), Joint::RightUpLeg);
+        assert_eq!(Joint::RHipJoint.mirrored(), Joint::LHipJoint);
+        assert_eq!(Joint::LThumb.mirrored(), Joint::RThumb);
+        assert_eq!(Joint::Spine1.mirrored(), Joint::Spine1);
+        for j in Joint::ALL {
+            assert_eq!(j.mirrored().mirrored(), j, "{j:?}");
+        }
+    }
 
     #[test]
     fn tables_agree() {

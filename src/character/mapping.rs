@@ -156,40 +156,28 @@ impl JointMap {
     fn check_sides(&mut self, rig: &Rig) {
         let Some(forward) = forward(rig, self) else { return };
         let left = Vec3::Y.cross(forward);
-        let pairs = [
-            (
-                "legs",
-                [Joint::LeftUpLeg, Joint::LeftLeg, Joint::LeftFoot, Joint::LeftToeBase, Joint::LHipJoint].as_slice(),
-                [Joint::RightUpLeg, Joint::RightLeg, Joint::RightFoot, Joint::RightToeBase, Joint::RHipJoint]
-                    .as_slice(),
-            ),
+        use Joint as J;
+        let chains: [(&str, &[Joint]); 2] = [
+            ("legs", &[J::LeftUpLeg, J::LeftLeg, J::LeftFoot, J::LeftToeBase, J::LHipJoint]),
             (
                 "arms",
                 &[
-                    Joint::LeftShoulder,
-                    Joint::LeftArm,
-                    Joint::LeftForeArm,
-                    Joint::LeftHand,
-                    Joint::LeftFingerBase,
-                    Joint::LeftHandFinger1,
-                    Joint::LThumb,
-                ],
-                &[
-                    Joint::RightShoulder,
-                    Joint::RightArm,
-                    Joint::RightForeArm,
-                    Joint::RightHand,
-                    Joint::RightFingerBase,
-                    Joint::RightHandFinger1,
-                    Joint::RThumb,
+                    J::LeftArm,
+                    J::LeftShoulder,
+                    J::LeftForeArm,
+                    J::LeftHand,
+                    J::LeftFingerBase,
+                    J::LeftHandFinger1,
+                    J::LThumb,
                 ],
             ),
         ];
-        for (what, l, r) in pairs {
-            let (Some(a), Some(b)) = (self.get(l[1]), self.get(r[1])) else { continue };
+        for (what, chain) in chains {
+            // The chain's first joint decides for the whole chain.
+            let (Some(a), Some(b)) = (self.get(chain[0]), self.get(chain[0].mirrored())) else { continue };
             if (rig.rest_position(a) - rig.rest_position(b)).dot(left) < 0.0 {
-                for (&x, &y) in l.iter().zip(r) {
-                    self.rig_of.swap(x as usize, y as usize);
+                for &x in chain {
+                    self.rig_of.swap(x as usize, x.mirrored() as usize);
                 }
                 self.notes.push(format!("the {what}' names say left for the character's right: swapped"));
             }

@@ -29,6 +29,8 @@ pub enum CharacterError {
     Rig(String),
     #[error("the skeleton does not map onto a humanoid: {0}")]
     Mapping(String),
+    #[error("reading the character {path}: {source}")]
+    Read { path: String, source: std::io::Error },
 }
 
 /// A user's character: the rig as loaded, its joint mapping, and the fitted body the planner and
@@ -61,6 +63,15 @@ impl Character {
         }
         let map = JointMap::guess(&rig);
         Character::new(name, rig, map)
+    }
+
+    /// Loads a character file, named after its stem.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn from_file(path: &std::path::Path) -> Result<Character, CharacterError> {
+        let bytes =
+            std::fs::read(path).map_err(|source| CharacterError::Read { path: path.display().to_string(), source })?;
+        let name = path.file_stem().map_or_else(|| "character".into(), |s| s.to_string_lossy().into_owned());
+        Character::from_glb(&name, &bytes)
     }
 
     /// The character with `map` (a user's correction) instead of its own.

@@ -11,15 +11,7 @@ use crate::motion::clip::{Clip, ClipMeta};
 fn as_glb(model: &BodyModel) -> Vec<u8> {
     let clip = Clip {
         name: "rest".into(),
-        meta: ClipMeta {
-            dataset: String::new(),
-            files: Vec::new(),
-            performer: String::new(),
-            style: None,
-            content: "rest".into(),
-            licence: String::new(),
-            derived: None,
-        },
+        meta: ClipMeta::made_up("rest"),
         poses: vec![Pose::rest(&model.skeleton)],
         labels: Vec::new(),
         contacts: Vec::new(),
@@ -99,17 +91,8 @@ fn a_rig_facing_away_is_turned_to_face_forward_and_driven_alike() {
 fn sides_named_the_wrong_way_round_are_swapped_by_position() {
     let mut model = BodyModel::canonical().clone();
     for name in &mut model.skeleton.names {
-        *name = if let Some(rest) = name.strip_prefix("Left") {
-            format!("Right{rest}")
-        } else if let Some(rest) = name.strip_prefix("Right") {
-            format!("Left{rest}")
-        } else if let Some(rest) = name.strip_prefix("LHip").or(name.strip_prefix("LThumb").map(|_| "")) {
-            if rest.is_empty() { "RThumb".into() } else { format!("RHip{rest}") }
-        } else if let Some(rest) = name.strip_prefix("RHip").or(name.strip_prefix("RThumb").map(|_| "")) {
-            if rest.is_empty() { "LThumb".into() } else { format!("LHip{rest}") }
-        } else {
-            name.clone()
-        };
+        let joint = Joint::ALL.into_iter().find(|j| j.name() == name).unwrap();
+        *name = joint.mirrored().name().to_string();
     }
     let c = Character::from_glb("mirrored", &as_glb(&model)).unwrap();
     assert_eq!(c.map.notes.len(), 2, "{:?}", c.map.notes);

@@ -210,9 +210,7 @@ pub(crate) fn character_files(text: &str) -> Vec<Option<PathBuf>> {
 /// A user's character from a .glb / .gltf file, its joint mapping printed when the geometry had to
 /// correct the names.
 pub(crate) fn load_character(path: &Path) -> anyhow::Result<crate::character::Character> {
-    let bytes = std::fs::read(path).with_context(|| format!("reading the character {}", path.display()))?;
-    let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("character");
-    let c = crate::character::Character::from_glb(name, &bytes)
+    let c = crate::character::Character::from_file(path)
         .with_context(|| format!("loading the character {}", path.display()))?;
     for note in &c.map.notes {
         eprintln!("{}: {note}", path.display());
