@@ -84,6 +84,7 @@ fn inputs<'a>(
         avoid: &[],
         metrics: false,
         base: Default::default(),
+        anchors: Default::default(),
     }
 }
 

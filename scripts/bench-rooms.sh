@@ -4,29 +4,36 @@
 # x 3 seeds, through `scenewalk eval`, and on the same rooms with every object named node_N
 # (`scene compose --strip-names`) or remeshed as one fused surface, as a scan (`--scan 0.035`), with
 # 20 programs of bare actions (assets/rooms/bare.programs).
-# Tables on stdout, JSON in target/bench/<base>/.
-#   scripts/bench-rooms.sh [--data ../shared/data] [--takes 3] [--gpu] [--base matching|network]
+# Tables on stdout, JSON in target/bench/<base>/ (or --out DIR).
+#   scripts/bench-rooms.sh [--data ../shared/data] [--takes 3] [--gpu] [--base refined|matching|network]
+#                          [--anchors sampling-refiner|sampling|baseline] [--out DIR] [--release] [--no-scans]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-data=../shared/data takes=3 base=matching extra=()
+data=../shared/data takes=3 base=refined anchors=sampling-refiner out="" profile=debug scans=1 extra=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --data) data="$2"; shift 2 ;;
     --takes) takes="$2"; shift 2 ;;
     --gpu) extra+=(--gpu); shift ;;
     --base) base="$2"; shift 2 ;;
+    --anchors) anchors="$2"; shift 2 ;;
+    --out) out="$2"; shift 2 ;;
+    --release) profile=release; shift ;;
+    --no-scans) scans=0; shift ;;
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
 done
-cargo build --quiet
-bin=target/debug/scenewalk
-mkdir -p target/rooms "target/bench/$base"
+if [ "$profile" = release ]; then cargo build --quiet --release; else cargo build --quiet; fi
+bin=target/$profile/scenewalk
+out="${out:-target/bench/$base}"
+mkdir -p target/rooms "$out"
 run() { # NAME PROGRAMS [SCENE]
   local name="$1" programs="$2" scene=()
   [ $# -gt 2 ] && scene=(--scene "$3")
   echo "## $name"
-  "$bin" eval "${scene[@]}" --programs "$programs" --takes "$takes" --base "$base" --json "target/bench/$base/$name.json" "${extra[@]}"
+  "$bin" eval "${scene[@]}" --programs "$programs" --takes "$takes" --base "$base" --anchors "$anchors" \
+    --json "$out/$name.json" "${extra[@]}"
 }
 run default assets/rooms/default.programs
 for plan in assets/rooms/quaternius_*.json; do
@@ -39,6 +46,7 @@ for plan in assets/rooms/quaternius_*.json; do
   "$bin" scene compose "$plan" --data "$data" --strip-names --out "target/rooms/$name.glb"
   run "$name" assets/rooms/bare.programs "target/rooms/$name.glb"
 done
+[ "$scans" = 1 ] || exit 0
 for plan in assets/rooms/quaternius_*.json; do
   name="$(basename "$plan" .json)_scanned"
   "$bin" scene compose "$plan" --data "$data" --scan 0.035 --out "target/rooms/$name.glb"

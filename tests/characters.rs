@@ -75,6 +75,7 @@ fn run(body: &Arc<Character>, text: &str) -> take::CharacterTake {
         avoid: &[],
         metrics: true,
         base: Default::default(),
+        anchors: Default::default(),
     };
     let t = pollster::block_on(take::run(&inputs, &|_| {}, &|| false)).unwrap();
     let (outcome, _) = t.characters.into_iter().next().unwrap();

@@ -20,7 +20,7 @@ use crate::synth::export::{Format, encode};
 use crate::synth::networks::Networks;
 use crate::synth::program::{self, MotionBase};
 use crate::synth::steps;
-use crate::synth::take::{self, CharacterProgram, CharacterTake, Take, TakeInputs};
+use crate::synth::take::{self, AnchorMethod, CharacterProgram, CharacterTake, Take, TakeInputs};
 
 #[derive(Args)]
 pub struct ProgramArgs {
@@ -48,9 +48,14 @@ pub struct ProgramArgs {
     /// `eval`: how many real val walking clips to measure (0: none).
     #[arg(long, default_value_t = 12)]
     real_clips: usize,
-    /// Where the walking comes from: motion matching over the real clips, or the paper's networks.
-    #[arg(long, value_enum, default_value_t = BaseArg::Matching)]
+    /// Where the walking comes from: motion matching over the real clips along the route as the Path
+    /// Refiner refines it (refined), along the planned route (matching), or the paper's networks.
+    #[arg(long, value_enum, default_value_t = BaseArg::Refined)]
     base: BaseArg,
+    /// The anchor-placing parts (the paper's Table 2): the sampling strategy S and the Place Refiner
+    /// R (sampling-refiner, the default), S alone, or neither (baseline: the best-fitting candidate).
+    #[arg(long, value_enum, default_value_t = AnchorsArg::SamplingRefiner)]
+    anchors: AnchorsArg,
     /// Walking style per character ("elderly | any"; one style for all when there is one): a
     /// Bandai-Namco style of the matching database, or "any".
     #[arg(long, default_value = "any")]
@@ -64,6 +69,7 @@ pub struct ProgramArgs {
 
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum BaseArg {
+    Refined,
     Matching,
     Network,
 }
@@ -71,8 +77,26 @@ enum BaseArg {
 impl From<BaseArg> for MotionBase {
     fn from(b: BaseArg) -> MotionBase {
         match b {
+            BaseArg::Refined => MotionBase::RefinedMatching,
             BaseArg::Matching => MotionBase::Matching,
             BaseArg::Network => MotionBase::Network,
+        }
+    }
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum AnchorsArg {
+    Baseline,
+    Sampling,
+    SamplingRefiner,
+}
+
+impl From<AnchorsArg> for AnchorMethod {
+    fn from(a: AnchorsArg) -> AnchorMethod {
+        match a {
+            AnchorsArg::Baseline => AnchorMethod { sampling: false, refiner: false },
+            AnchorsArg::Sampling => AnchorMethod { sampling: true, refiner: false },
+            AnchorsArg::SamplingRefiner => AnchorMethod { sampling: true, refiner: true },
         }
     }
 }
@@ -106,6 +130,7 @@ struct Prepared {
     networks: Networks,
     compute: Compute,
     base: MotionBase,
+    anchors: AnchorMethod,
     styles: Vec<Option<String>>,
     /// Per `--character` entry its body (`None`: the mannequin); empty without the option.
     bodies: Vec<Option<Arc<Character>>>,
@@ -190,7 +215,17 @@ fn prepare(args: &ProgramArgs) -> anyhow::Result<Prepared> {
     };
     let styles = styles(&args.style, &networks)?;
     let bodies = bodies(args.character.as_deref())?;
-    Ok(Prepared { scene, analysis, programs, networks, compute, base: args.base.into(), styles, bodies })
+    Ok(Prepared {
+        scene,
+        analysis,
+        programs,
+        networks,
+        compute,
+        base: args.base.into(),
+        anchors: args.anchors.into(),
+        styles,
+        bodies,
+    })
 }
 
 /// The programs of a programs file ([`steps::program_lines`]).
@@ -233,6 +268,7 @@ fn run_take(p: &Prepared, program: &TakeProgram, seed: u64) -> anyhow::Result<Ta
         // generate and eval compute their own figures from the results.
         metrics: false,
         base: p.base,
+        anchors: p.anchors,
     };
     let take = pollster::block_on(take::run(&inputs, &|_| {}, &|| false))?;
     for (c, (outcome, _)) in take.characters.iter().enumerate() {
@@ -427,16 +463,25 @@ pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow
     Ok(())
 }
 
-/// The motion network's per-piece APD ([`crate::synth::motion::piece_apd`]) averaged over every
-/// finished character of `groups`; `None` when no program has a route.
+/// The per-piece APD of the motion base (the network's, [`crate::synth::motion::piece_apd`], or the
+/// matching walks', [`crate::synth::path_refiner::piece_apd`]) averaged over every finished
+/// character of `groups`; `None` when no program has a route.
 fn piece_apd(p: &Prepared, groups: &[Vec<Take>], seed: u64) -> anyhow::Result<Option<f32>> {
     let mut values = Vec::new();
     for (t, take) in groups.iter().flatten().enumerate() {
         for (c, ch) in finished(take).enumerate() {
             let seed = seed.wrapping_add((t * 16 + c) as u64);
-            let skel = &p.model(c).skeleton;
-            let floor = p.analysis.floor.height;
-            values.extend(crate::synth::motion::piece_apd(&p.networks, skel, &ch.result, floor, seed)?);
+            let (model, r) = (p.model(c), &ch.result);
+            values.extend(match p.base {
+                MotionBase::Network => {
+                    let floor = p.analysis.floor.height;
+                    crate::synth::motion::piece_apd(&p.networks, &model.skeleton, r, floor, seed)?
+                }
+                base => {
+                    let refined = base == MotionBase::RefinedMatching;
+                    crate::synth::path_refiner::piece_apd(&p.networks, model, &p.analysis, r, refined, seed)?
+                }
+            });
         }
     }
     Ok((!values.is_empty()).then(|| values.iter().sum::<f32>() / values.len() as f32))

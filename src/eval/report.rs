@@ -40,13 +40,19 @@ pub fn foot_skating(model: &BodyModel, analysis: &SceneAnalysis, poses: &[Pose])
     feet::on_floor(&model.skeleton, poses, analysis.floor.height).skating_cm_per_frame().0
 }
 
-/// The pose vector anchor diversity clusters: the 25 network joints' 6D rotations (heading removed)
-/// and the root height.
-pub fn pose_vector(pose: &Pose) -> Vec<f32> {
+/// The vector anchor diversity clusters, the paper's (theta, t, phi): the 25 network joints' 6D
+/// rotations with the heading removed, then [`position_vector`].
+pub fn anchor_vector(pose: &Pose) -> Vec<f32> {
     let p = pose.with_heading(0.0);
     let mut v: Vec<f32> = NET_JOINTS.iter().flat_map(|&j| rot6d::from_quat(p.rotations[j])).collect();
-    v.push(p.root.y);
+    v.extend(position_vector(pose));
     v
+}
+
+/// The placing alone, the paper's (t, phi): the root's position (m) and the heading's sine and cosine.
+pub fn position_vector(pose: &Pose) -> Vec<f32> {
+    let h = pose.heading();
+    vec![pose.root.x, pose.root.y, pose.root.z, h.sin(), h.cos()]
 }
 
 /// Joint positions of the network joints per frame (APD's input).
@@ -156,11 +162,15 @@ pub struct ProgramMetrics {
     pub skating_raw: f32,
     pub skating_refined: f32,
     pub apd: f32,
-    /// The motion network's APD over samples of one piece's inputs (`synth::motion::piece_apd`),
-    /// averaged over the takes; set by `eval`, which has the networks.
+    /// The motion base's APD over samples of one piece's inputs (`synth::motion::piece_apd` for the
+    /// network base, `synth::path_refiner::piece_apd` for the matching ones), averaged over the
+    /// takes; set by `eval`, which has the networks.
     pub piece_apd: Option<f32>,
     pub anchor_entropy: f32,
     pub anchor_cluster_distance: f32,
+    /// The same over the placings alone ([`position_vector`]: Table 2's "Position").
+    pub position_entropy: f32,
+    pub position_cluster_distance: f32,
     /// Mean seconds per stage over the takes.
     pub timings: Vec<(String, f64)>,
     pub seconds_per_take: f64,
@@ -188,8 +198,10 @@ impl ProgramMetrics {
         let n = takes.len().max(1) as f32;
         let all = |f: &dyn Fn(&Measured<'_>) -> Vec<Pose>| takes.iter().flat_map(|r| f(r)).collect::<Vec<_>>();
         let anchors = all(&|r| r.anchors.clone());
-        let vectors: Vec<Vec<f32>> = anchors.iter().map(pose_vector).collect();
+        let vectors: Vec<Vec<f32>> = anchors.iter().map(anchor_vector).collect();
         let diversity = metrics::diversity(&vectors, 20, 0);
+        let placings: Vec<Vec<f32>> = anchors.iter().map(position_vector).collect();
+        let placing = metrics::diversity(&placings, 20, 0);
         let steps: usize = takes.iter().map(|r| r.steps).sum();
         let reached: usize = takes.iter().map(|r| r.reached).sum();
         let apd = groups
@@ -258,6 +270,8 @@ impl ProgramMetrics {
             piece_apd: None,
             anchor_entropy: diversity.entropy,
             anchor_cluster_distance: diversity.mean_distance,
+            position_entropy: placing.entropy,
+            position_cluster_distance: placing.mean_distance,
             timings,
             seconds_per_take,
         }
@@ -278,10 +292,12 @@ impl ProgramMetrics {
         row("foot skating w/ opt (cm/frame)", format!("{:.3}", self.skating_refined));
         row("APD (m)", format!("{:.3}", self.apd));
         if let Some(p) = self.piece_apd {
-            row("per-piece APD (m), motion network", format!("{p:.3}"));
+            row("per-piece APD (m)", format!("{p:.3}"));
         }
         row("anchor entropy (max ln 20 = 3.00)", format!("{:.3}", self.anchor_entropy));
         row("anchor cluster distance", format!("{:.3}", self.anchor_cluster_distance));
+        row("position entropy", format!("{:.3}", self.position_entropy));
+        row("position cluster distance", format!("{:.3}", self.position_cluster_distance));
         for (s, v) in &self.timings {
             row(&format!("time: {s} (s)"), format!("{v:.3}"));
         }

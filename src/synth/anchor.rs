@@ -83,6 +83,21 @@ pub fn suits(skel: &Skeleton, action: StepAction, pose: &Pose) -> bool {
     }
 }
 
+/// Which of the paper's anchor-placing parts run (Table 2's rows): the sampling strategy S (drawn by
+/// the pose-relationship weight; without it, the candidate of best contact and collision, as a
+/// scene-centric placer picks) and the Place Refiner R.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct AnchorMethod {
+    pub sampling: bool,
+    pub refiner: bool,
+}
+
+impl Default for AnchorMethod {
+    fn default() -> Self {
+        AnchorMethod { sampling: true, refiner: true }
+    }
+}
+
 /// Poses tried per step: when a sampled pose fits nowhere near the target, another is sampled.
 pub const POSE_TRIES: usize = 8;
 
@@ -133,7 +148,9 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
                 }
             }
         };
-        match choose(ctx.model, ctx.analysis, step, &placing, &candidates, &scores, Some(&refine), &mut rng) {
+        let refine = ctx.anchors.refiner.then_some(&refine as &Refiner<'_>);
+        let sampling = ctx.anchors.sampling;
+        match choose(ctx.model, ctx.analysis, step, &placing, &candidates, &scores, refine, sampling, &mut rng) {
             Ok(a) => return Ok(a),
             Err(e) => last = e,
         }
@@ -625,7 +642,8 @@ impl Placing {
 }
 
 /// Places one of `placing`'s poses for `step`: scores candidates (`scores` from one pose_scoring
-/// dispatch of [`candidates`]), draws one by strategy S, applies `refine`'s offset, optimises its pose.
+/// dispatch of [`candidates`]), draws one by strategy S (`sampling`; else takes the one of best
+/// contact and collision), applies `refine`'s offset, optimises its pose.
 #[allow(clippy::too_many_arguments)]
 pub fn choose(
     model: &BodyModel,
@@ -635,6 +653,7 @@ pub fn choose(
     candidates: &[Candidate],
     scores: &[PoseScore],
     refine: Option<&Refiner<'_>>,
+    sampling: bool,
     rng: &mut impl Rng,
 ) -> Result<Anchor, AnchorError> {
     if candidates.is_empty() {
@@ -677,7 +696,14 @@ pub fn choose(
             weight: *w,
         })
         .collect();
-    let Some(chosen) = draw(&weights, rng) else {
+    let picked = if sampling {
+        draw(&weights, rng)
+    } else {
+        let fit: Vec<f32> = scores.iter().map(|s| weight(action, s, n)).collect();
+        let best = fit.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).filter(|(_, w)| **w > 0.0);
+        best.map(|(i, _)| i)
+    };
+    let Some(chosen) = picked else {
         let best = scores
             .iter()
             .zip(&scored)
@@ -845,7 +871,7 @@ mod tests {
             let placing = Placing::new(model, poses, stood.clone());
             let (sets, cands) = candidates(&a, &step, &placing, &mut rng);
             let scores = pose_scoring::cpu(&a.sdf, &sets, &cands);
-            let anchor = choose(model, &a, &step, &placing, &cands, &scores, None, &mut rng).expect("an anchor");
+            let anchor = choose(model, &a, &step, &placing, &cands, &scores, None, true, &mut rng).expect("an anchor");
             let j = model.skeleton.joint_positions(&anchor.pose);
             let along = (j[Joint::Head as usize] - j[Joint::Hips as usize]).normalize();
             let cos = (along.x * axis.x + along.z * axis.y).abs() / Vec2::new(along.x, along.z).length();

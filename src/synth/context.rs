@@ -5,6 +5,7 @@ use glam::Vec3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use super::anchor::AnchorMethod;
 use super::networks::Networks;
 use crate::body::BodyModel;
 use crate::gpu::{Compute, PreparedSdf};
@@ -23,6 +24,8 @@ pub struct Context<'a> {
     /// Scene surface points, seeded by the scene alone so every program sees the same cloud (drawn
     /// once per analysed scene and kept with it).
     pub cloud: std::sync::Arc<[Vec3]>,
+    /// The anchor-placing parts that run (all of them unless an ablation says otherwise).
+    pub anchors: AnchorMethod,
 }
 
 impl<'a> Context<'a> {
@@ -40,6 +43,6 @@ impl<'a> Context<'a> {
                 crate::scene::points::surface_points(scene, CLOUD_DENSITY, &mut ChaCha8Rng::seed_from_u64(0)).into()
             })
             .clone();
-        Context { analysis, model, networks, compute, sdf, cloud }
+        Context { analysis, model, networks, compute, sdf, cloud, anchors: AnchorMethod::default() }
     }
 }

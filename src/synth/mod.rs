@@ -14,6 +14,7 @@ pub mod matching;
 pub mod motion;
 pub mod networks;
 pub mod path;
+pub mod path_refiner;
 pub mod program;
 pub mod refine;
 pub mod samples;

@@ -105,19 +105,27 @@ pub fn piece_apd(
     let last = (path::length(route) - s1).abs() < 1e-3;
     let end = if last { anchor.pose.clone() } else { intermediate_anchor(networks, route, s1, floor, seed)? };
     let samples = piece_path(route, s0, s1, last.then(|| anchor.pose.heading()));
-    let tracks = (0..PIECE_APD_SAMPLES as u64)
-        .map(|k| {
-            let poses = piece(networks, start, &end, &samples, seed.wrapping_add(k + 1))?;
-            Ok(poses
+    let samples = (0..PIECE_APD_SAMPLES as u64)
+        .map(|k| piece(networks, start, &end, &samples, seed.wrapping_add(k + 1)))
+        .collect::<Result<Vec<_>, NnError>>()?;
+    Ok(Some(samples_apd(skel, &samples)))
+}
+
+/// The APD ([`crate::eval::metrics::apd`], over the network joints) of samples of one piece.
+pub fn samples_apd(skel: &crate::body::Skeleton, samples: &[Vec<Pose>]) -> f32 {
+    let tracks: Vec<Vec<Vec<Vec3>>> = samples
+        .iter()
+        .map(|poses| {
+            poses
                 .iter()
                 .map(|p| {
                     let j = skel.joint_positions(p);
                     crate::body::NET_JOINTS.iter().map(|&k| j[k]).collect()
                 })
-                .collect())
+                .collect()
         })
-        .collect::<Result<Vec<Vec<Vec<Vec3>>>, NnError>>()?;
-    Ok(Some(crate::eval::metrics::apd(&tracks)))
+        .collect();
+    crate::eval::metrics::apd(&tracks)
 }
 
 /// Frames over which a step's last piece blends into its anchor pose.

@@ -1,4 +1,4 @@
-//! The four trained decoders (models/*.onnx with their cards) behind typed calls: tensors in the
+//! The trained decoders (models/*.onnx with their cards) behind typed calls: tensors in the
 //! layouts the model cards name, converted from and to poses here and nowhere else; and the
 //! motion-matching database (models/matching.bin), the other thing made from the data that every
 //! take needs.
@@ -21,6 +21,8 @@ pub struct Networks {
     place: Model,
     mapper: Model,
     motion: Model,
+    /// The Path Refiner over the matching base ([`super::path_refiner`]).
+    path: Model,
     /// Batch-1 exports of the pose and place decoders, for the calls with one row (the anchors of a
     /// program); `None` where models/ (or the site) has none.
     pose_one: Option<Model>,
@@ -116,6 +118,7 @@ impl Networks {
             place: Model::named("place_refiner", backend)?,
             mapper: Model::named("mapper", backend)?,
             motion: Model::named("motion", backend)?,
+            path: Model::named("path_refiner", backend)?,
             pose_one: optional("pose_b1")?,
             place_one: optional("place_refiner_b1")?,
             matching: {
@@ -138,8 +141,9 @@ impl Networks {
     pub async fn load_yielding(backend: Backend, progress: &dyn Fn(String)) -> Result<Networks, NnError> {
         // The four decoders, then the batch-1 exports when the site has them (a Place Refiner call on
         // one candidate is 3 ms in wasm at batch 1, 51 ms at the fixed 16).
-        const NAMES: [&str; 6] = ["pose", "place_refiner", "mapper", "motion", "pose_b1", "place_refiner_b1"];
-        const REQUIRED: usize = 4;
+        const NAMES: [&str; 7] =
+            ["pose", "place_refiner", "mapper", "motion", "path_refiner", "pose_b1", "place_refiner_b1"];
+        const REQUIRED: usize = 5;
         let started = web_time::Instant::now();
         let text = async |url: &str| -> Result<String, NnError> {
             let bytes = crate::fetch::bytes(url).await.map_err(|reason| NnError::Fetch { url: url.into(), reason })?;
@@ -197,12 +201,12 @@ impl Networks {
             let url = format!("models/{}.json", NAMES[k]);
             load(k).await?.ok_or(NnError::Fetch { url, reason: "not fetched".into() })
         };
-        let (pose, place, mapper, motion) =
-            (required(0).await?, required(1).await?, required(2).await?, required(3).await?);
-        let (pose_one, place_one) = (load(4).await?, load(5).await?);
+        let (pose, place, mapper, motion, path) =
+            (required(0).await?, required(1).await?, required(2).await?, required(3).await?, required(4).await?);
+        let (pose_one, place_one) = (load(5).await?, load(6).await?);
         log::info!("scenewalk: the networks ready {:.2} s after the first request", started.elapsed().as_secs_f64());
         let (matching, scaled) = (Arc::new(matching), Mutex::default());
-        Ok(Networks { pose, place, mapper, motion, pose_one, place_one, matching, scaled })
+        Ok(Networks { pose, place, mapper, motion, path, pose_one, place_one, matching, scaled })
     }
 
     /// The motion-matching database.
@@ -330,6 +334,43 @@ impl Networks {
                 let mut pose = pose_from(&f[..150], 0.0).rotate_about_y(h0);
                 pose.root = back * Vec3::new(f[150], f[151], f[152]) + origin;
                 pose
+            })
+            .collect())
+    }
+
+    /// The Path Refiner's trajectories along `pieces` (each [`PIECE_FRAMES`] planned samples: floor
+    /// position and tangent orientation, world), one per latent of `zs`: the root's floor positions
+    /// at frames 1..60, world, at the planned samples' height. Each piece's frame is its start
+    /// (`starts`: floor point and heading), as the network was trained.
+    pub fn refine_paths(
+        &self,
+        pieces: &[Vec<(Vec3, f32)>],
+        starts: &[(Vec3, f32)],
+        zs: &[[f32; LATENT]],
+    ) -> Result<Vec<Vec<Vec3>>, NnError> {
+        let mut p = Vec::with_capacity(pieces.len() * PIECE_FRAMES * 4);
+        for (piece, &(origin, h0)) in pieces.iter().zip(starts) {
+            let turn = Quat::from_rotation_y(-h0);
+            for k in 0..PIECE_FRAMES {
+                let (pos, o) = piece.get(k).or(piece.last()).copied().unwrap_or((origin, h0));
+                let q = turn * (pos - origin);
+                p.extend_from_slice(&[q.x, q.z, (o - h0).sin(), (o - h0).cos()]);
+            }
+        }
+        let z: Vec<f32> = zs.iter().flatten().copied().collect();
+        let out = run_batched(&self.path, &[("z", LATENT, &z), ("path", PIECE_FRAMES * 4, &p)], pieces.len())?;
+        Ok(out[0]
+            .chunks(PIECE_FRAMES * 2)
+            .zip(pieces.iter().zip(starts))
+            .map(|(xz, (piece, &(origin, h0)))| {
+                let back = Quat::from_rotation_y(h0);
+                xz.chunks(2)
+                    .zip(piece)
+                    .map(|(q, (planned, _))| {
+                        let w = back * Vec3::new(q[0], 0.0, q[1]) + origin;
+                        Vec3::new(w.x, planned.y, w.z)
+                    })
+                    .collect()
             })
             .collect())
     }

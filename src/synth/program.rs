@@ -14,12 +14,13 @@
 use glam::Vec3;
 use serde::Serialize;
 
-use super::anchor::{self, Anchor};
+use super::anchor::{self, Anchor, AnchorMethod};
 use super::context::Context;
 use super::mapper::{self, NeuralMap};
 use super::matching::{self, Played, Walker};
 use super::motion::{self, HOLD_FRAMES};
 use super::path::{self, RouteError};
+use super::path_refiner;
 use super::refine::{self, RefineOptions, RefineReport};
 use super::steps::{Step, StepAction};
 use crate::body::{BodyModel, Pose};
@@ -70,8 +71,11 @@ pub fn stage_seed(seed: u64, stage: Stage, index: u64) -> u64 {
 pub enum MotionBase {
     /// Motion matching over the real clips ([`matching`]), entries into and exits from the held
     /// poses on real and derived transition clips.
-    #[default]
     Matching,
+    /// Motion matching along the route as the Path Refiner refines it ([`path_refiner`]): the
+    /// paper's Path Refiner on top of the real clips, one sampled trajectory per piece.
+    #[default]
+    RefinedMatching,
     /// The paper's pipeline as trained here: intermediate anchors from the pose CVAE and 60-frame
     /// pieces from the transformer CVAE ([`motion::piece`]).
     Network,
@@ -81,6 +85,7 @@ impl MotionBase {
     pub fn name(self) -> &'static str {
         match self {
             MotionBase::Matching => "matching",
+            MotionBase::RefinedMatching => "refined",
             MotionBase::Network => "network",
         }
     }
@@ -118,7 +123,9 @@ pub struct Plan {
 pub struct ProgramResult {
     pub steps: Vec<StepReport>,
     pub plan: Plan,
+    /// The routes walked (the refined ones for [`MotionBase::RefinedMatching`]), and as planned.
     pub routes: Vec<Vec<Vec3>>,
+    pub planned: Vec<Vec<Vec3>>,
     /// The motion as the networks made it, and after the post-optimisation.
     pub raw: Vec<Pose>,
     pub refined: Vec<Pose>,
@@ -165,6 +172,7 @@ pub struct Inputs<'a> {
     /// Walkable cells the user painted to avoid (empty: none).
     pub avoid: &'a [bool],
     pub base: MotionBase,
+    pub anchors: AnchorMethod,
     /// The walking style of the matching base's clips (`None`: any).
     pub style: Option<&'a str>,
 }
@@ -239,7 +247,8 @@ pub async fn run(
     cancel: impl Fn() -> bool,
     on_motion: impl FnMut(&[Pose]),
 ) -> Result<ProgramResult, RunError> {
-    let ctx = Context::prepare(inp.scene, inp.analysis, inp.model, inp.networks, inp.compute).await;
+    let mut ctx = Context::prepare(inp.scene, inp.analysis, inp.model, inp.networks, inp.compute).await;
+    ctx.anchors = inp.anchors;
     let plan = plan_first(inp, &ctx, &mut Monitor { progress: &mut progress, cancel: &cancel }).await?;
     walk(inp, plan, Planning::AsItGoes(&ctx), progress, cancel, on_motion).await
 }
@@ -291,19 +300,19 @@ async fn walk(
     let floor = inp.analysis.floor.height;
     let start = motion::standing_at(inp.networks, &inp.start, floor, stage_seed(inp.seed, Stage::Motion, u64::MAX))?;
     let mut out = Played::not_played(vec![start.clone()], [Action::Stand]);
-    let mut routes = Vec::new();
+    let (mut routes, mut planned) = (Vec::new(), Vec::new());
     // Per frame, whether it holds a step's anchor (the refinement keeps those where they are).
     let mut anchored: Vec<bool> = Vec::new();
     // The anchor the character holds now and its action (the matching base leaves it on a clip).
     let mut held: Option<(StepAction, Pose)> = None;
     let style = match inp.base {
-        MotionBase::Matching => inp.style.map(str::to_string).or_else(|| {
+        MotionBase::Matching | MotionBase::RefinedMatching => inp.style.map(str::to_string).or_else(|| {
             matching::any_style(inp.networks.matching(), stage_seed(inp.seed, Stage::Motion, u64::MAX - 1))
         }),
         MotionBase::Network => None,
     };
-    let loco = (inp.base == MotionBase::Matching)
-        .then(|| matching::Locomotion::new(inp.networks.matching(), style.as_deref()));
+    let loco =
+        (inp.base != MotionBase::Network).then(|| matching::Locomotion::new(inp.networks.matching(), style.as_deref()));
     let (mut path_seconds, mut anchor_seconds, motion_started) = (0.0, 0.0, web_time::Instant::now());
     let legs = inp.steps.len().max(1) as f32;
     let mut placed =
@@ -336,12 +345,12 @@ async fn walk(
                 match route {
                     Ok(route) => {
                         network_leg(inp, &route, anchor, action, leg, &mut out, &mut on_motion, &mut m).await?;
-                        Ok((route, anchor.pose.clone()))
+                        Ok((route.clone(), route, anchor.pose.clone()))
                     }
                     Err(e) => Err(e),
                 }
             }
-            MotionBase::Matching => {
+            MotionBase::Matching | MotionBase::RefinedMatching => {
                 let targets = &inp.steps[step].objects;
                 let r = matching_leg(
                     inp,
@@ -359,7 +368,7 @@ async fn walk(
                 r
             }
         };
-        let (route, pose) = match leg_result {
+        let (walked, route, pose) = match leg_result {
             Ok(r) => r,
             Err(e) => {
                 reports[step].error = Some(e.to_string());
@@ -376,11 +385,12 @@ async fn walk(
         ));
         held = Some((action, pose));
         on_motion(&out.poses);
-        routes.push(route);
+        routes.push(walked);
+        planned.push(route);
     }
     let Played { mut poses, labels, contacts } = out;
     anchored.resize(poses.len(), false);
-    if inp.base == MotionBase::Matching {
+    if inp.base != MotionBase::Network {
         lock_between_anchors(&inp.model.skeleton, &mut poses, &contacts, &anchored, floor);
     }
     (plan.anchors, plan.anchor_errors) = (placed.anchors, placed.anchor_errors);
@@ -414,6 +424,7 @@ async fn walk(
         steps: reports,
         plan,
         routes,
+        planned,
         raw: poses,
         refined,
         labels,
@@ -492,7 +503,8 @@ async fn network_leg<P: FnMut(Progress), C: Fn() -> bool>(
 
 /// One leg of the matching base: out of the pose held (its exit clip), along the route to where the
 /// entry clip into the anchor starts (the anchor itself when there is none or that spot cannot be
-/// reached), into the anchor; returns the route and the pose to hold ([`matching::held_pose`]: the
+/// reached; refined by the Path Refiner for [`MotionBase::RefinedMatching`]), into the anchor;
+/// returns the route walked, the route planned and the pose to hold ([`matching::held_pose`]: the
 /// entry clip's last frame where the action bears on a surface, the anchor for a reach).
 #[allow(clippy::too_many_arguments)]
 fn matching_leg(
@@ -505,7 +517,7 @@ fn matching_leg(
     loco: Option<&matching::Locomotion>,
     out: &mut Played,
     seed: u64,
-) -> Result<(Vec<Vec3>, Pose), RouteError> {
+) -> Result<(Vec<Vec3>, Vec<Vec3>, Pose), RouteError> {
     let db = &*inp.networks.matching_for(&inp.model.skeleton);
     let skel = &inp.model.skeleton;
     let floor = inp.analysis.floor.height;
@@ -531,6 +543,14 @@ fn matching_leg(
         }
         None => path::route(inp.analysis, grid, Some(map), &current, &anchor.pose)?,
     };
+    let walked = if inp.base == MotionBase::RefinedMatching {
+        path_refiner::refine(inp.networks, grid, &route, seed ^ 5).unwrap_or_else(|e| {
+            log::warn!("path refiner: {e}; walking the planned route");
+            route.clone()
+        })
+    } else {
+        route.clone()
+    };
     let end_yaw = entry_start.map_or(anchor.pose.facing(), |(_, yaw)| yaw);
     let leg_start = out.poses.len();
     let turn = facing_route(out.shown().1, &route);
@@ -538,7 +558,7 @@ fn matching_leg(
     out.extend(Played::not_played(turn, std::iter::repeat_n(Action::Stand, turns)));
     let (before, shown) = out.shown();
     if let Some(mut walker) = loco.and_then(|l| Walker::new(db, skel, l, before, shown, floor)) {
-        out.extend(walker.walk(&route, Some(end_yaw)).0);
+        out.extend(walker.walk(&walked, Some(end_yaw)).0);
     }
     let held = match entry {
         Some(e) => {
@@ -562,7 +582,7 @@ fn matching_leg(
             anchor.pose.clone()
         }
     };
-    Ok((route, held))
+    Ok((walked, route, held))
 }
 
 /// Vertical root speed (m/s, over [`SETTLE_WINDOW`] frames either side) under which a body on a seat

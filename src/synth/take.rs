@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
+pub use super::anchor::AnchorMethod;
 use super::crowd;
 use super::networks::Networks;
 use super::program::{self, Inputs, MotionBase, Plan, ProgramResult, RunError, Stage};
@@ -59,6 +60,8 @@ pub struct TakeInputs<'a> {
     /// for callers that pool their own figures over many takes (`eval`).
     pub metrics: bool,
     pub base: MotionBase,
+    /// The anchor-placing parts that run (Table 2's ablation; all by default).
+    pub anchors: AnchorMethod,
 }
 
 /// One character's finished program in a take.
@@ -163,6 +166,7 @@ async fn plan_around(
             seed,
             avoid,
             base: inp.base,
+            anchors: inp.anchors,
             style: cp.style.as_deref(),
         }
     }
@@ -307,7 +311,7 @@ pub fn character_metrics(model: &BodyModel, analysis: &SceneAnalysis, m: &Measur
         reached: m.reached,
         steps: m.steps,
         tracks: report::joint_tracks(model, m.refined),
-        anchor_vectors: m.anchors.iter().map(report::pose_vector).collect(),
+        anchor_vectors: m.anchors.iter().map(report::anchor_vector).collect(),
         judgements: report::judge_steps(model, analysis, m, m.refined),
         figures: judge::motion_figures(&model.skeleton, m.refined, analysis.floor.height),
     }
@@ -367,6 +371,7 @@ mod tests {
             avoid,
             metrics: true,
             base: MotionBase::default(),
+            anchors: AnchorMethod::default(),
         }
     }
 

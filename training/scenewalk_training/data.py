@@ -168,15 +168,64 @@ def straight_path(frames: torch.Tensor) -> torch.Tensor:
     s = torch.linspace(0, 1, T, dtype=frames.dtype)[1:]  # [60]
     xz0 = start[:, [0, 2]]
     xz1 = end[:, [0, 2]]
-    xz = xz0[:, None, :] + (xz1 - xz0)[:, None, :] * s[None, :, None]
+    xz, line = _line(xz0, xz1, T - 1)
     d = xz1 - xz0
-    line = torch.atan2(d[:, 0], d[:, 1])
     h0 = heading_of_6d(frames[:, 0, 0:6])
     h1 = heading_of_6d(frames[:, -1, 0:6])
     interp = h0[:, None] + wrap_angle(h1 - h0)[:, None] * s[None, :]
     moving = (d.norm(dim=-1) >= 0.2)[:, None]
     o = torch.where(moving, line[:, None].expand(B, T - 1), interp)
     return torch.stack([xz[..., 0], xz[..., 1], torch.sin(o), torch.cos(o)], dim=-1)
+
+
+def _line(xz0: torch.Tensor, xz1: torch.Tensor, frames: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """Points [B, frames, 2] at t = 1..frames of `frames` equal steps from xz0 to xz1, and the line's
+    direction atan2(dx, dz) [B]."""
+    s = torch.arange(1, frames + 1, dtype=xz0.dtype) / frames
+    d = xz1 - xz0
+    return xz0[:, None, :] + d[:, None, :] * s[None, :, None], torch.atan2(d[:, 0], d[:, 1])
+
+
+def walking_paths(ds: Dataset, split: str, stride: int, min_chord: float) -> tuple[torch.Tensor, torch.Tensor]:
+    """The Path Refiner's pairs from the windows of `split` that walk throughout (every frame labelled
+    walk) and get at least `min_chord` metres from where they start: the planned path [N, 60, 4]
+    (the straight line start -> end, (x, z, sin o, cos o), o its direction; `straight_path`'s
+    convention) and the root (x, z) walked [N, 60, 2], both in the window's canonical frame."""
+    starts = ds.window_starts(split, stride)
+    idx = starts[:, None] + np.arange(WINDOW)[None, :]
+    walk = ds.skeleton.actions.index("walk")
+    walking = (ds.arr("labels.npy")[idx] == walk).all(1)
+    root = torch.from_numpy(np.ascontiguousarray(ds.arr("root.npy")[idx[walking]], dtype=np.float32))  # [N, 61, 4]
+    h0 = root[:, 0, 3]
+    rel = root[..., :3] - root[:, :1, :3] * torch.tensor([1.0, 0.0, 1.0])
+    xz = rotate_vec_about_y(rel, (-h0)[:, None].expand(-1, WINDOW))[..., [0, 2]]  # [N, 61, 2]
+    moving = (xz[:, -1] - xz[:, 0]).norm(dim=-1) >= min_chord
+    xz = xz[moving]
+    line, o = _line(xz[:, 0], xz[:, -1], WINDOW - 1)
+    o = o[:, None].expand(-1, WINDOW - 1)
+    path = torch.cat([line, torch.sin(o)[..., None], torch.cos(o)[..., None]], -1)
+    return path.contiguous(), xz[:, 1:].contiguous()
+
+
+@torch.no_grad()
+def path_sample_figures(m, path: torch.Tensor, target: torch.Tensor, samples: int, seed: int = 0) -> dict:
+    """What inference sees of a Path Refiner: `samples` prior samples per planned path. Distances in
+    metres, each the mean over frames 1..60 of the per-frame floor distance: `planned_m` the planned
+    path from the walked one, `mean_m` the decode at z = 0, `best_of_m` the nearest of the samples,
+    `spread_m` between samples (mean over pairs: the paths' diversity) and `real_to_samples_m` from the
+    walked path to the samples (mean over samples): a calibrated sampler has the walked path look like
+    one more sample, the two equal; a spread under it is a sampler too timid, over it one too wild."""
+    g = torch.Generator().manual_seed(seed)
+    c = m.condition(path)
+    outs = torch.stack([path[..., :2] + m.decode(torch.randn(len(path), m.latent, generator=g), c) for _ in range(samples)])
+    dist = lambda a, b: (a - b).norm(dim=-1).mean(-1)  # noqa: E731  [..., N]
+    pairs = [dist(outs[a], outs[b]) for a in range(samples) for b in range(a + 1, samples)]
+    return {"planned_m": float(dist(path[..., :2], target).mean()),
+            "mean_m": float(dist(path[..., :2] + m.decode(torch.zeros(len(path), m.latent), c), target).mean()),
+            "best_of_m": float(dist(outs, target[None]).min(0).values.mean()),
+            "spread_m": float(torch.stack(pairs).mean()),
+            "real_to_samples_m": float(dist(outs, target[None]).mean()),
+            "pieces": len(path)}
 
 
 # --- place refiner candidates ------------------------------------------------------------------

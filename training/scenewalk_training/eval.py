@@ -74,6 +74,12 @@ def evaluate(net: str, runs: str | Path, data: str | Path, windows: int = 32, se
         res["mapper"] = mapper_metrics(m, task, seed, samples)
     elif net == "pose":
         res["pose"] = pose_metrics(m, task, seed)
+    elif net == "path":
+        res["path"] = {k: res["val"][k] for k in ("planned_m", "mean_m", "best_of_m", "spread_m", "real_to_samples_m", "pieces")}
+        res["path"]["note"] = ("val walking windows: mean floor distance (m, over frames 1..60) of the planned straight line, "
+                               "the decode at z = 0 and the nearest of 10 prior samples from the walked root; spread_m between "
+                               "samples (the paths' diversity), real_to_samples_m from the walked root to the samples (equal to "
+                               "spread_m for a calibrated sampler)")
     path = Path(out) if out else run / "eval.json"
     path.write_text(json.dumps(res, indent=1))
     return res

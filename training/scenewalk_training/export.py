@@ -19,13 +19,13 @@ import numpy as np
 import torch
 
 from . import data as D
-from .models import MapperDecoderExport, MotionDecoderExport, PlaceRefinerExport, PoseDecoderExport
+from .models import MapperDecoderExport, MotionDecoderExport, PathRefinerExport, PlaceRefinerExport, PoseDecoderExport
 from .train import git_commit, load
 
 OPSET = 17
 TOLERANCE = 1e-4
-NAMES = {"pose": "pose", "place": "place_refiner", "mapper": "mapper", "motion": "motion"}
-BATCH = {"pose": 16, "place": 16, "mapper": 16, "motion": 1}
+NAMES = {"pose": "pose", "place": "place_refiner", "mapper": "mapper", "motion": "motion", "path": "path_refiner"}
+BATCH = {"pose": 16, "place": 16, "mapper": 16, "motion": 1, "path": 16}
 # Ops the Rust runtimes (tract 0.23, ONNX Runtime) are known to run; anything else fails the export.
 ALLOWED_OPS = {"MatMul", "Gemm", "Add", "Sub", "Mul", "Div", "Relu", "LayerNormalization", "Softmax", "Transpose", "Reshape",
                "Concat", "Gather", "Sin", "Cos", "Slice", "Unsqueeze", "Squeeze", "ReduceMax", "Constant", "Identity", "Sqrt", "Flatten", "Cast"}
@@ -147,6 +147,22 @@ def _spec(net: str, m, ckpt: dict, data: Path | None, B: int):
                           "angle": "direction01 = (atan2(dx, dz) + pi) / (2 pi); bin k covers [k / K, (k + 1) / K)",
                           "expectation": "circular mean: atan2(sum p_k sin a_k, sum p_k cos a_k), a_k = 2 pi c_k - pi"}}
         decimals = {"z": None, "bps": 3}
+    elif net == "path":
+        w = PathRefinerExport(m)
+        if ds is not None:
+            vpath, _ = D.walking_paths(ds, "val", 10, float(ckpt["config"]["extra"].get("min_chord", 0.6)))
+            path = vpath[torch.arange(B) % len(vpath)]
+        else:
+            path = torch.cat([torch.randn(B, 60, 2, generator=g), torch.rand(B, 60, 2, generator=g) * 2 - 1], -1)
+        path = torch.round(path.double() * 1e5).float() / 1e5
+        inputs = {"z": torch.randn(B, m.latent, generator=g), "path": path.contiguous()}
+        ins = [_io("z", (B, m.latent), "latent code; N(0, I) samples at inference (one path per sample)"),
+               _io("path", (B, m.frames, 4), "planned path at frames 1..60 in the piece's canonical frame (start root at the origin, start heading 0): (x, z, sin o, cos o), o the tangent's direction atan2(dx, dz); in training the straight line start -> end of a real walking window at equal steps")]
+        outs = [_io("refined", (B, m.frames, 2), "root (x, z) at frames 1..60 in the same frame: the planned (x, z) plus a residual in a sine basis (zero at frames 0 and 60, so consecutive pieces meet where the planned path does)")]
+        extra = {"architecture": m.config, "frames": m.frames, "fps": 30,
+                 "residual": "r(t) = 0.1 m * sum_k c_k sin(k pi t / 60), k = 1..basis, per floor axis",
+                 "use": "the motion-matching walker walks the refined path (synth::refine_path)"}
+        decimals = {"z": None, "path": None}
     else:
         w = MotionDecoderExport(m)
         if ds is not None:
@@ -227,7 +243,8 @@ def export(net: str, runs: str | Path, out: str | Path, data: str | Path | None 
     card = {
         "name": name,
         "network": {"pose": "action-conditioned pose CVAE decoder", "place": "Place Refiner CVAE decoder (PointNet folded in)",
-                    "mapper": "Neural Mapper CVAE decoder", "motion": "Path Refiner + Motion Synthesizer transformer CVAE decoder"}[net],
+                    "mapper": "Neural Mapper CVAE decoder", "motion": "Path Refiner + Motion Synthesizer transformer CVAE decoder",
+                    "path": "Path Refiner CVAE decoder over the motion-matching base"}[net],
         "paper": "Wang et al., Towards Diverse and Natural Scene-aware 3D Human Motion Synthesis, CVPR 2022 (supplement 1.1, 1.2)",
         "file": onnx_path.name, "size_bytes": len(blob), "sha256": hashlib.sha256(blob).hexdigest(),
         "format": {"opset": OPSET, "exporter": "torch.onnx.export(dynamo=False)", "fixed_batch": B, "ops": ops},

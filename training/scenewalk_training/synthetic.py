@@ -65,7 +65,8 @@ def write(root: str | Path, clips: int = 8, frames: int = 90, rooms: int = 4, pl
         y = 0.9 + 0.02 * np.sin(0.3 * np.arange(frames))
         P.append(pose.numpy())
         R.append(np.stack([x, y, z, np.remainder(heading + math.pi, 2 * math.pi) - math.pi], 1))
-        L.append(np.full(frames, c % len(ACTIONS)))
+        # The val clip walks, so every network has val samples (the Path Refiner's are walking windows).
+        L.append(np.full(frames, 0 if split_of[c % len(split_of)] == "val" else c % len(ACTIONS)))
         C.append(rng.integers(0, 2, size=(frames, 2)))
         K.append(np.full(frames, c))
         S.append(np.full(frames, ["train", "val", "test"].index(split_of[c % len(split_of)])))

@@ -23,11 +23,11 @@ import numpy as np
 import torch
 
 from . import data as D
-from .models import Mapper, MotionCVAE, PlaceRefiner, PoseCVAE
+from .models import Mapper, MotionCVAE, PathRefiner, PlaceRefiner, PoseCVAE
 from .models.common import kl_divergence
 from .skeleton import FEET, ForwardKinematics, heading_of_6d
 
-NETS = ("pose", "place", "mapper", "motion")
+NETS = ("pose", "place", "mapper", "motion", "path")
 RESUMABLE = {"threads", "epoch_size", "lr"}
 
 
@@ -58,6 +58,10 @@ DEFAULTS = {
     "motion": Config("motion", batch=16, lr=2e-4, beta=1e-3, kl_warmup=3, epoch_size=512, weight_decay=1e-4,
                      extra={"stride": 5, "val_windows": 64, "w_joint": 10.0, "w_path": 1.0, "w_vel": 100.0, "w_foot": 100.0,
                             "d": 256, "layers": 8, "heads": 4, "ff": 1024}),
+    # The Path Refiner over the matching base: free bits keep the latent carrying the path's shape (the
+    # straight planned line does not say how a person bows off it).
+    "path": Config("path", batch=128, lr=1e-3, beta=1e-2, kl_warmup=5, weight_decay=1e-4,
+                   extra={"stride": 3, "basis": 8, "hidden": 256, "free_bits": 0.05, "min_chord": 0.6, "val_samples": 10}),
 }
 
 
@@ -282,7 +286,40 @@ class MotionTask:
         return mean_metrics(out, sizes)
 
 
-TASKS = {"pose": PoseTask, "place": PlaceTask, "mapper": MapperTask, "motion": MotionTask}
+class PathTask:
+    """Walking windows of the real clips: the straight line start -> end (the supplement's planned path
+    in training) against the root trajectory walked."""
+
+    def __init__(self, ds: D.Dataset, cfg: Config, stats: dict | None):
+        self.cfg = cfg
+        ex = cfg.extra
+        self.tr = D.walking_paths(ds, "train", int(ex.get("stride", 3)), float(ex.get("min_chord", 0.6)))
+        self.v = D.walking_paths(ds, "val", 10, float(ex.get("min_chord", 0.6)))
+        self.stats = stats or {}
+
+    def build(self):
+        return PathRefiner(basis=int(self.cfg.extra.get("basis", 8)), hidden=int(self.cfg.extra.get("hidden", 256)))
+
+    def batches(self, rng):
+        path, target = self.tr
+        order = rng.permutation(len(path))
+        n = self.cfg.epoch_size or len(path)
+        for k in range(0, n, self.cfg.batch):
+            b = torch.from_numpy(order[k : k + self.cfg.batch])
+            yield path[b], target[b]
+
+    def step(self, m, batch, beta):
+        return m.loss(*batch, beta, free_bits=float(self.cfg.extra.get("free_bits", 0.0)))
+
+    @torch.no_grad()
+    def validate(self, m, beta):
+        path, target = self.v
+        res = {k: float(v) for k, v in m.loss(path, target, beta, free_bits=float(self.cfg.extra.get("free_bits", 0.0)), sample=False).items()}
+        res.update(D.path_sample_figures(m, path, target, int(self.cfg.extra.get("val_samples", 10)), seed=int(self.cfg.extra.get("seed", 0))))
+        return res
+
+
+TASKS = {"pose": PoseTask, "place": PlaceTask, "mapper": MapperTask, "motion": MotionTask, "path": PathTask}
 
 
 def mean_metrics(outs: list[dict], sizes: list[int]) -> dict:
@@ -429,6 +466,8 @@ def load(run: Path, which: str = "best"):
         m = PlaceRefiner()
     elif net == "mapper":
         m = Mapper()
+    elif net == "path":
+        m = PathRefiner(basis=int(cfg.extra.get("basis", 8)), hidden=int(cfg.extra.get("hidden", 256)))
     else:
         ex = cfg.extra
         m = MotionCVAE(d=int(ex.get("d", 256)), layers=int(ex.get("layers", 8)), heads=int(ex.get("heads", 4)), ff=int(ex.get("ff", 1024)))

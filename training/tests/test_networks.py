@@ -102,3 +102,20 @@ def test_resume_reproduces_an_uninterrupted_run(tiny_dataset, tmp_path):
     assert abs(a["train_loss"] - b["train_loss"]) < 1e-6 and abs(a["val_loss"] - b["val_loss"]) < 1e-6
     lines = (tmp_path / "b" / "pose" / "log.csv").read_text().strip().splitlines()
     assert len(lines) == 3  # header + 2 epochs
+
+
+def test_path_refiner_residual_vanishes_at_the_piece_ends_and_its_pairs_are_canonical(tiny_dataset):
+    from scenewalk_training.models import PathRefiner, PathRefinerExport
+
+    ds = D.Dataset(tiny_dataset)
+    path, walked = D.walking_paths(ds, "train", 5, 0.0)
+    assert len(path) > 0 and path.shape[1:] == (60, 4) and walked.shape[1:] == (60, 2)
+    # The planned line ends where the walk ends, and the walk starts at the canonical origin facing +Z.
+    assert torch.allclose(path[:, -1, :2], walked[:, -1], atol=1e-5)
+    m = PathRefiner(basis=4)
+    torch.nn.init.normal_(m.out.weight, std=0.5)
+    refined = PathRefinerExport(m)(torch.randn(len(path), m.latent), path)
+    assert torch.allclose(refined[:, -1], path[:, -1, :2], atol=1e-5), "the residual must vanish at frame 60"
+    assert (refined - path[..., :2]).abs().max() > 1e-3, "a non-zero decoder must move the path"
+    # An untrained (zero-initialised) refiner returns the planned path.
+    assert torch.equal(PathRefinerExport(PathRefiner())(torch.randn(len(path), 32), path), path[..., :2])

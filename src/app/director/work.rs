@@ -145,6 +145,7 @@ pub async fn run_job(
         avoid: &job.avoid,
         metrics: true,
         base: job.base,
+        anchors: Default::default(),
     };
     let id = job.id;
     let error = match take::run(&inputs, &|e| emit(Event::of_take(id, e)), cancelled).await {

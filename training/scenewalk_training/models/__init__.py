@@ -1,8 +1,10 @@
-"""The four networks."""
+"""The networks."""
 
 from .mapper import Mapper, MapperDecoderExport
 from .motion_cvae import MotionCVAE, MotionDecoderExport
+from .path_refiner import PathRefiner, PathRefinerExport
 from .place_refiner import PlaceRefiner, PlaceRefinerExport
 from .pose_cvae import PoseCVAE, PoseDecoderExport
 
-__all__ = ["Mapper", "MapperDecoderExport", "MotionCVAE", "MotionDecoderExport", "PlaceRefiner", "PlaceRefinerExport", "PoseCVAE", "PoseDecoderExport"]
+__all__ = ["Mapper", "MapperDecoderExport", "MotionCVAE", "MotionDecoderExport", "PathRefiner", "PathRefinerExport",
+           "PlaceRefiner", "PlaceRefinerExport", "PoseCVAE", "PoseDecoderExport"]

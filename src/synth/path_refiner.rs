@@ -1,0 +1,154 @@
+//! The Path Refiner over the matching base (supplement 1.2's Path Refiner, as a residual CVAE): the
+//! planned route is cut into the motion stage's pieces ([`motion::pieces`]), and each piece's
+//! 60 samples become the trajectory a person walks along it, sampled from the network's latent. The
+//! motion-matching walker then walks the refined route on real clips: the body motion stays real,
+//! and samples of one plan walk different, natural paths (the paper's diversity).
+//!
+//! A refined point may leave the walkable floor only where the planned one already did (a route's
+//! last stretch onto a seat): a piece whose residual would take it into furniture or an avoided
+//! region takes half of it, then a quarter, then none.
+
+use glam::Vec3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::networks::{self, Networks, PIECE_FRAMES};
+use super::program::ProgramResult;
+use super::{matching, motion};
+use crate::body::BodyModel;
+use crate::nn::NnError;
+use crate::scene::{SceneAnalysis, WalkableGrid};
+
+/// Shares of a piece's residual tried in turn until its points stay walkable.
+const SHARES: [f32; 3] = [1.0, 0.5, 0.25];
+
+/// `route` refined piece by piece with latents drawn from `seed`; the planned route itself when it
+/// is too short to walk (under a tenth of a piece).
+pub fn refine(networks: &Networks, grid: &WalkableGrid, route: &[Vec3], seed: u64) -> Result<Vec<Vec3>, NnError> {
+    if route.len() < 2 || super::path::length(route) < 0.1 * motion::PIECE_LENGTH {
+        return Ok(route.to_vec());
+    }
+    let bounds = motion::pieces(route);
+    let planned: Vec<Vec<(Vec3, f32)>> =
+        bounds.iter().map(|&(s0, s1)| motion::piece_path(route, s0, s1, None)).collect();
+    let starts: Vec<(Vec3, f32)> = bounds
+        .iter()
+        .map(|&(s0, _)| {
+            let (p, d) = super::path::at_length(route, s0);
+            (p, d.x.atan2(d.z))
+        })
+        .collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let zs: Vec<_> = bounds.iter().map(|_| networks::latent(&mut rng)).collect();
+    let refined = networks.refine_paths(&planned, &starts, &zs)?;
+    let mut out = vec![route[0]];
+    for (plan, walked) in planned.iter().zip(&refined) {
+        let share = SHARES.into_iter().find(|&k| {
+            plan.iter().zip(walked).all(|((p, _), w)| !grid.is_walkable(*p) || grid.is_walkable(p.lerp(*w, k)))
+        });
+        let k = share.unwrap_or(0.0);
+        out.extend(plan.iter().zip(walked).map(|((p, _), w)| p.lerp(*w, k)));
+    }
+    // The anchor's approach point exactly (the last sample is it up to rounding).
+    if let (Some(last), Some(end)) = (out.last_mut(), route.last()) {
+        *last = *end;
+    }
+    Ok(out)
+}
+
+/// The matching base's diversity for one input, as [`motion::piece_apd`] measures the network's:
+/// the APD of [`motion::PIECE_APD_SAMPLES`] walks of [`PIECE_FRAMES`] frames from the program's first
+/// frame along its first planned route, each refined with its own latents from `seed` (`refined`),
+/// or along the planned route itself (the same walk each time: 0). `None` without a route.
+pub fn piece_apd(
+    networks: &Networks,
+    model: &BodyModel,
+    analysis: &SceneAnalysis,
+    result: &ProgramResult,
+    refined: bool,
+    seed: u64,
+) -> Result<Option<f32>, NnError> {
+    let (Some(route), Some(start)) = (result.planned.first(), result.raw.first()) else { return Ok(None) };
+    let db = networks.matching_for(&model.skeleton);
+    let loco = matching::Locomotion::new(&db, result.style.as_deref());
+    let floor = analysis.floor.height;
+    let mut samples = Vec::with_capacity(motion::PIECE_APD_SAMPLES);
+    for k in 0..motion::PIECE_APD_SAMPLES as u64 {
+        let walked = if refined {
+            refine(networks, &analysis.walkable, route, seed.wrapping_add(k + 1))?
+        } else {
+            route.clone()
+        };
+        let Some(mut walker) = matching::Walker::new(&db, &model.skeleton, &loco, start, start, floor) else {
+            return Ok(None);
+        };
+        let mut poses = walker.walk(&walked, None).0.poses;
+        let last = poses.last().cloned().unwrap_or_else(|| start.clone());
+        poses.resize(PIECE_FRAMES, last);
+        samples.push(poses);
+    }
+    Ok(Some(motion::samples_apd(&model.skeleton, &samples)))
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec2;
+
+    use super::*;
+
+    /// 10 m x 10 m of open floor around the origin, 10 cm cells.
+    fn open_floor() -> WalkableGrid {
+        let n = 100;
+        WalkableGrid {
+            origin: Vec2::splat(-5.0),
+            cell: 0.1,
+            width: n,
+            depth: n,
+            floor_height: 0.0,
+            supported: vec![true; n * n],
+            walkable: vec![true; n * n],
+        }
+    }
+
+    fn networks() -> Networks {
+        Networks::load(crate::nn::Backend::Tract).expect("models/ loads")
+    }
+
+    #[test]
+    fn a_refined_route_starts_and_ends_where_planned_and_samples_differ() {
+        let nets = networks();
+        let grid = open_floor();
+        let route = vec![Vec3::ZERO, Vec3::new(0.0, 0.0, 4.0), Vec3::new(3.0, 0.0, 4.0)];
+        let a = refine(&nets, &grid, &route, 1).unwrap();
+        let b = refine(&nets, &grid, &route, 2).unwrap();
+        assert_eq!(a.first(), route.first());
+        assert_eq!(a.last(), route.last());
+        // Same seed, same path.
+        assert_eq!(a, refine(&nets, &grid, &route, 1).unwrap());
+        let apart = a.iter().zip(&b).map(|(p, q)| p.distance(*q)).fold(0.0, f32::max);
+        assert!(apart > 0.02, "two samples of one plan walk the same path (at most {apart} m apart)");
+        // Each refined point stays near the planned piece (a residual, not a new route).
+        let planned_len = crate::synth::path::length(&route);
+        let len = crate::synth::path::length(&a);
+        assert!((len - planned_len).abs() < 0.3 * planned_len, "planned {planned_len} m, refined {len} m");
+    }
+
+    #[test]
+    fn a_refined_route_keeps_off_unwalkable_floor() {
+        let nets = networks();
+        // A corridor one cell (10 cm) wide around x = 0: any residual leaves it.
+        let mut grid = open_floor();
+        for j in 0..grid.depth {
+            for i in 0..grid.width {
+                let c = grid.cell_center(i, j);
+                let k = grid.index(i, j);
+                grid.walkable[k] = c.x.abs() < 0.06;
+            }
+        }
+        let route = vec![Vec3::new(0.0, 0.0, -4.0), Vec3::new(0.0, 0.0, 4.0)];
+        for seed in 0..4 {
+            let r = refine(&nets, &grid, &route, seed).unwrap();
+            assert!(r.iter().all(|p| grid.is_walkable(*p)), "seed {seed}: a refined point left the corridor");
+        }
+    }
+}
