@@ -890,4 +890,24 @@ mod tests {
             assert_eq!(standing_room(&a, c, stood), 1.0, "seed {seed}");
         }
     }
+
+    #[test]
+    fn without_strategy_s_the_best_fitting_candidate_is_taken_whatever_the_draw() {
+        let model = BodyModel::canonical();
+        let a = default_analysis();
+        let step =
+            crate::synth::steps::resolve(&crate::synth::steps::parse("sit@sofa_1").unwrap(), &a).unwrap().remove(0);
+        let placing = Placing::new(model, vec![seated(&model.skeleton, 0.45)], vec![None]);
+        let (sets, cands) = candidates(&a, &step, &placing, &mut ChaCha8Rng::seed_from_u64(0));
+        let scores = pose_scoring::cpu(&a.sdf, &sets, &cands);
+        let fit: Vec<f32> = scores.iter().map(|s| weight(StepAction::Sit, s, model.points.len())).collect();
+        let best = (0..fit.len()).max_by(|&i, &j| fit[i].total_cmp(&fit[j])).unwrap();
+        let chosen = |sampling: bool, seed: u64| {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            choose(model, &a, &step, &placing, &cands, &scores, None, sampling, &mut rng).expect("an anchor").chosen
+        };
+        assert!((0..6).all(|seed| chosen(false, seed) == best), "the baseline takes the best fit");
+        let drawn: std::collections::HashSet<usize> = (0..6).map(|seed| chosen(true, seed)).collect();
+        assert!(drawn.len() > 1, "strategy S draws among the plausible candidates: {drawn:?}");
+    }
 }
