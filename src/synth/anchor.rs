@@ -767,6 +767,11 @@ mod tests {
     }
 
     /// A seated shape: thighs forward, shins straight on from them, so the feet stick out in the air.
+    /// The first step of `program`, resolved in `a`.
+    fn step_in(a: &SceneAnalysis, program: &str) -> Step {
+        crate::synth::steps::resolve(&crate::synth::steps::parse(program).unwrap(), a).unwrap().remove(0)
+    }
+
     fn seated(skel: &Skeleton, pelvis_height: f32) -> Pose {
         let mut p = Pose::rest(skel);
         for j in [Joint::LeftUpLeg, Joint::RightUpLeg] {
@@ -801,8 +806,7 @@ mod tests {
     fn the_buttocks_must_be_over_the_seat() {
         let model = BodyModel::canonical();
         let a = default_analysis();
-        let step =
-            crate::synth::steps::resolve(&crate::synth::steps::parse("sit@chair_1").unwrap(), &a).unwrap().remove(0);
+        let step = step_in(&a, "sit@chair_1");
         let chair = &a.objects[step.objects[0]];
         let seat = chair.surfaces.iter().find(|s| is_seat(chair, s)).expect("a seat");
         let local = model.point_set(&seated(&model.skeleton, 0.5));
@@ -858,8 +862,7 @@ mod tests {
         let headboard = high.iter().copied().sum::<Vec3>() / high.len() as f32;
         let path = crate::nn::models_dir().join(networks::MATCHING_FILE);
         let db = MatchingDb::load(&model.skeleton, &path).expect("models/ holds the matching database");
-        let step =
-            crate::synth::steps::resolve(&crate::synth::steps::parse("lie@bed_1").unwrap(), &a).unwrap().remove(0);
+        let step = step_in(&a, "lie@bed_1");
         let bed = &a.objects[step.objects[0]];
         let axis = bed.surfaces.iter().find(|s| s.kind == SurfaceKind::Lying).expect("a mattress").rect.axis;
         for seed in 0..6 {
@@ -895,8 +898,7 @@ mod tests {
     fn without_strategy_s_the_best_fitting_candidate_is_taken_whatever_the_draw() {
         let model = BodyModel::canonical();
         let a = default_analysis();
-        let step =
-            crate::synth::steps::resolve(&crate::synth::steps::parse("sit@sofa_1").unwrap(), &a).unwrap().remove(0);
+        let step = step_in(&a, "sit@sofa_1");
         let placing = Placing::new(model, vec![seated(&model.skeleton, 0.45)], vec![None]);
         let (sets, cands) = candidates(&a, &step, &placing, &mut ChaCha8Rng::seed_from_u64(0));
         let scores = pose_scoring::cpu(&a.sdf, &sets, &cands);

@@ -59,7 +59,7 @@ pub fn refine(networks: &Networks, grid: &WalkableGrid, route: &[Vec3], seed: u6
 /// The matching base's diversity for one input, as [`motion::piece_apd`] measures the network's:
 /// the APD of [`motion::PIECE_APD_SAMPLES`] walks of [`PIECE_FRAMES`] frames from the program's first
 /// frame along its first planned route, each refined with its own latents from `seed` (`refined`),
-/// or along the planned route itself (the same walk each time: 0). `None` without a route.
+/// or along the planned route itself (one walk per plan: 0). `None` without a route.
 pub fn piece_apd(
     networks: &Networks,
     model: &BodyModel,
@@ -72,8 +72,10 @@ pub fn piece_apd(
     let db = networks.matching_for(&model.skeleton);
     let loco = matching::Locomotion::new(&db, result.style.as_deref());
     let floor = analysis.floor.height;
-    let mut samples = Vec::with_capacity(motion::PIECE_APD_SAMPLES);
-    for k in 0..motion::PIECE_APD_SAMPLES as u64 {
+    // Along the planned route every walk is the same: one is walked (and the APD of one is 0).
+    let count = if refined { motion::PIECE_APD_SAMPLES } else { 1 };
+    let mut samples = Vec::with_capacity(count);
+    for k in 0..count as u64 {
         let walked = if refined {
             refine(networks, &analysis.walkable, route, seed.wrapping_add(k + 1))?
         } else {
