@@ -19,8 +19,10 @@ rows=(
   "network network sampling-refiner"
   "matching matching sampling-refiner"
   "refined refined sampling-refiner"
-  "refined-S refined sampling"
-  "refined-baseline refined baseline"
+  "synthesized synthesized sampling-refiner"
+  "full full sampling-refiner"
+  "full-S full sampling"
+  "full-baseline full baseline"
 )
 for row in "${rows[@]}"; do
   read -r name base anchors <<<"$row"
@@ -28,4 +30,4 @@ for row in "${rows[@]}"; do
   scripts/bench-rooms.sh --release --no-scans --base "$base" --anchors "$anchors" --out "target/ablation/$name" \
     "${args[@]}" >"target/ablation-$name.log" 2>&1 || { echo "row $name failed: target/ablation-$name.log" >&2; exit 1; }
 done
-python3 scripts/ablation_table.py target/ablation network matching refined refined-S refined-baseline
+python3 scripts/ablation_table.py target/ablation network matching refined synthesized full full-S full-baseline

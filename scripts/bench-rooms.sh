@@ -5,12 +5,12 @@
 # (`scene compose --strip-names`) or remeshed as one fused surface, as a scan (`--scan 0.035`), with
 # 20 programs of bare actions (assets/rooms/bare.programs).
 # Tables on stdout, JSON in target/bench/<base>/ (or --out DIR).
-#   scripts/bench-rooms.sh [--data ../shared/data] [--takes 3] [--gpu] [--base refined|matching|network]
+#   scripts/bench-rooms.sh [--data ../shared/data] [--takes 3] [--gpu] [--base full|refined|synthesized|matching|network]
 #                          [--anchors sampling-refiner|sampling|baseline] [--out DIR] [--release] [--no-scans]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-data=../shared/data takes=3 base=refined anchors=sampling-refiner out="" profile=debug scans=1 extra=()
+data=../shared/data takes=3 base=full anchors=sampling-refiner out="" profile=debug scans=1 extra=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --data) data="$2"; shift 2 ;;

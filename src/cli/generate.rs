@@ -49,8 +49,9 @@ pub struct ProgramArgs {
     #[arg(long, default_value_t = 12)]
     real_clips: usize,
     /// Where the walking comes from: motion matching over the real clips along the route as the Path
-    /// Refiner refines it (refined), along the planned route (matching), or the paper's networks.
-    #[arg(long, value_enum, default_value_t = BaseArg::Refined)]
+    /// Refiner refines it with the Motion Synthesizer's upper body (full), with only one of the two
+    /// (refined, synthesized), along the planned route as matched (matching), or the paper's networks.
+    #[arg(long, value_enum, default_value_t = BaseArg::Full)]
     base: BaseArg,
     /// The anchor-placing parts (the paper's Table 2): the sampling strategy S and the Place Refiner
     /// R (sampling-refiner, the default), S alone, or neither (baseline: the best-fitting candidate).
@@ -69,7 +70,9 @@ pub struct ProgramArgs {
 
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum BaseArg {
+    Full,
     Refined,
+    Synthesized,
     Matching,
     Network,
 }
@@ -77,7 +80,9 @@ enum BaseArg {
 impl From<BaseArg> for MotionBase {
     fn from(b: BaseArg) -> MotionBase {
         match b {
+            BaseArg::Full => MotionBase::Full,
             BaseArg::Refined => MotionBase::RefinedMatching,
+            BaseArg::Synthesized => MotionBase::SynthesizedMatching,
             BaseArg::Matching => MotionBase::Matching,
             BaseArg::Network => MotionBase::Network,
         }
@@ -464,7 +469,7 @@ pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow
 }
 
 /// The per-piece APD of the motion base (the network's, [`crate::synth::motion::piece_apd`], or the
-/// matching walks', [`crate::synth::path_refiner::piece_apd`]) averaged over every finished
+/// matching walks', [`crate::synth::matching_apd::piece_apd`]) averaged over every finished
 /// character of `groups`; `None` when no program has a route.
 fn piece_apd(p: &Prepared, groups: &[Vec<Take>], seed: u64) -> anyhow::Result<Option<f32>> {
     let mut values = Vec::new();
@@ -477,10 +482,7 @@ fn piece_apd(p: &Prepared, groups: &[Vec<Take>], seed: u64) -> anyhow::Result<Op
                     let floor = p.analysis.floor.height;
                     crate::synth::motion::piece_apd(&p.networks, &model.skeleton, r, floor, seed)?
                 }
-                base => {
-                    let refined = base == MotionBase::RefinedMatching;
-                    crate::synth::path_refiner::piece_apd(&p.networks, model, &p.analysis, r, refined, seed)?
-                }
+                base => crate::synth::matching_apd::piece_apd(&p.networks, model, &p.analysis, r, base, seed)?,
             });
         }
     }

@@ -4,6 +4,7 @@
 pub mod library;
 pub mod matching;
 pub mod npy;
+pub mod pairs;
 pub mod reference;
 pub mod sources;
 pub mod write;
@@ -41,6 +42,7 @@ pub struct BuildSummary {
     pub seconds: f32,
     pub markdown: String,
     pub interaction: interaction::InteractionSummary,
+    pub pairs: pairs::PairsSummary,
 }
 
 /// Builds the motion part of the dataset into `opts.out`; `progress` hears each stage.
@@ -59,6 +61,8 @@ pub fn build(opts: &BuildOptions, mut progress: impl FnMut(&str)) -> Result<Buil
     let frames = write::write_motion(&opts.out, &model.skeleton, &entries).map_err(write_err)?;
     progress("building the motion-matching database");
     let db = matching::write(&opts.out, model, &entries).map_err(write_err)?;
+    progress("walking the Motion Synthesizer's pairs on the database");
+    let pairs = pairs::write(&opts.out.join("pairs"), &model.skeleton, &db, &entries).map_err(write_err)?;
     progress(&format!("populating {} rooms", opts.interaction.rooms));
     let inter = interaction::build(&opts.out.join("interaction"), model, &entries, &opts.interaction, &mut progress)
         .map_err(write_err)?;
@@ -76,12 +80,25 @@ pub fn build(opts: &BuildOptions, mut progress: impl FnMut(&str)) -> Result<Buil
         inter.seconds
     ));
     markdown.push_str(&format!(
+        "\n## Motion Synthesizer pairs\n\n{} train and {} val walking windows walked again on the database without \
+         their own clip (`pairs/`); {:.1} s.\n",
+        pairs.train, pairs.val, pairs.seconds
+    ));
+    markdown.push_str(&format!(
         "\n## Motion-matching database\n\n{} frames of {} clips in `matching.bin` (copy it and `matching.json` into `models/`).\n",
         db.len(),
         db.clips.len()
     ));
     write::write_json(&opts.out.join("summary.json"), &json).map_err(write_err)?;
     crate::atomic::write(opts.out.join("summary.md"), &markdown).map_err(write_err)?;
-    Ok(BuildSummary { clips: entries.len(), frames, failures: failures.len(), seconds, markdown, interaction: inter })
+    Ok(BuildSummary {
+        clips: entries.len(),
+        frames,
+        failures: failures.len(),
+        seconds,
+        markdown,
+        interaction: inter,
+        pairs,
+    })
 }
 pub mod interaction;

@@ -163,7 +163,7 @@ pub struct ProgramMetrics {
     pub skating_refined: f32,
     pub apd: f32,
     /// The motion base's APD over samples of one piece's inputs (`synth::motion::piece_apd` for the
-    /// network base, `synth::path_refiner::piece_apd` for the matching ones), averaged over the
+    /// network base, `synth::matching_apd::piece_apd` for the matching ones), averaged over the
     /// takes; set by `eval`, which has the networks.
     pub piece_apd: Option<f32>,
     pub anchor_entropy: f32,

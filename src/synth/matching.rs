@@ -133,7 +133,13 @@ pub struct Locomotion {
 impl Locomotion {
     /// The frames of `style` (or any when that style has no clips).
     pub fn new(db: &MatchingDb, style: Option<&str>) -> Locomotion {
-        let walking = |c: &DbClip| c.content.starts_with("walk");
+        Locomotion::excluding(db, style, |_| false)
+    }
+
+    /// As [`Locomotion::new`], without the clips `skip` names (a training pair's own clip and what
+    /// was derived from it, `dataset::pairs`).
+    pub fn excluding(db: &MatchingDb, style: Option<&str>, skip: impl Fn(&DbClip) -> bool) -> Locomotion {
+        let walking = |c: &DbClip| c.content.starts_with("walk") && !skip(c);
         let styled = db.clips.iter().any(|c| walking(c) && style_ok(style, c.style.as_deref()));
         let ok = |c: &DbClip| walking(c) && (!styled || style_ok(style, c.style.as_deref()));
         let candidates = Candidates::new(db, &LOCOMOTION, ok);
@@ -259,6 +265,14 @@ impl<'a> Walker<'a> {
         let here: Future = [(w.pos, w.yaw); 3];
         w.search_in(&here, if loco.starting.is_empty() { Set::Forced } else { Set::Starting });
         Some(w)
+    }
+
+    /// Joins `route` in stride: a walker made from a walking pose (not a stand) jumps straight to the
+    /// walking frame that matches it and the route ahead.
+    pub fn join_walking(&mut self, route: &[Vec3]) {
+        self.progress = path::project_all(route, self.pos);
+        let future = self.wanted(route, None);
+        self.search(&future, true);
     }
 
     /// The pose of database frame `f` placed where the walker is.

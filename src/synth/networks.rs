@@ -23,6 +23,8 @@ pub struct Networks {
     motion: Model,
     /// The Path Refiner over the matching base ([`super::path_refiner`]).
     path: Model,
+    /// The Motion Synthesizer over the matching base ([`super::synthesizer`]).
+    synth: Model,
     /// Batch-1 exports of the pose and place decoders, for the calls with one row (the anchors of a
     /// program); `None` where models/ (or the site) has none.
     pose_one: Option<Model>,
@@ -98,6 +100,32 @@ fn run_batched(model: &Model, inputs: &[(&str, usize, &[f32])], count: usize) ->
     Ok(outputs)
 }
 
+/// A piece's canonical frame (the motion networks' training frame): its first root on the floor at
+/// the origin, its heading turned to 0.
+struct Canonical {
+    heading: f32,
+    origin: Vec3,
+    turn: Quat,
+}
+
+impl Canonical {
+    fn of(start: &Pose) -> Canonical {
+        let heading = start.heading();
+        Canonical { heading, origin: Vec3::new(start.root.x, 0.0, start.root.z), turn: Quat::from_rotation_y(-heading) }
+    }
+
+    fn local(&self, p: Vec3) -> Vec3 {
+        self.turn * (p - self.origin)
+    }
+
+    /// The frame feature of `pose` here: the 6D rotations (the root's turned), then the root.
+    fn feature(&self, pose: &Pose) -> Vec<f32> {
+        let mut f = rot_rows(&pose.rotate_about_y(-self.heading));
+        f.extend_from_slice(&self.local(pose.root).to_array());
+        f
+    }
+}
+
 /// A placed candidate for the Place Refiner: where and how it faces, and its scene context.
 pub struct PlaceQuery<'a> {
     pub pose: &'a Pose,
@@ -106,7 +134,7 @@ pub struct PlaceQuery<'a> {
 }
 
 impl Networks {
-    /// The four models from `models/` and the batch-1 variants found there, on `backend` (native).
+    /// The six models from `models/` and the batch-1 variants found there, on `backend` (native).
     #[cfg(not(target_arch = "wasm32"))]
     pub fn load(backend: Backend) -> Result<Networks, NnError> {
         let optional = |name: &str| -> Result<Option<Model>, NnError> {
@@ -119,6 +147,7 @@ impl Networks {
             mapper: Model::named("mapper", backend)?,
             motion: Model::named("motion", backend)?,
             path: Model::named("path_refiner", backend)?,
+            synth: Model::named("synthesizer", backend)?,
             pose_one: optional("pose_b1")?,
             place_one: optional("place_refiner_b1")?,
             matching: {
@@ -131,7 +160,7 @@ impl Networks {
         })
     }
 
-    /// The four models, their batch-1 exports where the site has them, and the matching database for
+    /// The six models, their batch-1 exports where the site has them, and the matching database for
     /// the web app, from the site's `models/` folder:
     /// the cards first (small; each names its file's hash), then every file at once, from the page's
     /// Cache Storage where a copy of that hash is there; then the models one by one, the browser
@@ -139,11 +168,11 @@ impl Networks {
     /// wasm). `progress` hears each step, for the status bar.
     #[cfg(target_arch = "wasm32")]
     pub async fn load_yielding(backend: Backend, progress: &dyn Fn(String)) -> Result<Networks, NnError> {
-        // The four decoders, then the batch-1 exports when the site has them (a Place Refiner call on
+        // The six decoders, then the batch-1 exports when the site has them (a Place Refiner call on
         // one candidate is 3 ms in wasm at batch 1, 51 ms at the fixed 16).
-        const NAMES: [&str; 7] =
-            ["pose", "place_refiner", "mapper", "motion", "path_refiner", "pose_b1", "place_refiner_b1"];
-        const REQUIRED: usize = 5;
+        const NAMES: [&str; 8] =
+            ["pose", "place_refiner", "mapper", "motion", "path_refiner", "synthesizer", "pose_b1", "place_refiner_b1"];
+        const REQUIRED: usize = 6;
         let started = web_time::Instant::now();
         let text = async |url: &str| -> Result<String, NnError> {
             let bytes = crate::fetch::bytes(url).await.map_err(|reason| NnError::Fetch { url: url.into(), reason })?;
@@ -201,12 +230,18 @@ impl Networks {
             let url = format!("models/{}.json", NAMES[k]);
             load(k).await?.ok_or(NnError::Fetch { url, reason: "not fetched".into() })
         };
-        let (pose, place, mapper, motion, path) =
-            (required(0).await?, required(1).await?, required(2).await?, required(3).await?, required(4).await?);
-        let (pose_one, place_one) = (load(5).await?, load(6).await?);
+        let (pose, place, mapper, motion, path, synth) = (
+            required(0).await?,
+            required(1).await?,
+            required(2).await?,
+            required(3).await?,
+            required(4).await?,
+            required(5).await?,
+        );
+        let (pose_one, place_one) = (load(6).await?, load(7).await?);
         log::info!("scenewalk: the networks ready {:.2} s after the first request", started.elapsed().as_secs_f64());
         let (matching, scaled) = (Arc::new(matching), Mutex::default());
-        Ok(Networks { pose, place, mapper, motion, path, pose_one, place_one, matching, scaled })
+        Ok(Networks { pose, place, mapper, motion, path, synth, pose_one, place_one, matching, scaled })
     }
 
     /// The motion-matching database.
@@ -291,6 +326,24 @@ impl Networks {
         Ok(out[0].chunks(bins.max(1)).map(|c| c.to_vec()).collect())
     }
 
+    /// The Motion Synthesizer's upper-body residuals ([`super::synthesizer::UPPER_DIMS`] values per
+    /// frame, [`PIECE_FRAMES`] frames) for `chunks` of a walk (the pose before each chunk, whose root
+    /// and heading set its canonical frame, and the chunk's frames), one per latent of `zs`.
+    pub fn synthesize(&self, chunks: &[(&Pose, &[Pose])], zs: &[[f32; LATENT]]) -> Result<Vec<Vec<f32>>, NnError> {
+        let mut base = Vec::with_capacity(chunks.len() * PIECE_FRAMES * FRAME_DIM);
+        for (origin, frames) in chunks {
+            let frame = Canonical::of(origin);
+            for k in 0..PIECE_FRAMES {
+                base.extend(frame.feature(frames.get(k).or(frames.last()).unwrap_or(origin)));
+            }
+        }
+        let z: Vec<f32> = zs.iter().flatten().copied().collect();
+        let out =
+            run_batched(&self.synth, &[("z", LATENT, &z), ("base", PIECE_FRAMES * FRAME_DIM, &base)], chunks.len())?;
+        let width = PIECE_FRAMES * super::synthesizer::UPPER_DIMS;
+        Ok(out[0].chunks(width).take(chunks.len()).map(<[f32]>::to_vec).collect())
+    }
+
     /// 60 frames from `start` to `end` along `path` (per frame: position on the floor and
     /// orientation, world), for latent `z`. Returns world poses.
     pub fn motion(
@@ -300,20 +353,13 @@ impl Networks {
         path: &[(Vec3, f32)],
         z: &[f32; LATENT],
     ) -> Result<Vec<Pose>, NnError> {
-        let h0 = start.heading();
-        let turn = Quat::from_rotation_y(-h0);
-        let origin = Vec3::new(start.root.x, 0.0, start.root.z);
-        let local = |p: Vec3| turn * (p - origin);
-        let feature = |pose: &Pose| {
-            let mut f = rot_rows(&pose.rotate_about_y(-h0));
-            let r = local(pose.root);
-            f.extend_from_slice(&[r.x, r.y, r.z]);
-            f
-        };
-        let mut s = feature(start);
+        let frame = Canonical::of(start);
+        let (h0, origin) = (frame.heading, frame.origin);
+        let local = |p: Vec3| frame.local(p);
+        let mut s = frame.feature(start);
         s[150] = 0.0;
         s[152] = 0.0;
-        let e = feature(end);
+        let e = frame.feature(end);
         let mut p = Vec::with_capacity(PIECE_FRAMES * 4);
         for k in 0..PIECE_FRAMES {
             let (pos, o) = path.get(k).copied().unwrap_or((end.root, end.heading()));

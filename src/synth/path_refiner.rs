@@ -12,12 +12,10 @@ use glam::Vec3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::networks::{self, Networks, PIECE_FRAMES};
-use super::program::ProgramResult;
-use super::{matching, motion};
-use crate::body::BodyModel;
+use super::motion;
+use super::networks::{self, Networks};
 use crate::nn::NnError;
-use crate::scene::{SceneAnalysis, WalkableGrid};
+use crate::scene::WalkableGrid;
 
 /// Shares of a piece's residual tried in turn until its points stay walkable.
 const SHARES: [f32; 3] = [1.0, 0.5, 0.25];
@@ -54,42 +52,6 @@ pub fn refine(networks: &Networks, grid: &WalkableGrid, route: &[Vec3], seed: u6
         *last = *end;
     }
     Ok(out)
-}
-
-/// The matching base's diversity for one input, as [`motion::piece_apd`] measures the network's:
-/// the APD of [`motion::PIECE_APD_SAMPLES`] walks of [`PIECE_FRAMES`] frames from the program's first
-/// frame along its first planned route, each refined with its own latents from `seed` (`refined`),
-/// or along the planned route itself (one walk per plan: 0). `None` without a route.
-pub fn piece_apd(
-    networks: &Networks,
-    model: &BodyModel,
-    analysis: &SceneAnalysis,
-    result: &ProgramResult,
-    refined: bool,
-    seed: u64,
-) -> Result<Option<f32>, NnError> {
-    let (Some(route), Some(start)) = (result.planned.first(), result.raw.first()) else { return Ok(None) };
-    let db = networks.matching_for(&model.skeleton);
-    let loco = matching::Locomotion::new(&db, result.style.as_deref());
-    let floor = analysis.floor.height;
-    // Along the planned route every walk is the same: one is walked (and the APD of one is 0).
-    let count = if refined { motion::PIECE_APD_SAMPLES } else { 1 };
-    let mut samples = Vec::with_capacity(count);
-    for k in 0..count as u64 {
-        let walked = if refined {
-            refine(networks, &analysis.walkable, route, seed.wrapping_add(k + 1))?
-        } else {
-            route.clone()
-        };
-        let Some(mut walker) = matching::Walker::new(&db, &model.skeleton, &loco, start, start, floor) else {
-            return Ok(None);
-        };
-        let mut poses = walker.walk(&walked, None).0.poses;
-        let last = poses.last().cloned().unwrap_or_else(|| start.clone());
-        poses.resize(PIECE_FRAMES, last);
-        samples.push(poses);
-    }
-    Ok(Some(motion::samples_apd(&model.skeleton, &samples)))
 }
 
 #[cfg(test)]

@@ -23,6 +23,7 @@ use super::path::{self, RouteError};
 use super::path_refiner;
 use super::refine::{self, RefineOptions, RefineReport};
 use super::steps::{Step, StepAction};
+use super::synthesizer;
 use crate::body::{BodyModel, Pose};
 use crate::gpu::Compute;
 use crate::motion::clip::{Action, FPS};
@@ -74,8 +75,13 @@ pub enum MotionBase {
     Matching,
     /// Motion matching along the route as the Path Refiner refines it ([`path_refiner`]): the
     /// paper's Path Refiner on top of the real clips, one sampled trajectory per piece.
-    #[default]
     RefinedMatching,
+    /// Motion matching along the planned route, the upper body styled by the Motion Synthesizer
+    /// ([`synthesizer`]): the paper's "Ours*", without the Path Refiner.
+    SynthesizedMatching,
+    /// Both networks on top of the real clips: the refined route walked, the upper body styled.
+    #[default]
+    Full,
     /// The paper's pipeline as trained here: intermediate anchors from the pose CVAE and 60-frame
     /// pieces from the transformer CVAE ([`motion::piece`]).
     Network,
@@ -86,8 +92,20 @@ impl MotionBase {
         match self {
             MotionBase::Matching => "matching",
             MotionBase::RefinedMatching => "refined",
+            MotionBase::SynthesizedMatching => "synthesized",
+            MotionBase::Full => "full",
             MotionBase::Network => "network",
         }
+    }
+
+    /// Whether the walker walks the Path Refiner's route instead of the planned one.
+    pub fn refines_paths(self) -> bool {
+        matches!(self, MotionBase::RefinedMatching | MotionBase::Full)
+    }
+
+    /// Whether the Motion Synthesizer styles the walk's upper body.
+    pub fn synthesizes(self) -> bool {
+        matches!(self, MotionBase::SynthesizedMatching | MotionBase::Full)
     }
 }
 
@@ -123,7 +141,7 @@ pub struct Plan {
 pub struct ProgramResult {
     pub steps: Vec<StepReport>,
     pub plan: Plan,
-    /// The routes walked (the refined ones for [`MotionBase::RefinedMatching`]), and as planned.
+    /// The routes walked (the refined ones where [`MotionBase::refines_paths`]), and as planned.
     pub routes: Vec<Vec<Vec3>>,
     pub planned: Vec<Vec<Vec3>>,
     /// The motion as the networks made it, and after the post-optimisation.
@@ -306,10 +324,10 @@ async fn walk(
     // The anchor the character holds now and its action (the matching base leaves it on a clip).
     let mut held: Option<(StepAction, Pose)> = None;
     let style = match inp.base {
-        MotionBase::Matching | MotionBase::RefinedMatching => inp.style.map(str::to_string).or_else(|| {
+        MotionBase::Network => None,
+        _ => inp.style.map(str::to_string).or_else(|| {
             matching::any_style(inp.networks.matching(), stage_seed(inp.seed, Stage::Motion, u64::MAX - 1))
         }),
-        MotionBase::Network => None,
     };
     let loco =
         (inp.base != MotionBase::Network).then(|| matching::Locomotion::new(inp.networks.matching(), style.as_deref()));
@@ -350,7 +368,7 @@ async fn walk(
                     Err(e) => Err(e),
                 }
             }
-            MotionBase::Matching | MotionBase::RefinedMatching => {
+            _ => {
                 let targets = &inp.steps[step].objects;
                 let r = matching_leg(
                     inp,
@@ -503,7 +521,8 @@ async fn network_leg<P: FnMut(Progress), C: Fn() -> bool>(
 
 /// One leg of the matching base: out of the pose held (its exit clip), along the route to where the
 /// entry clip into the anchor starts (the anchor itself when there is none or that spot cannot be
-/// reached; refined by the Path Refiner for [`MotionBase::RefinedMatching`]), into the anchor;
+/// reached; refined by the Path Refiner where [`MotionBase::refines_paths`], its upper body styled by the
+/// Motion Synthesizer where [`MotionBase::synthesizes`]), into the anchor;
 /// returns the route walked, the route planned and the pose to hold ([`matching::held_pose`]: the
 /// entry clip's last frame where the action bears on a surface, the anchor for a reach).
 #[allow(clippy::too_many_arguments)]
@@ -543,7 +562,7 @@ fn matching_leg(
         }
         None => path::route(inp.analysis, grid, Some(map), &current, &anchor.pose)?,
     };
-    let walked = if inp.base == MotionBase::RefinedMatching {
+    let walked = if inp.base.refines_paths() {
         path_refiner::refine(inp.networks, grid, &route, seed ^ 5).unwrap_or_else(|e| {
             log::warn!("path refiner: {e}; walking the planned route");
             route.clone()
@@ -558,7 +577,13 @@ fn matching_leg(
     out.extend(Played::not_played(turn, std::iter::repeat_n(Action::Stand, turns)));
     let (before, shown) = out.shown();
     if let Some(mut walker) = loco.and_then(|l| Walker::new(db, skel, l, before, shown, floor)) {
-        out.extend(walker.walk(&walked, Some(end_yaw)).0);
+        let mut walk = walker.walk(&walked, Some(end_yaw)).0;
+        if inp.base.synthesizes()
+            && let Err(e) = synthesizer::stylise(inp.networks, shown, &mut walk.poses, &walk.labels, seed ^ 6)
+        {
+            log::warn!("motion synthesizer: {e}; the walk keeps the clips' upper body");
+        }
+        out.extend(walk);
     }
     let held = match entry {
         Some(e) => {

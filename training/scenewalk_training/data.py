@@ -207,6 +207,55 @@ def walking_paths(ds: Dataset, split: str, stride: int, min_chord: float) -> tup
     return path.contiguous(), xz[:, 1:].contiguous()
 
 
+def synth_pairs(ds: Dataset, split: str) -> tuple[torch.Tensor, torch.Tensor]:
+    """The Motion Synthesizer's pairs of `split` (`pairs/` of the dataset folder): frames 1..60 of the
+    matched base and of the real window [N, 60, 153] each, both in the real window's canonical frame
+    (the base's frame 0 is the real one)."""
+    folder = ds.root / "pairs"
+    if not (folder / "starts.npy").is_file():
+        raise FileNotFoundError(f"{folder} is missing: rebuild the dataset (scenewalk dataset build)")
+    sel = np.flatnonzero(_npy(folder / "split.npy") == SPLITS[split])
+    starts = _npy(folder / "starts.npy")[sel].astype(np.int64)
+    real = ds.windows(starts)["frames"][:, 1:].contiguous()
+    root = np.array(_npy(folder / "base_root.npy", mmap=True)[sel])
+    root[:, 0] = ds.arr("root.npy")[starts]  # the real frame 0 (equal up to rounding) sets the frame
+    poses = _npy(folder / "base_poses.npy", mmap=True)[sel]
+    base = canonical_windows(poses, root, np.zeros(root.shape[:2] + (2,)), np.zeros(root.shape[:2]))["frames"][:, 1:]
+    return base.contiguous(), real
+
+
+@torch.no_grad()
+def synth_sample_figures(m, fk, base: torch.Tensor, real: torch.Tensor, samples: int, seed: int = 0) -> dict:
+    """What inference sees of a Motion Synthesizer, in metres over the upper-body joints' positions
+    (forward kinematics of the base's root and lower body with each upper body, so only the upper body
+    differs): `base_m` the base from the real window, `mean_m` the decode at z = 0, `best_of_m` the
+    nearest of `samples` prior samples, `spread_m` between samples (their diversity) and
+    `real_to_samples_m` from the real window to the samples (calibrated: equal to the spread)."""
+    from .models.synthesizer import UPPER_JOINTS
+
+    g = torch.Generator().manual_seed(seed)
+    c = m.condition(base)
+    upper, joints = m.upper, list(UPPER_JOINTS)
+    B, T, _ = base.shape
+
+    def positions(up: torch.Tensor) -> torch.Tensor:
+        f = base.clone()
+        f[..., upper] = up
+        return fk(f[..., :150].reshape(B, T, 25, 6), f[..., 150:153])[..., joints, :]
+
+    target = positions(real[..., upper])
+    outs = torch.stack([positions(base[..., upper] + m.decode(torch.randn(B, m.latent, generator=g), c)) for _ in range(samples)])
+    dist = lambda a, b: (a - b).norm(dim=-1).mean((-1, -2))  # noqa: E731  [..., B]
+    pairs = [dist(outs[a], outs[b]) for a in range(samples) for b in range(a + 1, samples)]
+    mean = positions(base[..., upper] + m.decode(torch.zeros(B, m.latent), c))
+    return {"base_m": float(dist(positions(base[..., upper]), target).mean()),
+            "mean_m": float(dist(mean, target).mean()),
+            "best_of_m": float(dist(outs, target[None]).min(0).values.mean()),
+            "spread_m": float(torch.stack(pairs).mean()),
+            "real_to_samples_m": float(dist(outs, target[None]).mean()),
+            "pieces": B}
+
+
 @torch.no_grad()
 def path_sample_figures(m, path: torch.Tensor, target: torch.Tensor, samples: int, seed: int = 0) -> dict:
     """What inference sees of a Path Refiner: `samples` prior samples per planned path. Distances in

@@ -80,6 +80,12 @@ def evaluate(net: str, runs: str | Path, data: str | Path, windows: int = 32, se
                                "the decode at z = 0 and the nearest of 10 prior samples from the walked root; spread_m between "
                                "samples (the paths' diversity), real_to_samples_m from the walked root to the samples (equal to "
                                "spread_m for a calibrated sampler)")
+    elif net == "synth":
+        res["synth"] = {k: res["val"][k] for k in ("base_m", "mean_m", "best_of_m", "spread_m", "real_to_samples_m", "pieces")}
+        res["synth"]["note"] = ("val walking windows against the same root paths walked on the database without their clip: mean "
+                                "distance (m, over frames 1..60 and the 14 upper-body joints, each upper body on the base's root and legs) "
+                                "of the base, the decode at z = 0 and the nearest of 10 prior samples from the real upper body; spread_m "
+                                "between samples (their diversity), real_to_samples_m from the real one to the samples")
     path = Path(out) if out else run / "eval.json"
     path.write_text(json.dumps(res, indent=1))
     return res

@@ -19,13 +19,13 @@ import numpy as np
 import torch
 
 from . import data as D
-from .models import MapperDecoderExport, MotionDecoderExport, PathRefinerExport, PlaceRefinerExport, PoseDecoderExport
+from .models import MapperDecoderExport, MotionDecoderExport, MotionSynthesizerExport, PathRefinerExport, PlaceRefinerExport, PoseDecoderExport
 from .train import git_commit, load
 
 OPSET = 17
 TOLERANCE = 1e-4
-NAMES = {"pose": "pose", "place": "place_refiner", "mapper": "mapper", "motion": "motion", "path": "path_refiner"}
-BATCH = {"pose": 16, "place": 16, "mapper": 16, "motion": 1, "path": 16}
+NAMES = {"pose": "pose", "place": "place_refiner", "mapper": "mapper", "motion": "motion", "path": "path_refiner", "synth": "synthesizer"}
+BATCH = {"pose": 16, "place": 16, "mapper": 16, "motion": 1, "path": 16, "synth": 4}
 # Ops the Rust runtimes (tract 0.23, ONNX Runtime) are known to run; anything else fails the export.
 ALLOWED_OPS = {"MatMul", "Gemm", "Add", "Sub", "Mul", "Div", "Relu", "LayerNormalization", "Softmax", "Transpose", "Reshape",
                "Concat", "Gather", "Sin", "Cos", "Slice", "Unsqueeze", "Squeeze", "ReduceMax", "Constant", "Identity", "Sqrt", "Flatten", "Cast"}
@@ -163,6 +163,23 @@ def _spec(net: str, m, ckpt: dict, data: Path | None, B: int):
                  "residual": "r(t) = 0.1 m * sum_k c_k sin(k pi t / 60), k = 1..basis, per floor axis",
                  "use": "the motion-matching walker walks the refined path (synth::refine_path)"}
         decimals = {"z": None, "path": None}
+    elif net == "synth":
+        w = MotionSynthesizerExport(m)
+        if ds is not None:
+            vbase, _ = D.synth_pairs(ds, "val")
+            base = vbase[torch.arange(B) * 97 % len(vbase)]
+        else:
+            base = torch.randn(B, m.frames, D.MOTION_FRAME_DIM, generator=g) * 0.3
+        base = torch.round(base.double() * 1e5).float() / 1e5
+        inputs = {"z": torch.randn(B, m.latent, generator=g), "base": base.contiguous()}
+        ins = [_io("z", (B, m.latent), "latent code; N(0, I) samples at inference (one style per sample)"),
+               _io("base", (B, m.frames, D.MOTION_FRAME_DIM), "frames 1..60 of the motion-matching walk in the chunk's canonical frame (the frame before them: root at the origin, heading 0): 25 x 6 6D rotations (the root's turned by -heading) then root (x, y, z)")]
+        outs = [_io("residual", (B, m.frames, len(m.upper)), "6D residual of the upper-body joints (network joints 11..24: LowerBack .. RightHand, 6 values each) at frames 1..60, added to the base's; a sine basis, zero at frames 0 and 60")]
+        extra = {"architecture": m.config, "frames": m.frames, "fps": 30, "upper_joints": list(range(11, 25)),
+                 "normalisation": {"frame_feature": {"mean": [float(v) for v in m.mean], "std": [float(v) for v in m.std]},
+                                   "residual_std": [float(v) for v in m.res_std], "note": "applied inside the graph: inputs and outputs are raw"},
+                 "use": "synth::synthesizer::stylise: each 60-frame chunk of a matched walk, weighted by the share of walking frames around each frame"}
+        decimals = {"z": None, "base": None}
     else:
         w = MotionDecoderExport(m)
         if ds is not None:
@@ -244,7 +261,8 @@ def export(net: str, runs: str | Path, out: str | Path, data: str | Path | None 
         "name": name,
         "network": {"pose": "action-conditioned pose CVAE decoder", "place": "Place Refiner CVAE decoder (PointNet folded in)",
                     "mapper": "Neural Mapper CVAE decoder", "motion": "Path Refiner + Motion Synthesizer transformer CVAE decoder",
-                    "path": "Path Refiner CVAE decoder over the motion-matching base"}[net],
+                    "path": "Path Refiner CVAE decoder over the motion-matching base",
+                    "synth": "Motion Synthesizer CVAE decoder over the motion-matching base (upper-body residual)"}[net],
         "paper": "Wang et al., Towards Diverse and Natural Scene-aware 3D Human Motion Synthesis, CVPR 2022 (supplement 1.1, 1.2)",
         "file": onnx_path.name, "size_bytes": len(blob), "sha256": hashlib.sha256(blob).hexdigest(),
         "format": {"opset": OPSET, "exporter": "torch.onnx.export(dynamo=False)", "fixed_batch": B, "ops": ops},

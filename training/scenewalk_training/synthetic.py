@@ -80,6 +80,7 @@ def write(root: str | Path, clips: int = 8, frames: int = 90, rooms: int = 4, pl
                       ("split", np.concatenate(S).astype(np.uint8))]:
         np.save(root / f"{name}.npy", arr)
     (root / "clips.json").write_text(json.dumps(meta))
+    _write_pairs(root / "pairs", P, R, np.concatenate(S), clips, frames)
 
     room_split = ["train", "train", "val", "test"]
     rooms_json, pl, pposes, proot, ppts, traj, pieces, bps = [], [], [], [], [], [], [], []
@@ -112,3 +113,27 @@ def write(root: str | Path, clips: int = 8, frames: int = 90, rooms: int = 4, pl
     np.save(root / "interaction" / "traj_root.npy", np.concatenate(troot).astype(np.float32))
     np.save(root / "interaction" / "piece_bps.npy", np.asarray(bps, np.float32))
     return root
+
+
+def _write_pairs(folder: Path, poses: np.ndarray, root: np.ndarray, split: np.ndarray, clips: int, frames: int, window: int = 61):
+    """The Motion Synthesizer's pairs as `scenewalk dataset build` writes them: for windows of the train
+    and val clips, a stand-in "matched base" (the next clip's poses over the window's own root path;
+    frame 0 the real one)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    bp, br, st, sp = [], [], [], []
+    for c in range(clips):
+        a = c * frames
+        if split[a] > 1:
+            continue
+        other = ((c + 1) % clips) * frames
+        for t in range(0, frames - window + 1, 10):
+            p = poses[other + t : other + t + window].copy()
+            p[0] = poses[a + t]
+            bp.append(p)
+            br.append(root[a + t : a + t + window])
+            st.append(a + t)
+            sp.append(split[a])
+    np.save(folder / "base_poses.npy", np.asarray(bp, np.float32))
+    np.save(folder / "base_root.npy", np.asarray(br, np.float32))
+    np.save(folder / "starts.npy", np.asarray(st, np.int32))
+    np.save(folder / "split.npy", np.asarray(sp, np.uint8))

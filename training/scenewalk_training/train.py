@@ -23,11 +23,11 @@ import numpy as np
 import torch
 
 from . import data as D
-from .models import Mapper, MotionCVAE, PathRefiner, PlaceRefiner, PoseCVAE
+from .models import Mapper, MotionCVAE, MotionSynthesizer, PathRefiner, PlaceRefiner, PoseCVAE
 from .models.common import kl_divergence
 from .skeleton import FEET, ForwardKinematics, heading_of_6d
 
-NETS = ("pose", "place", "mapper", "motion", "path")
+NETS = ("pose", "place", "mapper", "motion", "path", "synth")
 RESUMABLE = {"threads", "epoch_size", "lr"}
 
 
@@ -62,6 +62,11 @@ DEFAULTS = {
     # straight planned line does not say how a person bows off it).
     "path": Config("path", batch=128, lr=1e-3, beta=1e-2, kl_warmup=5, weight_decay=1e-4,
                    extra={"stride": 3, "basis": 8, "hidden": 256, "free_bits": 0.05, "min_chord": 0.6, "val_samples": 10}),
+    # The Motion Synthesizer over the matching base: the upper body's residual over the matched clip.
+    # Free bits 0.1 / 0.3 and beta 1e-3 with free bits 0.5 gave the same val figures after 12 epochs
+    # (samples 0.7-0.9 cm apart): 0.3 kept.
+    "synth": Config("synth", batch=128, lr=1e-3, beta=1e-2, kl_warmup=5, weight_decay=1e-4,
+                    extra={"basis": 8, "hidden": 256, "free_bits": 0.3, "val_samples": 10}),
 }
 
 
@@ -319,7 +324,48 @@ class PathTask:
         return res
 
 
-TASKS = {"pose": PoseTask, "place": PlaceTask, "mapper": MapperTask, "motion": MotionTask, "path": PathTask}
+class SynthTask:
+    """The real walking windows against the same paths walked on the database without their clip."""
+
+    def __init__(self, ds: D.Dataset, cfg: Config, stats: dict | None):
+        self.cfg = cfg
+        self.tr = D.synth_pairs(ds, "train")
+        self.v = D.synth_pairs(ds, "val")
+        self.fk = ForwardKinematics(ds.skeleton)
+        if stats is None:
+            base, real = self.tr
+            s = D.Stats.of(base.numpy(), floor=0.05)
+            m = MotionSynthesizer()
+            res = (real[..., m.upper] - base[..., m.upper]).reshape(-1, len(m.upper))
+            stats = {**s.to_dict(), "res_std": [float(v) for v in res.std(0).clamp(min=1e-3)]}
+        self.stats = stats
+
+    def build(self):
+        ex = self.cfg.extra
+        m = MotionSynthesizer(basis=int(ex.get("basis", 8)), hidden=int(ex.get("hidden", 256)))
+        m.set_stats(self.stats)
+        return m
+
+    def batches(self, rng):
+        base, real = self.tr
+        order = rng.permutation(len(base))
+        n = self.cfg.epoch_size or len(base)
+        for k in range(0, n, self.cfg.batch):
+            b = torch.from_numpy(order[k : k + self.cfg.batch])
+            yield base[b], real[b]
+
+    def step(self, m, batch, beta):
+        return m.loss(*batch, beta, free_bits=float(self.cfg.extra.get("free_bits", 0.0)))
+
+    @torch.no_grad()
+    def validate(self, m, beta):
+        base, real = self.v
+        res = {k: float(v) for k, v in m.loss(base, real, beta, free_bits=float(self.cfg.extra.get("free_bits", 0.0)), sample=False).items()}
+        res.update(D.synth_sample_figures(m, self.fk, base, real, int(self.cfg.extra.get("val_samples", 10)), seed=int(self.cfg.extra.get("seed", 0))))
+        return res
+
+
+TASKS = {"pose": PoseTask, "place": PlaceTask, "mapper": MapperTask, "motion": MotionTask, "path": PathTask, "synth": SynthTask}
 
 
 def mean_metrics(outs: list[dict], sizes: list[int]) -> dict:
@@ -468,6 +514,8 @@ def load(run: Path, which: str = "best"):
         m = Mapper()
     elif net == "path":
         m = PathRefiner(basis=int(cfg.extra.get("basis", 8)), hidden=int(cfg.extra.get("hidden", 256)))
+    elif net == "synth":
+        m = MotionSynthesizer(basis=int(cfg.extra.get("basis", 8)), hidden=int(cfg.extra.get("hidden", 256)))
     else:
         ex = cfg.extra
         m = MotionCVAE(d=int(ex.get("d", 256)), layers=int(ex.get("layers", 8)), heads=int(ex.get("heads", 4)), ff=int(ex.get("ff", 1024)))

@@ -119,3 +119,25 @@ def test_path_refiner_residual_vanishes_at_the_piece_ends_and_its_pairs_are_cano
     assert (refined - path[..., :2]).abs().max() > 1e-3, "a non-zero decoder must move the path"
     # An untrained (zero-initialised) refiner returns the planned path.
     assert torch.equal(PathRefinerExport(PathRefiner())(torch.randn(len(path), 32), path), path[..., :2])
+
+
+def test_synthesizer_residual_moves_the_upper_body_only_and_vanishes_at_the_chunk_ends(tiny_dataset):
+    from scenewalk_training.models import MotionSynthesizer, MotionSynthesizerExport
+    from scenewalk_training.models.synthesizer import UPPER_DIMS
+
+    ds = D.Dataset(tiny_dataset)
+    base, real = D.synth_pairs(ds, "train")
+    assert len(base) > 0 and base.shape == real.shape and base.shape[1:] == (60, 153)
+    m = MotionSynthesizer(basis=4, hidden=32)
+    torch.nn.init.normal_(m.out.weight, std=0.5)
+    res = MotionSynthesizerExport(m)(torch.randn(len(base), m.latent), base)
+    assert res.shape == (len(base), 60, len(UPPER_DIMS))
+    assert res[:, -1].abs().max() < 1e-5, "the residual must vanish at frame 60"
+    assert res.abs().max() > 1e-3, "a non-zero decoder must move the upper body"
+    # The normalised residual is bounded, whatever the input.
+    assert (res / m.res_std).abs().max() <= 4.0 + 1e-5
+    # Only network joints from LowerBack (11) up are moved.
+    assert min(UPPER_DIMS) == 11 * 6 and max(UPPER_DIMS) == 24 * 6 + 5
+    # An untrained (zero-initialised) synthesizer returns the base.
+    untrained = MotionSynthesizerExport(MotionSynthesizer(hidden=32))(torch.randn(len(base), 32), base)
+    assert torch.equal(untrained, torch.zeros_like(res))

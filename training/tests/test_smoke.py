@@ -18,6 +18,7 @@ TINY = {
     # code path with 1 + 1 layers of 64-d.
     "motion": {"epoch_size": 4, "batch": 2, "layers": 1, "d": 64, "ff": 128, "val_windows": 2, "stride": 30},
     "path": {"batch": 8, "min_chord": 0.0},
+    "synth": {"batch": 8, "hidden": 32},
 }
 
 

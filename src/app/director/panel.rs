@@ -275,10 +275,13 @@ fn run_section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
     ui.horizontal(|ui| {
         use crate::synth::program::MotionBase;
         ui.label("Walking from");
-        ui.selectable_value(&mut p.base, MotionBase::RefinedMatching, "real clips, refined paths").on_hover_text(
+        ui.selectable_value(&mut p.base, MotionBase::Full, "real clips + networks").on_hover_text(
             "Motion matching over the Bandai-Namco clips along the route as the Path Refiner samples it \
-             (each seed walks its own natural path), entries into sits and lies on transition clips",
+             (each seed walks its own natural path), the upper body styled by the Motion Synthesizer, \
+             entries into sits and lies on transition clips",
         );
+        ui.selectable_value(&mut p.base, MotionBase::RefinedMatching, "real clips, refined paths")
+            .on_hover_text("Motion matching along the Path Refiner's route, the clips' own upper body");
         ui.selectable_value(&mut p.base, MotionBase::Matching, "real clips, planned paths")
             .on_hover_text("Motion matching along the planned route itself");
         ui.selectable_value(&mut p.base, MotionBase::Network, "networks")

@@ -42,6 +42,13 @@ def kl_divergence(mu: torch.Tensor, logvar: torch.Tensor) -> torch.Tensor:
     return (-0.5 * (1 + logvar - mu.pow(2) - logvar.exp())).sum(-1).mean()
 
 
+def free_bits_kl(mu: torch.Tensor, logvar: torch.Tensor, free_bits: float) -> torch.Tensor:
+    """The KL term with free bits (Kingma et al. 2016): no pressure below `free_bits` nats per latent
+    dimension (batch mean), so the latent keeps carrying what the condition does not say."""
+    per_dim = (-0.5 * (1 + logvar - mu.pow(2) - logvar.exp())).mean(0)
+    return torch.clamp(per_dim, min=free_bits).sum()
+
+
 def sinusoidal(n: int, dim: int) -> torch.Tensor:
     """The Transformer's sinusoidal positional encoding, [n, dim]."""
     pos = torch.arange(n, dtype=torch.float32)[:, None]

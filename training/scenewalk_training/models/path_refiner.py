@@ -19,7 +19,7 @@ import torch
 from torch import nn
 
 from ..contract import PIECE_FRAMES
-from .common import HIDDEN, LATENT, GaussianHead, kl_divergence, mlp2, reparameterise
+from .common import HIDDEN, LATENT, GaussianHead, free_bits_kl, kl_divergence, mlp2, reparameterise
 
 # Metres one unit of the normalised residual stands for.
 RESIDUAL_SCALE = 0.1
@@ -72,9 +72,7 @@ class PathRefiner(nn.Module):
         err = o["pred_n"] - o["target_n"]
         rec = err.pow(2).mean()
         kl = kl_divergence(o["mu"], o["logvar"])
-        # Free bits (Kingma et al. 2016): no KL pressure below `free_bits` nats per latent dimension.
-        per_dim = (-0.5 * (1 + o["logvar"] - o["mu"].pow(2) - o["logvar"].exp())).mean(0)
-        kl_term = torch.clamp(per_dim, min=free_bits).sum()
+        kl_term = free_bits_kl(o["mu"], o["logvar"], free_bits)
         rms_m = err.pow(2).sum(-1).mean().sqrt() * RESIDUAL_SCALE
         return {"loss": rec + beta * kl_term, "rec": rec, "kl": kl, "rms_m": rms_m.detach()}
 
