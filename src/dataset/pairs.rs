@@ -117,14 +117,22 @@ pub fn write(dir: &Path, skel: &Skeleton, db: &MatchingDb, entries: &[Entry]) ->
         };
         jobs.extend(windows(e, STRIDE[k]).into_iter().map(|t| (i, t, k as u8)));
     }
-    // One search set per (clip, style): each leaves its own clip out.
-    let walked = crate::par::map_range(jobs.len(), |j| {
-        let (i, t, _) = jobs[j];
-        let e = &entries[i];
-        let style = (!styles.is_empty()).then(|| styles[(j * 7 + t) % styles.len()].as_str());
-        let loco = Locomotion::excluding(db, style, |c| from_clip(&c.name, &e.clip.name));
-        base(db, skel, &loco, e, t)
+    // One search set per (clip, style), leaving that clip out, shared by its windows in that style.
+    let style_of = |j: usize, t: usize| (!styles.is_empty()).then(|| (j * 7 + t) % styles.len());
+    let mut grouped: std::collections::BTreeMap<(usize, Option<usize>), Vec<usize>> = Default::default();
+    for (j, &(i, t, _)) in jobs.iter().enumerate() {
+        grouped.entry((i, style_of(j, t))).or_default().push(j);
+    }
+    let groups: Vec<_> = grouped.into_iter().collect();
+    let walked_groups = crate::par::map(&groups, |((i, style), members)| {
+        let e = &entries[*i];
+        let loco = Locomotion::excluding(db, style.map(|s| styles[s].as_str()), |c| from_clip(&c.name, &e.clip.name));
+        members.iter().map(|&j| (j, base(db, skel, &loco, e, jobs[j].1))).collect::<Vec<_>>()
     });
+    let mut walked: Vec<Option<Vec<Pose>>> = vec![None; jobs.len()];
+    for (j, frames) in walked_groups.into_iter().flatten() {
+        walked[j] = frames;
+    }
     let (mut poses, mut root, mut starts, mut split) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut summary = PairsSummary::default();
     for (&(i, t, k), frames) in jobs.iter().zip(walked) {

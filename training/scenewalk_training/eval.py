@@ -56,6 +56,19 @@ def apd(samples: np.ndarray) -> float:
     return float(np.mean(d))
 
 
+# The residual CVAEs' sample figures (`data.path_sample_figures`, `data.synth_sample_figures`): the
+# figure without the network first, then what every such net reports, and what they measure.
+SAMPLE_FIGURES = {
+    "path": (("planned_m",), "val walking windows: mean floor distance (m, over frames 1..60) of the planned straight line, "
+             "the decode at z = 0 and the nearest of 10 prior samples from the walked root; spread_m between samples (the "
+             "paths' diversity), real_to_samples_m from the walked root to the samples (equal to spread_m for a calibrated sampler)"),
+    "synth": (("base_m",), "val walking windows against the same root paths walked on the database without their clip: mean "
+              "distance (m, over frames 1..60 and the 14 upper-body joints, each upper body on the base's root and legs) of the "
+              "base, the decode at z = 0 and the nearest of 10 prior samples from the real upper body; spread_m between samples "
+              "(their diversity), real_to_samples_m from the real one to the samples"),
+}
+
+
 def evaluate(net: str, runs: str | Path, data: str | Path, windows: int = 32, seed: int = 0, samples: int = 10, out: str | Path | None = None) -> dict:
     run = Path(runs) / net
     m, ckpt = load(run, "best")
@@ -74,18 +87,9 @@ def evaluate(net: str, runs: str | Path, data: str | Path, windows: int = 32, se
         res["mapper"] = mapper_metrics(m, task, seed, samples)
     elif net == "pose":
         res["pose"] = pose_metrics(m, task, seed)
-    elif net == "path":
-        res["path"] = {k: res["val"][k] for k in ("planned_m", "mean_m", "best_of_m", "spread_m", "real_to_samples_m", "pieces")}
-        res["path"]["note"] = ("val walking windows: mean floor distance (m, over frames 1..60) of the planned straight line, "
-                               "the decode at z = 0 and the nearest of 10 prior samples from the walked root; spread_m between "
-                               "samples (the paths' diversity), real_to_samples_m from the walked root to the samples (equal to "
-                               "spread_m for a calibrated sampler)")
-    elif net == "synth":
-        res["synth"] = {k: res["val"][k] for k in ("base_m", "mean_m", "best_of_m", "spread_m", "real_to_samples_m", "pieces")}
-        res["synth"]["note"] = ("val walking windows against the same root paths walked on the database without their clip: mean "
-                                "distance (m, over frames 1..60 and the 14 upper-body joints, each upper body on the base's root and legs) "
-                                "of the base, the decode at z = 0 and the nearest of 10 prior samples from the real upper body; spread_m "
-                                "between samples (their diversity), real_to_samples_m from the real one to the samples")
+    elif net in SAMPLE_FIGURES:
+        keys, note = SAMPLE_FIGURES[net]
+        res[net] = {**{k: res["val"][k] for k in (*keys, "mean_m", "best_of_m", "spread_m", "real_to_samples_m", "pieces")}, "note": note}
     path = Path(out) if out else run / "eval.json"
     path.write_text(json.dumps(res, indent=1))
     return res

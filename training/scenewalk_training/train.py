@@ -291,54 +291,64 @@ class MotionTask:
         return mean_metrics(out, sizes)
 
 
-class PathTask:
+class PairTask:
+    """A residual CVAE trained on (condition, target) pairs held whole in memory: shuffled batches, the
+    free-bits loss, and the val loss with the sample figures (`figures`) of what inference sees."""
+
+    def __init__(self, cfg: Config, train: tuple, val: tuple, stats: dict):
+        self.cfg, self.tr, self.v, self.stats = cfg, train, val, stats
+        self.free_bits = float(cfg.extra.get("free_bits", 0.0))
+
+    def batches(self, rng):
+        order = rng.permutation(len(self.tr[0]))
+        n = self.cfg.epoch_size or len(order)
+        for k in range(0, n, self.cfg.batch):
+            b = torch.from_numpy(order[k : k + self.cfg.batch])
+            yield tuple(x[b] for x in self.tr)
+
+    def step(self, m, batch, beta):
+        return m.loss(*batch, beta, free_bits=self.free_bits)
+
+    def figures(self, m, samples: int, seed: int) -> dict:
+        raise NotImplementedError
+
+    @torch.no_grad()
+    def validate(self, m, beta):
+        res = {k: float(v) for k, v in m.loss(*self.v, beta, free_bits=self.free_bits, sample=False).items()}
+        res.update(self.figures(m, int(self.cfg.extra.get("val_samples", 10)), int(self.cfg.extra.get("seed", 0))))
+        return res
+
+
+class PathTask(PairTask):
     """Walking windows of the real clips: the straight line start -> end (the supplement's planned path
     in training) against the root trajectory walked."""
 
     def __init__(self, ds: D.Dataset, cfg: Config, stats: dict | None):
-        self.cfg = cfg
         ex = cfg.extra
-        self.tr = D.walking_paths(ds, "train", int(ex.get("stride", 3)), float(ex.get("min_chord", 0.6)))
-        self.v = D.walking_paths(ds, "val", 10, float(ex.get("min_chord", 0.6)))
-        self.stats = stats or {}
+        chord = float(ex.get("min_chord", 0.6))
+        super().__init__(cfg, D.walking_paths(ds, "train", int(ex.get("stride", 3)), chord), D.walking_paths(ds, "val", 10, chord), stats or {})
 
     def build(self):
         return PathRefiner(basis=int(self.cfg.extra.get("basis", 8)), hidden=int(self.cfg.extra.get("hidden", 256)))
 
-    def batches(self, rng):
-        path, target = self.tr
-        order = rng.permutation(len(path))
-        n = self.cfg.epoch_size or len(path)
-        for k in range(0, n, self.cfg.batch):
-            b = torch.from_numpy(order[k : k + self.cfg.batch])
-            yield path[b], target[b]
-
-    def step(self, m, batch, beta):
-        return m.loss(*batch, beta, free_bits=float(self.cfg.extra.get("free_bits", 0.0)))
-
-    @torch.no_grad()
-    def validate(self, m, beta):
-        path, target = self.v
-        res = {k: float(v) for k, v in m.loss(path, target, beta, free_bits=float(self.cfg.extra.get("free_bits", 0.0)), sample=False).items()}
-        res.update(D.path_sample_figures(m, path, target, int(self.cfg.extra.get("val_samples", 10)), seed=int(self.cfg.extra.get("seed", 0))))
-        return res
+    def figures(self, m, samples, seed):
+        return D.path_sample_figures(m, *self.v, samples, seed=seed)
 
 
-class SynthTask:
+class SynthTask(PairTask):
     """The real walking windows against the same paths walked on the database without their clip."""
 
     def __init__(self, ds: D.Dataset, cfg: Config, stats: dict | None):
-        self.cfg = cfg
-        self.tr = D.synth_pairs(ds, "train")
-        self.v = D.synth_pairs(ds, "val")
-        self.fk = ForwardKinematics(ds.skeleton)
+        train = D.synth_pairs(ds, "train")
         if stats is None:
-            base, real = self.tr
-            s = D.Stats.of(base.numpy(), floor=0.05)
-            m = MotionSynthesizer()
-            res = (real[..., m.upper] - base[..., m.upper]).reshape(-1, len(m.upper))
-            stats = {**s.to_dict(), "res_std": [float(v) for v in res.std(0).clamp(min=1e-3)]}
-        self.stats = stats
+            base, real = train
+            # The model built here only names the upper-body values; building it also draws from the
+            # torch stream, as it did when the committed model was trained (so a rerun reproduces it).
+            upper = MotionSynthesizer().upper
+            res = (real[..., upper] - base[..., upper]).reshape(-1, len(upper))
+            stats = {**D.Stats.of(base.numpy(), floor=0.05).to_dict(), "res_std": [float(v) for v in res.std(0).clamp(min=1e-3)]}
+        super().__init__(cfg, train, D.synth_pairs(ds, "val"), stats)
+        self.fk = ForwardKinematics(ds.skeleton)
 
     def build(self):
         ex = self.cfg.extra
@@ -346,23 +356,8 @@ class SynthTask:
         m.set_stats(self.stats)
         return m
 
-    def batches(self, rng):
-        base, real = self.tr
-        order = rng.permutation(len(base))
-        n = self.cfg.epoch_size or len(base)
-        for k in range(0, n, self.cfg.batch):
-            b = torch.from_numpy(order[k : k + self.cfg.batch])
-            yield base[b], real[b]
-
-    def step(self, m, batch, beta):
-        return m.loss(*batch, beta, free_bits=float(self.cfg.extra.get("free_bits", 0.0)))
-
-    @torch.no_grad()
-    def validate(self, m, beta):
-        base, real = self.v
-        res = {k: float(v) for k, v in m.loss(base, real, beta, free_bits=float(self.cfg.extra.get("free_bits", 0.0)), sample=False).items()}
-        res.update(D.synth_sample_figures(m, self.fk, base, real, int(self.cfg.extra.get("val_samples", 10)), seed=int(self.cfg.extra.get("seed", 0))))
-        return res
+    def figures(self, m, samples, seed):
+        return D.synth_sample_figures(m, self.fk, *self.v, samples, seed=seed)
 
 
 TASKS = {"pose": PoseTask, "place": PlaceTask, "mapper": MapperTask, "motion": MotionTask, "path": PathTask, "synth": SynthTask}
