@@ -46,6 +46,7 @@ def pooled(files: list[dict]) -> dict:
         "nc_raw": frames("motion_raw", "non_collision"), "nc_opt": frames("motion_refined", "non_collision"),
         "ct_raw": frames("motion_raw", "contact"), "ct_opt": frames("motion_refined", "contact"),
         "piece_apd": per_take(lambda m: m.get("piece_apd")),
+        "piece_apd_styles": per_take(lambda m: m.get("piece_apd_styles")),
         "anchor_entropy": mean("anchor_entropy"), "anchor_cluster": mean("anchor_cluster_distance"),
         "position_entropy": mean("position_entropy"), "position_cluster": mean("position_cluster_distance"),
         "seconds": per_take(lambda m: m["seconds_per_take"]),
@@ -59,9 +60,10 @@ def fmt(v, spec):
 def main(argv: list[str]) -> int:
     root, rows = Path(argv[1]), argv[2:]
     print("| row | takes | sits right | lies right | stands right | cadence (steps/s) | median slide (cm/frame) "
-          "| non-collision w/o / w/ opt | contact w/o / w/ opt | per-piece APD (m) | anchor entropy / cluster "
+          "| non-collision w/o / w/ opt | contact w/o / w/ opt | per-piece APD (m) | per-piece APD, a style per sample (m) "
+          "| anchor entropy / cluster "
           "| position entropy / cluster | s per take |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     real = None
     for row in rows:
         files = [json.loads(p.read_text()) for p in sorted((root / row).glob("*.json"))]
@@ -76,11 +78,11 @@ def main(argv: list[str]) -> int:
 
         print(f"| {row} | {r['takes']} | {frac('sit')} | {frac('lie')} | {frac('stand')} | {fmt(r['cadence'], '.2f')} "
               f"| {fmt(r['slide'], '.2f')} | {r['nc_raw']:.4f} / {r['nc_opt']:.4f} | {r['ct_raw']:.4f} / {r['ct_opt']:.4f} "
-              f"| {fmt(r['piece_apd'], '.3f')} | {r['anchor_entropy']:.3f} / {r['anchor_cluster']:.3f} "
+              f"| {fmt(r['piece_apd'], '.3f')} | {fmt(r['piece_apd_styles'], '.3f')} | {r['anchor_entropy']:.3f} / {r['anchor_cluster']:.3f} "
               f"| {r['position_entropy']:.3f} / {r['position_cluster']:.3f} | {fmt(r['seconds'], '.2f')} |")
     if real:
         print(f"| real val walks | - | - | - | - | {fmt(real.get('cadence'), '.2f')} "
-              f"| {fmt(real.get('median_slide_cm'), '.2f')} | - | - | - | - | - | - |")
+              f"| {fmt(real.get('median_slide_cm'), '.2f')} | - | - | - | - | - | - | - |")
     return 0
 
 

@@ -23,7 +23,7 @@ cd training
 for net in "${nets[@]}"; do
   case "$net" in
     pose) args=(--epochs 30 --set threads=1) ;;
-    place) args=(--epochs 20 --set threads=1) ;;
+    place) args=(--epochs 30 --set threads=1) ;;
     mapper) args=(--epochs 40 --set threads=1) ;;
     path) args=(--epochs 60) ;;
     synth) args=(--epochs 30) ;;

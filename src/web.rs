@@ -10,6 +10,8 @@
 //!   itself once the scene is ready ([`crate::app::autorun`]);
 //! - `?scene=URL`: open this glTF/GLB (relative to the page) at start, as if it were dropped;
 //! - `?character=URL`: the first character wears this rigged humanoid (a `?program=` waits for it);
+//! - `?base=network` (or `full`, `refined`, `synthesized`, `matching`): where the walking comes from
+//!   (the Program panel's choice; default `full`);
 //! - `?selftest=1`: index.html sets `window.__scenewalk_autostart = false`, the app is NOT started and
 //!   the page calls [`scenewalk_selftest`] instead (GPU kernel parity checks on WebGPU, no canvas);
 //! - `?matchbench=1`: likewise, the page calls [`scenewalk_matching_bench`] (the matching search's
@@ -87,6 +89,12 @@ async fn start_app() -> Result<(), String> {
                     let seed = query_param("seed").and_then(|s| s.parse().ok()).unwrap_or(0);
                     log::info!("scenewalk: will run the program '{program}' (seed {seed})");
                     app.set_autorun(program, seed, query_param("scene").is_some());
+                }
+                if let Some(name) = query_param("base") {
+                    match crate::synth::program::MotionBase::from_name(&name) {
+                        Some(base) => app.set_base(base),
+                        None => log::warn!("scenewalk: unknown ?base={name}: the default base runs"),
+                    }
                 }
                 if let Some(url) = query_text("character") {
                     let deliver = app.open_character_later();

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds the static web site into web/dist:
-#   cargo build --release --lib --target wasm32-unknown-unknown   (own target dir: target/wasm)
+#   cargo build --profile wasm-release --lib --target wasm32-unknown-unknown   (own target dir: target/wasm)
 #   wasm-bindgen --target web --no-typescript --out-dir web/dist
 #   (wasm-opt -O2 when binaryen 116 or newer is installed and SCENEWALK_WASM_OPT is not 0)
 #   cp web/index.html web/dist/, models/*.onnx + *.json and matching.bin to web/dist/models/ (fetched on first use)
@@ -9,7 +9,7 @@
 # Environment:
 #   SCENEWALK_WASM_TARGET_DIR  cargo target dir of the wasm build (default: <repo>/target/wasm). Its own dir,
 #                              so the wasm RUSTFLAGS never invalidate the native build cache in target/.
-#   SCENEWALK_WASM_PROFILE     cargo profile (default: release)
+#   SCENEWALK_WASM_PROFILE     cargo profile (default: wasm-release, Cargo.toml)
 #   SCENEWALK_WASM_OPT         0 = skip wasm-opt even when it is installed (default: 1)
 #   SCENEWALK_WASM_RUSTFLAGS   extra rustflags appended to the defaults
 #
@@ -21,7 +21,7 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 dist="$here/dist"
 target_dir="${SCENEWALK_WASM_TARGET_DIR:-$root/target/wasm}"
-profile="${SCENEWALK_WASM_PROFILE:-release}"
+profile="${SCENEWALK_WASM_PROFILE:-wasm-release}"
 crate="scenewalk"
 
 log() { printf 'web/build.sh: %s\n' "$*" >&2; }
@@ -103,11 +103,14 @@ fi
 
 size=$(stat -c %s "$bg")
 gz=$(gzip -c "$bg" | wc -c)
-models=$(cat "$dist"/models/*.onnx 2>/dev/null | wc -c)
+# The page fetches every network at load but the motion transformer, which it fetches when the
+# networks base or the samples window first asks for it.
+models=$(find "$dist/models" -name '*.onnx' ! -name motion.onnx -exec cat {} + 2>/dev/null | wc -c)
+motion=$(cat "$dist"/models/motion.onnx 2>/dev/null | wc -c)
 matching=$(cat "$dist"/models/matching.bin 2>/dev/null | wc -c)
 awk -v d="$dist" -v n="${crate}_bg.wasm" -v s="$size" -v g="$gz" -v t="$((SECONDS - start))" -v m="$models" \
-  -v db="$matching" -v wb="$wasm_budget_mb" -v mb="$models_budget_mb" 'BEGIN {
+  -v db="$matching" -v mo="$motion" -v wb="$wasm_budget_mb" -v mb="$models_budget_mb" 'BEGIN {
     printf "web/build.sh: built %s: %s %d bytes (%.1f MB, gzip %.1f MB) in %d s\n", d, n, s, s / 1e6, g / 1e6, t
-    printf "web/build.sh: size budget: wasm %.1f of %d MB (%s); networks %.1f of %d MB (%s); matching database %.1f MB\n",
-      s / 1e6, wb, s / 1e6 <= wb ? "within" : "OVER", m / 1e6, mb, m / 1e6 <= mb ? "within" : "OVER", db / 1e6
+    printf "web/build.sh: size budget: wasm %.1f of %d MB (%s); networks at page load %.1f of %d MB (%s), the motion transformer %.1f MB on first use; matching database %.1f MB\n",
+      s / 1e6, wb, s / 1e6 <= wb ? "within" : "OVER", m / 1e6, mb, m / 1e6 <= mb ? "within" : "OVER", mo / 1e6, db / 1e6
   }'

@@ -185,6 +185,11 @@ impl SceneWalkApp {
         self.autorun = Some(autorun::Autorun::new(program, seed, on_file));
     }
 
+    /// Where the takes' walking comes from (the page's `?base=`).
+    pub fn set_base(&mut self, base: crate::synth::program::MotionBase) {
+        self.director.base = base;
+    }
+
     /// Opens a scene file given at start (the CLI's `--scene`, the page's `?scene=`), as if dropped.
     pub fn open_bytes(
         name: String,

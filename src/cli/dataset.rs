@@ -19,7 +19,7 @@ pub enum DatasetCommand {
         #[arg(long)]
         subset: Option<usize>,
         /// Procedural rooms to populate with scene-interaction samples.
-        #[arg(long, default_value_t = 60)]
+        #[arg(long, default_value_t = 240)]
         rooms: usize,
         /// Walking trajectories per room.
         #[arg(long, default_value_t = 8)]

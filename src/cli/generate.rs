@@ -433,7 +433,7 @@ pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow
                 &measured_groups(&[(program, group.as_slice())], takes.max(1)),
                 seconds,
             );
-            m.piece_apd = piece_apd(&p, std::slice::from_ref(&group), args.seed)?;
+            (m.piece_apd, m.piece_apd_styles) = piece_apd(&p, std::slice::from_ref(&group), args.seed)?;
             eprintln!("{}: {:.0}% of steps, {seconds:.2} s per take", program.text, m.steps_reached * 100.0);
             per_program.push(json!({ "program": program.text, "metrics": m }));
         }
@@ -443,7 +443,7 @@ pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow
     let seconds = started.elapsed().as_secs_f64() / takes_run as f64;
     let slices: Vec<(&TakeProgram, &[Take])> = p.programs.iter().zip(groups.iter().map(Vec::as_slice)).collect();
     let mut m = report::ProgramMetrics::of_takes(model, &p.analysis, &measured_groups(&slices, takes.max(1)), seconds);
-    m.piece_apd = piece_apd(&p, &groups, args.seed)?;
+    (m.piece_apd, m.piece_apd_styles) = piece_apd(&p, &groups, args.seed)?;
     println!("{}", m.table());
     let real = real_figures(args);
     if let Some(r) = &real {
@@ -470,23 +470,32 @@ pub fn eval(args: &ProgramArgs, takes: usize, json_out: Option<&Path>) -> anyhow
 
 /// The per-piece APD of the motion base (the network's, [`crate::synth::motion::piece_apd`], or the
 /// matching walks', [`crate::synth::matching_apd::piece_apd`]) averaged over every finished
-/// character of `groups`; `None` when no program has a route.
-fn piece_apd(p: &Prepared, groups: &[Vec<Take>], seed: u64) -> anyhow::Result<Option<f32>> {
-    let mut values = Vec::new();
+/// character of `groups`, in the style each take played and with a style drawn per sample where the
+/// character's program asks for any; `None` when no program has a route.
+fn piece_apd(p: &Prepared, groups: &[Vec<Take>], seed: u64) -> anyhow::Result<(Option<f32>, Option<f32>)> {
+    use crate::synth::matching_apd::{self, SampleStyle};
+    let (mut played, mut drawn) = (Vec::new(), Vec::new());
     for (t, take) in groups.iter().flatten().enumerate() {
         for (c, ch) in finished(take).enumerate() {
             let seed = seed.wrapping_add((t * 16 + c) as u64);
             let (model, r) = (p.model(c), &ch.result);
-            values.extend(match p.base {
+            let asked = p.styles.get(c).or(p.styles.last()).is_some_and(Option::is_some);
+            let apd = |style| match p.base {
                 MotionBase::Network => {
                     let floor = p.analysis.floor.height;
-                    crate::synth::motion::piece_apd(&p.networks, &model.skeleton, r, floor, seed)?
+                    crate::synth::motion::piece_apd(&p.networks, &model.skeleton, r, floor, seed)
                 }
-                base => crate::synth::matching_apd::piece_apd(&p.networks, model, &p.analysis, r, base, seed)?,
-            });
+                base => matching_apd::piece_apd(&p.networks, model, &p.analysis, r, base, style, seed),
+            };
+            let Some(apd_played) = apd(SampleStyle::Played)? else { continue };
+            let styled = p.base != MotionBase::Network && !asked;
+            let apd_drawn = if styled { apd(SampleStyle::Drawn)? } else { None };
+            played.push(apd_played);
+            drawn.push(apd_drawn.unwrap_or(apd_played));
         }
     }
-    Ok((!values.is_empty()).then(|| values.iter().sum::<f32>() / values.len() as f32))
+    let mean = |v: &[f32]| (!v.is_empty()).then(|| v.iter().sum::<f32>() / v.len() as f32);
+    Ok((mean(&played), mean(&drawn)))
 }
 
 /// The figures' groups: per program and character, that character in each take (APD compares one

@@ -10,8 +10,8 @@
 //! - **Trajectories**: A* between the standing spots of two placements, shortcut and smoothed; a
 //!   real walking clip is laid along it (the clip's progress drives the position along the route, its
 //!   heading and sway relative to its own direction of travel are kept), then cut into 60-frame pieces.
-//! - **Context**: for each placement 2048 scene surface points within 1.5 m, relative to the root's
-//!   floor point (world axes); for each piece the BPS feature (10^4 basis points, the `bps` kernel's
+//! - **Context**: for each placement 2048 scene surface points within [`PLACE_CONTEXT_RADIUS`],
+//!   relative to the root's floor point (world axes); for each piece the BPS feature (10^4 basis points, the `bps` kernel's
 //!   CPU twin) of the 2 m cube centred 1 m above the floor at the piece's midpoint.
 
 use glam::Vec3;
@@ -30,6 +30,12 @@ use crate::body::pose_scoring::{self, BodyPointSets, Candidate, PoseScore};
 use crate::body::{BodyModel, BodyPart, NET_JOINTS, Pose, rot6d};
 use crate::motion::clip::{Action, Clip};
 use crate::scene::SceneAnalysis;
+
+/// The disc a placement's context is stored from: the run-time [`crate::scene::points::CONTEXT_RADIUS`]
+/// plus the farthest a drawn candidate lies from the true root (a cell's diagonal, 0.28 m). Training
+/// crops it to the run-time disc around each candidate: a disc centred on the true root would tell
+/// the network where the root is.
+pub const PLACE_CONTEXT_RADIUS: f32 = crate::contract::CONTEXT_RADIUS + 0.3;
 use crate::scene::affordance::SurfaceKind;
 use crate::scene::bps::{self, BasisPoints};
 use crate::scene::procedural::{self, Layout, RoomSpec};
@@ -411,9 +417,18 @@ fn room(
         })
         .collect();
     let placements_here = placed.len();
+    // Its own stream: how the contexts are drawn leaves the trajectories' draws as they are.
+    let mut context_rng = ChaCha8Rng::seed_from_u64(rng.random());
     for (mut p, pose) in placed {
         p.room = index;
-        out.place_points.extend(crate::scene::points::context(&cloud, pose.root, floor, 0.0, &mut rng));
+        out.place_points.extend(crate::scene::points::context_within(
+            &cloud,
+            pose.root,
+            floor,
+            0.0,
+            PLACE_CONTEXT_RADIUS,
+            &mut context_rng,
+        ));
         out.placements.push(p);
         out.place_poses.push(pose);
     }

@@ -166,6 +166,9 @@ pub struct ProgramMetrics {
     /// network base, `synth::matching_apd::piece_apd` for the matching ones), averaged over the
     /// takes; set by `eval`, which has the networks.
     pub piece_apd: Option<f32>,
+    /// The same with a walking style drawn per sample where the program asks for any style (what
+    /// another seed draws): the whole generator's diversity, not only the networks'.
+    pub piece_apd_styles: Option<f32>,
     pub anchor_entropy: f32,
     pub anchor_cluster_distance: f32,
     /// The same over the placings alone ([`position_vector`]: Table 2's "Position").
@@ -268,6 +271,7 @@ impl ProgramMetrics {
             skating_refined: takes.iter().map(|r| foot_skating(model, analysis, r.refined)).sum::<f32>() / n,
             apd,
             piece_apd: None,
+            piece_apd_styles: None,
             anchor_entropy: diversity.entropy,
             anchor_cluster_distance: diversity.mean_distance,
             position_entropy: placing.entropy,
@@ -293,6 +297,9 @@ impl ProgramMetrics {
         row("APD (m)", format!("{:.3}", self.apd));
         if let Some(p) = self.piece_apd {
             row("per-piece APD (m)", format!("{p:.3}"));
+        }
+        if let Some(p) = self.piece_apd_styles {
+            row("per-piece APD, a style per sample (m)", format!("{p:.3}"));
         }
         row("anchor entropy (max ln 20 = 3.00)", format!("{:.3}", self.anchor_entropy));
         row("anchor cluster distance", format!("{:.3}", self.anchor_cluster_distance));

@@ -44,6 +44,9 @@ pub enum NnError {
     #[error("golden vectors {file}: {message}")]
     Golden { file: String, message: String },
 
+    #[error("the {name} network is not loaded yet")]
+    NotLoaded { name: &'static str },
+
     #[error(
         "could not fetch {url}: {reason} (the site serves the models next to the wasm: build it with web/build.sh)"
     )]

@@ -34,12 +34,24 @@ pub fn surface_points(scene: &Scene, density: f32, rng: &mut impl Rng) -> Vec<Ve
 /// 2.2 m, relative to `(at.x, floor, at.z)` and turned by `-heading` about +Y (0 keeps world axes);
 /// drawn with repetition, zeros when none are near.
 pub fn context(cloud: &[Vec3], at: Vec3, floor: f32, heading: f32, rng: &mut impl Rng) -> Vec<[f32; 3]> {
+    context_within(cloud, at, floor, heading, CONTEXT_RADIUS, rng)
+}
+
+/// [`context`] from a disc of `radius` instead of [`CONTEXT_RADIUS`].
+pub fn context_within(
+    cloud: &[Vec3],
+    at: Vec3,
+    floor: f32,
+    heading: f32,
+    radius: f32,
+    rng: &mut impl Rng,
+) -> Vec<[f32; 3]> {
     let base = Vec3::new(at.x, floor, at.z);
     let turn = Quat::from_rotation_y(-heading);
     let near: Vec<Vec3> = cloud
         .iter()
         .map(|p| *p - base)
-        .filter(|d| d.x * d.x + d.z * d.z < CONTEXT_RADIUS * CONTEXT_RADIUS && d.y < 2.2)
+        .filter(|d| d.x * d.x + d.z * d.z < radius * radius && d.y < 2.2)
         .map(|d| turn * d)
         .collect();
     if near.is_empty() {

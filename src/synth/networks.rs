@@ -3,7 +3,7 @@
 //! motion-matching database (models/matching.bin), the other thing made from the data that every
 //! take needs.
 
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use glam::{Quat, Vec3};
 use rand::Rng;
@@ -20,7 +20,10 @@ pub struct Networks {
     pose: Model,
     place: Model,
     mapper: Model,
-    motion: Model,
+    /// The paper's motion transformer, which only the `network` base and the samples window use:
+    /// loaded with the others natively; on the web fetched on first use
+    /// ([`Networks::load_motion_yielding`]), so the default page does not download its 9 MB.
+    motion: OnceLock<Model>,
     /// The Path Refiner over the matching base ([`super::path_refiner`]).
     path: Model,
     /// The Motion Synthesizer over the matching base ([`super::synthesizer`]).
@@ -47,6 +50,15 @@ fn fitting<'a>(wide: &'a Model, one: &'a Option<Model>, rows: usize) -> &'a Mode
         Some(m) if rows == 1 => m,
         _ => wide,
     }
+}
+
+/// A model card's ONNX file under the site's `models/`, and the version its cache copy is kept
+/// under (the file's hash as the card names it, else the card's own).
+#[cfg(target_arch = "wasm32")]
+fn card_file(json: &str, label: &str) -> Result<(String, String), NnError> {
+    let card = crate::nn::ModelCard::from_json(json, label)?;
+    let version = card.expected_sha256().unwrap_or_else(|| crate::nn::sha256_hex(json.as_bytes()));
+    Ok((format!("models/{}", card.onnx_file()), version))
 }
 
 /// A standard normal latent vector (Box-Muller on the seeded stream).
@@ -145,7 +157,7 @@ impl Networks {
             pose: Model::named("pose", backend)?,
             place: Model::named("place_refiner", backend)?,
             mapper: Model::named("mapper", backend)?,
-            motion: Model::named("motion", backend)?,
+            motion: OnceLock::from(Model::named("motion", backend)?),
             path: Model::named("path_refiner", backend)?,
             synth: Model::named("synthesizer", backend)?,
             pose_one: optional("pose_b1")?,
@@ -160,19 +172,18 @@ impl Networks {
         })
     }
 
-    /// The six models, their batch-1 exports where the site has them, and the matching database for
-    /// the web app, from the site's `models/` folder:
+    /// The models but the motion transformer, their batch-1 exports where the site has them, and the
+    /// matching database for the web app, from the site's `models/` folder:
     /// the cards first (small; each names its file's hash), then every file at once, from the page's
     /// Cache Storage where a copy of that hash is there; then the models one by one, the browser
-    /// drawing between them (parsing and optimising the motion transformer takes about a second in
-    /// wasm). `progress` hears each step, for the status bar.
+    /// drawing between them. `progress` hears each step, for the status bar.
     #[cfg(target_arch = "wasm32")]
     pub async fn load_yielding(backend: Backend, progress: &dyn Fn(String)) -> Result<Networks, NnError> {
-        // The six decoders, then the batch-1 exports when the site has them (a Place Refiner call on
-        // one candidate is 3 ms in wasm at batch 1, 51 ms at the fixed 16).
-        const NAMES: [&str; 8] =
-            ["pose", "place_refiner", "mapper", "motion", "path_refiner", "synthesizer", "pose_b1", "place_refiner_b1"];
-        const REQUIRED: usize = 6;
+        // The five decoders every base uses, then the batch-1 exports when the site has them (a Place
+        // Refiner call on one candidate is 3 ms in wasm at batch 1, 51 ms at the fixed 16).
+        const NAMES: [&str; 7] =
+            ["pose", "place_refiner", "mapper", "path_refiner", "synthesizer", "pose_b1", "place_refiner_b1"];
+        const REQUIRED: usize = 5;
         let started = web_time::Instant::now();
         let text = async |url: &str| -> Result<String, NnError> {
             let bytes = crate::fetch::bytes(url).await.map_err(|reason| NnError::Fetch { url: url.into(), reason })?;
@@ -190,13 +201,12 @@ impl Networks {
                 Err(_) if (REQUIRED..NAMES.len()).contains(&k) => continue,
                 Err(e) => return Err(e),
             };
-            let (file, version) = if k < NAMES.len() {
-                let card = crate::nn::ModelCard::from_json(&json, &label)?;
-                (card.onnx_file(), card.expected_sha256().unwrap_or_else(|| crate::nn::sha256_hex(json.as_bytes())))
+            let (url, version) = if k < NAMES.len() {
+                card_file(&json, &label)?
             } else {
-                (MATCHING_FILE.to_string(), crate::nn::sha256_hex(json.as_bytes()))
+                (format!("models/{MATCHING_FILE}"), crate::nn::sha256_hex(json.as_bytes()))
             };
-            files.push((label, json, format!("models/{file}"), version, k));
+            files.push((label, json, url, version, k));
         }
 
         let total = files.len();
@@ -230,18 +240,39 @@ impl Networks {
             let url = format!("models/{}.json", NAMES[k]);
             load(k).await?.ok_or(NnError::Fetch { url, reason: "not fetched".into() })
         };
-        let (pose, place, mapper, motion, path, synth) = (
-            required(0).await?,
-            required(1).await?,
-            required(2).await?,
-            required(3).await?,
-            required(4).await?,
-            required(5).await?,
-        );
-        let (pose_one, place_one) = (load(6).await?, load(7).await?);
+        let (pose, place, mapper, path, synth) =
+            (required(0).await?, required(1).await?, required(2).await?, required(3).await?, required(4).await?);
+        let (pose_one, place_one) = (load(5).await?, load(6).await?);
         log::info!("scenewalk: the networks ready {:.2} s after the first request", started.elapsed().as_secs_f64());
-        let (matching, scaled) = (Arc::new(matching), Mutex::default());
+        let (matching, scaled, motion) = (Arc::new(matching), Mutex::default(), OnceLock::new());
         Ok(Networks { pose, place, mapper, motion, path, synth, pose_one, place_one, matching, scaled })
+    }
+
+    /// The motion transformer for the web app, fetched (or read from the page's Cache Storage) and
+    /// loaded the first time a take or sample asks for it; nothing to do once it is loaded.
+    #[cfg(target_arch = "wasm32")]
+    pub async fn load_motion_yielding(&self, backend: Backend, progress: &dyn Fn(String)) -> Result<(), NnError> {
+        if self.motion.get().is_some() {
+            return Ok(());
+        }
+        let label = "models/motion.json";
+        let fetched = |url: &str, reason| NnError::Fetch { url: url.into(), reason };
+        let json = crate::fetch::bytes(label).await.map_err(|r| fetched(label, r))?;
+        let json = String::from_utf8_lossy(&json).into_owned();
+        let (url, version) = card_file(&json, label)?;
+        let started = web_time::Instant::now();
+        progress(format!("networks: fetching {url} (the motion transformer, on first use)"));
+        let (bytes, cached) =
+            crate::fetch::cached_bytes(&url, &version[..16.min(version.len())]).await.map_err(|r| fetched(&url, r))?;
+        progress(format!("networks: loading {url}"));
+        crate::par::yield_now().await;
+        let model = Model::from_bytes(&bytes, &json, label, backend)?;
+        let (mb, from) = (bytes.len() as f64 / 1e6, if cached { "from the cache" } else { "downloaded" });
+        let seconds = started.elapsed().as_secs_f64();
+        log::info!("scenewalk: the motion transformer ({url}, {mb:.1} MB, {from}) loaded in {seconds:.2} s");
+        // A second request that fetched it meanwhile set the same model: either one is kept.
+        let _ = self.motion.set(model);
+        Ok(())
     }
 
     /// The motion-matching database.
@@ -367,8 +398,9 @@ impl Networks {
             let o = o - h0;
             p.extend_from_slice(&[q.x, q.z, o.sin(), o.cos()]);
         }
+        let model = self.motion.get().ok_or(NnError::NotLoaded { name: "motion" })?;
         let out = run_batched(
-            &self.motion,
+            model,
             &[("z", LATENT, z), ("start", FRAME_DIM, &s), ("end", FRAME_DIM, &e), ("path", PIECE_FRAMES * 4, &p)],
             1,
         )?;

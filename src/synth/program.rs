@@ -88,6 +88,19 @@ pub enum MotionBase {
 }
 
 impl MotionBase {
+    pub const ALL: [MotionBase; 5] = [
+        MotionBase::Matching,
+        MotionBase::RefinedMatching,
+        MotionBase::SynthesizedMatching,
+        MotionBase::Full,
+        MotionBase::Network,
+    ];
+
+    /// The base called `name` ([`MotionBase::name`]).
+    pub fn from_name(name: &str) -> Option<MotionBase> {
+        MotionBase::ALL.into_iter().find(|b| b.name() == name)
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             MotionBase::Matching => "matching",
@@ -658,6 +671,14 @@ pub fn standing_start(model: &BodyModel, analysis: &SceneAnalysis, near: Vec3, h
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_base_is_found_by_its_name() {
+        for base in MotionBase::ALL {
+            assert_eq!(MotionBase::from_name(base.name()), Some(base));
+        }
+        assert_eq!(MotionBase::from_name("linear"), None);
+    }
 
     #[test]
     fn a_route_behind_the_body_is_faced_on_the_spot_first() {

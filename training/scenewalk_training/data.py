@@ -304,16 +304,6 @@ def draw_candidates(root: np.ndarray, rng: np.random.Generator) -> tuple[np.ndar
     return cand, np.stack([dx, dz, dh], 1).astype(np.float32)
 
 
-def subsample_points(points: np.ndarray, n: int, rng: np.random.Generator) -> np.ndarray:
-    """[N, P, 3] -> [N, n, 3]: n of each sample's points drawn without replacement (with, when P < n)."""
-    N, P, _ = points.shape
-    if P >= n:
-        idx = np.argsort(rng.random((N, P)), axis=1)[:, :n]
-    else:
-        idx = rng.integers(0, P, size=(N, n))
-    return np.take_along_axis(points, idx[..., None], axis=1)
-
-
 def points_in_candidate_frame(points: np.ndarray, root: np.ndarray, cand: np.ndarray) -> np.ndarray:
     """points [N, P, 3] relative to (root x, floor, root z), world axes -> relative to (cand x, floor,
     cand z), turned by -cand heading about Y."""
@@ -324,6 +314,22 @@ def points_in_candidate_frame(points: np.ndarray, root: np.ndarray, cand: np.nda
     out[..., 0] = c * p[..., 0] + s * p[..., 2]
     out[..., 1] = p[..., 1]
     out[..., 2] = -s * p[..., 0] + c * p[..., 2]
+    return out
+
+
+def candidate_context(points: np.ndarray, root: np.ndarray, cand: np.ndarray, n: int, rng: np.random.Generator) -> np.ndarray:
+    """The Place Refiner's scene context for each candidate, as the app builds it: of a placement's
+    stored points (relative to the true root, from a disc wider than the context's), those within
+    CONTEXT_RADIUS of the candidate, in its frame; n of them drawn without replacement (with, when
+    fewer are near; zeros when none). [N, P, 3] -> [N, n, 3]."""
+    p = points_in_candidate_frame(points, root, cand)
+    near = p[..., 0] ** 2 + p[..., 2] ** 2 < C.CONTEXT_RADIUS**2
+    keys = np.where(near, rng.random(near.shape), np.inf)
+    order = np.argsort(keys, axis=1)
+    count = near.sum(1)
+    idx = np.take_along_axis(order, np.arange(n)[None, :] % np.maximum(count, 1)[:, None], axis=1)
+    out = np.take_along_axis(p, idx[..., None], axis=1)
+    out[count == 0] = 0.0
     return out
 
 

@@ -109,7 +109,7 @@ def _spec(net: str, m, ckpt: dict, data: Path | None, B: int):
             grng = np.random.default_rng(7)
             cand, _ = D.draw_candidates(va["root"][k], grng)
             n_pts = int(ckpt["config"]["extra"].get("points", 512))
-            pts = D.points_in_candidate_frame(D.subsample_points(va["points"][k], n_pts, grng), va["root"][k], cand)
+            pts = D.candidate_context(va["points"][k], va["root"][k], cand, n_pts, grng)
             pose = torch.from_numpy(va["pose"][k])
             points = torch.from_numpy(pts)
         else:

@@ -28,7 +28,7 @@ def audit(models: Path, data: Path, seed: int = 7) -> dict:
     B, n = card["inputs"][0]["shape"][0], card["context_points"]
     rng = np.random.default_rng(seed)
     cand, target = D.draw_candidates(va["root"], rng)
-    pts = D.points_in_candidate_frame(D.subsample_points(va["points"], n, rng), va["root"], cand).astype(np.float32)
+    pts = D.candidate_context(va["points"], va["root"], cand, n, rng).astype(np.float32)
     N = len(cand)
     pred = []
     for i in range(0, N, B):

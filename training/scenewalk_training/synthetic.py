@@ -94,7 +94,7 @@ def write(root: str | Path, clips: int = 8, frames: int = 90, rooms: int = 4, pl
                        "root": rootp.tolist(), "heading": h})
             pposes.append(poses_for(1, rng.uniform(0, 6), np.array([h])).numpy()[0])
             proot.append([*rootp, h])
-            ppts.append(rng.uniform([-1.5, 0, -1.5], [1.5, 2, 1.5], size=(points, 3)))
+            ppts.append(rng.uniform([-1.8, 0, -1.8], [1.8, 2, 1.8], size=(points, 3)))
         for _ in range(pieces_per_room):
             traj.append({"room": r, "clip": "synthetic_0", "start": 0, "frames": 60})
             tpose.append(poses_for(60, 0.0, np.zeros(60)).numpy())

@@ -51,7 +51,7 @@ DEFAULTS = {
     "pose": Config("pose", batch=256, lr=1e-3, beta=1e-2, epoch_size=32768),
     # beta 0.01 for the place refiner: at 1e-3 z carried the offset (KL ~11 nats) and the z = 0 decode was
     # off by 0.105 m on val (no offset: 0.153 m); at 0.01 by 0.04 m after 20 epochs.
-    "place": Config("place", batch=64, lr=5e-4, beta=1e-2, extra={"points": 512}),
+    "place": Config("place", batch=64, lr=5e-4, beta=1e-2, extra={"points": 512, "mean_weight": 1.0}),
     # beta 0.02 for the mapper: at 1e-3 z carried the whole direction (KL ~10 nats) and prior samples were at
     # chance on val (true-bin NLL 3.05 vs uniform 2.77); at 0.02 the decoder uses the scene (NLL 2.70).
     "mapper": Config("mapper", batch=32, lr=3e-4, beta=2e-2, weight_decay=1e-2, extra={"ce": 0.1}),
@@ -147,9 +147,10 @@ class PlaceTask:
             stats = {"pose": D.Stats.of(self.tr["pose"], floor=1e-2).to_dict()}
         self.stats = stats
         self.n_points = int(cfg.extra.get("points", 512))
+        self.mean_weight = float(cfg.extra.get("mean_weight", 0.0))
         vrng = rng_for(cfg.extra.get("seed", 0), 999_999)
         cand, target = D.draw_candidates(self.va["root"], vrng)
-        pts = D.points_in_candidate_frame(D.subsample_points(self.va["points"], self.n_points, vrng), self.va["root"], cand)
+        pts = D.candidate_context(self.va["points"], self.va["root"], cand, self.n_points, vrng)
         self.v = (torch.from_numpy(self.va["pose"]), torch.from_numpy(pts), torch.from_numpy(target))
 
     def build(self):
@@ -161,18 +162,18 @@ class PlaceTask:
         order = rng.permutation(n)
         for k in range(0, n, self.cfg.batch):
             b = order[k : k + self.cfg.batch]
-            pts = D.points_in_candidate_frame(D.subsample_points(self.tr["points"][b], self.n_points, rng), self.tr["root"][b], cand[b])
+            pts = D.candidate_context(self.tr["points"][b], self.tr["root"][b], cand[b], self.n_points, rng)
             yield torch.from_numpy(self.tr["pose"][b]), torch.from_numpy(pts), torch.from_numpy(target[b])
 
     def step(self, m, batch, beta):
-        return m.loss(*batch, beta)
+        return m.loss(*batch, beta, mean_weight=self.mean_weight)
 
     @torch.no_grad()
     def validate(self, m, beta):
         p, pts, t = self.v
         out, sizes = [], []
         for k in range(0, len(p), 128):
-            out.append(m.loss(p[k : k + 128], pts[k : k + 128], t[k : k + 128], beta, sample=False))
+            out.append(m.loss(p[k : k + 128], pts[k : k + 128], t[k : k + 128], beta, sample=False, mean_weight=self.mean_weight))
             sizes.append(len(p[k : k + 128]))
         res = mean_metrics(out, sizes)
         # Offset error in metres / degrees when decoding the prior mean (z = 0): what inference sees.

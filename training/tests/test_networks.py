@@ -61,6 +61,30 @@ def test_candidates_recover_the_true_placement():
     assert np.abs(wz - (root[:, None, 2] + pts[..., 2])).max() < 1e-4
 
 
+def test_candidate_context_is_the_disc_around_the_candidate():
+    rng = np.random.default_rng(1)
+    n = 64
+    root = np.array([[0.0, 0.9, 0.0, 0.3]] * 3, np.float32)
+    cand = np.array([[0.1, 0.1, 0.5], [-0.1, 0.1, -1.2], [0.3, -0.3, 2.0]], np.float32)
+    stored = rng.uniform(-1.8, 1.8, size=(3, 2048, 3)).astype(np.float32)
+    stored[..., 1] = np.abs(stored[..., 1])
+    pc = D.candidate_context(stored, root, cand, n, rng)
+    assert pc.shape == (3, n, 3)
+    # Only points within the context radius of the candidate, never the same stored point twice.
+    assert (np.hypot(pc[..., 0], pc[..., 2]) < D.C.CONTEXT_RADIUS).all()
+    assert all(len(np.unique(pc[i], axis=0)) == n for i in range(3))
+    # Each is a stored point, in the candidate's frame.
+    full = D.points_in_candidate_frame(stored, root, cand)
+    for i in range(3):
+        d = np.abs(pc[i][:, None, :] - full[i][None]).max(-1).min(1)
+        assert d.max() < 1e-5
+    # Fewer near points than asked: drawn again; none: zeros.
+    few = np.full((2, 2048, 3), 5.0, np.float32)
+    few[0, :3] = [[0.1, 0.5, 0.0], [0.0, 1.0, 0.2], [-0.2, 0.1, 0.1]]
+    pf = D.candidate_context(few, root[:2], np.zeros((2, 3), np.float32), n, rng)
+    assert len(np.unique(pf[0], axis=0)) == 3 and (pf[1] == 0).all()
+
+
 def test_windows_are_canonical_and_paths_straight(tiny_dataset):
     ds = D.Dataset(tiny_dataset)
     starts = ds.window_starts("train", 10)

@@ -201,13 +201,14 @@ test('WebGL2: the app starts, draws frames and a picture that is not blank', { t
 const programWaitMs = Number(process.env.SCENEWALK_PROGRAM_TIMEOUT_MS ?? 300_000);
 const FIXTURES = path.join(webDir, 'tests', 'fixtures');
 
-async function runProgram(t, { program, scene, character, output, expectScene, revisit = false, flags = WEBGL_FLAGS, backend = 'Gl' }) {
+async function runProgram(t, { program, scene, character, base, output, expectScene, revisit = false, flags = WEBGL_FLAGS, backend = 'Gl' }) {
   const t0 = Date.now();
   const { browser, page, log, problems } = await openPage(flags);
   try {
     const query =
       `?program=${encodeURIComponent(program)}&seed=0${scene ? `&scene=${encodeURIComponent(scene)}` : ''}` +
-      (character ? `&character=${encodeURIComponent(character)}` : '');
+      (character ? `&character=${encodeURIComponent(character)}` : '') +
+      (base ? `&base=${base}` : '');
     await page.goto(`${server.url}${query}`, { waitUntil: 'load' });
     try {
       await page.waitForFunction(
@@ -240,6 +241,9 @@ async function runProgram(t, { program, scene, character, output, expectScene, r
     assert.ok(report.networks.startsWith('Ready'), `networks: ${report.networks}`);
     assert.ok(report.networks_ready_s !== null, 'the networks were never reported ready');
     assert.ok(report.first_motion_s !== null && report.first_motion_s < report.seconds, 'no motion played before the end');
+    // The motion transformer (9 MB) is fetched only when the networks base asks for it.
+    const motionFetched = log.some((l) => l.includes('models/motion.onnx'));
+    assert.equal(motionFetched, base === 'network', `motion.onnx fetched: ${motionFetched} (base ${base ?? 'default'})`);
     const frames = await page.evaluate(() => window.__scenewalk_frames);
     assert.ok(frames > 10, `the page drew only ${frames} frames while the program ran: it froze`);
     if (revisit) {
@@ -264,6 +268,10 @@ async function runProgram(t, { program, scene, character, output, expectScene, r
 
 test('WebGL2: a three-step program runs in the page and reaches every step', { timeout: programWaitMs + 60_000 }, async (t) => {
   await runProgram(t, { program: 'sit@sofa_1; lie@bed_1; stand@table_1', output: 'program', expectScene: 'apartment_0', revisit: true });
+});
+
+test('WebGL2: the networks base fetches the motion transformer when the take needs it', { timeout: programWaitMs + 60_000 }, async (t) => {
+  await runProgram(t, { program: 'sit@sofa_1; stand@table_1', base: 'network', output: 'program_network', expectScene: 'apartment_0' });
 });
 
 test('WebGPU: the same program runs on the WebGPU renderer', { timeout: programWaitMs + 60_000 }, async (t) => {

@@ -205,6 +205,21 @@ impl Runner {
                 Some(Err(e)) => Err(e.clone()),
                 None => return,
             };
+            // The motion transformer is fetched when a take or sample first needs it.
+            let needs_motion = match &task {
+                Task::Take(job) => job.base == crate::synth::program::MotionBase::Network,
+                Task::Samples(request) => matches!(request, SampleRequest::Motion { .. }),
+                Task::Warm { .. } => false,
+            };
+            let networks = match networks {
+                Ok(n) if needs_motion => {
+                    let progress = |step: String| sink.emit(Event::NetworksLoading(step));
+                    let loaded = n.load_motion_yielding(crate::nn::Backend::Tract, &progress).await;
+                    sink.emit(Event::Networks(Ok("tract".into())));
+                    loaded.map(|()| n).map_err(|e| format!("loading the motion transformer: {e}"))
+                }
+                other => other,
+            };
             match (task, networks) {
                 (Task::Take(job), Ok(networks)) => {
                     let id = job.id;

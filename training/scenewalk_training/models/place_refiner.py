@@ -51,14 +51,18 @@ class PlaceRefiner(nn.Module):
         """Scaled offsets."""
         return self.out(self.dec(self.dec_in(torch.cat([z, cond], -1))))
 
-    def loss(self, pose, points, target, beta: float, sample: bool = True) -> dict:
+    def loss(self, pose, points, target, beta: float, sample: bool = True, mean_weight: float = 0.0) -> dict:
+        """The CVAE's loss, plus `mean_weight` x the error of the decode at z = 0 (what the app places
+        with). Without it the 32-d latent learns the 3 offsets from the encoder's view of the target
+        and the decoder never reads the scene: z = 0 decodes to no offset."""
         cond = self.condition(pose, points)
         t = target / self.scale
         mu, logvar = self.head(self.enc(self.enc_in(torch.cat([t, cond], -1))))
         z = reparameterise(mu, logvar) if sample else mu
         rec = (self.decode(z, cond) - t).pow(2).mean()
         kl = kl_divergence(mu, logvar)
-        return {"loss": rec + beta * kl, "rec": rec, "kl": kl}
+        mean = (self.decode(torch.zeros_like(z), cond) - t).pow(2).mean()
+        return {"loss": rec + beta * kl + mean_weight * mean, "rec": rec, "kl": kl, "mean_rec": mean}
 
 
 class PlaceRefinerExport(nn.Module):
