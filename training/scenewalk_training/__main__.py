@@ -52,7 +52,7 @@ def main(argv=None) -> int:
         return 0
     nets = list(T.NETS) if a.net == "all" else [a.net]
     if a.cmd == "train":
-        epochs_default = {"pose": 30, "place": 20, "mapper": 40, "motion": 1000, "path": 60, "synth": 40}
+        epochs_default = {"pose": 30, "place": 30, "mapper": 40, "motion": 1000, "path": 60, "synth": 40}
         for net in nets:
             t0 = time.time()
             T.train(net, a.data, a.runs, a.epochs or epochs_default[net], a.seed, a.resume, a.max_minutes, T.parse_overrides(a.set))
