@@ -141,6 +141,12 @@ class PlaceTask:
         self.cfg = cfg
         self.tr = ds.placements("train")
         self.va = ds.placements("val")
+        # Contexts stored from the run-time disc around the true root tell the network where the root
+        # is (a dataset built before they were stored 0.3 m wider): such a dataset is refused.
+        reach = float(np.hypot(self.tr["points"][..., 0], self.tr["points"][..., 2]).max(initial=0.0))
+        if reach < D.C.CONTEXT_RADIUS + 0.1:
+            raise ValueError(f"the placements' contexts reach {reach:.2f} m, not past the {D.C.CONTEXT_RADIUS} m the candidates crop: "
+                             "the dataset was built before they were stored wider; build it again (scenewalk dataset build)")
         if stats is None:
             # The pose feature normalisation of the pose CVAE (over all training frames) when its run
             # exists beside this one, else over the placed poses.

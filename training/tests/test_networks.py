@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 import torch
 
 from scenewalk_training import data as D
@@ -165,3 +166,16 @@ def test_synthesizer_residual_moves_the_upper_body_only_and_vanishes_at_the_chun
     # An untrained (zero-initialised) synthesizer returns the base.
     untrained = MotionSynthesizerExport(MotionSynthesizer(hidden=32))(torch.randn(len(base), 32), base)
     assert torch.equal(untrained, torch.zeros_like(res))
+
+
+def test_a_dataset_with_contexts_from_the_runtime_disc_is_refused(tmp_path):
+    from scenewalk_training import synthetic
+
+    root = synthetic.write(tmp_path / "dataset")
+    T.PlaceTask(D.Dataset(root), T.make_config("place", {}), None)
+    pts = np.load(root / "interaction" / "place_points.npy")
+    # Every point within 1.45 m of the root, as the run-time disc stored them.
+    pts[..., [0, 2]] = np.clip(pts[..., [0, 2]], -1.0, 1.0)
+    np.save(root / "interaction" / "place_points.npy", pts)
+    with pytest.raises(ValueError, match="build it again"):
+        T.PlaceTask(D.Dataset(root), T.make_config("place", {}), None)
