@@ -142,6 +142,11 @@ struct Prepared {
 }
 
 impl Prepared {
+    /// Character `c`'s `--style` (`None`: any).
+    fn style(&self, c: usize) -> Option<&str> {
+        self.styles.get(c).or(self.styles.last()).and_then(Option::as_deref)
+    }
+
     fn body(&self, c: usize) -> Option<&Arc<Character>> {
         self.bodies.get(c).or(self.bodies.last()).and_then(Option::as_ref)
     }
@@ -256,7 +261,7 @@ fn run_take(p: &Prepared, program: &TakeProgram, seed: u64) -> anyhow::Result<Ta
         .map(|(c, (steps, spot))| {
             let start = program::standing_start(p.model(c), &p.analysis, spot, 0.0)
                 .context("the scene has no walkable floor to start on")?;
-            let style = p.styles.get(c).or(p.styles.last()).cloned().flatten();
+            let style = p.style(c).map(str::to_string);
             let body = p.body(c).cloned();
             Ok(CharacterProgram { steps: steps.clone(), start, keep: None, style, body })
         })
@@ -479,7 +484,7 @@ fn piece_apd(p: &Prepared, groups: &[Vec<Take>], seed: u64) -> anyhow::Result<(O
         for (c, ch) in finished(take).enumerate() {
             let seed = seed.wrapping_add((t * 16 + c) as u64);
             let (model, r) = (p.model(c), &ch.result);
-            let asked = p.styles.get(c).or(p.styles.last()).is_some_and(Option::is_some);
+            let asked = p.style(c).is_some();
             let apd = |style| match p.base {
                 MotionBase::Network => {
                     let floor = p.analysis.floor.height;
