@@ -17,7 +17,7 @@ const ANCHOR_CONTACT: f64 = 0.99;
 const MOTION_NON_COLLISION: f64 = 0.90;
 
 fn models_present() -> bool {
-    let ok = ["pose", "place_refiner", "mapper", "motion", "path_refiner", "synthesizer"]
+    let ok = ["pose", "place_refiner", "mapper_context", "mapper", "motion", "path_refiner", "synthesizer"]
         .iter()
         .all(|m| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(format!("{m}.onnx")).is_file());
     if !ok {

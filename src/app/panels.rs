@@ -153,7 +153,7 @@ pub fn status_bar(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
             } else if app.director.runner.warming > 0 {
                 ui.separator();
                 ui.spinner();
-                ui.label("preparing the scene for takes (the neural map's BPS features)…");
+                ui.label("preparing the scene for takes (the neural map's scene contexts)…");
             }
         });
     });

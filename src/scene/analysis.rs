@@ -58,8 +58,9 @@ pub struct SceneAnalysis {
     pub warnings: Vec<String>,
     /// (stage, seconds).
     pub timings: Vec<(&'static str, f64)>,
-    /// The BPS features of the neural map's cells, once computed (`synth::mapper::cell_features`).
-    pub map_features: crate::scene::bps::FeatureCache,
+    /// The Neural Mapper's scene contexts of the neural map's cells, once computed
+    /// (`synth::mapper::cell_contexts`).
+    pub map_contexts: crate::scene::bps::FeatureCache,
     /// The scene's surface points the Place Refiner's contexts are drawn from, once drawn
     /// (`synth::context::Context::prepare`: seeded by the scene alone, the same for every take).
     pub surface_cloud: std::sync::OnceLock<Arc<[Vec3]>>,
@@ -280,7 +281,7 @@ impl AnalysisJob {
                     objects: std::mem::take(&mut self.objects),
                     warnings: std::mem::take(&mut self.warnings),
                     timings: std::mem::take(&mut self.timings),
-                    map_features: Default::default(),
+                    map_contexts: Default::default(),
                     surface_cloud: Default::default(),
                 }))
             }

@@ -63,12 +63,13 @@ impl BasisPoints {
     }
 }
 
-/// BPS features of one set of centres, kept with the scene's analysis: they depend on the scene alone
-/// (no seed), so a take reuses what the warm-up after loading, or an earlier take, computed.
+/// Features of one set of centres (the Neural Mapper's scene contexts of the map cells, made from their
+/// BPS features), kept with the scene's analysis: they depend on the scene alone (no seed), so a take
+/// reuses what the warm-up after loading, or an earlier take, computed.
 #[derive(Default)]
 pub struct FeatureCache(std::sync::Mutex<Option<KeptFeatures>>);
 
-/// Centres and their features, centre-major (as [`cpu`] returns them).
+/// Centres and their features, centre-major.
 type KeptFeatures = (Vec<Vec3>, std::sync::Arc<[f32]>);
 
 impl FeatureCache {

@@ -13,36 +13,41 @@ use crate::nn::NnError;
 use crate::scene::bps::BasisPoints;
 use crate::scene::{SceneAnalysis, WalkableGrid};
 
-/// Stage: the neural map of the scene for the latent drawn from `seed` (one latent per map): the BPS
-/// feature of every map cell, then the Mapper's direction distribution per cell.
+/// Stage: the neural map of the scene for the latent drawn from `seed` (one latent per map): the
+/// Mapper's scene context of every map cell ([`cell_contexts`], kept from before Go), then its
+/// direction distribution per cell.
 pub async fn neural_map(ctx: &Context<'_>, seed: u64) -> Result<NeuralMap, NnError> {
-    let (count, features) = cell_features(ctx).await;
+    let (count, contexts) = cell_contexts(ctx).await?;
     crate::par::yield_now().await;
     let z = networks::latent(&mut ChaCha8Rng::seed_from_u64(seed));
-    let distributions = ctx.networks.directions(&features, count, &z)?;
+    let distributions = ctx.networks.directions(&contexts, count, &z)?;
     Ok(NeuralMap::new(ctx.analysis, &distributions))
 }
 
-/// The BPS features of every map cell, in one batch, and how many cells: kept with the analysis, so
-/// the app computes them once after loading a scene (before Go) and every take reuses them.
-pub async fn cell_features(ctx: &Context<'_>) -> (usize, std::sync::Arc<[f32]>) {
+/// The Mapper's scene context of every map cell (the encoding of the BPS feature of the 2 m cube
+/// around it), in one batch, and how many cells. It depends on the scene alone, so it is kept with
+/// the analysis: the app computes it once after loading a scene (before Go), and every map of every
+/// take is sampled from it by the small decoder.
+pub async fn cell_contexts(ctx: &Context<'_>) -> Result<(usize, std::sync::Arc<[f32]>), NnError> {
     let (_, _, _, cells) = cells(&ctx.analysis.walkable);
     let centres = bps_centres(&cells);
-    if let Some(kept) = ctx.analysis.map_features.get(&centres) {
-        return (centres.len(), kept);
+    if let Some(kept) = ctx.analysis.map_contexts.get(&centres) {
+        return Ok((centres.len(), kept));
     }
     let basis = BasisPoints::new(BPS_SEED, BPS_COUNT);
     let prepared = ctx.compute.prepare_basis(&basis).await;
-    let mut features = Vec::with_capacity(centres.len() * BPS_COUNT);
+    let mut contexts = Vec::new();
     // In chunks, yielding between them: on the web the twin shares the page's one thread.
     for chunk in centres.chunks(FEATURE_CHUNK) {
-        features.extend(ctx.compute.bps(&ctx.sdf, &prepared, chunk).await);
+        let features = ctx.compute.bps(&ctx.sdf, &prepared, chunk).await;
+        crate::par::yield_now().await;
+        contexts.extend(ctx.networks.mapper_contexts(&features, chunk.len())?);
         crate::par::yield_now().await;
     }
-    let features: std::sync::Arc<[f32]> = features.into();
+    let contexts: std::sync::Arc<[f32]> = contexts.into();
     let count = centres.len();
-    ctx.analysis.map_features.put(centres, features.clone());
-    (count, features)
+    ctx.analysis.map_contexts.put(centres, contexts.clone());
+    Ok((count, contexts))
 }
 
 /// Map cells whose BPS features are computed between two yields (about 0.1 s of the twin in wasm).
@@ -179,7 +184,7 @@ mod tests {
     }
 
     #[test]
-    fn the_map_of_kept_features_is_the_map_of_fresh_ones() {
+    fn the_map_of_kept_contexts_is_the_map_of_fresh_ones() {
         use crate::body::BodyModel;
         use crate::gpu::Compute;
         use crate::synth::networks::Networks;
@@ -194,9 +199,9 @@ mod tests {
             pollster::block_on(neural_map(&ctx, 7)).unwrap()
         };
         let ctx = pollster::block_on(Context::prepare(&scene, &kept, BodyModel::canonical(), &networks, &compute));
-        let (cells, _) = pollster::block_on(cell_features(&ctx));
+        let (cells, _) = pollster::block_on(cell_contexts(&ctx)).unwrap();
         let centres = bps_centres(&super::cells(&kept.walkable).3);
-        assert!(cells > 100 && kept.map_features.get(&centres).is_some(), "{cells} cells");
+        assert!(cells > 100 && kept.map_contexts.get(&centres).is_some(), "{cells} cells");
         assert_eq!(map(&kept).probs, map(&fresh).probs);
     }
 

@@ -19,6 +19,9 @@ pub use crate::contract::{LATENT, PIECE_FRAMES};
 pub struct Networks {
     pose: Model,
     place: Model,
+    /// The Neural Mapper in two graphs: the scene encoder of a cell's BPS feature (run once per
+    /// scene, [`super::mapper::cell_contexts`]) and the decoder that samples each map from it.
+    mapper_context: Model,
     mapper: Model,
     /// The paper's motion transformer, which only the `network` base and the samples window use:
     /// loaded with the others natively; on the web fetched on first use
@@ -156,6 +159,7 @@ impl Networks {
         Ok(Networks {
             pose: Model::named("pose", backend)?,
             place: Model::named("place_refiner", backend)?,
+            mapper_context: Model::named("mapper_context", backend)?,
             mapper: Model::named("mapper", backend)?,
             motion: OnceLock::from(Model::named("motion", backend)?),
             path: Model::named("path_refiner", backend)?,
@@ -179,11 +183,19 @@ impl Networks {
     /// drawing between them. `progress` hears each step, for the status bar.
     #[cfg(target_arch = "wasm32")]
     pub async fn load_yielding(backend: Backend, progress: &dyn Fn(String)) -> Result<Networks, NnError> {
-        // The five decoders every base uses, then the batch-1 exports when the site has them (a Place
+        // The six graphs every base uses, then the batch-1 exports when the site has them (a Place
         // Refiner call on one candidate is 3 ms in wasm at batch 1, 51 ms at the fixed 16).
-        const NAMES: [&str; 7] =
-            ["pose", "place_refiner", "mapper", "path_refiner", "synthesizer", "pose_b1", "place_refiner_b1"];
-        const REQUIRED: usize = 5;
+        const NAMES: [&str; 8] = [
+            "pose",
+            "place_refiner",
+            "mapper_context",
+            "mapper",
+            "path_refiner",
+            "synthesizer",
+            "pose_b1",
+            "place_refiner_b1",
+        ];
+        const REQUIRED: usize = 6;
         let started = web_time::Instant::now();
         let text = async |url: &str| -> Result<String, NnError> {
             let bytes = crate::fetch::bytes(url).await.map_err(|reason| NnError::Fetch { url: url.into(), reason })?;
@@ -240,12 +252,13 @@ impl Networks {
             let url = format!("models/{}.json", NAMES[k]);
             load(k).await?.ok_or(NnError::Fetch { url, reason: "not fetched".into() })
         };
-        let (pose, place, mapper, path, synth) =
-            (required(0).await?, required(1).await?, required(2).await?, required(3).await?, required(4).await?);
-        let (pose_one, place_one) = (load(5).await?, load(6).await?);
+        let (pose, place, mapper_context, mapper) =
+            (required(0).await?, required(1).await?, required(2).await?, required(3).await?);
+        let (path, synth) = (required(4).await?, required(5).await?);
+        let (pose_one, place_one) = (load(6).await?, load(7).await?);
         log::info!("scenewalk: the networks ready {:.2} s after the first request", started.elapsed().as_secs_f64());
         let (matching, scaled, motion) = (Arc::new(matching), Mutex::default(), OnceLock::new());
-        Ok(Networks { pose, place, mapper, motion, path, synth, pose_one, place_one, matching, scaled })
+        Ok(Networks { pose, place, mapper_context, mapper, motion, path, synth, pose_one, place_one, matching, scaled })
     }
 
     /// The motion transformer for the web app, fetched (or read from the page's Cache Storage) and
@@ -348,11 +361,18 @@ impl Networks {
         Ok((0..n).map(|i| [out[0][i * 3], out[0][i * 3 + 1], out[0][i * 3 + 2]]).collect())
     }
 
-    /// Moving-direction distributions (bins of direction01) for BPS features, one latent for all.
-    pub fn directions(&self, bps: &[f32], cells: usize, z: &[f32; LATENT]) -> Result<Vec<Vec<f32>>, NnError> {
-        let zs: Vec<f32> = (0..cells).flat_map(|_| z.iter().copied()).collect();
+    /// The Mapper's scene contexts of `cells` BPS features, cell-major.
+    pub fn mapper_contexts(&self, bps: &[f32], cells: usize) -> Result<Vec<f32>, NnError> {
         let width = bps.len() / cells.max(1);
-        let out = run_batched(&self.mapper, &[("z", LATENT, &zs), ("bps", width, bps)], cells)?;
+        Ok(run_batched(&self.mapper_context, &[("bps", width, bps)], cells)?.swap_remove(0))
+    }
+
+    /// Moving-direction distributions (bins of direction01) for the cells' scene contexts
+    /// ([`Networks::mapper_contexts`]), one latent for all.
+    pub fn directions(&self, contexts: &[f32], cells: usize, z: &[f32; LATENT]) -> Result<Vec<Vec<f32>>, NnError> {
+        let zs: Vec<f32> = (0..cells).flat_map(|_| z.iter().copied()).collect();
+        let width = contexts.len() / cells.max(1);
+        let out = run_batched(&self.mapper, &[("z", LATENT, &zs), ("context", width, contexts)], cells)?;
         let bins = out[0].len() / cells.max(1);
         Ok(out[0].chunks(bins.max(1)).map(|c| c.to_vec()).collect())
     }

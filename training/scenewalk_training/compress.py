@@ -24,7 +24,8 @@ import numpy as np
 # Per network (by file name, a `_b<batch>` variant as its base): the pose decoder's int8 error (0.018 on
 # a rot6d entry, about 1 degree) is the largest of the four, and it is the smallest file, so it keeps
 # float16 (5e-4); the others lose under 0.004 to int8.
-SCHEME = {"pose": "float16", "place_refiner": "int8", "mapper": "int8", "motion": "int8", "path_refiner": "float16", "synthesizer": "float16"}
+SCHEME = {"pose": "float16", "place_refiner": "int8", "mapper_context": "int8", "mapper": "int8", "motion": "int8",
+          "path_refiner": "float16", "synthesizer": "float16"}
 MIN_WEIGHTS = 1024
 FOLD_ELEMENTS = 1 << 20
 EXPORT_TOLERANCE = 1e-4

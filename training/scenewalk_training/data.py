@@ -27,7 +27,7 @@ import numpy as np
 import torch
 
 from . import contract as C
-from .skeleton import Skeleton, heading_of_6d, rotate_6d_about_y, rotate_vec_about_y, wrap_angle
+from .skeleton import Skeleton, facing_of_6d, heading_of_6d, rotate_6d_about_y, rotate_vec_about_y, wrap_angle
 
 SPLITS = {"train": 0, "val": 1, "test": 2}
 WINDOW = C.PIECE_FRAMES + 1  # the start anchor, then M = 60 synthesised frames
@@ -58,10 +58,16 @@ class Stats:
         return Stats(np.asarray(d["mean"], np.float32), np.asarray(d["std"], np.float32))
 
 
-def canonical_pose_features(rot6d: np.ndarray, root: np.ndarray) -> np.ndarray:
-    """rot6d [N, 25, 6], root [N, 4] (x, y, z, heading) -> [N, 151] heading-free pose feature."""
+def canonical_pose_features(rot6d: np.ndarray, root: np.ndarray, yaw: str = "heading") -> np.ndarray:
+    """rot6d [N, 25, 6], root [N, 4] (x, y, z, heading) -> [N, 151] yaw-free pose feature. `yaw` names the
+    yaw turned away: "heading", the stored root heading (the Hips' +Z, as the app's `Pose::with_heading(0)`
+    turns a pose for the Place Refiner), or "facing", that of the Hips' left-right axis (`Pose::facing`),
+    which stays defined when the body lies on its back, where the Hips' +Z points up and its yaw is noise."""
     r = torch.from_numpy(np.ascontiguousarray(rot6d, dtype=np.float32)).clone()
-    h = torch.from_numpy(np.ascontiguousarray(root[:, 3], dtype=np.float32))
+    if yaw == "facing":
+        h = facing_of_6d(r[:, 0])
+    else:
+        h = torch.from_numpy(np.ascontiguousarray(root[:, 3], dtype=np.float32))
     r[:, 0] = rotate_6d_about_y(r[:, 0], -h)
     height = torch.from_numpy(np.ascontiguousarray(root[:, 1:2], dtype=np.float32)) - FLOOR_Y
     return torch.cat([r.reshape(len(r), -1), height], dim=1).numpy()
@@ -87,9 +93,9 @@ class Dataset:
 
     # --- frames (pose CVAE) --------------------------------------------------------------------
     def frames(self, split: str) -> tuple[np.ndarray, np.ndarray]:
-        """Heading-free pose features [N, 151] and action labels [N] of one split."""
+        """Facing-free pose features [N, 151] (the pose CVAE's) and action labels [N] of one split."""
         mask = self.arr("split.npy") == SPLITS[split]
-        feats = canonical_pose_features(self.arr("poses.npy")[mask], self.arr("root.npy")[mask])
+        feats = canonical_pose_features(self.arr("poses.npy")[mask], self.arr("root.npy")[mask], yaw="facing")
         return feats, self.arr("labels.npy")[mask].astype(np.int64)
 
     # --- motion windows -------------------------------------------------------------------------

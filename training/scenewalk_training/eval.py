@@ -173,6 +173,33 @@ def mapper_metrics(m, task, seed: int, samples: int) -> dict:
             "expectation_abs_err_deg": float(err), "chance_abs_err_deg": 90.0, "top1_bin": float(top), "top1_within_one_bin": float(near)}
 
 
+# The pose-alone parts of the per-step judges (src/eval/judge.rs), for the pose CVAE's samples against
+# the real poses of the action: what a person sees of the pose before it is placed in a scene.
+POSE_JUDGES = {"lie": "torso (hips to neck) within 30 deg of horizontal (judge::LIE_TILT) and the hips at most 0.15 m above "
+                      "the lowest foot joint (legs along the body, not hanging off it)",
+               "sit": "torso within 30 deg of vertical and the hips 0.45-0.85 m above the lowest foot joint (a seat's height)"}
+HIPS, NECK = 0, 14
+
+
+def judged(action: str, j: torch.Tensor) -> float:
+    """Share of the poses (joints [N, 25, 3], Y up) that POSE_JUDGES[action] calls right."""
+    d = j[:, NECK] - j[:, HIPS]
+    from_horizontal = torch.rad2deg(torch.asin(d[:, 1].abs() / d.norm(dim=-1).clamp(min=1e-6)))
+    above = j[:, HIPS, 1] - j[:, list(FEET), 1].min(1).values
+    if action == "lie":
+        ok = (from_horizontal < 30) & (above <= 0.15)
+    else:
+        ok = (from_horizontal > 60) & (above >= 0.45) & (above <= 0.85)
+    return float(ok.float().mean())
+
+
+def spread(j: torch.Tensor) -> float:
+    """Mean distance (m, per joint) between two poses of a set (joints [N, 25, 3]): its diversity."""
+    n = len(j)
+    d = (j[:, None] - j[None]).norm(dim=-1).mean(-1)
+    return float(d.sum() / max(n * (n - 1), 1))
+
+
 @torch.no_grad()
 def pose_metrics(m, task, seed: int) -> dict:
     """Per-action val reconstruction (z = posterior mean) in normalised units."""
@@ -200,8 +227,14 @@ def pose_metrics(m, task, seed: int) -> dict:
             continue
         s = m.decode(torch.randn(256, m.latent, generator=g), m.onehot(torch.full((256,), k))) * m.std + m.mean
         nn = torch.cdist((s - m.mean) / m.std, (real - m.mean) / m.std).min(1).values.pow(2).mean() / s.shape[1]
-        prior[names[k]] = {"root_height": float(s[:, 150].mean()), "real_root_height": float(real[:, 150].mean()), "nn_dist": float(nn)}
-    return {"prior_samples": prior, "val_rec_per_action": {names[k]: float(err[task.vy == k].mean()) for k in range(len(names)) if (task.vy == k).any()},
+        prior[names[k]] = {"root_height": float(s[:, 150].mean()), "real_root_height": float(real[:, 150].mean()), "nn_dist": float(nn),
+                           "spread_m": spread(joints(s[:64])), "real_spread_m": spread(joints(real[torch.randperm(len(real), generator=g)[:64]]))}
+        if names[k] in POSE_JUDGES:
+            val = task.vx[task.vy == k]
+            prior[names[k]]["judged_right"] = {"samples": judged(names[k], joints(s)),
+                                               "val": judged(names[k], joints(val)), "train": judged(names[k], joints(real))}
+    return {"prior_samples": prior, "judges": POSE_JUDGES,
+            "val_rec_per_action": {names[k]: float(err[task.vy == k].mean()) for k in range(len(names)) if (task.vy == k).any()},
             "val_joint_error_m": float(jerr.mean()),
             "val_joint_error_m_per_action": {names[k]: float(jerr[task.vy == k].mean()) for k in range(len(names)) if (task.vy == k).any()},
             "val_frames_per_action": {names[k]: int((task.vy == k).sum()) for k in range(len(names)) if (task.vy == k).any()}}

@@ -19,13 +19,25 @@ import numpy as np
 import torch
 
 from . import data as D
-from .models import MapperDecoderExport, MotionDecoderExport, MotionSynthesizerExport, PathRefinerExport, PlaceRefinerExport, PoseDecoderExport
+from .models import (
+    MapperContextExport,
+    MapperDecoderExport,
+    MotionDecoderExport,
+    MotionSynthesizerExport,
+    PathRefinerExport,
+    PlaceRefinerExport,
+    PoseDecoderExport,
+)
 from .train import git_commit, load
 
 OPSET = 17
 TOLERANCE = 1e-4
-NAMES = {"pose": "pose", "place": "place_refiner", "mapper": "mapper", "motion": "motion", "path": "path_refiner", "synth": "synthesizer"}
-BATCH = {"pose": 16, "place": 16, "mapper": 16, "motion": 1, "path": 16, "synth": 4}
+NAMES = {"pose": "pose", "place": "place_refiner", "mapper": "mapper", "motion": "motion", "path": "path_refiner", "synth": "synthesizer",
+         "mapper_context": "mapper_context"}
+BATCH = {"pose": 16, "place": 16, "mapper": 16, "motion": 1, "path": 16, "synth": 4, "mapper_context": 16}
+# A network exported as several graphs (its main one last): the Mapper's scene encoder depends on the
+# scene alone, so the app runs it once per scene and only the decoder per sampled map.
+PARTS = {"mapper": ("mapper_context", "mapper")}
 # Ops the Rust runtimes (tract 0.23, ONNX Runtime) are known to run; anything else fails the export.
 ALLOWED_OPS = {"MatMul", "Gemm", "Add", "Sub", "Mul", "Div", "Relu", "LayerNormalization", "Softmax", "Transpose", "Reshape",
                "Concat", "Gather", "Sin", "Cos", "Slice", "Unsqueeze", "Squeeze", "ReduceMax", "Constant", "Identity", "Sqrt", "Flatten", "Cast"}
@@ -130,23 +142,35 @@ def _spec(net: str, m, ckpt: dict, data: Path | None, B: int):
                                 "heading_grid": "k * pi / 4", "training": "one of the 4 cell centres around the true root (the 2 x 2 block enclosing it) and one of the 2 grid headings bracketing its heading; offsets within +-0.2 m per axis and +-pi/4"},
                  "normalisation": {"pose_feature": ckpt["stats"]["pose"], "offset_scale": list(map(float, m.scale)), "note": "applied inside the graph"}}
         decimals = {"z": None, "rot6d": 5, "root_height": 5, "points": 3}
-    elif net == "mapper":
-        w = MapperDecoderExport(m)
+    elif net in ("mapper", "mapper_context"):
         if ds is not None:
             va = ds.pieces("val")
             bps = torch.from_numpy(va["bps"][np.arange(B) % len(va["bps"])])
         else:
             bps = torch.rand(B, 10_000, generator=g)
         bps = torch.round(bps * 1000) / 1000
-        inputs = {"z": torch.randn(B, m.latent, generator=g), "bps": bps.contiguous()}
-        ins = [_io("z", (B, m.latent), "latent code; one z per sampled neural map (shared by all cells of a map)"),
-               _io("bps", (B, 10_000), "BPS feature of the 2 m cube centred at (cell x, floor + 1, cell z): the engine's bps kernel, BasisPoints::new(BPS_SEED, 10000), world axes, |sdf| / (sqrt 3) at each basis point")]
-        centres = D.direction_bins(m.bins)
-        outs = [_io("probs", (B, m.bins), "probability of each moving-direction bin")]
-        extra = {"bins": {"count": m.bins, "centres_direction01": [float(c) for c in centres],
-                          "angle": "direction01 = (atan2(dx, dz) + pi) / (2 pi); bin k covers [k / K, (k + 1) / K)",
-                          "expectation": "circular mean: atan2(sum p_k sin a_k, sum p_k cos a_k), a_k = 2 pi c_k - pi"}}
-        decimals = {"z": None, "bps": 3}
+        bps_io = _io("bps", (B, 10_000), "BPS feature of the 2 m cube centred at (cell x, floor + 1, cell z): the engine's bps kernel, "
+                     "BasisPoints::new(BPS_SEED, 10000), world axes, |sdf| / (sqrt 3) at each basis point")
+        hidden = m.out.in_features
+        context_desc = "the cell's scene context: mapper_context.onnx of its BPS feature (computed once per scene)"
+        if net == "mapper_context":
+            w = MapperContextExport(m)
+            inputs, ins = {"bps": bps.contiguous()}, [bps_io]
+            outs = [_io("context", (B, hidden), context_desc)]
+            extra = {"use": "synth::mapper: once per scene for every map cell, kept with the scene analysis; mapper.onnx samples each map from it"}
+            decimals = {"bps": 3}
+        else:
+            w = MapperDecoderExport(m)
+            with torch.no_grad():
+                context = m.bps(bps)
+            inputs = {"z": torch.randn(B, m.latent, generator=g), "context": context.contiguous()}
+            ins = [_io("z", (B, m.latent), "latent code; one z per sampled neural map (shared by all cells of a map)"), _io("context", (B, hidden), context_desc)]
+            centres = D.direction_bins(m.bins)
+            outs = [_io("probs", (B, m.bins), "probability of each moving-direction bin")]
+            extra = {"bins": {"count": m.bins, "centres_direction01": [float(c) for c in centres],
+                              "angle": "direction01 = (atan2(dx, dz) + pi) / (2 pi); bin k covers [k / K, (k + 1) / K)",
+                              "expectation": "circular mean: atan2(sum p_k sin a_k, sum p_k cos a_k), a_k = 2 pi c_k - pi"}}
+            decimals = {"z": None, "context": None}
     elif net == "path":
         w = PathRefinerExport(m)
         if ds is not None:
@@ -213,8 +237,15 @@ def _check_ops(model_proto) -> list[str]:
 
 def export(net: str, runs: str | Path, out: str | Path, data: str | Path | None = None, which: str = "best",
            batch: int | None = None, compress: bool = True) -> dict:
-    """Exports `net` at its default batch (BATCH) as `<name>`, or at `batch` as `<name>_b<batch>`, its
-    weights then compressed (compress.py) unless `compress` is off."""
+    """Exports `net` (each of its PARTS) at its default batch (BATCH) as `<name>`, or at `batch` as
+    `<name>_b<batch>`, its weights then compressed (compress.py) unless `compress` is off. Returns the
+    main graph's card."""
+    cards = [_export_part(net, part, runs, out, data, which, batch, compress) for part in PARTS.get(net, (net,))]
+    return cards[-1]
+
+
+def _export_part(net: str, part: str, runs: str | Path, out: str | Path, data: str | Path | None, which: str,
+                 batch: int | None, compress: bool) -> dict:
     import onnx
     import onnxruntime as ort
 
@@ -222,10 +253,10 @@ def export(net: str, runs: str | Path, out: str | Path, data: str | Path | None 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     m, ckpt = load(run, which)
-    B = batch or BATCH[net]
-    w, inputs, ins, outs, extra, decimals = _spec(net, m, ckpt, Path(data) if data else None, B)
+    B = batch or BATCH[part]
+    w, inputs, ins, outs, extra, decimals = _spec(part, m, ckpt, Path(data) if data else None, B)
     w.eval()
-    name = NAMES[net] if B == BATCH[net] else f"{NAMES[net]}_b{B}"
+    name = NAMES[part] if B == BATCH[part] else f"{NAMES[part]}_b{B}"
     onnx_path = out / f"{name}.onnx"
     args = tuple(inputs[i["name"]] for i in ins)
     with torch.no_grad():
@@ -260,9 +291,10 @@ def export(net: str, runs: str | Path, out: str | Path, data: str | Path | None 
     card = {
         "name": name,
         "network": {"pose": "action-conditioned pose CVAE decoder", "place": "Place Refiner CVAE decoder (PointNet folded in)",
-                    "mapper": "Neural Mapper CVAE decoder", "motion": "Path Refiner + Motion Synthesizer transformer CVAE decoder",
+                    "mapper": "Neural Mapper CVAE decoder", "mapper_context": "Neural Mapper scene encoder (BPS -> context)",
+                    "motion": "Path Refiner + Motion Synthesizer transformer CVAE decoder",
                     "path": "Path Refiner CVAE decoder over the motion-matching base",
-                    "synth": "Motion Synthesizer CVAE decoder over the motion-matching base (upper-body residual)"}[net],
+                    "synth": "Motion Synthesizer CVAE decoder over the motion-matching base (upper-body residual)"}[part],
         "paper": "Wang et al., Towards Diverse and Natural Scene-aware 3D Human Motion Synthesis, CVPR 2022 (supplement 1.1, 1.2)",
         "file": onnx_path.name, "size_bytes": len(blob), "sha256": hashlib.sha256(blob).hexdigest(),
         "format": {"opset": OPSET, "exporter": "torch.onnx.export(dynamo=False)", "fixed_batch": B, "ops": ops},
@@ -274,7 +306,8 @@ def export(net: str, runs: str | Path, out: str | Path, data: str | Path | None 
         "training": training,
         "validation": _eval_summary(run),
         "data": {"dataset": "scenewalk dataset (cargo run --release -- dataset build): clips retargeted to the canonical skeleton; "
-                            "the scene-interaction samples (placements, walking trajectories, BPS pieces) are generated from them in 60 procedural rooms",
+                            "the scene-interaction samples (placements, walking trajectories, BPS pieces) are generated from them in "
+                            f"{_rooms(data)} procedural rooms",
                  "split": "train split only (clips by performer / take, rooms every tenth for validation); validation figures on the val split",
                  "derived": "sit, lie and get-up clips are derived from HDM05 squats / lie-downs by the dataset builder; placements and trajectories are "
                             "derived from the clips by placing / fitting them in procedural rooms",
@@ -292,6 +325,12 @@ def export(net: str, runs: str | Path, out: str | Path, data: str | Path | None 
         shrink(out, name)
         card = json.loads((out / f"{name}.json").read_text())
     return card
+
+
+def _rooms(data: str | Path | None) -> str:
+    """How many procedural rooms the dataset's scene-interaction samples come from."""
+    path = Path(data) / "interaction" / "rooms.json" if data else None
+    return str(len(json.loads(path.read_text()))) if path is not None and path.is_file() else "the dataset's"
 
 
 def _eval_summary(run: Path) -> dict:

@@ -83,6 +83,12 @@ def heading_of_6d(r6: torch.Tensor) -> torch.Tensor:
     return torch.atan2(m[..., 0, 2], m[..., 2, 2])
 
 
+def facing_of_6d(r6: torch.Tensor) -> torch.Tensor:
+    """Yaw atan2(x, z) the body faces, from the root's left-right (+X) axis (first column): `Pose::facing`."""
+    x = r6[..., 0:3]
+    return torch.atan2(-x[..., 2], x[..., 0])
+
+
 def rotate_6d_about_y(r6: torch.Tensor, angle: torch.Tensor) -> torch.Tensor:
     """Left-multiplies the rotation by R_y(angle): turns a root rotation by `angle` about world Y."""
     ry = rot_y(angle)

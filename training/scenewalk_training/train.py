@@ -46,9 +46,11 @@ class Config:
 
 
 DEFAULTS = {
-    # beta 0.01 for the pose CVAE: at 1e-3 the val reconstruction was better (0.51 vs 0.64) but prior
-    # samples, which is what inference uses, lay twice as far from the real poses of their action.
-    "pose": Config("pose", batch=256, lr=1e-3, beta=1e-2, epoch_size=32768),
+    # beta 0.05 for the pose CVAE: prior samples are what inference uses. At 1e-3 the val reconstruction
+    # was better (0.51 vs 0.64) but prior samples lay twice as far from the real poses of their action; at
+    # 0.01 the latent had holes between its lie poses, and 10-50 % of the lie samples (3 seeds) sat up or hung
+    # their legs (eval's `judged_right`); at 0.05 9 %, against 5 % of the real train lies.
+    "pose": Config("pose", batch=256, lr=1e-3, beta=5e-2, epoch_size=32768),
     # beta 0.01 for the place refiner: at 1e-3 z carried the offset (KL ~11 nats) and the z = 0 decode was
     # off by 0.105 m on val (no offset: 0.153 m); at 0.01 by 0.04 m after 20 epochs.
     "place": Config("place", batch=64, lr=5e-4, beta=1e-2, extra={"points": 512, "mean_weight": 1.0}),

@@ -163,8 +163,14 @@ pub async fn run_job(
 pub async fn warm(networks: &Networks, compute: &Compute, scene: &Scene, analysis: &SceneAnalysis) {
     let started = web_time::Instant::now();
     let ctx = crate::synth::context::Context::prepare(scene, analysis, BodyModel::canonical(), networks, compute).await;
-    let (cells, _) = crate::synth::mapper::cell_features(&ctx).await;
-    log::info!("scenewalk: {cells} neural-map cells' BPS features ready in {:.2} s", started.elapsed().as_secs_f64());
+    match crate::synth::mapper::cell_contexts(&ctx).await {
+        Ok((cells, _)) => log::info!(
+            "scenewalk: {cells} neural-map cells' scene contexts ready in {:.2} s",
+            started.elapsed().as_secs_f64()
+        ),
+        // Go computes them again and reports the error there, in the take.
+        Err(e) => log::warn!("scenewalk: the neural map's scene contexts: {e}"),
+    }
 }
 
 /// Runs a sample request (fast: one or two decoder calls).

@@ -59,12 +59,24 @@ class Mapper(nn.Module):
         return {"loss": rec + ce * xent + beta * kl, "rec": rec, "kl": kl, "ce": xent, "abs_deg": resid.abs().mean() * 360.0}
 
 
-class MapperDecoderExport(nn.Module):
-    """ONNX: z [B, 32], bps [B, 10000] -> probs [B, 16] over the direction bins."""
+class MapperContextExport(nn.Module):
+    """ONNX: bps [B, 10000] -> context [B, 256], a cell's scene encoding: it depends on the scene alone, so
+    the app computes it once per scene (before Go) and samples every map from it with the decoder."""
 
     def __init__(self, m: Mapper):
         super().__init__()
         self.m = m
 
-    def forward(self, z, bps):
-        return torch.softmax(self.m.decode(z, self.m.bps(bps)), -1)
+    def forward(self, bps):
+        return self.m.bps(bps)
+
+
+class MapperDecoderExport(nn.Module):
+    """ONNX: z [B, 32], context [B, 256] (MapperContextExport) -> probs [B, 16] over the direction bins."""
+
+    def __init__(self, m: Mapper):
+        super().__init__()
+        self.m = m
+
+    def forward(self, z, context):
+        return torch.softmax(self.m.decode(z, context), -1)
