@@ -4,7 +4,7 @@
 # --max-minutes), eval and export into models/ (ONNX, card with its curve, golden vectors).
 #   scripts/train.sh [pose place mapper path synth motion]     (default: all six)
 # Environment: SCENEWALK_VENV as in install-deps.sh; SCENEWALK_DATA (default ../shared/data);
-# RUNS (default runs/, git-ignored). Wall time on the 2-core machine here: pose 6 min, place 26 (38 beside a build),
+# RUNS (default runs/, git-ignored). Wall time on the 2-core machine here: pose 1.5 min, place 26 (38 beside a build),
 # mapper 3, path 3, synth 12, motion 9 epochs of 512 windows, 60-100 min (far from converged: training/README.md).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
