@@ -30,7 +30,7 @@ use crate::body::pose_scoring::{self, BodyPointSets, Candidate, PoseScore};
 use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton};
 use crate::motion::matching::MatchingDb;
 use crate::scene::SceneAnalysis;
-use crate::scene::affordance::{SupportSurface, SurfaceKind, is_seat};
+use crate::scene::affordance::{ObjectInfo, SupportSurface, SurfaceKind, is_seat};
 
 pub use crate::contract::HEADINGS;
 /// Cap on candidate positions (x 8 headings) so one dispatch stays small.
@@ -119,13 +119,23 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
         if attempt + 1 < POSE_TRIES && !suits(&ctx.model.skeleton, step.spec.action, &pose) {
             continue;
         }
-        let mut poses = vec![pose];
-        let mut stood = vec![None];
-        for l in lie_downs(ctx.model, &ctx.networks.matching_for(&ctx.model.skeleton), step, &mut rng) {
-            poses.push(l.pose);
-            stood.push(Some(l.stood));
-        }
-        let placing = Placing::new(ctx.model, poses, stood);
+        let fits = if step.spec.action == StepAction::Sit {
+            seat_fits(ctx.model, ctx.analysis, step, &pose)
+        } else {
+            Vec::new()
+        };
+        let placing = if !fits.is_empty() {
+            let (poses, seats) = fits.into_iter().unzip();
+            Placing::on_seats(ctx.model, poses, seats)
+        } else {
+            let mut poses = vec![pose];
+            let mut stood = vec![None];
+            for l in lie_downs(ctx.model, &ctx.networks.matching_for(&ctx.model.skeleton), step, &mut rng) {
+                poses.push(l.pose);
+                stood.push(Some(l.stood));
+            }
+            Placing::new(ctx.model, poses, stood)
+        };
         let (sets, candidates) = candidates(ctx.analysis, step, &placing, &mut rng);
         let scores = ctx.compute.pose_scores(&ctx.sdf, &sets, &candidates).await;
         let refine_z = networks::latent(&mut rng);
@@ -253,6 +263,45 @@ fn support_height(action: StepAction, local: &[(Vec3, u32)]) -> f32 {
     local.iter().filter(|(_, l)| parts.contains(l)).map(|(p, _)| p.y).fold(f32::INFINITY, f32::min)
 }
 
+/// The surfaces of `o` a sit or a lie is placed on: its cushions where it has some (not again the
+/// sofa's run over them), else its seats, else a bed's edge (its lying surface).
+fn surfaces_for(o: &ObjectInfo, action: StepAction) -> impl Iterator<Item = &SupportSurface> {
+    let cushions = o.surfaces.iter().any(|s| s.kind == SurfaceKind::Seat);
+    let has_seat = o.surfaces.iter().any(|s| is_seat(o, s));
+    o.surfaces.iter().filter(move |s| match action {
+        StepAction::Sit if cushions => s.kind == SurfaceKind::Seat,
+        StepAction::Sit if has_seat => is_seat(o, s),
+        _ => s.kind == SurfaceKind::Lying,
+    })
+}
+
+/// For a sit, `pose` with its legs refitted to each height of the seats `step` can use (two-bone IK,
+/// [`plant_feet`], with the buttocks on the seat), and that height. A sample's own legs fit one seat
+/// height: on a lower seat its feet went through the floor and every candidate collided, on a higher
+/// one they hung in the air.
+fn seat_fits(model: &BodyModel, analysis: &SceneAnalysis, step: &Step, pose: &Pose) -> Vec<(Pose, f32)> {
+    let mut heights: Vec<f32> = step
+        .objects
+        .iter()
+        .flat_map(|&i| surfaces_for(&analysis.objects[i], StepAction::Sit).map(|s| s.height))
+        .collect();
+    heights.sort_by(f32::total_cmp);
+    heights.dedup();
+    let support = support_height(StepAction::Sit, &model.point_set(pose));
+    heights
+        .into_iter()
+        .map(|h| {
+            // Lifted so the buttocks rest at `h` (the pose's floor is at 0, the scene's at its height).
+            let lift = Vec3::Y * (h - support);
+            let mut fitted = pose.clone();
+            fitted.root += lift;
+            plant_feet(&model.skeleton, analysis, &mut fitted);
+            fitted.root -= lift;
+            (fitted, h)
+        })
+        .collect()
+}
+
 /// Candidate floor points (x, floor, z) and support heights for a step, each with the long axis
 /// (x, z) of the lying surface it is on, for a lie.
 fn positions(analysis: &SceneAnalysis, step: &Step, rng: &mut impl Rng) -> Vec<(Vec3, Option<Vec2>)> {
@@ -265,14 +314,7 @@ fn positions(analysis: &SceneAnalysis, step: &Step, rng: &mut impl Rng) -> Vec<(
         if on_surfaces {
             // Its cushions where it has some (not again the sofa's run over them), else its seats,
             // else a bed's edge (its lying surface).
-            let cushions = o.surfaces.iter().any(|s| s.kind == SurfaceKind::Seat);
-            let has_seat = o.surfaces.iter().any(|s| is_seat(o, s));
-            let usable = |s: &SupportSurface| match step.spec.action {
-                StepAction::Sit if cushions => s.kind == SurfaceKind::Seat,
-                StepAction::Sit if has_seat => is_seat(o, s),
-                _ => s.kind == SurfaceKind::Lying,
-            };
-            for s in o.surfaces.iter().filter(|s| usable(s)) {
+            for s in surfaces_for(o, step.spec.action) {
                 let (nu, nv) = ((s.rect.size.x / 0.1).ceil() as usize, (s.rect.size.y / 0.1).ceil() as usize);
                 let along =
                     (s.kind == SurfaceKind::Lying && step.spec.action == StepAction::Lie).then_some(s.rect.axis);
@@ -339,11 +381,15 @@ pub fn candidates(
     for (k, local) in placing.locals.iter().enumerate() {
         let support = support_height(step.spec.action, local);
         let set = sets.push_set(local.iter().copied());
-        shapes.push((set, support, placing.axes[k], placing.stood[k].is_some()));
+        shapes.push((set, support, placing.axes[k], placing.stood[k].is_some(), placing.seats[k]));
     }
     let mut out = Vec::new();
     for (p, along) in positions(analysis, step, rng) {
-        for &(set, support, lengthwise, lie_down) in &shapes {
+        for &(set, support, lengthwise, lie_down, seat) in &shapes {
+            // A pose whose legs are fitted to one seat height sits on seats of that height only.
+            if seat.is_some_and(|h| h != p.y) {
+                continue;
+            }
             let base = rng.random_range(0.0..std::f32::consts::TAU / HEADINGS as f32);
             // On a lying surface the headings include the two that lay the body along it: the derived
             // lie-downs sit on an edge and lie along it, and a body drawn at 20-40 degrees to a chaise
@@ -628,6 +674,9 @@ pub type Refiner<'a> = dyn Fn(&Candidate) -> [f32; 3] + 'a;
 pub struct Placing {
     poses: Vec<Pose>,
     stood: Vec<Option<Vec2>>,
+    /// The seat height a sitting pose's legs are fitted to ([`seat_fits`]): it is placed on seats of
+    /// that height only.
+    seats: Vec<Option<f32>>,
     locals: Vec<Vec<(Vec3, u32)>>,
     axes: Vec<Option<f32>>,
 }
@@ -635,9 +684,20 @@ pub struct Placing {
 impl Placing {
     /// `poses` with `stood` per pose (as long, `None` but for a lie-down's).
     pub fn new(model: &BodyModel, poses: Vec<Pose>, stood: Vec<Option<Vec2>>) -> Placing {
+        let seats = vec![None; poses.len()];
+        Placing::with(model, poses, stood, seats)
+    }
+
+    /// Sitting `poses`, each with the seat height its legs are fitted to.
+    pub fn on_seats(model: &BodyModel, poses: Vec<Pose>, seats: Vec<f32>) -> Placing {
+        let stood = vec![None; poses.len()];
+        Placing::with(model, poses, stood, seats.into_iter().map(Some).collect())
+    }
+
+    fn with(model: &BodyModel, poses: Vec<Pose>, stood: Vec<Option<Vec2>>, seats: Vec<Option<f32>>) -> Placing {
         let locals: Vec<Vec<(Vec3, u32)>> = poses.iter().map(|p| model.point_set(p)).collect();
         let axes = locals.iter().map(|l| body_axis(l)).collect();
-        Placing { poses, stood, locals, axes }
+        Placing { poses, stood, seats, locals, axes }
     }
 }
 
@@ -766,12 +826,12 @@ mod tests {
             .unwrap()
     }
 
-    /// A seated shape: thighs forward, shins straight on from them, so the feet stick out in the air.
     /// The first step of `program`, resolved in `a`.
     fn step_in(a: &SceneAnalysis, program: &str) -> Step {
         crate::synth::steps::resolve(&crate::synth::steps::parse(program).unwrap(), a).unwrap().remove(0)
     }
 
+    /// A seated shape: thighs forward, shins straight on from them, so the feet stick out in the air.
     fn seated(skel: &Skeleton, pelvis_height: f32) -> Pose {
         let mut p = Pose::rest(skel);
         for j in [Joint::LeftUpLeg, Joint::RightUpLeg] {
@@ -800,6 +860,37 @@ mod tests {
         }
         // The hips did not move: only the legs bent.
         assert!(after[Joint::Hips as usize].abs_diff_eq(before[Joint::Hips as usize], 1e-5));
+    }
+
+    #[test]
+    fn a_sit_sample_gets_its_legs_fitted_to_each_height_of_seat_the_step_can_use() {
+        let model = BodyModel::canonical();
+        let skel = &model.skeleton;
+        let a = default_analysis();
+        let step = step_in(&a, "sit");
+        let fits = seat_fits(model, &a, &step, &seated(skel, 0.5));
+        let mut heights: Vec<f32> = step
+            .objects
+            .iter()
+            .flat_map(|&i| surfaces_for(&a.objects[i], StepAction::Sit).map(|s| s.height))
+            .collect();
+        heights.sort_by(f32::total_cmp);
+        heights.dedup();
+        assert!(heights.len() > 1, "the default scene has seats of several heights: {heights:?}");
+        assert_eq!(fits.iter().map(|f| f.1).collect::<Vec<_>>(), heights);
+        let rest = skel.rest_positions();
+        for (pose, h) in &fits {
+            // Placed as a candidate places it: the buttocks on the seat.
+            let support = support_height(StepAction::Sit, &model.point_set(pose));
+            let mut placed = pose.clone();
+            placed.root.y += h - support;
+            let j = skel.joint_positions(&placed);
+            for ankle in [Joint::LeftFoot, Joint::RightFoot] {
+                let k = ankle as usize;
+                let gap = j[k].y - (a.floor.height + rest[k].y);
+                assert!(gap.abs() < 0.03, "on a {h:.2} m seat the {ankle:?} is {gap:.3} m off the floor");
+            }
+        }
     }
 
     #[test]

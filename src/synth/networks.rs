@@ -149,7 +149,8 @@ pub struct PlaceQuery<'a> {
 }
 
 impl Networks {
-    /// The six models from `models/` and the batch-1 variants found there, on `backend` (native).
+    /// The networks from `models/` (the Mapper as its two graphs) and the batch-1 variants found there, on
+    /// `backend` (native).
     #[cfg(not(target_arch = "wasm32"))]
     pub fn load(backend: Backend) -> Result<Networks, NnError> {
         let optional = |name: &str| -> Result<Option<Model>, NnError> {

@@ -22,6 +22,25 @@ def test_rot6d_round_trip_and_heading():
     assert torch.allclose(heading_of_6d(rotate_6d_about_y(r6, -h)), torch.zeros(7), atol=1e-5)
 
 
+def test_facing_free_features_of_a_lying_body_are_stable_where_heading_free_ones_are_not():
+    # On its back (the Hips' +Z up), tipped 5 degrees towards its feet, or 5 degrees to its side: nearly the
+    # same pose. The heading of that +Z swings by 90 degrees between the two; the left-right axis does not.
+    back = torch.tensor([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+    a = 0.087
+    about_x = torch.tensor([[1.0, 0.0, 0.0], [0.0, math.cos(a), -math.sin(a)], [0.0, math.sin(a), math.cos(a)]])
+    about_y = torch.tensor([[math.cos(a), 0.0, math.sin(a)], [0.0, 1.0, 0.0], [-math.sin(a), 0.0, math.cos(a)]])
+    root6 = matrix_to_rot6d(torch.stack([back @ about_x, back @ about_y]))
+    rot6d = torch.zeros(2, 25, 6)
+    rot6d[:, :, 0], rot6d[:, :, 4] = 1.0, 1.0
+    rot6d[:, 0] = root6
+    root = torch.stack([torch.zeros(2), torch.full((2,), 0.5), torch.zeros(2), heading_of_6d(root6)], 1).numpy()
+    assert abs(math.remainder(float(root[0, 3] - root[1, 3]), math.tau)) > 1.2, root[:, 3]
+    facing = D.canonical_pose_features(rot6d.numpy(), root, yaw="facing")
+    heading = D.canonical_pose_features(rot6d.numpy(), root)
+    assert np.abs(facing[0] - facing[1]).max() < 0.2, facing[:, :6]
+    assert np.abs(heading[0] - heading[1]).max() > 0.7, heading[:, :6]
+
+
 def test_fk_rest_pose_is_rest_positions(tiny_dataset):
     ds = D.Dataset(tiny_dataset)
     fk = ForwardKinematics(ds.skeleton)
