@@ -869,11 +869,8 @@ mod tests {
         let a = default_analysis();
         let step = step_in(&a, "sit");
         let fits = seat_fits(model, &a, &step, &seated(skel, 0.5));
-        let mut heights: Vec<f32> = step
-            .objects
-            .iter()
-            .flat_map(|&i| surfaces_for(&a.objects[i], StepAction::Sit).map(|s| s.height))
-            .collect();
+        let mut heights: Vec<f32> =
+            step.objects.iter().flat_map(|&i| surfaces_for(&a.objects[i], StepAction::Sit).map(|s| s.height)).collect();
         heights.sort_by(f32::total_cmp);
         heights.dedup();
         assert!(heights.len() > 1, "the default scene has seats of several heights: {heights:?}");
