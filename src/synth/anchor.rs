@@ -280,15 +280,8 @@ fn surfaces_for(o: &ObjectInfo, action: StepAction) -> impl Iterator<Item = &Sup
 /// height: on a lower seat its feet went through the floor and every candidate collided, on a higher
 /// one they hung in the air.
 fn seat_fits(model: &BodyModel, analysis: &SceneAnalysis, step: &Step, pose: &Pose) -> Vec<(Pose, f32)> {
-    let mut heights: Vec<f32> = step
-        .objects
-        .iter()
-        .flat_map(|&i| surfaces_for(&analysis.objects[i], StepAction::Sit).map(|s| s.height))
-        .collect();
-    heights.sort_by(f32::total_cmp);
-    heights.dedup();
     let support = support_height(StepAction::Sit, &model.point_set(pose));
-    heights
+    seat_heights(analysis, step)
         .into_iter()
         .map(|h| {
             // Lifted so the buttocks rest at `h` (the pose's floor is at 0, the scene's at its height).
@@ -300,6 +293,18 @@ fn seat_fits(model: &BodyModel, analysis: &SceneAnalysis, step: &Step, pose: &Po
             (fitted, h)
         })
         .collect()
+}
+
+/// The distinct heights of the seats a sit `step` can use, lowest first.
+fn seat_heights(analysis: &SceneAnalysis, step: &Step) -> Vec<f32> {
+    let mut heights: Vec<f32> = step
+        .objects
+        .iter()
+        .flat_map(|&i| surfaces_for(&analysis.objects[i], StepAction::Sit).map(|s| s.height))
+        .collect();
+    heights.sort_by(f32::total_cmp);
+    heights.dedup();
+    heights
 }
 
 /// Candidate floor points (x, floor, z) and support heights for a step, each with the long axis
@@ -869,10 +874,7 @@ mod tests {
         let a = default_analysis();
         let step = step_in(&a, "sit");
         let fits = seat_fits(model, &a, &step, &seated(skel, 0.5));
-        let mut heights: Vec<f32> =
-            step.objects.iter().flat_map(|&i| surfaces_for(&a.objects[i], StepAction::Sit).map(|s| s.height)).collect();
-        heights.sort_by(f32::total_cmp);
-        heights.dedup();
+        let heights = seat_heights(&a, &step);
         assert!(heights.len() > 1, "the default scene has seats of several heights: {heights:?}");
         assert_eq!(fits.iter().map(|f| f.1).collect::<Vec<_>>(), heights);
         let rest = skel.rest_positions();
