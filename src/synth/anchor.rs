@@ -29,8 +29,8 @@ use super::{lbfgs, matching};
 use crate::body::pose_scoring::{self, BodyPointSets, Candidate, PoseScore};
 use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton};
 use crate::motion::matching::MatchingDb;
-use crate::scene::SceneAnalysis;
 use crate::scene::affordance::{ObjectInfo, SupportSurface, SurfaceKind, is_seat};
+use crate::scene::{SceneAnalysis, WalkableGrid};
 
 pub use crate::contract::HEADINGS;
 /// Cap on candidate positions (x 8 headings) so one dispatch stays small.
@@ -60,7 +60,7 @@ pub struct Anchor {
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AnchorError {
-    #[error("no free floor near the target to stand on")]
+    #[error("no free floor near the target that the character can walk to")]
     NoCandidates,
     #[error("the pose fits nowhere near the target: every candidate collides or misses contact (best: {best})")]
     NothingFits { best: String },
@@ -136,7 +136,7 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
             }
             Placing::new(ctx.model, poses, stood)
         };
-        let (sets, candidates) = candidates(ctx.analysis, step, &placing, &mut rng);
+        let (sets, candidates) = candidates(ctx.analysis, &ctx.reach, step, &placing, &mut rng);
         let scores = ctx.compute.pose_scores(&ctx.sdf, &sets, &candidates).await;
         let refine_z = networks::latent(&mut rng);
         let context_seed = rng.random::<u64>();
@@ -160,7 +160,19 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
         };
         let refine = ctx.anchors.refiner.then_some(&refine as &Refiner<'_>);
         let sampling = ctx.anchors.sampling;
-        match choose(ctx.model, ctx.analysis, step, &placing, &candidates, &scores, refine, sampling, &mut rng) {
+        let placed = choose(
+            ctx.model,
+            ctx.analysis,
+            &ctx.reach,
+            step,
+            &placing,
+            &candidates,
+            &scores,
+            refine,
+            sampling,
+            &mut rng,
+        );
+        match placed {
             Ok(a) => return Ok(a),
             Err(e) => last = e,
         }
@@ -220,12 +232,12 @@ fn lie_downs(model: &BodyModel, db: &MatchingDb, step: &Step, rng: &mut impl Rng
 /// Strategy S for a lie-down's lying pose: 1 when the spot it stood on, placed with the candidate and
 /// backed off up to [`matching::MAX_BACK`] (as its entry is), is walkable floor, else 0. A lie along a
 /// bed whose lie-down starts on the wall's side, or inside a chaise's armrest, has no way in.
-fn standing_room(analysis: &SceneAnalysis, c: &Candidate, stood: Vec2) -> f32 {
+fn standing_room(reach: &WalkableGrid, c: &Candidate, stood: Vec2) -> f32 {
     let at = c.world_point(Vec3::new(stood.x, 0.0, stood.y));
     let centre = Vec3::from(c.translation);
     let away = Vec3::new(at.x - centre.x, 0.0, at.z - centre.z).normalize_or_zero();
     let steps = (matching::MAX_BACK / matching::BACK_STEP).round() as usize;
-    let reachable = (0..=steps).any(|k| analysis.walkable.is_walkable(at + away * (k as f32 * matching::BACK_STEP)));
+    let reachable = (0..=steps).any(|k| reach.is_walkable(at + away * (k as f32 * matching::BACK_STEP)));
     f32::from(u8::from(reachable))
 }
 
@@ -307,10 +319,15 @@ fn seat_heights(analysis: &SceneAnalysis, step: &Step) -> Vec<f32> {
     heights
 }
 
-/// Candidate floor points (x, floor, z) and support heights for a step, each with the long axis
-/// (x, z) of the lying surface it is on, for a lie.
-fn positions(analysis: &SceneAnalysis, step: &Step, rng: &mut impl Rng) -> Vec<(Vec3, Option<Vec2>)> {
-    let grid = &analysis.walkable;
+/// Candidate floor points (x, floor, z) on `reach` and support heights for a step, each with the long
+/// axis (x, z) of the lying surface it is on, for a lie.
+fn positions(
+    analysis: &SceneAnalysis,
+    reach: &WalkableGrid,
+    step: &Step,
+    rng: &mut impl Rng,
+) -> Vec<(Vec3, Option<Vec2>)> {
+    let grid = reach;
     let floor = analysis.floor.height;
     let mut out = Vec::new();
     let on_surfaces = matches!(step.spec.action, StepAction::Sit | StepAction::Lie);
@@ -377,6 +394,7 @@ fn positions(analysis: &SceneAnalysis, step: &Step, rng: &mut impl Rng) -> Vec<(
 /// the pose's support height rests on the position's height.
 pub fn candidates(
     analysis: &SceneAnalysis,
+    reach: &WalkableGrid,
     step: &Step,
     placing: &Placing,
     rng: &mut impl Rng,
@@ -389,7 +407,7 @@ pub fn candidates(
         shapes.push((set, support, placing.axes[k], placing.stood[k].is_some(), placing.seats[k]));
     }
     let mut out = Vec::new();
-    for (p, along) in positions(analysis, step, rng) {
+    for (p, along) in positions(analysis, reach, step, rng) {
         for &(set, support, lengthwise, lie_down, seat) in &shapes {
             // A pose whose legs are fitted to one seat height sits on seats of that height only.
             if seat.is_some_and(|h| h != p.y) {
@@ -713,6 +731,7 @@ impl Placing {
 pub fn choose(
     model: &BodyModel,
     analysis: &SceneAnalysis,
+    reach: &WalkableGrid,
     step: &Step,
     placing: &Placing,
     candidates: &[Candidate],
@@ -731,7 +750,7 @@ pub fn choose(
         let w = weight(action, s, n);
         let local = &locals[c.set as usize];
         let w = match placing.stood[c.set as usize] {
-            Some(stood) => w * standing_room(analysis, c, stood),
+            Some(stood) => w * standing_room(reach, c, stood),
             None => w,
         };
         match action {
@@ -962,9 +981,10 @@ mod tests {
             let stood: Vec<Option<Vec2>> = downs.iter().map(|l| Some(l.stood)).collect();
             let poses: Vec<Pose> = downs.into_iter().map(|l| l.pose).collect();
             let placing = Placing::new(model, poses, stood.clone());
-            let (sets, cands) = candidates(&a, &step, &placing, &mut rng);
+            let (sets, cands) = candidates(&a, &a.walkable, &step, &placing, &mut rng);
             let scores = pose_scoring::cpu(&a.sdf, &sets, &cands);
-            let anchor = choose(model, &a, &step, &placing, &cands, &scores, None, true, &mut rng).expect("an anchor");
+            let anchor = choose(model, &a, &a.walkable, &step, &placing, &cands, &scores, None, true, &mut rng)
+                .expect("an anchor");
             let j = model.skeleton.joint_positions(&anchor.pose);
             let along = (j[Joint::Head as usize] - j[Joint::Hips as usize]).normalize();
             let cos = (along.x * axis.x + along.z * axis.y).abs() / Vec2::new(along.x, along.z).length();
@@ -980,8 +1000,33 @@ mod tests {
             );
             let c = &cands[anchor.chosen];
             let stood = stood[c.set as usize].expect("a lie-down's pose");
-            assert_eq!(standing_room(&a, c, stood), 1.0, "seed {seed}");
+            assert_eq!(standing_room(&a.walkable, c, stood), 1.0, "seed {seed}");
         }
+    }
+
+    #[test]
+    fn a_floor_anchor_is_placed_only_where_the_start_can_walk_to() {
+        let model = BodyModel::canonical();
+        let mut a = default_analysis();
+        // A wall across the room's middle: floor on its far side, and no way there.
+        let g = &mut a.walkable;
+        let mid = g.width / 2;
+        for j in 0..g.depth {
+            let k = g.index(mid, j);
+            g.walkable[k] = false;
+        }
+        let near = (0..g.walkable.len()).find(|&k| g.walkable[k] && k % g.width < mid).expect("floor this side");
+        let start = g.cell_center(near % g.width, near / g.width);
+        let reach = crate::synth::path::reachable_from(&a.walkable, start);
+        let beyond = |c: &Candidate| c.translation[0] > a.walkable.cell_center(mid, 0).x;
+        let step = step_in(&a, "stand");
+        let placing = Placing::new(model, vec![Pose::rest(&model.skeleton)], vec![None]);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let (_, anywhere) = candidates(&a, &a.walkable, &step, &placing, &mut rng);
+        assert!(anywhere.iter().any(beyond), "the whole floor has candidates beyond the wall");
+        let (_, reached) = candidates(&a, &reach, &step, &placing, &mut rng);
+        assert!(!reached.is_empty() && !reached.iter().any(beyond), "none beyond the wall");
+        assert!(reached.iter().all(|c| reach.is_walkable(Vec3::from(c.translation))));
     }
 
     #[test]
@@ -990,13 +1035,15 @@ mod tests {
         let a = default_analysis();
         let step = step_in(&a, "sit@sofa_1");
         let placing = Placing::new(model, vec![seated(&model.skeleton, 0.45)], vec![None]);
-        let (sets, cands) = candidates(&a, &step, &placing, &mut ChaCha8Rng::seed_from_u64(0));
+        let (sets, cands) = candidates(&a, &a.walkable, &step, &placing, &mut ChaCha8Rng::seed_from_u64(0));
         let scores = pose_scoring::cpu(&a.sdf, &sets, &cands);
         let fit: Vec<f32> = scores.iter().map(|s| weight(StepAction::Sit, s, model.points.len())).collect();
         let best = (0..fit.len()).max_by(|&i, &j| fit[i].total_cmp(&fit[j])).unwrap();
         let chosen = |sampling: bool, seed: u64| {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            choose(model, &a, &step, &placing, &cands, &scores, None, sampling, &mut rng).expect("an anchor").chosen
+            choose(model, &a, &a.walkable, &step, &placing, &cands, &scores, None, sampling, &mut rng)
+                .expect("an anchor")
+                .chosen
         };
         assert!((0..6).all(|seed| chosen(false, seed) == best), "the baseline takes the best fit");
         let drawn: std::collections::HashSet<usize> = (0..6).map(|seed| chosen(true, seed)).collect();

@@ -9,7 +9,7 @@ use super::anchor::AnchorMethod;
 use super::networks::Networks;
 use crate::body::BodyModel;
 use crate::gpu::{Compute, PreparedSdf};
-use crate::scene::{Scene, SceneAnalysis};
+use crate::scene::{Scene, SceneAnalysis, WalkableGrid};
 
 /// Surface points per square metre of scene the Place Refiner's context is drawn from.
 const CLOUD_DENSITY: f32 = 400.0;
@@ -26,6 +26,9 @@ pub struct Context<'a> {
     pub cloud: std::sync::Arc<[Vec3]>,
     /// The anchor-placing parts that run (all of them unless an ablation says otherwise).
     pub anchors: AnchorMethod,
+    /// The walkable floor the character can walk to ([`super::path::reachable_from`] its start; all
+    /// of it until a run sets it): floor anchors are placed on it alone.
+    pub reach: WalkableGrid,
 }
 
 impl<'a> Context<'a> {
@@ -43,6 +46,7 @@ impl<'a> Context<'a> {
                 crate::scene::points::surface_points(scene, CLOUD_DENSITY, &mut ChaCha8Rng::seed_from_u64(0)).into()
             })
             .clone();
-        Context { analysis, model, networks, compute, sdf, cloud, anchors: AnchorMethod::default() }
+        let reach = analysis.walkable.clone();
+        Context { analysis, model, networks, compute, sdf, cloud, anchors: AnchorMethod::default(), reach }
     }
 }

@@ -227,6 +227,32 @@ pub fn smooth(grid: &WalkableGrid, route: &[Vec3]) -> Vec<Vec3> {
     out
 }
 
+/// `grid` with only the cells a body at `from` can walk to: those 4-connected to its nearest walkable
+/// cell (what [`astar`] reaches, as it cuts no corners). A floor anchor anywhere else has no route.
+/// `grid` as it is when `from` is on no walkable cell: the route reports that.
+pub fn reachable_from(grid: &WalkableGrid, from: Vec3) -> WalkableGrid {
+    let Some((i, j)) = nearest_walkable(grid, from, 3) else {
+        return grid.clone();
+    };
+    let mut reached = vec![false; grid.walkable.len()];
+    reached[grid.index(i, j)] = true;
+    let mut queue = vec![(i, j)];
+    while let Some((i, j)) = queue.pop() {
+        for (di, dj) in &STEPS[..4] {
+            let (a, b) = (i as i32 + di, j as i32 + dj);
+            if a < 0 || b < 0 || a as usize >= grid.width || b as usize >= grid.depth {
+                continue;
+            }
+            let k = grid.index(a as usize, b as usize);
+            if grid.walkable[k] && !reached[k] {
+                reached[k] = true;
+                queue.push((a as usize, b as usize));
+            }
+        }
+    }
+    WalkableGrid { walkable: reached, ..grid.clone() }
+}
+
 /// `grid` with the cells of `avoid` (same indexing) made unwalkable: regions the user painted.
 pub fn with_avoided(grid: &WalkableGrid, avoid: &[bool]) -> WalkableGrid {
     let mut g = grid.clone();
@@ -333,6 +359,12 @@ mod tests {
         let g = grid(&closed);
         let err = astar(&g, Vec3::new(0.2, 0.0, 0.2), Vec3::new(1.8, 0.0, 0.2), |_, _| 1.0).unwrap_err();
         assert!(matches!(err, PathError::Unreachable(..)), "{err}");
+        let reach = reachable_from(&g, Vec3::new(0.2, 0.0, 0.2));
+        let cells = |g: &WalkableGrid| g.walkable.iter().filter(|&&w| w).count();
+        assert_eq!(cells(&reach), 10 * 10, "the ten columns on the start's side of the wall");
+        assert!(reach.is_walkable(Vec3::new(0.9, 0.0, 0.9)) && !reach.is_walkable(Vec3::new(1.1, 0.0, 0.2)));
+        let open = grid(&wall);
+        assert_eq!(cells(&reachable_from(&open, Vec3::new(0.2, 0.0, 0.2))), cells(&open), "round the wall's end");
     }
 
     #[test]
