@@ -8,6 +8,10 @@
 use serde::Serialize;
 use web_time::Instant;
 
+/// How often a waiting autorun looks whether the scene and the networks are ready (each of them
+/// draws a frame when it is).
+pub const POLL: std::time::Duration = std::time::Duration::from_secs(2);
+
 use super::SceneWalkApp;
 use super::director::runner::NetworksState;
 

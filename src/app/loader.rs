@@ -1,5 +1,6 @@
-//! Loading and analysing a scene off the UI's critical path: a worker thread natively, a few
-//! analysis steps per frame on the web. The previous scene stays until the new one is ready.
+//! Loading and analysing a scene off the UI's critical path: a worker thread natively, a task that
+//! yields to the browser every [`SLICE_MS`] on the web. The previous scene stays until the new one
+//! is ready.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -69,6 +70,7 @@ enum LoadEvent {
 /// A load in flight.
 pub struct LoadTask {
     pub label: String,
+    pub started: web_time::Instant,
     pub progress: Progress,
     inner: Inner,
 }
@@ -77,14 +79,55 @@ enum Inner {
     #[cfg(not(target_arch = "wasm32"))]
     Thread { rx: std::sync::mpsc::Receiver<LoadEvent>, cancel: Arc<std::sync::atomic::AtomicBool> },
     #[cfg(target_arch = "wasm32")]
-    Stepped { source: SceneSource, scene: Arc<Scene>, job: Box<crate::scene::analysis::AnalysisJob> },
+    Stepped(std::rc::Rc<std::cell::RefCell<Stepped>>),
     #[cfg(target_arch = "wasm32")]
     Failed(Option<SceneError>),
 }
 
+/// Milliseconds of analysis between yields to the browser on the web.
+#[cfg(target_arch = "wasm32")]
+const SLICE_MS: u128 = 25;
+
+/// What the web's analysis task and its [`LoadTask`] share.
+#[cfg(target_arch = "wasm32")]
+#[derive(Default)]
+struct Stepped {
+    progress: Option<Progress>,
+    done: Option<Result<Loaded, SceneError>>,
+}
+
+/// Runs `job` to its end in slices, yielding between them; stops once its [`LoadTask`] is dropped
+/// (the task then holds the only reference to `shared`).
+#[cfg(target_arch = "wasm32")]
+async fn analyse_yielding(
+    source: SceneSource,
+    scene: Arc<Scene>,
+    mut job: Box<crate::scene::analysis::AnalysisJob>,
+    shared: std::rc::Rc<std::cell::RefCell<Stepped>>,
+    ctx: egui::Context,
+) {
+    use crate::scene::analysis::Step;
+    while std::rc::Rc::strong_count(&shared) > 1 {
+        let start = web_time::Instant::now();
+        while start.elapsed().as_millis() < SLICE_MS {
+            match job.step() {
+                Step::Running(p) => shared.borrow_mut().progress = Some(p),
+                Step::Done(a) => {
+                    let analysis = Arc::new(source.corrected(*a));
+                    shared.borrow_mut().done = Some(Ok(Loaded { source, scene, analysis }));
+                    ctx.request_repaint();
+                    return;
+                }
+            }
+        }
+        ctx.request_repaint_after(crate::app::director::runner::PROGRESS_EVERY);
+        crate::par::yield_now().await;
+    }
+}
+
 impl LoadTask {
     pub fn start(source: SceneSource, fix: Option<FrameFix>, opts: AnalysisOptions, ctx: egui::Context) -> LoadTask {
-        let label = source.label();
+        let (label, started) = (source.label(), web_time::Instant::now());
         let progress = Progress { stage: "importing", fraction: 0.0 };
         #[cfg(not(target_arch = "wasm32"))]
         {
@@ -119,24 +162,28 @@ impl LoadTask {
                 let _ = tx.send(LoadEvent::Done(result));
                 ctx.request_repaint();
             });
-            LoadTask { label, progress, inner: Inner::Thread { rx, cancel } }
+            LoadTask { label, started, progress, inner: Inner::Thread { rx, cancel } }
         }
         #[cfg(target_arch = "wasm32")]
         {
-            let _ = ctx;
             let inner = match source.build(fix).and_then(|scene| {
                 let scene = Arc::new(scene);
                 Ok((scene.clone(), crate::scene::analysis::AnalysisJob::new(scene, opts)?))
             }) {
-                Ok((scene, job)) => Inner::Stepped { source, scene, job: Box::new(job) },
+                Ok((scene, job)) => {
+                    let shared = std::rc::Rc::default();
+                    let task = analyse_yielding(source, scene, Box::new(job), std::rc::Rc::clone(&shared), ctx);
+                    wasm_bindgen_futures::spawn_local(task);
+                    Inner::Stepped(shared)
+                }
                 Err(e) => Inner::Failed(Some(e)),
             };
-            LoadTask { label, progress, inner }
+            LoadTask { label, started, progress, inner }
         }
     }
 
     pub fn cancel(&self) {
-        // On the web a stepped job simply stops being stepped once dropped.
+        // On the web the analysis task stops once this task is dropped.
         #[cfg(not(target_arch = "wasm32"))]
         {
             let Inner::Thread { cancel, .. } = &self.inner;
@@ -144,8 +191,7 @@ impl LoadTask {
         }
     }
 
-    /// Advance the task; returns the result once it is finished. On the web this does up to
-    /// ~25 ms of analysis so the page keeps drawing.
+    /// The result once the task is finished (the latest progress until then).
     pub fn poll(&mut self) -> Option<Result<Loaded, SceneError>> {
         match &mut self.inner {
             #[cfg(not(target_arch = "wasm32"))]
@@ -159,21 +205,12 @@ impl LoadTask {
                 None
             }
             #[cfg(target_arch = "wasm32")]
-            Inner::Stepped { source, scene, job } => {
-                let start = web_time::Instant::now();
-                while start.elapsed().as_millis() < 25 {
-                    match job.step() {
-                        crate::scene::analysis::Step::Running(p) => self.progress = p,
-                        crate::scene::analysis::Step::Done(a) => {
-                            return Some(Ok(Loaded {
-                                source: source.clone(),
-                                scene: scene.clone(),
-                                analysis: Arc::new(source.corrected(*a)),
-                            }));
-                        }
-                    }
+            Inner::Stepped(shared) => {
+                let mut shared = shared.borrow_mut();
+                if let Some(p) = shared.progress.take() {
+                    self.progress = p;
                 }
-                None
+                shared.done.take()
             }
             #[cfg(target_arch = "wasm32")]
             Inner::Failed(e) => e.take().map(Err),

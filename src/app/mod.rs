@@ -235,6 +235,11 @@ impl SceneWalkApp {
     fn poll_loading(&mut self) {
         let Some(task) = &mut self.loading else { return };
         let Some(result) = task.poll() else { return };
+        let stages = result.as_ref().map_or(String::new(), |l| {
+            l.analysis.timings.iter().map(|(stage, s)| format!("{stage} {s:.2} s")).collect::<Vec<_>>().join(", ")
+        });
+        let seconds = task.started.elapsed().as_secs_f64();
+        log::info!("scenewalk: {} loaded and analysed in {seconds:.2} s ({stages})", task.label);
         self.loading = None;
         match result {
             Ok(loaded) => {
@@ -371,7 +376,8 @@ impl eframe::App for SceneWalkApp {
         }
         autorun::step(self);
         if self.autorun.as_ref().is_some_and(autorun::Autorun::active) {
-            ctx.request_repaint();
+            // Polled, not drawn every frame: the loading it waits for has the page's thread meanwhile.
+            ctx.request_repaint_after(autorun::POLL);
         }
 
         panels::menu_bar(self, ui);
@@ -382,9 +388,6 @@ impl eframe::App for SceneWalkApp {
         egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| viewport::show(self, ui));
         director::pick_menu::show(self, &ctx);
         director::metrics_panel::window(self, &ctx);
-        if self.loading.is_some() {
-            ctx.request_repaint();
-        }
     }
 
     #[cfg(target_arch = "wasm32")]

@@ -148,15 +148,19 @@ pub fn status_bar(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
             }
             if let NetworksState::Loading(step) = &app.director.runner.networks {
                 ui.separator();
-                ui.spinner();
-                ui.label(step.as_deref().unwrap_or("loading the networks…"));
+                loading(ui, step.as_deref().unwrap_or("loading the networks…"));
             } else if app.director.runner.warming > 0 {
                 ui.separator();
-                ui.spinner();
-                ui.label("preparing the scene for takes (the neural map's scene contexts)…");
+                loading(ui, "preparing the scene for takes (the neural map's scene contexts)…");
             }
         });
     });
+}
+
+/// A line of page-load work: an hourglass, not a spinner. A spinner draws every frame, and where the
+/// browser composites in software a frame takes the page's thread from the loading it shows.
+pub fn loading(ui: &mut egui::Ui, what: &str) {
+    ui.label(format!("⏳ {what}"));
 }
 
 pub fn side_panel(app: &mut SceneWalkApp, ui: &mut egui::Ui) {

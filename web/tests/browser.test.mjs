@@ -83,8 +83,10 @@ async function openPage(flags) {
   const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
   const log = [];
   const problems = [];
+  const opened = Date.now();
   page.on('console', (m) => {
-    const line = `console.${m.type()}: ${m.text()}`;
+    // Seconds since the page was opened: the logs are the order and the time of the page's work.
+    const line = `${((Date.now() - opened) / 1000).toFixed(2)} s console.${m.type()}: ${m.text()}`;
     log.push(line);
     if (/panicked at|RuntimeError|unreachable executed|scenewalk failed|scenewalk panicked/i.test(m.text())) problems.push(line);
     if (m.type() === 'error' && !/GL Driver Message/.test(m.text())) problems.push(line);

@@ -60,10 +60,7 @@ pub fn panel(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
 fn networks_line(p: &ProgramState, ui: &mut egui::Ui) {
     match &p.runner.networks {
         NetworksState::Loading(step) => {
-            ui.horizontal(|ui| {
-                ui.spinner();
-                ui.label(step.as_deref().unwrap_or("loading the networks…"));
-            });
+            crate::app::panels::loading(ui, step.as_deref().unwrap_or("loading the networks…"));
         }
         NetworksState::Ready(backend) => {
             ui.weak(format!("networks ready ({backend})"));
@@ -343,8 +340,8 @@ fn run_section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
                 (Some(Err(e)), _) => {
                     ui.colored_label(ERROR, e.as_str());
                 }
-                (None, Some(_)) => {
-                    ui.spinner();
+                (None, Some((stage, _))) => {
+                    crate::app::panels::loading(ui, stage.name());
                 }
                 (None, None) if !take.finished => {
                     ui.weak("waiting");

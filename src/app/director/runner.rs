@@ -32,10 +32,20 @@ struct Sink {
     ctx: egui::Context,
 }
 
+/// How soon a progress report is drawn: reports in between are drawn together. Where the page is
+/// composited in software, each frame of the WebGL canvas is read back (0.3 s a frame in headless
+/// Chromium), and a frame per report took most of the page's thread from the work it reported on.
+pub const PROGRESS_EVERY: std::time::Duration = std::time::Duration::from_secs(1);
+
 impl Sink {
     fn emit(&self, e: Event) {
+        let progress = matches!(e, Event::NetworksLoading(_) | Event::Progress { .. });
         self.inbox.lock().unwrap_or_else(PoisonError::into_inner).push(e);
-        self.ctx.request_repaint();
+        if progress {
+            self.ctx.request_repaint_after(PROGRESS_EVERY);
+        } else {
+            self.ctx.request_repaint();
+        }
     }
 }
 
