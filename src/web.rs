@@ -154,11 +154,6 @@ impl<A: eframe::App> eframe::App for FrameReporter<A> {
         self.inner.ui(ui, frame);
         self.frames += 1;
         report_frame(self.frames);
-        if self.frames < 3 {
-            // A test waits for 3 frames: make sure they come even if the app idles (no more: where
-            // the page composites in software, each frame takes 0.3 s from the page's loading).
-            ui.ctx().request_repaint();
-        }
     }
 
     fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {

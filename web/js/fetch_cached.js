@@ -21,12 +21,12 @@ async function load(url, key) {
   const response = await fetch(url);
   if (!response.ok) throw new Error(`HTTP ${response.status} ${response.statusText}`);
   if (cache) {
-    try {
-      await cache.delete(url, { ignoreSearch: true });
-      await cache.put(key, response.clone());
-    } catch (e) {
-      console.warn(`scenewalk: ${url} not kept in the cache: ${e}`);
-    }
+    // Stored behind the reply, not before it: a put resolves once the whole body is on disk.
+    const keep = response.clone();
+    cache
+      .delete(url, { ignoreSearch: true })
+      .then(() => cache.put(key, keep))
+      .catch((e) => console.warn(`scenewalk: ${url} not kept in the cache: ${e}`));
   }
   return { buf: await response.arrayBuffer(), cached: false };
 }

@@ -174,10 +174,11 @@ impl ProgramState {
         }
         let Some(take) = self.takes.viewed() else { return false };
         let frames = take.frames(self.optimised);
-        let complete = take.finished;
-        self.timeline.advance(dt, frames, complete);
+        self.timeline.advance(dt, frames, take.finished);
         let fading = take.characters.iter().any(takes::TakeCharacter::fading);
-        (self.timeline.playing && frames > 1) || !complete || fading
+        // A take still in flight with nothing to play yet is drawn when its events come, not every
+        // frame: where the page composites in software, a frame takes 0.3 s from the take's work.
+        (self.timeline.playing && frames > 1) || fading
     }
 
     /// Each character's start spot (cached: the search looks at every walkable cell).
