@@ -79,7 +79,7 @@ enum Inner {
     #[cfg(not(target_arch = "wasm32"))]
     Thread { rx: std::sync::mpsc::Receiver<LoadEvent>, cancel: Arc<std::sync::atomic::AtomicBool> },
     #[cfg(target_arch = "wasm32")]
-    Stepped(std::rc::Rc<std::cell::RefCell<Stepped>>),
+    Stepped(std::rc::Rc<std::cell::RefCell<Shared>>),
     #[cfg(target_arch = "wasm32")]
     Failed(Option<SceneError>),
 }
@@ -91,7 +91,7 @@ const SLICE_MS: u128 = 25;
 /// What the web's analysis task and its [`LoadTask`] share.
 #[cfg(target_arch = "wasm32")]
 #[derive(Default)]
-struct Stepped {
+struct Shared {
     progress: Option<Progress>,
     done: Option<Result<Loaded, SceneError>>,
 }
@@ -103,7 +103,7 @@ async fn analyse_yielding(
     source: SceneSource,
     scene: Arc<Scene>,
     mut job: Box<crate::scene::analysis::AnalysisJob>,
-    shared: std::rc::Rc<std::cell::RefCell<Stepped>>,
+    shared: std::rc::Rc<std::cell::RefCell<Shared>>,
     ctx: egui::Context,
 ) {
     use crate::scene::analysis::Step;
