@@ -8,12 +8,12 @@
 use serde::Serialize;
 use web_time::Instant;
 
+use super::SceneWalkApp;
+use super::director::runner::NetworksState;
+
 /// How often a waiting autorun looks whether the scene and the networks are ready (each of them
 /// draws a frame when it is).
 pub const POLL: std::time::Duration = std::time::Duration::from_secs(2);
-
-use super::SceneWalkApp;
-use super::director::runner::NetworksState;
 
 pub struct Autorun {
     pub program: String,

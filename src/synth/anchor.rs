@@ -136,7 +136,7 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
             }
             Placing::new(ctx.model, poses, stood)
         };
-        let (sets, candidates) = candidates(ctx.analysis, &ctx.reach, step, &placing, &mut rng);
+        let (sets, candidates) = candidates(ctx.analysis, ctx.reach(), step, &placing, &mut rng);
         let scores = ctx.compute.pose_scores(&ctx.sdf, &sets, &candidates).await;
         let refine_z = networks::latent(&mut rng);
         let context_seed = rng.random::<u64>();
@@ -163,7 +163,7 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
         let placed = choose(
             ctx.model,
             ctx.analysis,
-            &ctx.reach,
+            ctx.reach(),
             step,
             &placing,
             &candidates,
@@ -319,23 +319,20 @@ fn seat_heights(analysis: &SceneAnalysis, step: &Step) -> Vec<f32> {
     heights
 }
 
-/// Candidate floor points (x, floor, z) on `reach` and support heights for a step, each with the long
-/// axis (x, z) of the lying surface it is on, for a lie.
+/// Candidate floor points (x, floor, z) on `grid` (the floor the character can reach) and support
+/// heights for a step, each with the long axis (x, z) of the lying surface it is on, for a lie.
 fn positions(
     analysis: &SceneAnalysis,
-    reach: &WalkableGrid,
+    grid: &WalkableGrid,
     step: &Step,
     rng: &mut impl Rng,
 ) -> Vec<(Vec3, Option<Vec2>)> {
-    let grid = reach;
     let floor = analysis.floor.height;
     let mut out = Vec::new();
     let on_surfaces = matches!(step.spec.action, StepAction::Sit | StepAction::Lie);
     for &i in &step.objects {
         let o = &analysis.objects[i];
         if on_surfaces {
-            // Its cushions where it has some (not again the sofa's run over them), else its seats,
-            // else a bed's edge (its lying surface).
             for s in surfaces_for(o, step.spec.action) {
                 let (nu, nv) = ((s.rect.size.x / 0.1).ceil() as usize, (s.rect.size.y / 0.1).ceil() as usize);
                 let along =

@@ -26,9 +26,9 @@ pub struct Context<'a> {
     pub cloud: std::sync::Arc<[Vec3]>,
     /// The anchor-placing parts that run (all of them unless an ablation says otherwise).
     pub anchors: AnchorMethod,
-    /// The walkable floor the character can walk to ([`super::path::reachable_from`] its start; all
-    /// of it until a run sets it): floor anchors are placed on it alone.
-    pub reach: WalkableGrid,
+    /// The walkable floor the character can walk to ([`super::path::reachable_from`] its start), set
+    /// by a run; [`Context::reach`].
+    pub reach: Option<WalkableGrid>,
 }
 
 impl<'a> Context<'a> {
@@ -46,7 +46,12 @@ impl<'a> Context<'a> {
                 crate::scene::points::surface_points(scene, CLOUD_DENSITY, &mut ChaCha8Rng::seed_from_u64(0)).into()
             })
             .clone();
-        let reach = analysis.walkable.clone();
-        Context { analysis, model, networks, compute, sdf, cloud, anchors: AnchorMethod::default(), reach }
+        Context { analysis, model, networks, compute, sdf, cloud, anchors: AnchorMethod::default(), reach: None }
+    }
+
+    /// The floor anchors are placed on: what the character can walk to, the whole walkable floor
+    /// where no start is known.
+    pub fn reach(&self) -> &WalkableGrid {
+        self.reach.as_ref().unwrap_or(&self.analysis.walkable)
     }
 }

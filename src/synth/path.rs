@@ -250,7 +250,7 @@ pub fn reachable_from(grid: &WalkableGrid, from: Vec3) -> WalkableGrid {
             }
         }
     }
-    WalkableGrid { walkable: reached, ..grid.clone() }
+    WalkableGrid { walkable: reached, supported: grid.supported.clone(), ..*grid }
 }
 
 /// `grid` with the cells of `avoid` (same indexing) made unwalkable: regions the user painted.

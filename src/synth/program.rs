@@ -280,7 +280,7 @@ pub async fn run(
 ) -> Result<ProgramResult, RunError> {
     let mut ctx = Context::prepare(inp.scene, inp.analysis, inp.model, inp.networks, inp.compute).await;
     ctx.anchors = inp.anchors;
-    ctx.reach = path::reachable_from(&inp.analysis.walkable, inp.start.root);
+    ctx.reach = Some(path::reachable_from(&inp.analysis.walkable, inp.start.root));
     let plan = plan_first(inp, &ctx, &mut Monitor { progress: &mut progress, cancel: &cancel }).await?;
     walk(inp, plan, Planning::AsItGoes(&ctx), progress, cancel, on_motion).await
 }
