@@ -234,7 +234,7 @@ def synth_pairs(ds: Dataset, split: str) -> tuple[torch.Tensor, torch.Tensor]:
 def synth_sample_figures(m, fk, base: torch.Tensor, real: torch.Tensor, samples: int, seed: int = 0) -> dict:
     """What inference sees of a Motion Synthesizer, in metres over the upper-body joints' positions
     (forward kinematics of the base's root and lower body with each upper body, so only the upper body
-    differs): `base_m` the base from the real window, `mean_m` the decode at z = 0, `best_of_m` the
+    differs): `base_m` the base from the real window, `mean_m` the decode at the prior's mean, `best_of_m` the
     nearest of `samples` prior samples, `spread_m` between samples (their diversity) and
     `real_to_samples_m` from the real window to the samples (calibrated: equal to the spread)."""
     from .models.synthesizer import UPPER_JOINTS
@@ -250,10 +250,10 @@ def synth_sample_figures(m, fk, base: torch.Tensor, real: torch.Tensor, samples:
         return fk(f[..., :150].reshape(B, T, 25, 6), f[..., 150:153])[..., joints, :]
 
     target = positions(real[..., upper])
-    outs = torch.stack([positions(base[..., upper] + m.decode(torch.randn(B, m.latent, generator=g), c)) for _ in range(samples)])
+    outs = torch.stack([positions(base[..., upper] + m.decode(m.prior(torch.randn(B, m.latent, generator=g)), c)) for _ in range(samples)])
     dist = lambda a, b: (a - b).norm(dim=-1).mean((-1, -2))  # noqa: E731  [..., B]
     pairs = [dist(outs[a], outs[b]) for a in range(samples) for b in range(a + 1, samples)]
-    mean = positions(base[..., upper] + m.decode(torch.zeros(B, m.latent), c))
+    mean = positions(base[..., upper] + m.decode(m.prior.mean.expand(B, -1), c))
     return {"base_m": float(dist(positions(base[..., upper]), target).mean()),
             "mean_m": float(dist(mean, target).mean()),
             "best_of_m": float(dist(outs, target[None]).min(0).values.mean()),
@@ -266,17 +266,17 @@ def synth_sample_figures(m, fk, base: torch.Tensor, real: torch.Tensor, samples:
 def path_sample_figures(m, path: torch.Tensor, target: torch.Tensor, samples: int, seed: int = 0) -> dict:
     """What inference sees of a Path Refiner: `samples` prior samples per planned path. Distances in
     metres, each the mean over frames 1..60 of the per-frame floor distance: `planned_m` the planned
-    path from the walked one, `mean_m` the decode at z = 0, `best_of_m` the nearest of the samples,
+    path from the walked one, `mean_m` the decode at the prior's mean, `best_of_m` the nearest of the samples,
     `spread_m` between samples (mean over pairs: the paths' diversity) and `real_to_samples_m` from the
     walked path to the samples (mean over samples): a calibrated sampler has the walked path look like
     one more sample, the two equal; a spread under it is a sampler too timid, over it one too wild."""
     g = torch.Generator().manual_seed(seed)
     c = m.condition(path)
-    outs = torch.stack([path[..., :2] + m.decode(torch.randn(len(path), m.latent, generator=g), c) for _ in range(samples)])
+    outs = torch.stack([path[..., :2] + m.decode(m.prior(torch.randn(len(path), m.latent, generator=g)), c) for _ in range(samples)])
     dist = lambda a, b: (a - b).norm(dim=-1).mean(-1)  # noqa: E731  [..., N]
     pairs = [dist(outs[a], outs[b]) for a in range(samples) for b in range(a + 1, samples)]
     return {"planned_m": float(dist(path[..., :2], target).mean()),
-            "mean_m": float(dist(path[..., :2] + m.decode(torch.zeros(len(path), m.latent), c), target).mean()),
+            "mean_m": float(dist(path[..., :2] + m.decode(m.prior.mean.expand(len(path), -1), c), target).mean()),
             "best_of_m": float(dist(outs, target[None]).min(0).values.mean()),
             "spread_m": float(torch.stack(pairs).mean()),
             "real_to_samples_m": float(dist(outs, target[None]).mean()),

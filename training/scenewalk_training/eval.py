@@ -60,11 +60,11 @@ def apd(samples: np.ndarray) -> float:
 # figure without the network first, then what every such net reports, and what they measure.
 SAMPLE_FIGURES = {
     "path": (("planned_m",), "val walking windows: mean floor distance (m, over frames 1..60) of the planned straight line, "
-             "the decode at z = 0 and the nearest of 10 prior samples from the walked root; spread_m between samples (the "
+             "the decode at the fitted prior's mean and the nearest of 10 prior samples from the walked root; spread_m between samples (the "
              "paths' diversity), real_to_samples_m from the walked root to the samples (equal to spread_m for a calibrated sampler)"),
     "synth": (("base_m",), "val walking windows against the same root paths walked on the database without their clip: mean "
               "distance (m, over frames 1..60 and the 14 upper-body joints, each upper body on the base's root and legs) of the "
-              "base, the decode at z = 0 and the nearest of 10 prior samples from the real upper body; spread_m between samples "
+              "base, the decode at the fitted prior's mean and the nearest of 10 prior samples from the real upper body; spread_m between samples "
               "(their diversity), real_to_samples_m from the real one to the samples"),
 }
 

@@ -71,6 +71,14 @@ def _round(a: np.ndarray, decimals: int | None) -> list:
     return [float(f"{v:.8g}") for v in a.ravel()]
 
 
+def _prior_card(m) -> dict:
+    """What the card says of a residual CVAE's fitted sampling prior (`models.common.FittedPrior`)."""
+    cov = m.prior.chol.double() @ m.prior.chol.double().T
+    return {"kind": "N(mean, L L^T) fitted to the aggregate posterior of the training split (ex-post density estimation); z = mean + L eps, eps ~ N(0, I)",
+            "mean_norm": float(m.prior.mean.norm()),
+            "covariance_eigenvalues": [round(float(v), 4) for v in torch.linalg.eigvalsh(cov).flip(0)]}
+
+
 def _log_summary(run: Path) -> dict:
     path = run / "log.csv"
     if not path.is_file():
@@ -180,12 +188,12 @@ def _spec(net: str, m, ckpt: dict, data: Path | None, B: int):
             path = torch.cat([torch.randn(B, 60, 2, generator=g), torch.rand(B, 60, 2, generator=g) * 2 - 1], -1)
         path = torch.round(path.double() * 1e5).float() / 1e5
         inputs = {"z": torch.randn(B, m.latent, generator=g), "path": path.contiguous()}
-        ins = [_io("z", (B, m.latent), "latent code; N(0, I) samples at inference (one path per sample)"),
+        ins = [_io("z", (B, m.latent), "latent code; N(0, I) samples at inference (one path per sample), mapped in the graph through the prior fitted to the training posteriors (card: prior)"),
                _io("path", (B, m.frames, 4), "planned path at frames 1..60 in the piece's canonical frame (start root at the origin, start heading 0): (x, z, sin o, cos o), o the tangent's direction atan2(dx, dz); in training the straight line start -> end of a real walking window at equal steps")]
         outs = [_io("refined", (B, m.frames, 2), "root (x, z) at frames 1..60 in the same frame: the planned (x, z) plus a residual in a sine basis (zero at frames 0 and 60, so consecutive pieces meet where the planned path does)")]
         extra = {"architecture": m.config, "frames": m.frames, "fps": 30,
                  "residual": "r(t) = 0.1 m * sum_k c_k sin(k pi t / 60), k = 1..basis, per floor axis",
-                 "use": "the motion-matching walker walks the refined path (synth::refine_path)"}
+                 "use": "the motion-matching walker walks the refined path (synth::refine_path)", "prior": _prior_card(m)}
         decimals = {"z": None, "path": None}
     elif net == "synth":
         w = MotionSynthesizerExport(m)
@@ -196,13 +204,14 @@ def _spec(net: str, m, ckpt: dict, data: Path | None, B: int):
             base = torch.randn(B, m.frames, D.MOTION_FRAME_DIM, generator=g) * 0.3
         base = torch.round(base.double() * 1e5).float() / 1e5
         inputs = {"z": torch.randn(B, m.latent, generator=g), "base": base.contiguous()}
-        ins = [_io("z", (B, m.latent), "latent code; N(0, I) samples at inference (one style per sample)"),
+        ins = [_io("z", (B, m.latent), "latent code; N(0, I) samples at inference (one style per sample), mapped in the graph through the prior fitted to the training posteriors (card: prior)"),
                _io("base", (B, m.frames, D.MOTION_FRAME_DIM), "frames 1..60 of the motion-matching walk in the chunk's canonical frame (the frame before them: root at the origin, heading 0): 25 x 6 6D rotations (the root's turned by -heading) then root (x, y, z)")]
         outs = [_io("residual", (B, m.frames, len(m.upper)), "6D residual of the upper-body joints (network joints 11..24: LowerBack .. RightHand, 6 values each) at frames 1..60, added to the base's; a sine basis, zero at frames 0 and 60")]
         extra = {"architecture": m.config, "frames": m.frames, "fps": 30, "upper_joints": list(range(11, 25)),
                  "normalisation": {"frame_feature": {"mean": [float(v) for v in m.mean], "std": [float(v) for v in m.std]},
                                    "residual_std": [float(v) for v in m.res_std], "note": "applied inside the graph: inputs and outputs are raw"},
-                 "use": "synth::synthesizer::stylise: each 60-frame chunk of a matched walk, weighted by the share of walking frames around each frame"}
+                 "use": "synth::synthesizer::stylise: each 60-frame chunk of a matched walk, weighted by the share of walking frames around each frame",
+                 "prior": _prior_card(m)}
         decimals = {"z": None, "base": None}
     else:
         w = MotionDecoderExport(m)

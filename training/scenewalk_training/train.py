@@ -65,9 +65,11 @@ DEFAULTS = {
     "path": Config("path", batch=128, lr=1e-3, beta=1e-2, kl_warmup=5, weight_decay=1e-4,
                    extra={"stride": 3, "basis": 8, "hidden": 256, "free_bits": 0.05, "min_chord": 0.6, "val_samples": 10}),
     # The Motion Synthesizer over the matching base: the upper body's residual over the matched clip.
-    # Free bits 0.1 / 0.3 and beta 1e-3 with free bits 0.5 gave the same val figures after 12 epochs
-    # (samples 0.7-0.9 cm apart): 0.3 kept.
-    "synth": Config("synth", batch=128, lr=1e-3, beta=1e-2, kl_warmup=5, weight_decay=1e-4,
+    # Drawn from N(0, I), samples were 0.6-0.9 cm apart whatever the free bits (0.1 / 0.3 / 0.5) and
+    # beta (1e-2 / 1e-3): the code lived in 2 of the 32 dimensions. Through the fitted prior, beta 1e-3
+    # gave samples 1.9 cm apart at epoch 6 (1.0 cm at 1e-2) and the nearest of 10 closer to the real
+    # upper body (3.10 cm against 3.25).
+    "synth": Config("synth", batch=128, lr=1e-3, beta=1e-3, kl_warmup=5, weight_decay=1e-4,
                     extra={"basis": 8, "hidden": 256, "free_bits": 0.3, "val_samples": 10}),
 }
 
@@ -322,8 +324,18 @@ class PairTask:
         raise NotImplementedError
 
     @torch.no_grad()
+    def fit_prior(self, m, pairs: int = 4096):
+        """The sampling prior fitted to the posteriors of `pairs` training pairs spread over the split
+        (`models.common.FittedPrior`; 4096 fit the 32-d Gaussian and cost the synthesizer 3 s an epoch)."""
+        n = len(self.tr[0])
+        pick = torch.linspace(0, n - 1, min(n, pairs)).long()
+        o = m(*(x[pick] for x in self.tr), sample=False)
+        m.prior.fit(o["mu"], o["logvar"])
+
+    @torch.no_grad()
     def validate(self, m, beta):
         res = {k: float(v) for k, v in m.loss(*self.v, beta, free_bits=self.free_bits, sample=False).items()}
+        self.fit_prior(m)
         res.update(self.figures(m, int(self.cfg.extra.get("val_samples", 10)), int(self.cfg.extra.get("seed", 0))))
         return res
 

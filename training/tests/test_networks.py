@@ -187,6 +187,35 @@ def test_synthesizer_residual_moves_the_upper_body_only_and_vanishes_at_the_chun
     assert torch.equal(untrained, torch.zeros_like(res))
 
 
+def test_the_fitted_prior_matches_an_aggregate_posterior_living_in_two_dimensions():
+    from scenewalk_training.models import PathRefiner, PathRefinerExport
+    from scenewalk_training.models.common import FittedPrior
+
+    g = torch.Generator().manual_seed(0)
+    # Posteriors whose means spread one 2-d code over all 32 dimensions, as the trained residual CVAEs'
+    # did: N(0, I) draws reach little of it.
+    code = torch.randn(20000, 2, generator=g) * torch.tensor([2.0, 1.0])
+    mix = torch.randn(2, 32, generator=g) / 32**0.5
+    mu, logvar = 0.3 + code @ mix, torch.full((20000, 32), math.log(0.04))
+    prior = FittedPrior(32)
+    eps = torch.randn(50000, 32, generator=g)
+    assert torch.equal(prior(eps), eps), "identity until fitted"
+    prior.fit(mu, logvar)
+    z = prior(eps)
+    want = torch.cov(mu.T) + 0.04 * torch.eye(32)
+    assert (z.mean(0) - mu.mean(0)).abs().max() < 0.03
+    assert (torch.cov(z.T) - want).abs().max() < 0.05
+    # The export maps its N(0, I) input through the model's prior.
+    m = PathRefiner(basis=4)
+    torch.nn.init.normal_(m.out.weight, std=0.5)
+    path = torch.randn(4, 60, 4, generator=g)
+    e = torch.randn(4, 32, generator=g)
+    before = PathRefinerExport(m)(e, path)
+    m.prior.fit(mu, logvar)
+    assert torch.allclose(PathRefinerExport(m)(e, path), path[..., :2] + m.decode(m.prior(e), m.condition(path)))
+    assert not torch.allclose(PathRefinerExport(m)(e, path), before)
+
+
 def test_a_dataset_with_contexts_from_the_runtime_disc_is_refused(tmp_path):
     from scenewalk_training import synthetic
 

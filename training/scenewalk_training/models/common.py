@@ -33,6 +33,32 @@ class GaussianHead(nn.Module):
         return self.mu(h), self.logvar(h).clamp(-12.0, 8.0)
 
 
+class FittedPrior(nn.Module):
+    """The latent prior the decoder is sampled with: N(mean, L L^T) fitted to the training split's
+    aggregate posterior (ex-post density estimation, Ghosh et al. 2020), applied to N(0, I) draws.
+
+    Why: with per-dimension free bits, the residual CVAEs spread one 2-3 dimensional code over all 32
+    dimensions (each keeps its free nats), so the aggregate posterior has a few eigenvalues of 2-7
+    and N(0, I) samples reach a fraction of the diversity the decoder learned (the Motion
+    Synthesizer's samples were 0.6 cm apart where the real upper body is 3 cm from them). Identity
+    until `fit`."""
+
+    def __init__(self, latent: int = LATENT):
+        super().__init__()
+        self.register_buffer("mean", torch.zeros(latent))
+        self.register_buffer("chol", torch.eye(latent))
+
+    def forward(self, eps: torch.Tensor) -> torch.Tensor:
+        return self.mean + eps @ self.chol.T
+
+    @torch.no_grad()
+    def fit(self, mu: torch.Tensor, logvar: torch.Tensor):
+        """Mean and covariance of the mixture of the posteriors N(mu_i, sigma_i^2)."""
+        cov = torch.cov(mu.T.double()) + torch.diag(logvar.double().exp().mean(0))
+        self.mean.copy_(mu.mean(0))
+        self.chol.copy_(torch.linalg.cholesky(cov).float())
+
+
 def reparameterise(mu: torch.Tensor, logvar: torch.Tensor) -> torch.Tensor:
     return mu + torch.randn_like(mu) * torch.exp(0.5 * logvar)
 

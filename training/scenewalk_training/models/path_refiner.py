@@ -19,7 +19,7 @@ import torch
 from torch import nn
 
 from ..contract import PIECE_FRAMES
-from .common import HIDDEN, LATENT, GaussianHead, free_bits_kl, kl_divergence, mlp2, reparameterise
+from .common import HIDDEN, LATENT, FittedPrior, GaussianHead, free_bits_kl, kl_divergence, mlp2, reparameterise
 
 # Metres one unit of the normalised residual stands for.
 RESIDUAL_SCALE = 0.1
@@ -41,6 +41,7 @@ class PathRefiner(nn.Module):
         self.enc_in = nn.Sequential(nn.Linear(frames * 2 + hidden, hidden), nn.ReLU())
         self.enc = mlp2(hidden)
         self.head = GaussianHead(hidden, latent)
+        self.prior = FittedPrior(latent)
         self.dec_in = nn.Sequential(nn.Linear(latent + hidden, hidden), nn.ReLU())
         self.dec = mlp2(hidden)
         self.out = nn.Linear(hidden, 2 * basis)
@@ -78,11 +79,12 @@ class PathRefiner(nn.Module):
 
 
 class PathRefinerExport(nn.Module):
-    """ONNX: z [B, 32], path [B, 60, 4] -> refined [B, 60, 2] (root x, z at frames 1..60, canonical frame)."""
+    """ONNX: z [B, 32] (N(0, I), mapped through the fitted prior in the graph), path [B, 60, 4] -> refined
+    [B, 60, 2] (root x, z at frames 1..60, canonical frame)."""
 
     def __init__(self, m: PathRefiner):
         super().__init__()
         self.m = m
 
     def forward(self, z: torch.Tensor, path: torch.Tensor):
-        return path[..., :2] + self.m.decode(z, self.m.condition(path))
+        return path[..., :2] + self.m.decode(self.m.prior(z), self.m.condition(path))

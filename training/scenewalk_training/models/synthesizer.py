@@ -23,7 +23,7 @@ import torch
 from torch import nn
 
 from ..contract import MOTION_FRAME_DIM, PIECE_FRAMES
-from .common import HIDDEN, LATENT, GaussianHead, free_bits_kl, kl_divergence, mlp2, reparameterise
+from .common import HIDDEN, LATENT, FittedPrior, GaussianHead, free_bits_kl, kl_divergence, mlp2, reparameterise
 from .path_refiner import sine_basis
 
 # Network joints 11..24: LowerBack, Spine, Spine1, Neck, Neck1, Head, both shoulders, arms, forearms, hands.
@@ -68,6 +68,7 @@ class MotionSynthesizer(nn.Module):
         self.enc_seq = TemporalEncoder(frame_dim + UPPER, hidden, frames)
         self.enc = nn.Sequential(nn.Linear(2 * hidden, hidden), nn.ReLU(), mlp2(hidden))
         self.head = GaussianHead(hidden, latent)
+        self.prior = FittedPrior(latent)
         self.dec_in = nn.Sequential(nn.Linear(latent + hidden, hidden), nn.ReLU())
         self.dec = mlp2(hidden)
         self.out = nn.Linear(hidden, UPPER * basis)
@@ -120,7 +121,7 @@ class MotionSynthesizer(nn.Module):
 
 
 class MotionSynthesizerExport(nn.Module):
-    """ONNX: z [B, 32], base [B, 60, 153] (canonical frame features of the matched frames 1..60) ->
+    """ONNX: z [B, 32] (N(0, I), mapped through the fitted prior in the graph), base [B, 60, 153] (canonical frame features of the matched frames 1..60) ->
     residual [B, 60, 84] (6D units, added to the upper-body joints' rotations of the base)."""
 
     def __init__(self, m: MotionSynthesizer):
@@ -128,4 +129,4 @@ class MotionSynthesizerExport(nn.Module):
         self.m = m
 
     def forward(self, z: torch.Tensor, base: torch.Tensor):
-        return self.m.decode(z, self.m.condition(base))
+        return self.m.decode(self.m.prior(z), self.m.condition(base))
