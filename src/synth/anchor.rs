@@ -241,6 +241,12 @@ fn standing_room(reach: &WalkableGrid, c: &Candidate, stood: Vec2) -> f32 {
     f32::from(u8::from(reachable))
 }
 
+/// Whether the route to a seat's candidate can end where [`path::route`] ends it: the floor point
+/// nearest its root must be floor the start can walk to (a seat across a closed wall is no seat).
+fn approachable(analysis: &SceneAnalysis, reach: &WalkableGrid, c: &Candidate) -> bool {
+    super::path::floor_point(analysis, Vec3::from(c.translation)).is_some_and(|p| reach.is_walkable(p))
+}
+
 /// The parts that must touch for an action.
 pub fn contact_parts(action: StepAction) -> &'static [BodyPart] {
     match action {
@@ -743,8 +749,16 @@ pub fn choose(
     let action = step.spec.action;
     let n = model.points.len();
     let (poses, locals, axes) = (&placing.poses, &placing.locals, &placing.axes);
+    // A seat's candidates are over the seat, not on the floor the start reaches ([`candidates`]).
+    let open = |c: &Candidate| {
+        action != StepAction::Sit || placing.stood[c.set as usize].is_some() || approachable(analysis, reach, c)
+    };
+    if !candidates.iter().any(open) {
+        return Err(AnchorError::NoCandidates);
+    }
+    let fits = |c: &Candidate, s: &PoseScore| if open(c) { weight(action, s, n) } else { 0.0 };
     let strategy = |c: &Candidate, s: &PoseScore| {
-        let w = weight(action, s, n);
+        let w = fits(c, s);
         let local = &locals[c.set as usize];
         let w = match placing.stood[c.set as usize] {
             Some(stood) => w * standing_room(reach, c, stood),
@@ -780,7 +794,7 @@ pub fn choose(
     let picked = if sampling {
         draw(&weights, rng)
     } else {
-        let fit: Vec<f32> = scores.iter().map(|s| weight(action, s, n)).collect();
+        let fit: Vec<f32> = candidates.iter().zip(scores).map(|(c, s)| fits(c, s)).collect();
         let best = fit.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).filter(|(_, w)| **w > 0.0);
         best.map(|(i, _)| i)
     };
@@ -1024,6 +1038,42 @@ mod tests {
         let (_, reached) = candidates(&a, &reach, &step, &placing, &mut rng);
         assert!(!reached.is_empty() && !reached.iter().any(beyond), "none beyond the wall");
         assert!(reached.iter().all(|c| reach.is_walkable(Vec3::from(c.translation))));
+    }
+
+    #[test]
+    fn a_seat_is_taken_only_when_the_start_can_walk_to_it() {
+        let model = BodyModel::canonical();
+        let a = default_analysis();
+        let step = step_in(&a, "sit@sofa_1");
+        let placing = Placing::new(model, vec![seated(&model.skeleton, 0.45)], vec![None]);
+        let (sets, cands) = candidates(&a, &a.walkable, &step, &placing, &mut ChaCha8Rng::seed_from_u64(0));
+        let scores = pose_scoring::cpu(&a.sdf, &sets, &cands);
+        let choose_with = |reach: &WalkableGrid, sampling: bool| {
+            let mut rng = ChaCha8Rng::seed_from_u64(1);
+            choose(model, &a, reach, &step, &placing, &cands, &scores, None, sampling, &mut rng)
+        };
+        // The start's floor ends 2.5 m from the sofa's middle: no route reaches its front.
+        let sofa = a.objects[step.objects[0]].bounds;
+        let centre = (sofa.min + sofa.max) * 0.5;
+        let mut cut_off = a.walkable.clone();
+        for j in 0..cut_off.depth {
+            for i in 0..cut_off.width {
+                let p = cut_off.cell_center(i, j);
+                if Vec2::new(p.x - centre.x, p.z - centre.z).length() < 2.5 {
+                    let k = cut_off.index(i, j);
+                    cut_off.walkable[k] = false;
+                }
+            }
+        }
+        assert!(cut_off.walkable.contains(&true), "floor is left elsewhere");
+        for sampling in [true, false] {
+            let anchor = choose_with(&a.walkable, sampling).expect("the sofa with the whole floor reachable");
+            assert!(approachable(&a, &a.walkable, &cands[anchor.chosen]));
+            assert!(
+                matches!(choose_with(&cut_off, sampling), Err(AnchorError::NoCandidates)),
+                "no seat of a sofa the start cannot walk to (sampling {sampling})"
+            );
+        }
     }
 
     #[test]

@@ -288,8 +288,8 @@ pub enum RouteError {
 
 /// The floor point a route uses for a pose: its own root if walkable, else the nearest walkable
 /// cell within 1.6 m (a seated body's root is over the seat).
-pub fn floor_point(analysis: &SceneAnalysis, pose: &Pose) -> Option<Vec3> {
-    let p = Vec3::new(pose.root.x, analysis.floor.height, pose.root.z);
+pub fn floor_point(analysis: &SceneAnalysis, root: Vec3) -> Option<Vec3> {
+    let p = Vec3::new(root.x, analysis.floor.height, root.z);
     if analysis.walkable.is_walkable(p) {
         return Some(p);
     }
@@ -306,7 +306,7 @@ pub fn route(
     from: &Pose,
     to: &Pose,
 ) -> Result<Vec<Vec3>, RouteError> {
-    let (Some(a), Some(b)) = (floor_point(analysis, from), floor_point(analysis, to)) else {
+    let (Some(a), Some(b)) = (floor_point(analysis, from.root), floor_point(analysis, to.root)) else {
         return Err(RouteError::NoFloorNear);
     };
     let mut route = plan(grid, map, a, b)?;
