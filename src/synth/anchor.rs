@@ -750,15 +750,16 @@ pub fn choose(
     let n = model.points.len();
     let (poses, locals, axes) = (&placing.poses, &placing.locals, &placing.axes);
     // A seat's candidates are over the seat, not on the floor the start reaches ([`candidates`]).
-    let open = |c: &Candidate| {
+    let is_open = |c: &Candidate| {
         action != StepAction::Sit || placing.stood[c.set as usize].is_some() || approachable(analysis, reach, c)
     };
-    if !candidates.iter().any(open) {
+    let open: Vec<bool> = candidates.iter().map(is_open).collect();
+    if !open.contains(&true) {
         return Err(AnchorError::NoCandidates);
     }
-    let fits = |c: &Candidate, s: &PoseScore| if open(c) { weight(action, s, n) } else { 0.0 };
-    let strategy = |c: &Candidate, s: &PoseScore| {
-        let w = fits(c, s);
+    let fits = |open: bool, s: &PoseScore| if open { weight(action, s, n) } else { 0.0 };
+    let strategy = |c: &Candidate, s: &PoseScore, open: bool| {
+        let w = fits(open, s);
         let local = &locals[c.set as usize];
         let w = match placing.stood[c.set as usize] {
             Some(stood) => w * standing_room(reach, c, stood),
@@ -777,7 +778,7 @@ pub fn choose(
             _ => w,
         }
     };
-    let weights: Vec<f32> = candidates.iter().zip(scores).map(|(c, s)| strategy(c, s)).collect();
+    let weights: Vec<f32> = candidates.iter().zip(scores).zip(&open).map(|((c, s), o)| strategy(c, s, *o)).collect();
     let scored: Vec<Scored> = candidates
         .iter()
         .zip(scores)
@@ -794,7 +795,7 @@ pub fn choose(
     let picked = if sampling {
         draw(&weights, rng)
     } else {
-        let fit: Vec<f32> = candidates.iter().zip(scores).map(|(c, s)| fits(c, s)).collect();
+        let fit: Vec<f32> = scores.iter().zip(&open).map(|(s, o)| fits(*o, s)).collect();
         let best = fit.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).filter(|(_, w)| **w > 0.0);
         best.map(|(i, _)| i)
     };
@@ -825,7 +826,7 @@ pub fn choose(
     let taken = [1.0, 0.5, 0.25].into_iter().find(|&k| {
         let t = shifted(k);
         let score = pose_scoring::cpu(&analysis.sdf, &one, &[Candidate { set: 0, ..t }])[0];
-        strategy(&t, &score) >= REFINER_KEEP * weights[chosen]
+        strategy(&t, &score, is_open(&t)) >= REFINER_KEEP * weights[chosen]
     });
     let refined = proposed.map(|v| v * taken.unwrap_or(0.0));
     let x0 = [c.translation[0] + refined[0], c.translation[1], c.translation[2] + refined[1], c.heading + refined[2]];
@@ -1040,14 +1041,21 @@ mod tests {
         assert!(reached.iter().all(|c| reach.is_walkable(Vec3::from(c.translation))));
     }
 
+    /// `sit@sofa_1` on the default scene with a 0.45 m seated pose: its step, placing, candidates
+    /// over the whole floor and their scores.
+    fn sofa_sit(model: &BodyModel, a: &SceneAnalysis) -> (Step, Placing, Vec<Candidate>, Vec<PoseScore>) {
+        let step = step_in(a, "sit@sofa_1");
+        let placing = Placing::new(model, vec![seated(&model.skeleton, 0.45)], vec![None]);
+        let (sets, cands) = candidates(a, &a.walkable, &step, &placing, &mut ChaCha8Rng::seed_from_u64(0));
+        let scores = pose_scoring::cpu(&a.sdf, &sets, &cands);
+        (step, placing, cands, scores)
+    }
+
     #[test]
     fn a_seat_is_taken_only_when_the_start_can_walk_to_it() {
         let model = BodyModel::canonical();
         let a = default_analysis();
-        let step = step_in(&a, "sit@sofa_1");
-        let placing = Placing::new(model, vec![seated(&model.skeleton, 0.45)], vec![None]);
-        let (sets, cands) = candidates(&a, &a.walkable, &step, &placing, &mut ChaCha8Rng::seed_from_u64(0));
-        let scores = pose_scoring::cpu(&a.sdf, &sets, &cands);
+        let (step, placing, cands, scores) = sofa_sit(model, &a);
         let choose_with = |reach: &WalkableGrid, sampling: bool| {
             let mut rng = ChaCha8Rng::seed_from_u64(1);
             choose(model, &a, reach, &step, &placing, &cands, &scores, None, sampling, &mut rng)
@@ -1080,10 +1088,7 @@ mod tests {
     fn without_strategy_s_the_best_fitting_candidate_is_taken_whatever_the_draw() {
         let model = BodyModel::canonical();
         let a = default_analysis();
-        let step = step_in(&a, "sit@sofa_1");
-        let placing = Placing::new(model, vec![seated(&model.skeleton, 0.45)], vec![None]);
-        let (sets, cands) = candidates(&a, &a.walkable, &step, &placing, &mut ChaCha8Rng::seed_from_u64(0));
-        let scores = pose_scoring::cpu(&a.sdf, &sets, &cands);
+        let (step, placing, cands, scores) = sofa_sit(model, &a);
         let fit: Vec<f32> = scores.iter().map(|s| weight(StepAction::Sit, s, model.points.len())).collect();
         let best = (0..fit.len()).max_by(|&i, &j| fit[i].total_cmp(&fit[j])).unwrap();
         let chosen = |sampling: bool, seed: u64| {
