@@ -5,8 +5,11 @@
 //! and samples of one plan walk different, natural paths (the paper's diversity).
 //!
 //! A refined point may leave the walkable floor only where the planned one already did (a route's
-//! last stretch onto a seat): a piece whose residual would take it into furniture or an avoided
-//! region takes half of it, then a quarter, then none.
+//! last stretch onto a seat). Each piece decodes [`DRAWS`] latents and walks the first whose whole
+//! residual keeps it walkable: a draw from the prior given that the floor allows it. Where none
+//! does (a corridor as wide as a body), the first draw that fits at half of its residual is taken,
+//! then at a quarter, then the plan itself. Shrinking first, as before, made every piece beside
+//! furniture timid (on the default scene a quarter of all pieces).
 
 use glam::Vec3;
 use rand::SeedableRng;
@@ -19,6 +22,9 @@ use crate::scene::WalkableGrid;
 
 /// Shares of a piece's residual tried in turn until its points stay walkable.
 const SHARES: [f32; 3] = [1.0, 0.5, 0.25];
+
+/// Latents decoded per piece, in one batch, for the walkable one to be found among them.
+const DRAWS: usize = 6;
 
 /// `route` refined piece by piece with latents drawn from `seed`; the planned route itself when it
 /// is too short to walk (under a tenth of a piece).
@@ -37,14 +43,11 @@ pub fn refine(networks: &Networks, grid: &WalkableGrid, route: &[Vec3], seed: u6
         })
         .collect();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let zs: Vec<_> = bounds.iter().map(|_| networks::latent(&mut rng)).collect();
-    let refined = networks.refine_paths(&planned, &starts, &zs)?;
+    let zs: Vec<_> = (0..bounds.len() * DRAWS).map(|_| networks::latent(&mut rng)).collect();
+    let refined = networks.refine_paths(&each_draw(&planned), &each_draw(&starts), &zs)?;
     let mut out = vec![route[0]];
-    for (plan, walked) in planned.iter().zip(&refined) {
-        let share = SHARES.into_iter().find(|&k| {
-            plan.iter().zip(walked).all(|((p, _), w)| !grid.is_walkable(*p) || grid.is_walkable(p.lerp(*w, k)))
-        });
-        let k = share.unwrap_or(0.0);
+    for (plan, draws) in planned.iter().zip(refined.chunks(DRAWS)) {
+        let (walked, k) = fitting_draw(grid, plan, draws);
         out.extend(plan.iter().zip(walked).map(|((p, _), w)| p.lerp(*w, k)));
     }
     // The anchor's approach point exactly (the last sample is it up to rounding).
@@ -52,6 +55,24 @@ pub fn refine(networks: &Networks, grid: &WalkableGrid, route: &[Vec3], seed: u6
         *last = *end;
     }
     Ok(out)
+}
+
+/// The first of a piece's `draws` whose whole residual over `plan` stays on the floor where the plan
+/// is (with share 1), else the first that does at the largest of [`SHARES`] that any does, else the
+/// plan (share 0).
+fn fitting_draw<'a>(grid: &WalkableGrid, plan: &[(Vec3, f32)], draws: &'a [Vec<Vec3>]) -> (&'a [Vec3], f32) {
+    let fits = |walked: &[Vec3], k: f32| {
+        plan.iter().zip(walked).all(|((p, _), w)| !grid.is_walkable(*p) || grid.is_walkable(p.lerp(*w, k)))
+    };
+    SHARES
+        .into_iter()
+        .find_map(|k| draws.iter().find(|w| fits(w, k)).map(|w| (w.as_slice(), k)))
+        .unwrap_or((&draws[0], 0.0))
+}
+
+/// Each of `v` [`DRAWS`] times in a row: the batch of every piece's draws.
+fn each_draw<T: Clone>(v: &[T]) -> Vec<T> {
+    v.iter().flat_map(|x| std::iter::repeat_n(x.clone(), DRAWS)).collect()
 }
 
 #[cfg(test)]
@@ -114,5 +135,22 @@ mod tests {
             let r = refine(&nets, &grid, &route, seed).unwrap();
             assert!(r.iter().all(|p| grid.is_walkable(*p)), "seed {seed}: a refined point left the corridor");
         }
+    }
+
+    #[test]
+    fn a_piece_walks_the_first_draw_that_fits_whole_before_shrinking_any() {
+        let grid = open_floor();
+        let plan: Vec<(Vec3, f32)> = (1..=60).map(|k| (Vec3::new(0.0, 0.0, k as f32 / 30.0), 0.0)).collect();
+        let strayed = |x: f32| plan.iter().map(|(p, _)| *p + Vec3::new(x, 0.0, 0.0)).collect::<Vec<_>>();
+        // The floor ends at x = 5 m: the first two draws leave it, the third fits.
+        let draws = [strayed(6.0), strayed(5.5), strayed(1.0)];
+        let (walked, share) = fitting_draw(&grid, &plan, &draws);
+        assert_eq!((walked, share), (draws[2].as_slice(), 1.0));
+        // With none fitting whole, the largest share any fits at (12 m fits at a quarter, 8 m at half).
+        let draws = [strayed(12.0), strayed(8.0)];
+        let (walked, share) = fitting_draw(&grid, &plan, &draws);
+        assert_eq!((walked, share), (draws[1].as_slice(), 0.5));
+        let (_, share) = fitting_draw(&grid, &plan, &[strayed(40.0)]);
+        assert_eq!(share, 0.0, "nothing fits: the plan");
     }
 }
