@@ -278,7 +278,7 @@ impl SceneWalkApp {
                 None => crate::scene::analysis::detect_floor(&self.scene).height,
             };
             if let Some(r) = rs.renderer.write().callback_resources.get_mut::<ViewportResources>() {
-                r.renderer.set_scene(&rs.device, &rs.queue, &self.scene, floor);
+                r.set_scene(&rs.device, &rs.queue, &self.scene, floor);
             }
         }
         self.upload_pending = false;
@@ -407,7 +407,7 @@ fn enable_gpu_skinning(rs: &egui_wgpu::RenderState, resources: &ViewportResource
         }
         let flags = rs.adapter.get_downlevel_capabilities().flags;
         let ctx = crate::gpu::GpuContext::from_parts(rs.device.clone(), rs.queue.clone(), rs.adapter.get_info(), flags);
-        if let Err(e) = pollster::block_on(resources.renderer.enable_gpu_skinning(&ctx)) {
+        if let Err(e) = pollster::block_on(resources.renderer().enable_gpu_skinning(&ctx)) {
             log::info!("characters are skinned on the CPU: {e}");
         }
     }
@@ -430,5 +430,5 @@ fn compute_gpu(cc: &eframe::CreationContext<'_>) -> Option<crate::gpu::GpuContex
 
 fn skinning_backend(frame: &eframe::Frame) -> &'static str {
     let Some(rs) = frame.wgpu_render_state() else { return "CPU" };
-    rs.renderer.read().callback_resources.get::<ViewportResources>().map_or("CPU", |r| r.renderer.skinning_backend())
+    rs.renderer.read().callback_resources.get::<ViewportResources>().map_or("CPU", |r| r.renderer().skinning_backend())
 }

@@ -63,7 +63,7 @@ struct GridUniform {
 }
 
 /// What one frame shows.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameParams {
     pub camera: OrbitCamera,
     pub selected: Option<usize>,

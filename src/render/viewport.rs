@@ -1,5 +1,7 @@
 //! The 3D viewport inside egui: an egui_wgpu paint callback renders the scene offscreen in
-//! `prepare` and blits it into egui's render pass in `paint`.
+//! `prepare` and blits it into egui's render pass in `paint`. A frame that shows what the last one
+//! showed (the same camera, characters, overlay, scene and size: egui redraws for its own widgets,
+//! progress and polling) blits the last image again instead of rendering it.
 
 use std::sync::Arc;
 
@@ -9,7 +11,7 @@ use super::{BodyRef, CharacterDraw, FrameParams, Overlay, SceneRenderer, Viewpor
 
 /// Lives in egui_wgpu's callback resources for the whole session.
 pub struct ViewportResources {
-    pub renderer: SceneRenderer,
+    renderer: SceneRenderer,
     target: Option<ViewportTarget>,
     blit: wgpu::RenderPipeline,
     blit_layout: wgpu::BindGroupLayout,
@@ -20,6 +22,8 @@ pub struct ViewportResources {
     overlay: Option<Arc<Overlay>>,
     /// The users' characters the renderer holds: uploaded again only when the drawn set changes.
     bodies: Vec<BodyRef>,
+    /// What the target holds: `None` once anything it was rendered from has changed.
+    drawn: Option<(FrameParams, Vec<CharacterDraw>)>,
 }
 
 impl ViewportResources {
@@ -101,7 +105,18 @@ impl ViewportResources {
             decode,
             overlay: None,
             bodies: Vec::new(),
+            drawn: None,
         }
+    }
+
+    pub fn renderer(&self) -> &SceneRenderer {
+        &self.renderer
+    }
+
+    /// Uploads the scene ([`SceneRenderer::set_scene`]); the next frame renders it.
+    pub fn set_scene(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &crate::scene::Scene, floor: f32) {
+        self.renderer.set_scene(device, queue, scene, floor);
+        self.drawn = None;
     }
 
     fn ensure_target(&mut self, device: &wgpu::Device, size: [u32; 2]) {
@@ -109,6 +124,7 @@ impl ViewportResources {
             return;
         }
         let target = ViewportTarget::new(device, size, self.renderer.msaa());
+        self.drawn = None;
         self.blit_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("blit group"),
             layout: &self.blit_layout,
@@ -145,6 +161,7 @@ impl egui_wgpu::CallbackTrait for ViewportCallback {
             if !r.overlay.as_ref().is_some_and(|o| Arc::ptr_eq(o, &self.overlay)) {
                 r.renderer.set_overlay(device, queue, &self.overlay);
                 r.overlay = Some(self.overlay.clone());
+                r.drawn = None;
             }
             let mut bodies: Vec<BodyRef> = Vec::new();
             for b in self.characters.iter().filter_map(|c| c.body.as_ref()) {
@@ -155,9 +172,12 @@ impl egui_wgpu::CallbackTrait for ViewportCallback {
             if bodies != r.bodies {
                 r.renderer.set_bodies(device, queue, &bodies);
                 r.bodies = bodies;
+                r.drawn = None;
             }
-            if let Some(target) = &r.target {
+            let same = r.drawn.as_ref().is_some_and(|(p, c)| *p == self.params && *c == self.characters);
+            if let Some(target) = r.target.as_ref().filter(|_| !same) {
                 r.renderer.render(queue, encoder, target, &self.params, &self.characters);
+                r.drawn = Some((self.params, self.characters.clone()));
             }
         }
         Vec::new()
