@@ -17,6 +17,8 @@
 //!    also the feet's floor contact) + SDF
 //!    penetration + staying near the initial placement; L-BFGS, 10 iterations, learning rate 1e-3.
 
+use std::collections::HashMap;
+
 use glam::{Quat, Vec2, Vec3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -750,10 +752,18 @@ pub fn choose(
     let n = model.points.len();
     let (poses, locals, axes) = (&placing.poses, &placing.locals, &placing.axes);
     // A seat's candidates are over the seat, not on the floor the start reaches ([`candidates`]).
-    let is_open = |c: &Candidate| {
-        action != StepAction::Sit || placing.stood[c.set as usize].is_some() || approachable(analysis, reach, c)
-    };
-    let open: Vec<bool> = candidates.iter().map(is_open).collect();
+    let on_seat = |c: &Candidate| action == StepAction::Sit && placing.stood[c.set as usize].is_none();
+    let is_open = |c: &Candidate| !on_seat(c) || approachable(analysis, reach, c);
+    // Once per place: a seat's candidates repeat each one over headings and poses (a sit's 3184
+    // candidates took 9 ms of its anchor's 100 ms when each searched for its floor point).
+    let mut at_place: HashMap<[u32; 3], bool> = HashMap::new();
+    let open: Vec<bool> = candidates
+        .iter()
+        .map(|c| {
+            let place = c.translation.map(f32::to_bits);
+            !on_seat(c) || *at_place.entry(place).or_insert_with(|| approachable(analysis, reach, c))
+        })
+        .collect();
     if !open.contains(&true) {
         return Err(AnchorError::NoCandidates);
     }
