@@ -65,8 +65,7 @@ fn bench_models(c: &mut Criterion) {
                     eprintln!("skip {} on {}: {e}", card.name, backend.name());
                     continue;
                 }
-                let id =
-                    format!("{label}/{}/b{batch}/{}", card.name, if backend == Backend::Ort { "ort" } else { "tract" });
+                let id = format!("{label}/{}/b{batch}/{}", card.name, backend.id());
                 group.bench_function(id, |b| b.iter(|| model.run(&run_inputs)));
             }
         }

@@ -47,7 +47,7 @@ fn fixture() -> &'static (Scene, SceneAnalysis, Networks) {
     F.get_or_init(|| {
         let scene = scene::procedural::default_scene();
         let analysis = scene::analyse(Arc::new(scene.clone()), Default::default(), |_| {}, || false).unwrap();
-        (scene, analysis, Networks::load(Backend::Tract).expect("models/ holds the trained networks"))
+        (scene, analysis, Networks::load(Backend::Builtin).expect("models/ holds the trained networks"))
     })
 }
 

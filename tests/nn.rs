@@ -2,7 +2,7 @@
 //!
 //! Every `<name>.json` card with a `<name>.golden.json` beside it, in `models/` (the trained networks,
 //! once exported) and `tests/fixtures/nn/` (tiny networks from `make_fixtures.py`), is replayed on
-//! tract and, when its library loads, ONNX Runtime.
+//! the built-in interpreter and, when its library loads, ONNX Runtime.
 
 use std::path::{Path, PathBuf};
 
@@ -114,8 +114,8 @@ fn ort_or_skip() -> bool {
 }
 
 #[test]
-fn golden_replay_tract() {
-    assert!(replay_all(Backend::Tract) >= 3, "expected at least the three fixtures");
+fn golden_replay_builtin() {
+    assert!(replay_all(Backend::Builtin) >= 3, "expected at least the three fixtures");
 }
 
 #[test]
@@ -202,7 +202,7 @@ fn wrong_dtype_is_refused() {
 fn wrong_sha256_is_refused() {
     let (onnx, mut card) = fixture("tiny_mlp");
     card.sha256 = Some("00".repeat(32));
-    let e = load_err(&onnx, card, Backend::Tract);
+    let e = load_err(&onnx, card, Backend::Builtin);
     assert!(matches!(e, NnError::Sha256 { .. }), "{e}");
     assert!(e.to_string().contains("tiny_mlp.onnx: sha256 is "), "{e}");
 }
@@ -257,10 +257,10 @@ fn backends_agree() {
         return;
     }
     let (onnx, card) = fixture("tiny_encoder");
-    let tract = Model::load(&onnx, card.clone(), Backend::Tract).unwrap();
+    let builtin = Model::load(&onnx, card.clone(), Backend::Builtin).unwrap();
     let ort = Model::load(&onnx, card, Backend::Ort).unwrap();
     let x = Tensor::new(vec![1, 10, 16], (0..160).map(|i| (i as f32 * 0.37).sin()).collect()).unwrap();
-    let a = tract.run(&[("x", x.clone())]).unwrap();
+    let a = builtin.run(&[("x", x.clone())]).unwrap();
     let b = ort.run(&[("x", x)]).unwrap();
     assert!(a[0].max_abs_diff(&b[0]).unwrap() < 1e-5);
     assert_eq!(Backend::default_native(), Backend::Ort);
@@ -274,17 +274,17 @@ fn models_are_send_and_sync() {
 
 #[test]
 fn from_dir_and_from_bytes() {
-    let model = Model::from_dir(&fixtures(), "tiny_mlp_b16", Backend::Tract).unwrap();
+    let model = Model::from_dir(&fixtures(), "tiny_mlp_b16", Backend::Builtin).unwrap();
     assert_eq!(model.card().inputs[0].shape, vec![Dim::Fixed(16), Dim::Fixed(8)]);
-    let e = Model::from_dir(&fixtures(), "no_such_model", Backend::Tract).err().unwrap();
+    let e = Model::from_dir(&fixtures(), "no_such_model", Backend::Builtin).err().unwrap();
     assert!(e.to_string().contains("no_such_model.json"), "{e}");
     // The web's path: the same files as bytes.
     let dir = fixtures();
     let card = std::fs::read_to_string(dir.join("tiny_mlp_b16.json")).unwrap();
     let onnx = std::fs::read(dir.join(model.card().onnx_file())).unwrap();
-    let fetched = Model::from_bytes(&onnx, &card, "tiny_mlp_b16.json", Backend::Tract).unwrap();
+    let fetched = Model::from_bytes(&onnx, &card, "tiny_mlp_b16.json", Backend::Builtin).unwrap();
     assert_eq!(fetched.card().inputs, model.card().inputs);
-    let e = Model::from_bytes(&onnx[..onnx.len() / 2], &card, "tiny_mlp_b16.json", Backend::Tract).err().unwrap();
+    let e = Model::from_bytes(&onnx[..onnx.len() / 2], &card, "tiny_mlp_b16.json", Backend::Builtin).err().unwrap();
     assert!(e.to_string().contains("tiny_mlp_b16"), "{e}");
 }
 

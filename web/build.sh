@@ -13,7 +13,7 @@
 #   SCENEWALK_WASM_OPT         0 = skip wasm-opt even when it is installed (default: 1)
 #   SCENEWALK_WASM_RUSTFLAGS   extra rustflags appended to the defaults
 #
-# RUSTFLAGS: `+simd128` (tract and the CPU twins are several times faster with it). No
+# RUSTFLAGS: `+simd128` (the ONNX interpreter's matrix kernels and the CPU twins are several times faster with it). No
 # `--cfg=web_sys_unstable_apis`: wgpu 30 ships its own WebGPU bindings and eframe 0.37 does not need it.
 set -euo pipefail
 

@@ -1,14 +1,15 @@
 //! ONNX inference behind one small interface: a model card, a [`Model`] that checks the card against
 //! the file at load, and [`Tensor`]s of f32 in and out.
 //!
-//! Two runtimes: ONNX Runtime (`ort`, native only, loaded at run time) and tract (pure Rust, native
-//! and wasm32). [`Backend::default_native`] takes ONNX Runtime when its library loads (1.1-1.4x
-//! faster than tract on every model here, one thread each), else tract.
+//! Two runtimes: ONNX Runtime (`ort`, native only, loaded at run time) and the built-in interpreter
+//! (`builtin/`, pure Rust, native and wasm32). [`Backend::default_native`] takes ONNX Runtime when
+//! its library loads (faster on the transformer decoders), else the built-in one.
 //!
 //! Checks: `cargo test --test nn` (golden vectors of every card in `models/` and
-//! `tests/fixtures/nn/`, on both runtimes), `cargo bench --bench nn`, and tract in wasm32 under node:
-//! `tools/nn-wasm-bench/run.sh`.
+//! `tests/fixtures/nn/`, on both runtimes), `cargo bench --bench nn`, and the interpreter in wasm32
+//! under node: `tools/nn-wasm-bench/run.sh`.
 
+mod builtin;
 mod card;
 mod error;
 mod golden;
@@ -16,34 +17,41 @@ mod golden;
 pub mod ort_backend;
 mod signature;
 mod tensor;
-mod tract_backend;
 
 pub use card::{Dim, ModelCard, TensorSpec, sha256_hex};
 pub use error::NnError;
 pub use golden::{GoldenCase, parse_golden};
 pub use tensor::Tensor;
 
+use builtin::BuiltinModel;
 #[cfg(not(target_arch = "wasm32"))]
 use ort_backend::OrtModel;
-use tract_backend::TractModel;
 
 /// Which runtime executes a model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Backend {
-    Tract,
+    Builtin,
     Ort,
 }
 
 impl Backend {
     pub fn name(self) -> &'static str {
         match self {
-            Backend::Tract => "tract",
+            Backend::Builtin => builtin::NAME,
             Backend::Ort => "ONNX Runtime",
         }
     }
 
-    /// ONNX Runtime when its library loads (faster on the transformer decoders), else tract; tract
-    /// on wasm32, where `ort` does not build.
+    /// A short name for file names and benchmark ids.
+    pub fn id(self) -> &'static str {
+        match self {
+            Backend::Builtin => "builtin",
+            Backend::Ort => "ort",
+        }
+    }
+
+    /// ONNX Runtime when its library loads (faster on the transformer decoders), else the built-in
+    /// interpreter; the built-in one on wasm32, where `ort` does not build.
     pub fn default_native() -> Backend {
         #[cfg(not(target_arch = "wasm32"))]
         {
@@ -53,24 +61,24 @@ impl Backend {
             static NOTE: std::sync::Once = std::sync::Once::new();
             NOTE.call_once(|| {
                 let reason = ort_backend::unavailable_reason().unwrap_or_default();
-                log::info!("nn: using tract, ONNX Runtime is not available ({reason})");
+                log::info!("nn: using the built-in interpreter, ONNX Runtime is not available ({reason})");
             });
         }
-        Backend::Tract
+        Backend::Builtin
     }
 
     /// The backends that can run in this process.
     pub fn available() -> Vec<Backend> {
         #[cfg(not(target_arch = "wasm32"))]
         if ort_backend::is_available() {
-            return vec![Backend::Tract, Backend::Ort];
+            return vec![Backend::Builtin, Backend::Ort];
         }
-        vec![Backend::Tract]
+        vec![Backend::Builtin]
     }
 }
 
 enum Runner {
-    Tract(TractModel),
+    Builtin(BuiltinModel),
     #[cfg(not(target_arch = "wasm32"))]
     Ort(OrtModel),
 }
@@ -89,22 +97,17 @@ impl Model {
         let file = card.onnx_file();
         let name = backend.name();
         let failed = |message| NnError::Onnx { file: file.clone(), backend: name, message };
-        let loaded = crate::guard::catch(|| Model::load_on(onnx, &card, &file, backend));
+        let loaded = crate::guard::catch(|| Model::load_on(onnx, &file, backend));
         let (runner, sig) = loaded.map_err(|panic| failed(format!("the runtime failed on this file: {panic}")))??;
         signature::check(&card, &sig)?;
         Ok(Model { card, runner })
     }
 
-    fn load_on(
-        onnx: &[u8],
-        card: &ModelCard,
-        file: &str,
-        backend: Backend,
-    ) -> Result<(Runner, signature::Signature), NnError> {
+    fn load_on(onnx: &[u8], file: &str, backend: Backend) -> Result<(Runner, signature::Signature), NnError> {
         Ok(match backend {
-            Backend::Tract => {
-                let (m, sig) = TractModel::load(onnx, card)?;
-                (Runner::Tract(m), sig)
+            Backend::Builtin => {
+                let (m, sig) = BuiltinModel::load(onnx, file)?;
+                (Runner::Builtin(m), sig)
             }
             #[cfg(not(target_arch = "wasm32"))]
             Backend::Ort => {
@@ -113,7 +116,7 @@ impl Model {
             }
             #[cfg(target_arch = "wasm32")]
             Backend::Ort => {
-                let reason = format!("{file}: ONNX Runtime is not built for wasm32; use Backend::Tract");
+                let reason = format!("{file}: ONNX Runtime is not built for wasm32; use Backend::Builtin");
                 return Err(NnError::Unavailable { backend: "ONNX Runtime", reason });
             }
         })
@@ -152,7 +155,7 @@ impl Model {
 
     pub fn backend(&self) -> Backend {
         match self.runner {
-            Runner::Tract(_) => Backend::Tract,
+            Runner::Builtin(_) => Backend::Builtin,
             #[cfg(not(target_arch = "wasm32"))]
             Runner::Ort(_) => Backend::Ort,
         }
@@ -174,7 +177,7 @@ impl Model {
             }
         }
         let graph_inputs = match &self.runner {
-            Runner::Tract(m) => m.input_names(),
+            Runner::Builtin(m) => m.input_names(),
             #[cfg(not(target_arch = "wasm32"))]
             Runner::Ort(m) => m.input_names(),
         };
@@ -188,7 +191,7 @@ impl Model {
             ordered.push(t);
         }
         let ran = crate::guard::catch(|| match &self.runner {
-            Runner::Tract(m) => m.run(&ordered, &file).map(|o| (o, m.output_names())),
+            Runner::Builtin(m) => m.run(&ordered, &file).map(|o| (o, m.output_names())),
             #[cfg(not(target_arch = "wasm32"))]
             Runner::Ort(m) => m.run(&ordered, &file).map(|o| (o, m.output_names())),
         });

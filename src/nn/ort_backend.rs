@@ -2,9 +2,9 @@
 //!
 //! The library is looked for once per process: `ORT_DYLIB_PATH`, then the repository's `.venv`
 //! (relative to the working directory, then to the checkout this crate was built from). When none
-//! loads, `Backend::default_native()` picks tract and the reason is logged; nothing here panics on a
+//! loads, `Backend::default_native()` picks the built-in interpreter and the reason is logged; nothing here panics on a
 //! missing library, because no `ort` call is made before one has loaded. `SCENEWALK_ORT=off` turns
-//! ONNX Runtime off (to compare with tract, or to test the fallback).
+//! ONNX Runtime off (to compare with the built-in interpreter, or to test the fallback).
 
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};

@@ -63,7 +63,7 @@ fn check_tensor(file: &str, kind: &'static str, spec: &TensorSpec, graph: &Graph
     let fits = shape.len() == spec.shape.len()
         && spec.shape.iter().zip(shape).all(|(d, g)| match (d, g) {
             (Dim::Fixed(n), Some(m)) => n == m,
-            // A free graph axis takes the card's length (tract is then given that length).
+            // A free graph axis takes the card's length (the run is then given that length).
             (_, None) => true,
             // The card promises a free axis the file does not have.
             (Dim::Symbol(_), Some(_)) => false,

@@ -191,7 +191,7 @@ mod tests {
         let scene = std::sync::Arc::new(crate::scene::procedural::default_scene());
         let analyse = || crate::scene::analyse(scene.clone(), Default::default(), |_| {}, || false).unwrap();
         let (fresh, kept) = (analyse(), analyse());
-        let networks = Networks::load(crate::nn::Backend::Tract).expect("models/ holds the trained networks");
+        let networks = Networks::load(crate::nn::Backend::Builtin).expect("models/ holds the trained networks");
         let compute = Compute::cpu_only();
         let map = |analysis: &SceneAnalysis| {
             let ctx =

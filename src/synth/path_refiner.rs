@@ -96,7 +96,7 @@ mod tests {
     }
 
     fn networks() -> Networks {
-        Networks::load(crate::nn::Backend::Tract).expect("models/ loads")
+        Networks::load(crate::nn::Backend::Builtin).expect("models/ loads")
     }
 
     #[test]

@@ -68,7 +68,7 @@ mod tests {
 
     #[test]
     fn seeded_samples_repeat_and_differ_across_seeds() {
-        let n = Networks::load(Backend::Tract).expect("models/ holds the trained networks");
+        let n = Networks::load(Backend::Builtin).expect("models/ holds the trained networks");
         let a = poses(&n, Action::Sit, 4, 3).unwrap();
         assert_eq!(a.len(), 4);
         assert_eq!(a, poses(&n, Action::Sit, 4, 3).unwrap());

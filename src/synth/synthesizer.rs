@@ -100,7 +100,7 @@ mod tests {
     use crate::body::Skeleton;
 
     fn networks() -> Networks {
-        Networks::load(crate::nn::Backend::Tract).expect("models/ loads")
+        Networks::load(crate::nn::Backend::Builtin).expect("models/ loads")
     }
 
     /// Three chunks of a real walk from the database, with its labels.

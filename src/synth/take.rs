@@ -333,7 +333,7 @@ mod tests {
             let scene = procedural::default_scene();
             let analysis =
                 crate::scene::analyse(Arc::new(scene.clone()), AnalysisOptions::default(), |_| {}, || false).unwrap();
-            let networks = Networks::load(Backend::Tract).expect("models/ holds the trained networks");
+            let networks = Networks::load(Backend::Builtin).expect("models/ holds the trained networks");
             (scene, analysis, networks)
         })
     }

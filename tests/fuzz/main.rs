@@ -248,7 +248,7 @@ fn targets(seeds: &Arc<seeds::Seeds>) -> Vec<Target> {
         cases: 200,
         run: Box::new(move |rng, _| {
             let (bytes, card, what) = s.onnx(rng);
-            let r = Model::from_bytes(&bytes, &card, "fuzz.json", Backend::Tract)
+            let r = Model::from_bytes(&bytes, &card, "fuzz.json", Backend::Builtin)
                 .and_then(|m| m.run(&[("z", Tensor::zeros(vec![1, 8])), ("cond", Tensor::zeros(vec![1, 4]))]))
                 .map(drop)
                 .map_err(|e| e.to_string());

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# tract in wasm32 under node: builds this crate (release, +simd128 like web/build.sh), binds it with
+# The built-in ONNX interpreter in wasm32 under node: builds this crate (release, +simd128 like web/build.sh), binds it with
 # wasm-bindgen --target nodejs, then replays golden vectors and times each model (run.mjs).
 #   tools/nn-wasm-bench/run.sh [ms per model, default 2000] [extra model dirs...]
 # SIMD=0 builds without +simd128 for comparison.

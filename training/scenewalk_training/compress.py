@@ -55,8 +55,8 @@ def compress_graph(proto, scheme: str):
     """`proto` with its large weights stored as `scheme` ("int8" or "float16"); returns (proto, count).
 
     A Gemm whose weight is compressed becomes MatMul (+ Add of its bias) on the weight stored as
-    [in, out], decoded in blocks that tract folds into constants at load (a weight decoded at run time
-    made the Neural Mapper 18x slower)."""
+    [in, out], decoded in blocks that the runtime folds into constants at load (a weight decoded at run
+    time made the Neural Mapper 18x slower on tract, the runtime then)."""
     from onnx import TensorProto, helper, numpy_helper
 
     g = proto.graph
@@ -74,8 +74,9 @@ def compress_graph(proto, scheme: str):
         if any(a.name == "transB" and a.i for a in nodes[0][0].attribute):
             w = w.T  # [out, in] -> [in, out]
         gemms.update(id(node) for node, _ in nodes if node.op_type == "Gemm")
-        # tract folds a decoding into a constant only where the float32 result stays within 4 MiB
-        # (CONST_FOLD_MEM_BUDGET): a larger weight is decoded in column blocks, then concatenated.
+        # tract (the runtime these files were made for) folded a decoding into a constant only where the
+        # float32 result stayed within 4 MiB: a larger weight is decoded in column blocks, then
+        # concatenated. The built-in interpreter folds any size; the blocks cost it one Concat at load.
         cols = max(1, FOLD_ELEMENTS // w.shape[0])
         blocks = [(f"{name}_{k}" if w.shape[1] > cols else name, w[:, c:c + cols])
                   for k, c in enumerate(range(0, w.shape[1], cols))]

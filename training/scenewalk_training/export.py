@@ -3,7 +3,7 @@
     python -m scenewalk_training export {all|pose|place|mapper|motion} --runs ../runs --out ../models
 
 Writes <out>/<name>.onnx, <name>.json (model card) and <name>.golden.json (inputs and the PyTorch
-outputs, for the Rust tests to replay within 1e-4). Shapes are fixed (tract needs them): the legacy
+outputs, for the Rust tests to replay within 1e-4). Shapes are fixed (the app's runtimes are given fixed shapes): the legacy
 TorchScript exporter (dynamo=False), opset 17. The exported graph is checked in onnxruntime against
 PyTorch before anything is written.
 """
@@ -38,7 +38,8 @@ BATCH = {"pose": 16, "place": 16, "mapper": 16, "motion": 1, "path": 16, "synth"
 # A network exported as several graphs (its main one last): the Mapper's scene encoder depends on the
 # scene alone, so the app runs it once per scene and only the decoder per sampled map.
 PARTS = {"mapper": ("mapper_context", "mapper")}
-# Ops the Rust runtimes (tract 0.23, ONNX Runtime) are known to run; anything else fails the export.
+# Ops the Rust runtimes (the built-in interpreter, src/nn/builtin/op.rs, and ONNX Runtime) run; anything
+# else fails the export.
 ALLOWED_OPS = {"MatMul", "Gemm", "Add", "Sub", "Mul", "Div", "Relu", "LayerNormalization", "Softmax", "Transpose", "Reshape",
                "Concat", "Gather", "Sin", "Cos", "Slice", "Unsqueeze", "Squeeze", "ReduceMax", "Constant", "Identity", "Sqrt", "Flatten", "Cast"}
 

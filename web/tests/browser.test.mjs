@@ -197,7 +197,7 @@ test('WebGL2: the app starts, draws frames and a picture that is not blank', { t
 
 // (c) Programs in the page, through the app's own path (src/app/autorun.rs): `?program=` types one
 // for the first character and presses Go once the scene is analysed; the networks load in wasm
-// (tract, fetched from the site's models/), the pipeline runs on the CPU twins yielding to the page,
+// (the built-in interpreter, fetched from the site's models/), the pipeline runs on the CPU twins yielding to the page,
 // and the take's JSON report lands in `window.__scenewalk_program`. Once on the default scene, once
 // on a GLB given by `?scene=` (opened like a dropped file). Reports go to web/test-output/.
 const programWaitMs = Number(process.env.SCENEWALK_PROGRAM_TIMEOUT_MS ?? 300_000);

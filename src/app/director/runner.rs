@@ -224,8 +224,8 @@ impl Runner {
             let networks = match networks {
                 Ok(n) if needs_motion => {
                     let progress = |step: String| sink.emit(Event::NetworksLoading(step));
-                    let loaded = n.load_motion_yielding(crate::nn::Backend::Tract, &progress).await;
-                    sink.emit(Event::Networks(Ok("tract".into())));
+                    let loaded = n.load_motion_yielding(crate::nn::Backend::Builtin, &progress).await;
+                    sink.emit(Event::Networks(Ok(crate::nn::Backend::Builtin.name().into())));
                     loaded.map(|()| n).map_err(|e| format!("loading the motion transformer: {e}"))
                 }
                 other => other,
@@ -258,11 +258,13 @@ impl Runner {
 fn spawn_web_load(sink: Sink, loaded: WebNetworks) {
     wasm_bindgen_futures::spawn_local(async move {
         let progress = |step: String| sink.emit(Event::NetworksLoading(step));
-        let r = crate::synth::networks::Networks::load_yielding(crate::nn::Backend::Tract, &progress)
+        let r = crate::synth::networks::Networks::load_yielding(crate::nn::Backend::Builtin, &progress)
             .await
             .map(std::rc::Rc::new)
             .map_err(|e| e.to_string());
-        sink.emit(Event::Networks(r.as_ref().map(|_| "tract".to_string()).map_err(Clone::clone)));
+        sink.emit(Event::Networks(
+            r.as_ref().map(|_| crate::nn::Backend::Builtin.name().to_string()).map_err(Clone::clone),
+        ));
         if let Ok(n) = &r {
             sink.emit(Event::Styles(n.matching().styles()));
         }

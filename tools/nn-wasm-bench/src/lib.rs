@@ -1,6 +1,9 @@
 //! wasm32 entry points for `run.mjs`: load a model with its card, replay its golden vectors, run it.
 //! The timing loop is in JavaScript (`performance.now`), which wasm32-unknown-unknown lacks.
 
+#[path = "../../../src/guard.rs"]
+mod guard;
+
 #[path = "../../../src/nn/mod.rs"]
 #[allow(dead_code, unused_imports)]
 mod nn;
@@ -20,11 +23,11 @@ fn js(e: impl std::fmt::Display) -> JsValue {
 
 #[wasm_bindgen]
 impl Bench {
-    /// Loads on tract (the wasm backend), checking the card as the app does.
+    /// Loads on the built-in interpreter (the wasm backend), checking the card as the app does.
     #[wasm_bindgen(constructor)]
     pub fn new(onnx: &[u8], card_json: &str, golden_json: &str) -> Result<Bench, JsValue> {
         let card = ModelCard::from_json(card_json, "card").map_err(js)?;
-        let model = Model::load(onnx, card, Backend::Tract).map_err(js)?;
+        let model = Model::load(onnx, card, Backend::Builtin).map_err(js)?;
         let case =
             parse_golden(golden_json, "golden").map_err(js)?.into_iter().next().ok_or_else(|| js("no golden case"))?;
         Ok(Bench { model, case })
