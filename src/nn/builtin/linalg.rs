@@ -21,6 +21,9 @@ fn gemm_into(
     (m, k, n): (usize, usize, usize),
     alpha: f32,
 ) {
+    if m == 0 || n == 0 {
+        return;
+    }
     if m <= SMALL_M && b_strides == (n, 1) {
         // A few rows against row-major weights: read each weight once, with no packing (matrixmultiply
         // packs all of B on every call, which costs more than the product itself at batch 1).
@@ -58,7 +61,7 @@ pub(crate) fn matmul(x: &Value, y: &Value) -> Result<Value, String> {
     if ys.len() == 2 && xs[..xs.len() - 2].iter().product::<usize>() == count {
         // Weights on the right: the whole batch is one tall product.
         gemm_into(p, (k, 1), q, (n, 1), &mut out, (count * m, k, n), 1.0);
-    } else if count > 0 {
+    } else if count > 0 && m * n > 0 {
         let sx = broadcast_strides(&xs[..xs.len() - 2], &batch);
         let sy = broadcast_strides(&ys[..ys.len() - 2], &batch);
         let bstrides = strides(&batch);
@@ -122,7 +125,7 @@ pub(crate) fn gemm(
         return Err(format!("Gemm of shapes {:?} and {:?} (transA {trans_a}, transB {trans_b})", a.shape, b.shape));
     }
     let mut out = vec![0.0f32; m * n];
-    if let Some(c) = c.filter(|_| beta != 0.0) {
+    if let Some(c) = c.filter(|_| beta != 0.0 && m * n > 0) {
         let shape = broadcast_shape(&c.shape, &[m, n])?;
         if shape != [m, n] {
             return Err(format!("Gemm's C of shape {:?} does not broadcast to [{m}, {n}]", c.shape));
@@ -255,6 +258,13 @@ mod tests {
         assert_eq!(r, f(&[3, 1, 1], &[5., 7., 12.]));
         assert_eq!(matmul(&f(&[2], &[1., 2.]), &f(&[2], &[3., 4.])).unwrap(), f(&[], &[11.]));
         assert!(matmul(&f(&[2, 3], &[0.; 6]), &f(&[2, 3], &[0.; 6])).is_err());
+        // Empty axes give empty results, not a panic.
+        assert_eq!(matmul(&f(&[2, 0, 3], &[]), &f(&[2, 3, 4], &[0.; 24])).unwrap().shape, vec![2, 0, 4]);
+        assert_eq!(matmul(&f(&[1, 3], &[0.; 3]), &f(&[3, 0], &[])).unwrap().shape, vec![1, 0]);
+        assert_eq!(
+            gemm(&f(&[0, 2], &[]), &f(&[2, 3], &[0.; 6]), None, 1.0, 1.0, false, false).unwrap().shape,
+            vec![0, 3]
+        );
     }
 
     #[test]
