@@ -140,11 +140,8 @@ pub(crate) fn broadcast_strides(shape: &[usize], out: &[usize]) -> Vec<usize> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::value::tensor as f;
     use super::*;
-
-    fn f(shape: &[usize], data: &[f32]) -> Value {
-        Value::f32(shape.to_vec(), data.to_vec())
-    }
 
     #[test]
     fn broadcasting_follows_numpy() {

@@ -241,11 +241,9 @@ pub(crate) fn reduce_max(x: &Value, axes: Option<&[i64]>, keepdims: bool) -> Res
 
 #[cfg(test)]
 mod tests {
+    use super::super::elementwise::{Binary, binary};
+    use super::super::value::tensor as f;
     use super::*;
-
-    fn f(shape: &[usize], data: &[f32]) -> Value {
-        Value::f32(shape.to_vec(), data.to_vec())
-    }
 
     #[test]
     fn matmul_broadcasts_batches_and_drops_vector_axes() {
@@ -273,8 +271,7 @@ mod tests {
         let w = f(&[2, 3], &[1., 0., 1., 0., 1., 1.]);
         let b = f(&[3], &[0., 1., -1.]);
         let plain = matmul(&x, &w).unwrap();
-        let sum =
-            crate::nn::builtin::elementwise::binary(crate::nn::builtin::elementwise::Binary::Add, &plain, &b).unwrap();
+        let sum = binary(Binary::Add, &plain, &b).unwrap();
         assert_eq!(linear(&x, &w, &b, false).unwrap(), sum);
         assert_eq!(linear(&x, &w, &b, true).unwrap(), f(&[2, 1, 3], &[1., 3., 2., 0., 2., 0.]));
     }

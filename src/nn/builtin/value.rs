@@ -131,6 +131,12 @@ impl Value {
     }
 }
 
+/// A float tensor from literals, for the kernels' tests.
+#[cfg(test)]
+pub(crate) fn tensor(shape: &[usize], data: &[f32]) -> Value {
+    Value::f32(shape.to_vec(), data.to_vec())
+}
+
 /// Row-major strides of `shape`.
 pub(crate) fn strides(shape: &[usize]) -> Vec<usize> {
     let mut s = vec![1; shape.len()];
