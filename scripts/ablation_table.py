@@ -6,7 +6,8 @@
 DIR/<row>/*.json are one row's scenes. Rates (steps right, non-collision, contact) are pooled over the
 steps or frames of every scene; per-take figures (piece APD, seconds, walking figures) are weighted by
 each scene's takes; entropy and cluster distance are averaged over the scenes (each scene clusters its
-own anchors, as the paper's Table 2 does per dataset). The real val walks' figures (the same in every
+own anchors, as the paper's Table 2 does per dataset); the turn medians are over every sit and lie of
+every scene. The real val walks' figures (the same in every
 file) are the last row.
 """
 
@@ -38,6 +39,10 @@ def pooled(files: list[dict]) -> dict:
     def mean(key):
         return sum(m[key] for m in ms) / len(ms)
 
+    def median(key):
+        v = sorted(x for m in ms for x in m.get(key, []))
+        return v[len(v) // 2] if v else None
+
     return {
         "scenes": len(ms), "takes": total,
         "sit": rate("sit"), "lie": rate("lie"), "stand": rate("stand"), "other": rate("other"),
@@ -50,6 +55,7 @@ def pooled(files: list[dict]) -> dict:
         "anchor_entropy": mean("anchor_entropy"), "anchor_cluster": mean("anchor_cluster_distance"),
         "position_entropy": mean("position_entropy"), "position_cluster": mean("position_cluster_distance"),
         "seconds": per_take(lambda m: m["seconds_per_take"]),
+        "sit_turn": median("turned_sit_deg"), "lie_turn": median("turned_lie_deg"),
     }
 
 
@@ -62,8 +68,8 @@ def main(argv: list[str]) -> int:
     print("| row | takes | sits right | lies right | stands right | cadence (steps/s) | median slide (cm/frame) "
           "| non-collision w/o / w/ opt | contact w/o / w/ opt | per-piece APD (m) | per-piece APD, a style per sample (m) "
           "| anchor entropy / cluster "
-          "| position entropy / cluster | s per take |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+          "| position entropy / cluster | sit / lie turned, median (deg) | s per take |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     real = None
     for row in rows:
         files = [json.loads(p.read_text()) for p in sorted((root / row).glob("*.json"))]
@@ -79,10 +85,11 @@ def main(argv: list[str]) -> int:
         print(f"| {row} | {r['takes']} | {frac('sit')} | {frac('lie')} | {frac('stand')} | {fmt(r['cadence'], '.2f')} "
               f"| {fmt(r['slide'], '.2f')} | {r['nc_raw']:.4f} / {r['nc_opt']:.4f} | {r['ct_raw']:.4f} / {r['ct_opt']:.4f} "
               f"| {fmt(r['piece_apd'], '.3f')} | {fmt(r['piece_apd_styles'], '.3f')} | {r['anchor_entropy']:.3f} / {r['anchor_cluster']:.3f} "
-              f"| {r['position_entropy']:.3f} / {r['position_cluster']:.3f} | {fmt(r['seconds'], '.2f')} |")
+              f"| {r['position_entropy']:.3f} / {r['position_cluster']:.3f} "
+              f"| {fmt(r['sit_turn'], '.1f')} / {fmt(r['lie_turn'], '.1f')} | {fmt(r['seconds'], '.2f')} |")
     if real:
         print(f"| real val walks | - | - | - | - | {fmt(real.get('cadence'), '.2f')} "
-              f"| {fmt(real.get('median_slide_cm'), '.2f')} | - | - | - | - | - | - | - |")
+              f"| {fmt(real.get('median_slide_cm'), '.2f')} | - | - | - | - | - | - | - | - |")
     return 0
 
 

@@ -125,3 +125,27 @@ fn bps_from_sdf_is_close_to_exact_nearest_distance() {
     assert!(mean < a.sdf.voxel * 0.25, "mean BPS error {mean} m");
     assert!(worst < a.sdf.voxel * 1.5, "worst BPS error {worst} m");
 }
+
+/// Every chair and sofa seat has a front, and it points away from the backrest: 30 cm up, just behind
+/// the seat is the backrest (or within 10 cm of it); just in front of it is open air.
+#[test]
+fn seat_fronts_point_away_from_the_backrest() {
+    let (_, a) = default_analysis();
+    let mut checked = 0;
+    for o in a.objects.iter().filter(|o| matches!(o.category, Category::Chair | Category::Sofa)) {
+        let seats = o.surfaces.iter().filter(|s| s.kind == scene::affordance::SurfaceKind::Seat);
+        for s in seats {
+            let front = s.front.unwrap_or_else(|| panic!("{}: a backed seat without a front", o.name));
+            let depth = (front.dot(s.rect.axis).abs() * s.rect.size.x + front.dot(s.rect.across()).abs() * s.rect.size.y)
+                / 2.0;
+            let at = |k: f32| {
+                let q = glam::Vec2::new(s.center.x, s.center.z) + front * k;
+                a.sdf.sample(Vec3::new(q.x, s.height + 0.3, q.y))
+            };
+            assert!(at(-(depth + 0.08)) < 0.1, "{}: nothing behind the seat ({:.2} m)", o.name, at(-(depth + 0.08)));
+            assert!(at(depth + 0.15) > 0.1, "{}: something in front of the seat ({:.2} m)", o.name, at(depth + 0.15));
+            checked += 1;
+        }
+    }
+    assert!(checked >= 3, "{checked} seats checked");
+}

@@ -3,8 +3,9 @@
 //! planned routes, each with its scene context.
 //!
 //! - **Placements**: for every seat, lying surface and piece of furniture of a room, random points
-//!   of the surface (or floor cells in front of the object) x 8 headings with a random pose of the
-//!   action, all scored in one `pose_scoring` batch; kept when under 1% of the body points are inside
+//!   of the surface (or floor cells in front of the object) x 8 headings (on a seat with a backrest,
+//!   its front: people sit facing it, not every way the seat fits) with a random pose of the action,
+//!   all scored in one `pose_scoring` batch; kept when under 1% of the body points are inside
 //!   geometry, none deeper than 3 cm, and the action's contact parts touch (pelvis on the seat, back on
 //!   the bed, both feet on the floor, a hand within reach of a surface).
 //! - **Trajectories**: A* between the standing spots of two placements, shortcut and smoothed; a
@@ -224,6 +225,12 @@ fn place(
             let mut candidate = *c;
             candidate.set = set as u32;
             candidate.translation[1] -= support;
+            // A sit candidate's heading is the way the body faces (the Hips' left-right axis), which
+            // for a seated pose differs from its stored heading (the Hips' +Z) by the pelvis's turn.
+            if action == Action::Sit {
+                let pose = &pool.poses[chosen[set]].0;
+                candidate.heading += crate::synth::matching::wrap(pose.heading() - pose.facing());
+            }
             trials.push(Trial { pose: chosen[set], candidate, object: object.clone() });
         }
     }
@@ -272,7 +279,8 @@ fn headings(rng: &mut ChaCha8Rng) -> impl Iterator<Item = f32> + '_ {
     (0..8).map(move |k| k as f32 * std::f32::consts::FRAC_PI_4 + rng.random_range(-0.2..0.2))
 }
 
-/// Candidates on the surfaces of `kind`, `per` random points each x 8 headings.
+/// Candidates on the surfaces of `kind`, `per` random points each x 8 headings: the 8 grid headings,
+/// or, on a seat with a backrest, its front (a person sits facing it), each with the same jitter.
 fn surface_candidates(
     analysis: &SceneAnalysis,
     kind: SurfaceKind,
@@ -288,7 +296,9 @@ fn surface_candidates(
                 let q = s.rect.point(u, v);
                 let p = Vec3::new(q.x, s.height, q.y);
                 let hs: Vec<f32> = headings(rng).collect();
-                for h in hs {
+                let front = s.front.filter(|_| kind == SurfaceKind::Seat).map(|f| f.x.atan2(f.y));
+                for (k, h) in hs.into_iter().enumerate() {
+                    let h = front.map_or(h, |f| f + h - k as f32 * std::f32::consts::FRAC_PI_4);
                     cands.push(Candidate { set: 0, heading: h, translation: [p.x, s.height, p.z] });
                 }
             }
@@ -607,4 +617,42 @@ pub fn build(
     };
     write_json(&dir.join("summary.json"), &summary)?;
     Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use glam::Vec2;
+
+    use super::*;
+    use crate::scene::procedural;
+
+    /// On a seat with a backrest every candidate faces the seat's front, give or take the jitter; a
+    /// surface without a front (a bed) keeps the 8 grid headings.
+    #[test]
+    fn sit_candidates_face_the_seat_front() {
+        let scene = Arc::new(procedural::default_scene());
+        let analysis = crate::scene::analyse(scene, Default::default(), |_| {}, || false).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let seats = surface_candidates(&analysis, SurfaceKind::Seat, 2, &mut rng);
+        let mut fronted = 0;
+        for (name, cands) in &seats {
+            let o = analysis.objects.iter().find(|o| &o.name == name).unwrap();
+            for c in cands {
+                let p = Vec2::new(c.translation[0], c.translation[2]);
+                let s = o.surfaces.iter().find(|s| s.kind == SurfaceKind::Seat && s.rect.contains(p, 1e-3)).unwrap();
+                if let Some(f) = s.front {
+                    let off = crate::synth::matching::wrap(c.heading - f.x.atan2(f.y));
+                    assert!(off.abs() <= 0.2 + 1e-4, "{name}: {off:.2} rad off the front");
+                    fronted += 1;
+                }
+            }
+        }
+        assert!(fronted >= 16, "{fronted} candidates on backed seats");
+        let beds = surface_candidates(&analysis, SurfaceKind::Lying, 1, &mut rng);
+        let (_, cands) = &beds[0];
+        let spread = cands.iter().map(|c| c.heading).fold(f32::MIN, f32::max) - cands.iter().map(|c| c.heading).fold(f32::MAX, f32::min);
+        assert!(spread > 5.0, "a bed's candidates turn every way ({spread:.2} rad)");
+    }
 }

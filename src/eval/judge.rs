@@ -4,10 +4,12 @@
 //! Per step, the rules (tolerances in metres):
 //! - **sit** is right when the buttocks (the middle of the pelvis points) are over a *seat* ([`is_seat`]: not a bed's or a table's) of an object
 //!   that affords sitting (or over the object the step named: `sit@bed` may sit on the bed's edge), the lowest buttock point is within [`TOUCH`] above it (and not more than
-//!   [`SUNK`] below), and a foot point is within [`FOOT_DOWN`] of the floor;
+//!   [`SUNK`] below), a foot point is within [`FOOT_DOWN`] of the floor, and, on a seat with a backrest,
+//!   the body faces the seat's front within [`SIT_TURN`] (not sideways along a sofa);
 //! - **lie** is right when the torso (hips to neck) is within [`LIE_TILT`] of horizontal, at least half
-//!   of the body points are over a lying surface of one object that affords lying, and the back or
-//!   pelvis touches it (within [`TOUCH`]);
+//!   of the body points are over a lying surface of one object that affords lying, the back or
+//!   pelvis touches it (within [`TOUCH`]), and the body lies along the surface's length within
+//!   [`LIE_TURN`] (not across a bed);
 //! - **stand** / **walk** are right when both feet are within [`FOOT_DOWN`] of the floor and the torso
 //!   is within [`UPRIGHT_TILT`] of vertical; **squat** when the feet are down and the pelvis is under
 //!   [`SQUAT_PELVIS`] above the floor; **reach** when the feet are down and a hand is within [`REACH`]
@@ -20,7 +22,7 @@
 //! mean is dominated by swing frames); the largest per-frame jump of a joint relative to the root; the
 //! largest change of root speed between frames; and the frames in the bind pose.
 
-use glam::{Quat, Vec3};
+use glam::{Quat, Vec2, Vec3};
 use serde::Serialize;
 
 use crate::body::pose_scoring::Candidate;
@@ -37,6 +39,12 @@ pub const SUNK: f32 = 0.05;
 pub const FOOT_DOWN: f32 = 0.05;
 /// Largest torso tilt from horizontal of a lying body (radians, 30 degrees).
 pub const LIE_TILT: f32 = std::f32::consts::PI / 6.0;
+/// Largest turn of a seated body from its seat's front (radians, 45 degrees: nearer the front than
+/// the side).
+pub const SIT_TURN: f32 = std::f32::consts::FRAC_PI_4;
+/// Largest angle between a lying body (feet to head) and its surface's length (radians, 45 degrees:
+/// nearer along than across).
+pub const LIE_TURN: f32 = std::f32::consts::FRAC_PI_4;
 /// Largest torso tilt from vertical of a standing body (radians, 20 degrees).
 pub const UPRIGHT_TILT: f32 = std::f32::consts::PI / 9.0;
 /// Highest pelvis above the floor of a squat.
@@ -79,6 +87,9 @@ pub struct StepJudgement {
     pub foot_gap: f32,
     /// Lowest buttock (sit) or back (lie) point above the surface used.
     pub surface_gap: Option<f32>,
+    /// How far the body is turned from the way its surface is used, degrees: a sit from its seat's
+    /// front (seats with a backrest), a lie from its surface's length.
+    pub turned_deg: Option<f32>,
 }
 
 /// The body points of `pose` in the world, with their parts.
@@ -170,6 +181,7 @@ pub fn judge_step(
     let tilt = torso_tilt(&model.skeleton, pose);
     let mut why = Vec::new();
     let mut surface_gap = None;
+    let mut turned = None;
     let mut used = object_at(analysis, pelvis);
     match expect {
         Expect::Sit => {
@@ -182,6 +194,14 @@ pub fn judge_step(
                         why.push(format!("the buttocks hover {:.0} cm above the seat", gap * 100.0));
                     } else if gap < -SUNK {
                         why.push(format!("the buttocks sink {:.0} cm into the seat", -gap * 100.0));
+                    }
+                    if let Some(front) = s.front {
+                        let (sin, cos) = pose.facing().sin_cos();
+                        let t = Vec2::new(sin, cos).dot(front).clamp(-1.0, 1.0).acos();
+                        turned = Some(t.to_degrees());
+                        if t > SIT_TURN {
+                            why.push(format!("sits turned {:.0} degrees from the seat's front", t.to_degrees()));
+                        }
                     }
                 }
                 None => why.push("the pelvis is over no seat".into()),
@@ -208,6 +228,18 @@ pub fn judge_step(
                     surface_gap = Some(gap);
                     if gap > TOUCH {
                         why.push(format!("the back hovers {:.0} cm above the bed", gap * 100.0));
+                    }
+                    let length = o
+                        .surfaces
+                        .iter()
+                        .filter(|s| s.kind == SurfaceKind::Lying)
+                        .max_by(|a, b| a.area.total_cmp(&b.area))
+                        .map(|s| s.rect.axis);
+                    if let Some(t) = length.and_then(|l| across(&model.skeleton, pose, l)) {
+                        turned = Some(t.to_degrees());
+                        if t > LIE_TURN {
+                            why.push(format!("lies {:.0} degrees across the bed's length", t.to_degrees()));
+                        }
                     }
                 }
                 Some((_, f)) => why.push(format!("only {:.0}% of the body is over a lying surface", f * 100.0)),
@@ -252,7 +284,18 @@ pub fn judge_step(
         torso_tilt_deg: tilt.to_degrees(),
         foot_gap,
         surface_gap,
+        turned_deg: turned,
     }
+}
+
+/// The angle (radians, 0 to pi/2) between a body's length seen from above (the ankles' midpoint to
+/// the head) and the direction `length` (x, z); `None` for a body standing on its head's spot.
+fn across(skel: &Skeleton, pose: &Pose, length: Vec2) -> Option<f32> {
+    let j = skel.joint_positions(pose);
+    let feet = (j[Joint::LeftFoot as usize] + j[Joint::RightFoot as usize]) * 0.5;
+    let body = j[Joint::Head as usize] - feet;
+    let body = Vec2::new(body.x, body.z).try_normalize()?;
+    Some(body.dot(length).abs().clamp(0.0, 1.0).acos())
 }
 
 #[derive(Clone, Debug, Default, Serialize)]
@@ -468,6 +511,16 @@ mod step_tests {
         let j = judge_step(model, a, Expect::Sit, &[], &stand);
         assert!(!j.right && j.object.as_deref() == Some("chair_2"), "{j:?}");
         assert!(j.why.iter().any(|w| w.contains("hover")) && j.why.iter().any(|w| w.contains("no foot")), "{j:?}");
+        // Facing the chair's front, then its backrest.
+        let front = seat.front.expect("a chair has a backrest");
+        let facing = |turn: f32| {
+            let p = Pose::rest(&model.skeleton).with_heading(front.x.atan2(front.y) + turn);
+            resting(model, p, seat.center.x, seat.center.z, &[BodyPart::Pelvis], seat.height)
+        };
+        let j = judge_step(model, a, Expect::Sit, &[], &facing(0.0));
+        assert!(j.turned_deg.is_some_and(|t| t < 1.0) && !j.why.iter().any(|w| w.contains("turned")), "{j:?}");
+        let j = judge_step(model, a, Expect::Sit, &[], &facing(std::f32::consts::PI));
+        assert!(j.why.iter().any(|w| w.contains("sits turned 180 degrees")), "{j:?}");
         // In mid-air beside the table: over no seat at all.
         let (_, table) = object(a, "table_1");
         let c = table.bounds.center();
@@ -493,6 +546,12 @@ mod step_tests {
         on.root += Vec3::new(top.center.x - mid.x, 0.0, top.center.z - mid.z);
         let j = judge_step(model, a, Expect::Lie, &[], &on);
         assert!(j.right && j.object.as_deref() == Some("bed_1"), "{j:?}");
+        assert!(j.turned_deg.is_some_and(|t| t < 10.0), "{j:?}");
+        // The same body turned a quarter about the vertical: across the bed.
+        let mut across = on.rotate_about_y(std::f32::consts::FRAC_PI_2);
+        across.root = on.root;
+        let j = judge_step(model, a, Expect::Lie, &[], &across);
+        assert!(j.why.iter().any(|w| w.contains("across the bed")), "{j:?}");
         let mut hovering = on.clone();
         hovering.root.y += 0.15;
         assert!(!judge_step(model, a, Expect::Lie, &[], &hovering).right);

@@ -185,6 +185,10 @@ pub struct ProgramMetrics {
     pub figures_refined: MotionFigures,
     /// What each step used (object name, or "-"), over every take: `(object, count)`.
     pub objects_used: Vec<(String, usize)>,
+    /// Per sit on a backed seat and per lie, on the played motion, how far the body was turned from
+    /// the seat's front or the surface's length, degrees ([`StepJudgement::turned_deg`]).
+    pub turned_sit_deg: Vec<f32>,
+    pub turned_lie_deg: Vec<f32>,
 }
 
 impl ProgramMetrics {
@@ -250,6 +254,10 @@ impl ProgramMetrics {
             }
         }
         objects_used.sort();
+        let turned = |e: Expect| -> Vec<f32> {
+            let of = refined_judged.iter().filter(|(x, _)| *x == e);
+            of.filter_map(|(_, s)| s.as_ref()?.turned_deg).collect()
+        };
         let figures = |refined: bool| {
             let per = crate::par::map(&takes, |m| {
                 judge::motion_figures(&model.skeleton, if refined { m.refined } else { m.raw }, analysis.floor.height)
@@ -262,6 +270,8 @@ impl ProgramMetrics {
             figures_raw: figures(false),
             figures_refined: figures(true),
             objects_used,
+            turned_sit_deg: turned(Expect::Sit),
+            turned_lie_deg: turned(Expect::Lie),
             takes: takes.len(),
             steps_reached: reached as f32 / steps.max(1) as f32,
             anchors: body_metrics(model, analysis, &anchors, 1),
@@ -318,9 +328,23 @@ impl ProgramMetrics {
             row(&format!("{name} w/o opt"), raw.cell());
             row(&format!("{name} w/ opt"), refined.cell());
         }
+        for (name, v) in [("sits", &self.turned_sit_deg), ("lies", &self.turned_lie_deg)] {
+            row(&format!("{name} turned from the seat's front / the bed's length (deg, median / 90 %)"), turn_cell(v));
+        }
         t.push_str(&figures_table(&[("w/o opt", &self.figures_raw), ("w/ opt", &self.figures_refined)]));
         t
     }
+}
+
+/// The median and 90th percentile of `v` (degrees), and how many.
+fn turn_cell(v: &[f32]) -> String {
+    if v.is_empty() {
+        return "-".into();
+    }
+    let mut v = v.to_vec();
+    v.sort_by(f32::total_cmp);
+    let at = |q: f32| v[((v.len() - 1) as f32 * q).round() as usize];
+    format!("{:.1} / {:.1} ({})", at(0.5), at(0.9), v.len())
 }
 
 /// The walking figures side by side (generated without and with optimisation, real clips, ...).

@@ -85,6 +85,10 @@ pub struct SupportSurface {
     pub area: f32,
     /// Median free space above the surface (capped at 2.5 m).
     pub free_above: f32,
+    /// The way a body sitting on it faces (unit x, z): away from the backrest, over the edge with room
+    /// for the legs. `None` for a seat without a backrest (a stool may be sat on facing any way) and for
+    /// the other kinds; a sofa's lying run has its cushions' front when they share one.
+    pub front: Option<Vec2>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -172,6 +176,7 @@ pub fn affordances_of(surfaces: &[SupportSurface], bounds: Aabb, floor: f32) -> 
 }
 
 fn surface(r: &Region, floor: f32, kind: SurfaceKind, why: String) -> SupportSurface {
+    let front = if kind == SurfaceKind::Seat { seat_front(r) } else { None };
     SupportSurface {
         kind,
         why,
@@ -181,7 +186,32 @@ fn surface(r: &Region, floor: f32, kind: SurfaceKind, why: String) -> SupportSur
         rect: r.rect,
         area: r.area,
         free_above: r.free_above,
+        front,
     }
+}
+
+/// The outward normal (x, z) of edge `i` of `rect`, in [`Region::edges`]' order: +axis, -axis, +across,
+/// -across.
+fn edge_normal(rect: &Rect, i: usize) -> Vec2 {
+    let n = if i < 2 { rect.axis } else { rect.across() };
+    if i % 2 == 0 { n } else { -n }
+}
+
+/// The edge of `r` a backrest rises beyond, with room for the legs beyond the opposite edge.
+fn backrest(r: &Region) -> Option<usize> {
+    (0..4).find(|&i| r.edges[i] == Edge::Raised && r.edges[i ^ 1] == Edge::Free)
+}
+
+/// The way a body sat on `r` faces: away from its backrest.
+fn seat_front(r: &Region) -> Option<Vec2> {
+    backrest(r).map(|b| -edge_normal(&r.rect, b))
+}
+
+/// The front the seats of a sofa's run share (within 30 degrees of their mean), if every one has one.
+fn shared_front(fronts: &[Option<Vec2>]) -> Option<Vec2> {
+    let all: Option<Vec<Vec2>> = fronts.iter().copied().collect();
+    let mean = all.as_ref()?.iter().sum::<Vec2>().try_normalize()?;
+    all?.iter().all(|f| f.dot(mean) >= 30f32.to_radians().cos()).then_some(mean)
 }
 
 /// Rules 1-5 of the module over one object's regions.
@@ -206,7 +236,9 @@ fn classify(regions: &[Region], floor: f32) -> Vec<SupportSurface> {
             let merged =
                 Region { height, rect, area, fill: 1.0, free_above, open_beneath: 0.0, edges: [Edge::Level; 4], cells };
             let why = format!("{} seat(s) make a {:.1} m run to lie along (rule 4)", run.len(), rect.size.x);
-            out.push(surface(&merged, floor, SurfaceKind::Lying, why));
+            let mut lying = surface(&merged, floor, SurfaceKind::Lying, why);
+            lying.front = shared_front(&run.iter().map(|&i| seat_front(seats[i])).collect::<Vec<_>>());
+            out.push(lying);
         }
     }
     out
@@ -245,11 +277,8 @@ fn seat(r: &Region, above: f32) -> Option<&'static str> {
     if !(0.3..=0.75).contains(&above) || r.rect.size.y < 0.25 || r.fill < 0.5 || r.free_above < 0.45 {
         return None;
     }
-    // Edges in pairs of opposites: (+axis, -axis), (+across, -across).
-    let opposite = |i: usize| i ^ 1;
     let free = |i: usize| r.edges[i] == Edge::Free;
-    let back = (0..4).find(|&i| r.edges[i] == Edge::Raised && free(opposite(i)));
-    if let Some(b) = back {
+    if let Some(b) = backrest(r) {
         // The two sides beside the back, and the seat's width between them.
         let (s1, s2) = if b < 2 { (2, 3) } else { (0, 1) };
         let width = if b < 2 { r.rect.size.y } else { r.rect.size.x };

@@ -513,6 +513,30 @@ fn lying_along(analysis: &SceneAnalysis, beds: &[usize], body: Option<f32>, c: &
     under.map_or(1.0, |s| (body + c.heading - s.rect.axis.x.atan2(s.rect.axis.y)).cos().powi(4))
 }
 
+/// Strategy S for sitting, beyond cover: how nearly the body faces the front of the backed seat
+/// under its buttocks ([`SupportSurface::front`]), `((1 + cos)/2)^4` of the angle between them (1
+/// facing it, 0.53 at 45 degrees, 1/16 sideways, 0 facing the backrest); 1 on a seat without a front
+/// (a stool, a bed's edge). Contact and collision alone sat a third of the bodies on dining chairs
+/// sideways or facing the backrest (the studio's, 1 seed). The sideways weight is not 0: where the
+/// front is blocked (a chair pushed in under a low table) a body still sits, the judge says how.
+fn seat_facing(analysis: &SceneAnalysis, seats: &[usize], facing: f32, local: &[(Vec3, u32)], c: &Candidate) -> f32 {
+    let buttocks: Vec<Vec3> =
+        local.iter().filter(|(_, l)| *l == BodyPart::Pelvis as u32).map(|(p, _)| c.world_point(*p)).collect();
+    if buttocks.is_empty() {
+        return 1.0;
+    }
+    let at = buttocks.iter().sum::<Vec3>() / buttocks.len() as f32;
+    let front = seats
+        .iter()
+        .map(|&i| &analysis.objects[i])
+        .flat_map(|o| o.surfaces.iter().filter(move |s| is_seat(o, s) || s.kind == SurfaceKind::Lying))
+        .filter(|s| s.covers(at, 0.0))
+        .find_map(|s| s.front);
+    let Some(front) = front else { return 1.0 };
+    let (sin, cos) = (c.heading + facing).sin_cos();
+    ((1.0 + Vec2::new(sin, cos).dot(front)) / 2.0).powi(4)
+}
+
 /// How much nearer the scene is over one end of a bed than over the other (m) before that end counts
 /// as the head end: a headboard, pillows or a wall there.
 const HEAD_END_MARGIN: f32 = 0.04;
@@ -707,6 +731,9 @@ pub struct Placing {
     seats: Vec<Option<f32>>,
     locals: Vec<Vec<(Vec3, u32)>>,
     axes: Vec<Option<f32>>,
+    /// How far each pose faces ([`Pose::facing`]) from its heading: a candidate at heading h faces
+    /// h plus this.
+    facings: Vec<f32>,
 }
 
 impl Placing {
@@ -725,7 +752,8 @@ impl Placing {
     fn with(model: &BodyModel, poses: Vec<Pose>, stood: Vec<Option<Vec2>>, seats: Vec<Option<f32>>) -> Placing {
         let locals: Vec<Vec<(Vec3, u32)>> = poses.iter().map(|p| model.point_set(p)).collect();
         let axes = locals.iter().map(|l| body_axis(l)).collect();
-        Placing { poses, stood, seats, locals, axes }
+        let facings = poses.iter().map(|p| matching::wrap(p.facing() - p.heading())).collect();
+        Placing { poses, stood, seats, locals, axes, facings }
     }
 }
 
@@ -783,7 +811,10 @@ pub fn choose(
                     * lying_along(analysis, beds, axes[c.set as usize], c)
                     * head_end(analysis, beds, local, c)
             }
-            StepAction::Sit => w * seat_cover(analysis, &step.objects, local, c),
+            StepAction::Sit => {
+                let facing = placing.facings[c.set as usize];
+                w * seat_cover(analysis, &step.objects, local, c) * seat_facing(analysis, &step.objects, facing, local, c)
+            }
             StepAction::Reach => w * reach_closeness(analysis, step, local, c),
             _ => w,
         }
