@@ -127,7 +127,8 @@ fn bps_from_sdf_is_close_to_exact_nearest_distance() {
 }
 
 /// Every chair and sofa seat has a front, and it points away from the backrest: 30 cm up, just behind
-/// the seat is the backrest (or within 10 cm of it); just in front of it is open air.
+/// the seat is the backrest (or within 10 cm of it); 10 cm up in front of it, where the thighs go, is
+/// open air (higher up a dining chair's front meets the table).
 #[test]
 fn seat_fronts_point_away_from_the_backrest() {
     let (_, a) = default_analysis();
@@ -138,14 +139,16 @@ fn seat_fronts_point_away_from_the_backrest() {
             let front = s.front.unwrap_or_else(|| panic!("{}: a backed seat without a front", o.name));
             let depth = (front.dot(s.rect.axis).abs() * s.rect.size.x + front.dot(s.rect.across()).abs() * s.rect.size.y)
                 / 2.0;
-            let at = |k: f32| {
+            let at = |k: f32, up: f32| {
                 let q = glam::Vec2::new(s.center.x, s.center.z) + front * k;
-                a.sdf.sample(Vec3::new(q.x, s.height + 0.3, q.y))
+                a.sdf.sample(Vec3::new(q.x, s.height + up, q.y))
             };
-            assert!(at(-(depth + 0.08)) < 0.1, "{}: nothing behind the seat ({:.2} m)", o.name, at(-(depth + 0.08)));
-            assert!(at(depth + 0.15) > 0.1, "{}: something in front of the seat ({:.2} m)", o.name, at(depth + 0.15));
+            let (behind, ahead) = (at(-(depth + 0.08), 0.3), at(depth + 0.15, 0.1));
+            assert!(behind < 0.1, "{}: nothing behind the seat ({behind:.2} m)", o.name);
+            assert!(ahead > 0.1, "{}: something in front of the seat ({ahead:.2} m)", o.name);
             checked += 1;
         }
     }
     assert!(checked >= 3, "{checked} seats checked");
 }
+

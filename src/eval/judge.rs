@@ -534,10 +534,13 @@ mod step_tests {
         let (model, a) = (BodyModel::canonical(), scene());
         let (_, bed) = object(a, "bed_1");
         let top = bed.surfaces.iter().find(|s| s.kind == SurfaceKind::Lying).unwrap();
-        // On the back, head towards -x or +x along the bed's long side.
+        // On the back, then turned about the vertical so that the head points along the bed's length.
         let mut flat = Pose::rest(&model.skeleton);
         flat.rotations[0] =
             Quat::from_rotation_z(std::f32::consts::FRAC_PI_2) * Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2);
+        let j = model.skeleton.joint_positions(&flat);
+        let body = j[Joint::Head as usize] - j[Joint::Hips as usize];
+        let flat = flat.rotate_about_y(top.rect.axis.x.atan2(top.rect.axis.y) - body.x.atan2(body.z));
         let back = [BodyPart::Back, BodyPart::Pelvis];
         let mut on = resting(model, flat, top.center.x, top.center.z, &back, top.height);
         // Centre the body over the surface.

@@ -236,7 +236,8 @@ fn measure(own: &SceneBvh, scene: &SceneBvh, floor: f32, b: Aabb, height: f32, c
         for t in [-0.4, -0.2, 0.0, 0.2, 0.4] {
             let (pu, pv) = if u != 0.0 { (u, t) } else { (t, v) };
             let p = rect.point(pu, pv);
-            let rises = [-0.08, -0.03, 0.04, 0.1, 0.18].iter().any(|&d| {
+            // Every 3 cm across the edge: a chair's back is a 3 cm slab, which 7 cm steps stepped over.
+            let rises = [-0.08, -0.05, -0.02, 0.01, 0.04, 0.07, 0.1, 0.14, 0.18].iter().any(|&d| {
                 own.ray_cast(at(p + outward * d, b.max.y + 0.01), -Vec3::Y, b.max.y - height)
                     .is_some_and(|h| h.point.y >= height + 0.15)
             });
