@@ -137,8 +137,8 @@ fn seat_fronts_point_away_from_the_backrest() {
         let seats = o.surfaces.iter().filter(|s| s.kind == scene::affordance::SurfaceKind::Seat);
         for s in seats {
             let front = s.front.unwrap_or_else(|| panic!("{}: a backed seat without a front", o.name));
-            let depth = (front.dot(s.rect.axis).abs() * s.rect.size.x + front.dot(s.rect.across()).abs() * s.rect.size.y)
-                / 2.0;
+            let depth =
+                (front.dot(s.rect.axis).abs() * s.rect.size.x + front.dot(s.rect.across()).abs() * s.rect.size.y) / 2.0;
             let at = |k: f32, up: f32| {
                 let q = glam::Vec2::new(s.center.x, s.center.z) + front * k;
                 a.sdf.sample(Vec3::new(q.x, s.height + up, q.y))
@@ -151,4 +151,3 @@ fn seat_fronts_point_away_from_the_backrest() {
     }
     assert!(checked >= 3, "{checked} seats checked");
 }
-

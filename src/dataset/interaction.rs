@@ -652,7 +652,8 @@ mod tests {
         assert!(fronted >= 16, "{fronted} candidates on backed seats");
         let beds = surface_candidates(&analysis, SurfaceKind::Lying, 1, &mut rng);
         let (_, cands) = &beds[0];
-        let spread = cands.iter().map(|c| c.heading).fold(f32::MIN, f32::max) - cands.iter().map(|c| c.heading).fold(f32::MAX, f32::min);
+        let spread = cands.iter().map(|c| c.heading).fold(f32::MIN, f32::max)
+            - cands.iter().map(|c| c.heading).fold(f32::MAX, f32::min);
         assert!(spread > 5.0, "a bed's candidates turn every way ({spread:.2} rad)");
     }
 }

@@ -194,7 +194,7 @@ fn surface(r: &Region, floor: f32, kind: SurfaceKind, why: String) -> SupportSur
 /// -across.
 fn edge_normal(rect: &Rect, i: usize) -> Vec2 {
     let n = if i < 2 { rect.axis } else { rect.across() };
-    if i % 2 == 0 { n } else { -n }
+    if i.is_multiple_of(2) { n } else { -n }
 }
 
 /// The edge of `r` a backrest rises beyond, with room for the legs beyond the opposite edge.

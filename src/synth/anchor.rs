@@ -813,7 +813,8 @@ pub fn choose(
             }
             StepAction::Sit => {
                 let facing = placing.facings[c.set as usize];
-                w * seat_cover(analysis, &step.objects, local, c) * seat_facing(analysis, &step.objects, facing, local, c)
+                w * seat_cover(analysis, &step.objects, local, c)
+                    * seat_facing(analysis, &step.objects, facing, local, c)
             }
             StepAction::Reach => w * reach_closeness(analysis, step, local, c),
             _ => w,
