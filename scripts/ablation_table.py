@@ -7,8 +7,7 @@ DIR/<row>/*.json are one row's scenes. Rates (steps right, non-collision, contac
 steps or frames of every scene; per-take figures (piece APD, seconds, walking figures) are weighted by
 each scene's takes; entropy and cluster distance are averaged over the scenes (each scene clusters its
 own anchors, as the paper's Table 2 does per dataset); the turn medians are over every sit and lie of
-every scene. The real val walks' figures (the same in every
-file) are the last row.
+every scene. The real val walks' figures (the same in every file) are the last row.
 """
 
 from __future__ import annotations

@@ -289,7 +289,7 @@ pub fn judge_step(
 }
 
 /// The angle (radians, 0 to pi/2) between a body's length seen from above (the ankles' midpoint to
-/// the head) and the direction `length` (x, z); `None` for a body standing on its head's spot.
+/// the head) and the direction `length` (x, z); `None` when the head is right above the feet.
 fn across(skel: &Skeleton, pose: &Pose, length: Vec2) -> Option<f32> {
     let j = skel.joint_positions(pose);
     let feet = (j[Joint::LeftFoot as usize] + j[Joint::RightFoot as usize]) * 0.5;
