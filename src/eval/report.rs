@@ -185,10 +185,12 @@ pub struct ProgramMetrics {
     pub figures_refined: MotionFigures,
     /// What each step used (object name, or "-"), over every take: `(object, count)`.
     pub objects_used: Vec<(String, usize)>,
-    /// Per sit on a backed seat and per lie, on the played motion, how far the body was turned from
-    /// the seat's front or the surface's length, degrees ([`StepJudgement::turned_deg`]).
+    /// Per sit on a backed seat, per lie and per stand at an object, on the played motion, how far the
+    /// body was turned from the seat's front, the surface's length or the way to the object, degrees
+    /// ([`StepJudgement::turned_deg`]).
     pub turned_sit_deg: Vec<f32>,
     pub turned_lie_deg: Vec<f32>,
+    pub turned_stand_deg: Vec<f32>,
 }
 
 impl ProgramMetrics {
@@ -272,6 +274,7 @@ impl ProgramMetrics {
             objects_used,
             turned_sit_deg: turned(Expect::Sit),
             turned_lie_deg: turned(Expect::Lie),
+            turned_stand_deg: turned(Expect::Stand),
             takes: takes.len(),
             steps_reached: reached as f32 / steps.max(1) as f32,
             anchors: body_metrics(model, analysis, &anchors, 1),
@@ -328,8 +331,12 @@ impl ProgramMetrics {
             row(&format!("{name} w/o opt"), raw.cell());
             row(&format!("{name} w/ opt"), refined.cell());
         }
-        for (name, v) in [("sits", &self.turned_sit_deg), ("lies", &self.turned_lie_deg)] {
-            row(&format!("{name} turned from the seat's front / the bed's length (deg, median / 90 %)"), turn_cell(v));
+        for (name, from, v) in [
+            ("sits", "the seat's front", &self.turned_sit_deg),
+            ("lies", "the bed's length", &self.turned_lie_deg),
+            ("stands", "the way to the object", &self.turned_stand_deg),
+        ] {
+            row(&format!("{name} turned from {from} (deg, median / 90 %)"), turn_cell(v));
         }
         t.push_str(&figures_table(&[("w/o opt", &self.figures_raw), ("w/ opt", &self.figures_refined)]));
         t

@@ -115,6 +115,14 @@ impl ObjectInfo {
     pub fn box_distance(&self, p: Vec3) -> f32 {
         (self.bounds.min - p).max(p - self.bounds.max).max(Vec3::ZERO).length()
     }
+
+    /// The way (unit x, z) from `p` to the nearest point of the object's box seen from above; `None`
+    /// over the box (standing on a carpet faces nowhere in particular).
+    pub fn toward(&self, p: Vec3) -> Option<Vec2> {
+        let nearest =
+            Vec2::new(p.x.clamp(self.bounds.min.x, self.bounds.max.x), p.z.clamp(self.bounds.min.z, self.bounds.max.z));
+        (nearest - Vec2::new(p.x, p.z)).try_normalize()
+    }
 }
 
 /// Whether a person would sit on `s` of `o` as on a seat: a seat-kind surface, or a sofa's long

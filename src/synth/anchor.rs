@@ -537,6 +537,19 @@ fn seat_facing(analysis: &SceneAnalysis, seats: &[usize], facing: f32, local: &[
     ((1.0 + Vec2::new(sin, cos).dot(front)) / 2.0).powi(4)
 }
 
+/// Strategy S for standing at an object, beyond contact: how nearly the body faces the way to the
+/// nearest of the step's objects ([`ObjectInfo::toward`]), `((1 + cos)/2)^2` of the angle (1 facing it,
+/// 1/4 beside it, 0 with the back to it); 1 over an object (a carpet). Contact and collision alone
+/// stood 31 of 106 bodies at a table, a bed or a sofa with their backs to it.
+fn stand_facing(analysis: &SceneAnalysis, objects: &[usize], facing: f32, c: &Candidate) -> f32 {
+    let at = Vec3::from(c.translation);
+    let nearest =
+        objects.iter().map(|&i| &analysis.objects[i]).min_by(|a, b| a.box_distance(at).total_cmp(&b.box_distance(at)));
+    let Some(to) = nearest.and_then(|o| o.toward(at)) else { return 1.0 };
+    let (sin, cos) = (c.heading + facing).sin_cos();
+    ((1.0 + Vec2::new(sin, cos).dot(to)) / 2.0).powi(2)
+}
+
 /// How much nearer the scene is over one end of a bed than over the other (m) before that end counts
 /// as the head end: a headboard, pillows or a wall there.
 const HEAD_END_MARGIN: f32 = 0.04;
@@ -817,6 +830,7 @@ pub fn choose(
                     * seat_facing(analysis, &step.objects, facing, local, c)
             }
             StepAction::Reach => w * reach_closeness(analysis, step, local, c),
+            StepAction::Stand => w * stand_facing(analysis, &step.objects, placing.facings[c.set as usize], c),
             _ => w,
         }
     };
