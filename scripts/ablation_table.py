@@ -6,8 +6,8 @@
 DIR/<row>/*.json are one row's scenes. Rates (steps right, non-collision, contact) are pooled over the
 steps or frames of every scene; per-take figures (piece APD, seconds, walking figures) are weighted by
 each scene's takes; entropy and cluster distance are averaged over the scenes (each scene clusters its
-own anchors, as the paper's Table 2 does per dataset); the turn medians are over every sit, lie and
-stand of every scene. The real val walks' figures (the same in every file) are the last row.
+own anchors, as the paper's Table 2 does per dataset); the turn medians are over every sit, lie,
+stand and squat of every scene. The real val walks' figures (the same in every file) are the last row.
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ def pooled(files: list[dict]) -> dict:
         "position_entropy": mean("position_entropy"), "position_cluster": mean("position_cluster_distance"),
         "seconds": per_take(lambda m: m["seconds_per_take"]),
         "sit_turn": median("turned_sit_deg"), "lie_turn": median("turned_lie_deg"),
-        "stand_turn": median("turned_stand_deg"),
+        "stand_turn": median("turned_at_object_deg"),
     }
 
 
@@ -68,7 +68,7 @@ def main(argv: list[str]) -> int:
     print("| row | takes | sits right | lies right | stands right | cadence (steps/s) | median slide (cm/frame) "
           "| non-collision w/o / w/ opt | contact w/o / w/ opt | per-piece APD (m) | per-piece APD, a style per sample (m) "
           "| anchor entropy / cluster "
-          "| position entropy / cluster | sit / lie / stand turned, median (deg) | s per take |")
+          "| position entropy / cluster | sit / lie / stand-or-squat turned, median (deg) | s per take |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     real = None
     for row in rows:

@@ -11,10 +11,10 @@
 //!   pelvis touches it (within [`TOUCH`]), and the body lies along the surface's length within
 //!   [`LIE_TURN`] (not across a bed);
 //! - **stand** / **walk** are right when both feet are within [`FOOT_DOWN`] of the floor and the torso
-//!   is within [`UPRIGHT_TILT`] of vertical, and a stand at an object does not turn its back on it
-//!   (faces within [`STAND_TURN`] of the way to it); **squat** when the feet are down and the pelvis is under
-//!   [`SQUAT_PELVIS`] above the floor; **reach** when the feet are down and a hand is within [`REACH`]
-//!   of the target object's box.
+//!   is within [`UPRIGHT_TILT`] of vertical; **squat** when the feet are down and the pelvis is under
+//!   [`SQUAT_PELVIS`] above the floor; a stand or squat at an object also must not turn its back on it
+//!   (faces within [`STAND_TURN`] of the way to it); **reach** when the feet are down and a hand is
+//!   within [`REACH`] of the target object's box.
 //!
 //! Every step reports the object it used: the one whose surface the buttocks are over, else the nearest.
 //!
@@ -46,8 +46,8 @@ pub const SIT_TURN: f32 = std::f32::consts::FRAC_PI_4;
 /// Largest angle between a lying body (feet to head) and its surface's length (radians, 45 degrees:
 /// nearer along than across).
 pub const LIE_TURN: f32 = std::f32::consts::FRAC_PI_4;
-/// Largest turn of a body standing at an object from the way to it (radians, 90 degrees: beside it
-/// is standing at it, with the back to it is not).
+/// Largest turn of a body standing or squatting at an object from the way to it (radians, 90
+/// degrees: beside it is at it, with the back to it is not).
 pub const STAND_TURN: f32 = std::f32::consts::FRAC_PI_2;
 /// Largest torso tilt from vertical of a standing body (radians, 20 degrees).
 pub const UPRIGHT_TILT: f32 = std::f32::consts::PI / 9.0;
@@ -92,8 +92,8 @@ pub struct StepJudgement {
     /// Lowest buttock (sit) or back (lie) point above the surface used.
     pub surface_gap: Option<f32>,
     /// How far the body is turned from the way its surface is used, degrees: a sit from its seat's
-    /// front (seats with a backrest), a lie from its surface's length, a stand at an object from the
-    /// way to it.
+    /// front (seats with a backrest), a lie from its surface's length, a stand or squat at an object
+    /// from the way to it.
     pub turned_deg: Option<f32>,
 }
 
@@ -277,7 +277,7 @@ pub fn judge_step(
                 if expect == Expect::Reach && d > REACH {
                     why.push(format!("no hand within {:.0} cm of {} ({:.0} cm)", REACH * 100.0, o.name, d * 100.0));
                 }
-                if let (Expect::Stand, Some(to)) = (expect, o.toward(hips)) {
+                if let (Expect::Stand | Expect::Squat, Some(to)) = (expect, o.toward(hips)) {
                     let (sin, cos) = pose.facing().sin_cos();
                     let t = Vec2::new(sin, cos).dot(to).clamp(-1.0, 1.0).acos();
                     turned = Some(t.to_degrees());
@@ -526,6 +526,8 @@ mod step_tests {
         assert!(j.right && j.turned_deg.is_some_and(|t| t < 1.0), "{j:?}");
         let j = judge_step(model, a, Expect::Stand, &[i], &standing(std::f32::consts::FRAC_PI_2));
         assert!(!j.right && j.why.iter().any(|w| w.contains("back to table_1")), "{j:?}");
+        let j = judge_step(model, a, Expect::Squat, &[i], &standing(std::f32::consts::FRAC_PI_2));
+        assert!(j.why.iter().any(|w| w.contains("back to table_1")), "a squat too: {j:?}");
         // Beside it (nearly a quarter turn away) is still standing at it.
         assert!(judge_step(model, a, Expect::Stand, &[i], &standing(-0.2)).right);
     }

@@ -185,12 +185,12 @@ pub struct ProgramMetrics {
     pub figures_refined: MotionFigures,
     /// What each step used (object name, or "-"), over every take: `(object, count)`.
     pub objects_used: Vec<(String, usize)>,
-    /// Per sit on a backed seat, per lie and per stand at an object, on the played motion, how far the
-    /// body was turned from the seat's front, the surface's length or the way to the object, degrees
-    /// ([`StepJudgement::turned_deg`]).
+    /// Per sit on a backed seat, per lie and per stand or squat at an object, on the played motion, how
+    /// far the body was turned from the seat's front, the surface's length or the way to the object,
+    /// degrees ([`StepJudgement::turned_deg`]).
     pub turned_sit_deg: Vec<f32>,
     pub turned_lie_deg: Vec<f32>,
-    pub turned_stand_deg: Vec<f32>,
+    pub turned_at_object_deg: Vec<f32>,
 }
 
 impl ProgramMetrics {
@@ -256,8 +256,8 @@ impl ProgramMetrics {
             }
         }
         objects_used.sort();
-        let turned = |e: Expect| -> Vec<f32> {
-            let of = refined_judged.iter().filter(|(x, _)| *x == e);
+        let turned = |es: &[Expect]| -> Vec<f32> {
+            let of = refined_judged.iter().filter(|(x, _)| es.contains(x));
             of.filter_map(|(_, s)| s.as_ref()?.turned_deg).collect()
         };
         let figures = |refined: bool| {
@@ -272,9 +272,9 @@ impl ProgramMetrics {
             figures_raw: figures(false),
             figures_refined: figures(true),
             objects_used,
-            turned_sit_deg: turned(Expect::Sit),
-            turned_lie_deg: turned(Expect::Lie),
-            turned_stand_deg: turned(Expect::Stand),
+            turned_sit_deg: turned(&[Expect::Sit]),
+            turned_lie_deg: turned(&[Expect::Lie]),
+            turned_at_object_deg: turned(&[Expect::Stand, Expect::Squat]),
             takes: takes.len(),
             steps_reached: reached as f32 / steps.max(1) as f32,
             anchors: body_metrics(model, analysis, &anchors, 1),
@@ -334,7 +334,7 @@ impl ProgramMetrics {
         for (name, from, v) in [
             ("sits", "the seat's front", &self.turned_sit_deg),
             ("lies", "the bed's length", &self.turned_lie_deg),
-            ("stands", "the way to the object", &self.turned_stand_deg),
+            ("stands and squats", "the way to the object", &self.turned_at_object_deg),
         ] {
             row(&format!("{name} turned from {from} (deg, median / 90 %)"), turn_cell(v));
         }

@@ -537,10 +537,11 @@ fn seat_facing(analysis: &SceneAnalysis, seats: &[usize], facing: f32, local: &[
     ((1.0 + Vec2::new(sin, cos).dot(front)) / 2.0).powi(4)
 }
 
-/// Strategy S for standing at an object, beyond contact: how nearly the body faces the way to the
+/// Strategy S for standing or squatting at an object, beyond contact: how nearly the body faces the way to the
 /// nearest of the step's objects ([`ObjectInfo::toward`]), `((1 + cos)/2)^2` of the angle (1 facing it,
 /// 1/4 beside it, 0 with the back to it); 1 over an object (a carpet). Contact and collision alone
-/// stood 31 of 106 bodies at a table, a bed or a sofa with their backs to it.
+/// stood 31 of 106 bodies at a table, a bed or a sofa with their backs to it, and squatted 8 of 18
+/// with their backs to a fridge, a shelf or a table.
 fn stand_facing(analysis: &SceneAnalysis, objects: &[usize], facing: f32, c: &Candidate) -> f32 {
     let at = Vec3::from(c.translation);
     let nearest =
@@ -830,7 +831,9 @@ pub fn choose(
                     * seat_facing(analysis, &step.objects, facing, local, c)
             }
             StepAction::Reach => w * reach_closeness(analysis, step, local, c),
-            StepAction::Stand => w * stand_facing(analysis, &step.objects, placing.facings[c.set as usize], c),
+            StepAction::Stand | StepAction::Squat => {
+                w * stand_facing(analysis, &step.objects, placing.facings[c.set as usize], c)
+            }
             _ => w,
         }
     };
