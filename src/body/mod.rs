@@ -21,7 +21,7 @@ pub use error::BodyError;
 pub use joints::{ARM_JOINTS, JOINT_COUNT, JOINT_NAMES, JOINT_PARENTS, Joint, NET_JOINTS};
 pub use model::BodyModel;
 pub use points::{BodyPart, BodyPoints, PART_COUNT, PART_NAMES};
-pub use pose::Pose;
+pub use pose::{Pose, turn_from};
 pub use skeleton::Skeleton;
 pub(crate) use skin::skin_vertex;
 pub use skin::{SkinnedVertex, skin_characters, skin_cpu};

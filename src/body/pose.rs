@@ -64,6 +64,13 @@ impl Pose {
     }
 }
 
+/// The angle (radians, 0 to pi) between the way a body at yaw `yaw` (`atan2(x, z)`, as
+/// [`Pose::heading`] and [`Pose::facing`]) faces and the direction `dir` (unit x, z).
+pub fn turn_from(yaw: f32, dir: glam::Vec2) -> f32 {
+    let (sin, cos) = yaw.sin_cos();
+    glam::Vec2::new(sin, cos).dot(dir).clamp(-1.0, 1.0).acos()
+}
+
 #[cfg(test)]
 mod tests {
     use std::f32::consts::PI;

@@ -27,7 +27,7 @@ use glam::{Quat, Vec2, Vec3};
 use serde::Serialize;
 
 use crate::body::pose_scoring::Candidate;
-use crate::body::{BodyModel, BodyPart, Joint, NET_JOINTS, Pose, Skeleton};
+use crate::body::{BodyModel, BodyPart, Joint, NET_JOINTS, Pose, Skeleton, turn_from};
 use crate::motion::feet::{self, NEAR_FLOOR};
 use crate::scene::SceneAnalysis;
 use crate::scene::affordance::{Affordance, ObjectInfo, SupportSurface, SurfaceKind, is_seat};
@@ -201,8 +201,7 @@ pub fn judge_step(
                         why.push(format!("the buttocks sink {:.0} cm into the seat", -gap * 100.0));
                     }
                     if let Some(front) = s.front {
-                        let (sin, cos) = pose.facing().sin_cos();
-                        let t = Vec2::new(sin, cos).dot(front).clamp(-1.0, 1.0).acos();
+                        let t = turn_from(pose.facing(), front);
                         turned = Some(t.to_degrees());
                         if t > SIT_TURN {
                             why.push(format!("sits turned {:.0} degrees from the seat's front", t.to_degrees()));
@@ -278,8 +277,7 @@ pub fn judge_step(
                     why.push(format!("no hand within {:.0} cm of {} ({:.0} cm)", REACH * 100.0, o.name, d * 100.0));
                 }
                 if let (Expect::Stand | Expect::Squat, Some(to)) = (expect, o.toward(hips)) {
-                    let (sin, cos) = pose.facing().sin_cos();
-                    let t = Vec2::new(sin, cos).dot(to).clamp(-1.0, 1.0).acos();
+                    let t = turn_from(pose.facing(), to);
                     turned = Some(t.to_degrees());
                     if t > STAND_TURN {
                         why.push(format!(

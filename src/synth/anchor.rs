@@ -29,7 +29,7 @@ use super::networks::{self, PlaceQuery};
 use super::steps::{Step, StepAction};
 use super::{lbfgs, matching};
 use crate::body::pose_scoring::{self, BodyPointSets, Candidate, PoseScore};
-use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton};
+use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton, turn_from};
 use crate::motion::matching::MatchingDb;
 use crate::scene::affordance::{ObjectInfo, SupportSurface, SurfaceKind, is_seat};
 use crate::scene::{SceneAnalysis, WalkableGrid};
@@ -533,8 +533,7 @@ fn seat_facing(analysis: &SceneAnalysis, seats: &[usize], facing: f32, local: &[
         .filter(|s| s.covers(at, 0.0))
         .find_map(|s| s.front);
     let Some(front) = front else { return 1.0 };
-    let (sin, cos) = (c.heading + facing).sin_cos();
-    ((1.0 + Vec2::new(sin, cos).dot(front)) / 2.0).powi(4)
+    facing_weight(c.heading + facing, front, 4)
 }
 
 /// Strategy S for standing or squatting at an object, beyond contact: how nearly the body faces the way to the
@@ -547,8 +546,13 @@ fn stand_facing(analysis: &SceneAnalysis, objects: &[usize], facing: f32, c: &Ca
     let nearest =
         objects.iter().map(|&i| &analysis.objects[i]).min_by(|a, b| a.box_distance(at).total_cmp(&b.box_distance(at)));
     let Some(to) = nearest.and_then(|o| o.toward(at)) else { return 1.0 };
-    let (sin, cos) = (c.heading + facing).sin_cos();
-    ((1.0 + Vec2::new(sin, cos).dot(to)) / 2.0).powi(2)
+    facing_weight(c.heading + facing, to, 2)
+}
+
+/// `((1 + cos)/2)^k` of the angle between the way a body at `yaw` faces and `dir`: 1 facing it, 0
+/// facing away.
+fn facing_weight(yaw: f32, dir: Vec2, k: i32) -> f32 {
+    ((1.0 + turn_from(yaw, dir).cos()) / 2.0).powi(k)
 }
 
 /// How much nearer the scene is over one end of a bed than over the other (m) before that end counts
