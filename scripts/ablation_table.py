@@ -65,11 +65,11 @@ def fmt(v, spec):
 
 def main(argv: list[str]) -> int:
     root, rows = Path(argv[1]), argv[2:]
-    print("| row | takes | sits right | lies right | stands right | cadence (steps/s) | median slide (cm/frame) "
+    print("| row | takes | sits right | lies right | stands right | squats, reaches, walks right | cadence (steps/s) | median slide (cm/frame) "
           "| non-collision w/o / w/ opt | contact w/o / w/ opt | per-piece APD (m) | per-piece APD, a style per sample (m) "
           "| anchor entropy / cluster "
-          "| position entropy / cluster | sit / lie / stand-or-squat turned, median (deg) | s per take |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+          "| position entropy / cluster | sit / lie / at-object turned, median (deg) | s per take |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     real = None
     for row in rows:
         files = [json.loads(p.read_text()) for p in sorted((root / row).glob("*.json"))]
@@ -82,14 +82,15 @@ def main(argv: list[str]) -> int:
         def frac(k: str, r: dict = r) -> str:
             return f"{r[k][0]} / {r[k][1]}"
 
-        print(f"| {row} | {r['takes']} | {frac('sit')} | {frac('lie')} | {frac('stand')} | {fmt(r['cadence'], '.2f')} "
+        print(f"| {row} | {r['takes']} | {frac('sit')} | {frac('lie')} | {frac('stand')} | {frac('other')} "
+              f"| {fmt(r['cadence'], '.2f')} "
               f"| {fmt(r['slide'], '.2f')} | {r['nc_raw']:.4f} / {r['nc_opt']:.4f} | {r['ct_raw']:.4f} / {r['ct_opt']:.4f} "
               f"| {fmt(r['piece_apd'], '.3f')} | {fmt(r['piece_apd_styles'], '.3f')} | {r['anchor_entropy']:.3f} / {r['anchor_cluster']:.3f} "
               f"| {r['position_entropy']:.3f} / {r['position_cluster']:.3f} "
               f"| {fmt(r['sit_turn'], '.1f')} / {fmt(r['lie_turn'], '.1f')} / {fmt(r['stand_turn'], '.1f')} "
               f"| {fmt(r['seconds'], '.2f')} |")
     if real:
-        print(f"| real val walks | - | - | - | - | {fmt(real.get('cadence'), '.2f')} "
+        print(f"| real val walks | - | - | - | - | - | {fmt(real.get('cadence'), '.2f')} "
               f"| {fmt(real.get('median_slide_cm'), '.2f')} | - | - | - | - | - | - | - | - |")
     return 0
 

@@ -12,9 +12,9 @@
 //!   [`LIE_TURN`] (not across a bed);
 //! - **stand** / **walk** are right when both feet are within [`FOOT_DOWN`] of the floor and the torso
 //!   is within [`UPRIGHT_TILT`] of vertical; **squat** when the feet are down and the pelvis is under
-//!   [`SQUAT_PELVIS`] above the floor; a stand or squat at an object also must not turn its back on it
-//!   (faces within [`STAND_TURN`] of the way to it); **reach** when the feet are down and a hand is
-//!   within [`REACH`] of the target object's box.
+//!   [`SQUAT_PELVIS`] above the floor; **reach** when the feet are down and a hand is within [`REACH`]
+//!   of the target object's box. A stand, squat or reach at an object also must not turn its back on
+//!   it (faces within [`STAND_TURN`] of the way to it).
 //!
 //! Every step reports the object it used: the one whose surface the buttocks are over, else the nearest.
 //!
@@ -276,7 +276,7 @@ pub fn judge_step(
                 if expect == Expect::Reach && d > REACH {
                     why.push(format!("no hand within {:.0} cm of {} ({:.0} cm)", REACH * 100.0, o.name, d * 100.0));
                 }
-                if let (Expect::Stand | Expect::Squat, Some(to)) = (expect, o.toward(hips)) {
+                if let (Expect::Stand | Expect::Squat | Expect::Reach, Some(to)) = (expect, o.toward(hips)) {
                     let t = turn_from(pose.facing(), to);
                     turned = Some(t.to_degrees());
                     if t > STAND_TURN {

@@ -185,7 +185,7 @@ pub struct ProgramMetrics {
     pub figures_refined: MotionFigures,
     /// What each step used (object name, or "-"), over every take: `(object, count)`.
     pub objects_used: Vec<(String, usize)>,
-    /// Per sit on a backed seat, per lie and per stand or squat at an object, on the played motion, how
+    /// Per sit on a backed seat, per lie and per stand, squat or reach at an object, on the played motion, how
     /// far the body was turned from the seat's front, the surface's length or the way to the object,
     /// degrees ([`StepJudgement::turned_deg`]).
     pub turned_sit_deg: Vec<f32>,
@@ -274,7 +274,7 @@ impl ProgramMetrics {
             objects_used,
             turned_sit_deg: turned(&[Expect::Sit]),
             turned_lie_deg: turned(&[Expect::Lie]),
-            turned_at_object_deg: turned(&[Expect::Stand, Expect::Squat]),
+            turned_at_object_deg: turned(&[Expect::Stand, Expect::Squat, Expect::Reach]),
             takes: takes.len(),
             steps_reached: reached as f32 / steps.max(1) as f32,
             anchors: body_metrics(model, analysis, &anchors, 1),
@@ -334,7 +334,7 @@ impl ProgramMetrics {
         for (name, from, v) in [
             ("sits", "the seat's front", &self.turned_sit_deg),
             ("lies", "the bed's length", &self.turned_lie_deg),
-            ("stands and squats", "the way to the object", &self.turned_at_object_deg),
+            ("stands, squats and reaches", "the way to the object", &self.turned_at_object_deg),
         ] {
             row(&format!("{name} turned from {from} (deg, median / 90 %)"), turn_cell(v));
         }

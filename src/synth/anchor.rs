@@ -16,6 +16,8 @@
 //! 4. Optimisation of supplement 1.3 over (x, y, z, heading): contact of the action's parts (for a sit
 //!    also the feet's floor contact) + SDF
 //!    penetration + staying near the initial placement; L-BFGS, 10 iterations, learning rate 1e-3.
+//! 5. The limbs fitted by IK ([`super::limbs`]): a sit's feet on the floor, a stand's, squat's or
+//!    reach's feet both down (on the sample, before it is placed), a reaching hand on its object.
 
 use std::collections::HashMap;
 
@@ -25,6 +27,9 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use super::context::Context;
+use super::limbs::{
+    EASY_REACH, MAX_BEND, MAX_CROUCH, Posture, Reacher, forward, ground_feet, plant_feet, reach_object,
+};
 use super::networks::{self, PlaceQuery};
 use super::steps::{Step, StepAction};
 use super::{lbfgs, matching};
@@ -32,7 +37,7 @@ use crate::body::pose_scoring::{self, BodyPointSets, Candidate, PoseScore};
 use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton, turn_from};
 use crate::motion::matching::MatchingDb;
 use crate::scene::affordance::{ObjectInfo, SupportSurface, SurfaceKind, is_seat};
-use crate::scene::{SceneAnalysis, WalkableGrid};
+use crate::scene::{Aabb, SceneAnalysis, WalkableGrid};
 
 pub use crate::contract::HEADINGS;
 /// Cap on candidate positions (x 8 headings) so one dispatch stays small.
@@ -112,11 +117,14 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
     let mut last = AnchorError::NoCandidates;
     for attempt in 0..POSE_TRIES {
         let z = networks::latent(&mut rng);
-        let pose = ctx
+        let mut pose = ctx
             .networks
             .sample_poses(step.spec.action.pose_action(), &[z])
             .map_err(|e| AnchorError::Network(e.to_string()))?
             .remove(0);
+        if matches!(step.spec.action, StepAction::Stand | StepAction::Squat | StepAction::Reach) {
+            ground_feet(ctx.model, &mut pose);
+        }
         // An unsuitable sample is drawn again; the last try takes what it gets rather than fail.
         if attempt + 1 < POSE_TRIES && !suits(&ctx.model.skeleton, step.spec.action, &pose) {
             continue;
@@ -249,32 +257,29 @@ fn approachable(analysis: &SceneAnalysis, reach: &WalkableGrid, c: &Candidate) -
     super::path::floor_point(analysis, Vec3::from(c.translation)).is_some_and(|p| reach.is_walkable(p))
 }
 
-/// The parts that must touch for an action.
+/// The parts that must touch for an action, as it is scored and optimised. A reach stands on its
+/// feet: its hand is put on the object afterwards ([`reach_object`]). Scored by the sample's own
+/// hand, a candidate needed that hand within 15 cm of some surface, and the reach clips hold it
+/// overhead: the bedroom's reaches at a chest and a nightstand found no candidate at all.
 pub fn contact_parts(action: StepAction) -> &'static [BodyPart] {
     match action {
         StepAction::Sit => &[BodyPart::Pelvis],
         StepAction::Lie => &[BodyPart::Back],
-        StepAction::Reach => &[BodyPart::LeftHand, BodyPart::RightHand],
-        StepAction::Stand | StepAction::Squat | StepAction::WalkTo => &[BodyPart::LeftFoot, BodyPart::RightFoot],
+        StepAction::Stand | StepAction::Squat | StepAction::Reach | StepAction::WalkTo => {
+            &[BodyPart::LeftFoot, BodyPart::RightFoot]
+        }
     }
 }
 
-/// Contact distance of a score for an action: the worst foot for standing (both must touch), the
-/// best hand for reaching (one suffices), the part itself otherwise.
+/// Contact distance of a score for an action: its worst part (a standing body's two feet must both
+/// touch).
 fn contact_of(action: StepAction, score: &PoseScore) -> f32 {
-    let parts = contact_parts(action);
-    let d = parts.iter().map(|p| score.contact[*p as usize]);
-    match action {
-        StepAction::Reach => d.fold(f32::INFINITY, f32::min),
-        _ => d.fold(0.0, f32::max),
-    }
+    contact_parts(action).iter().map(|p| score.contact[*p as usize]).fold(0.0, f32::max)
 }
 
 /// Where the contact parts' lowest points are in the pose's own frame (its support height).
 fn support_height(action: StepAction, local: &[(Vec3, u32)]) -> f32 {
     let parts: Vec<u32> = match action {
-        // A reaching body stands: its feet carry it.
-        StepAction::Reach => contact_parts(StepAction::Stand).iter().map(|p| *p as u32).collect(),
         // A lying body rests on its back and buttocks (a lower head or thigh then presses into the
         // mattress, which the scoring weighs; resting on those would leave the back in the air).
         StepAction::Lie => [BodyPart::Back, BodyPart::Pelvis].iter().map(|p| *p as u32).collect(),
@@ -536,11 +541,11 @@ fn seat_facing(analysis: &SceneAnalysis, seats: &[usize], facing: f32, local: &[
     facing_weight(c.heading + facing, front, 4)
 }
 
-/// Strategy S for standing or squatting at an object, beyond contact: how nearly the body faces the way to the
+/// Strategy S for standing, squatting or reaching at an object, beyond contact: how nearly the body faces the way to the
 /// nearest of the step's objects ([`ObjectInfo::toward`]), `((1 + cos)/2)^2` of the angle (1 facing it,
 /// 1/4 beside it, 0 with the back to it); 1 over an object (a carpet). Contact and collision alone
 /// stood 31 of 106 bodies at a table, a bed or a sofa with their backs to it, and squatted 8 of 18
-/// with their backs to a fridge, a shelf or a table.
+/// with their backs to a fridge, a shelf or a table; a reach bends forward to reach low.
 fn stand_facing(analysis: &SceneAnalysis, objects: &[usize], facing: f32, c: &Candidate) -> f32 {
     let at = Vec3::from(c.translation);
     let nearest =
@@ -594,20 +599,18 @@ fn head_end(analysis: &SceneAnalysis, beds: &[usize], local: &[(Vec3, u32)], c: 
     if toward * head_way > 0.0 { 1.0 } else { FEET_TO_PILLOWS }
 }
 
-/// Strategy S for reaching: the SDF contact of a hand may be with anything (the floor, a wall); the
-/// hand should be at the step's object. 1 within 2 cm of one of its boxes, falling off over 5 cm, 0
-/// beyond 30 cm.
-fn reach_closeness(analysis: &SceneAnalysis, step: &Step, local: &[(Vec3, u32)], c: &Candidate) -> f32 {
-    let hands = [BodyPart::LeftHand as u32, BodyPart::RightHand as u32];
-    let d = local
-        .iter()
-        .filter(|(_, l)| hands.contains(l))
-        .map(|(p, _)| {
-            let p = c.world_point(*p);
-            step.objects.iter().map(|&i| analysis.objects[i].box_distance(p)).fold(f32::INFINITY, f32::min)
-        })
-        .fold(f32::INFINITY, f32::min);
-    if d > 0.3 { 0.0 } else { (-(d - 0.02).max(0.0) / 0.05).exp() }
+/// Strategy S for reaching: the hand should get to the step's object ([`reach_object`] puts it
+/// there), so the reaching arm's shoulder must get within its reach of one of the object's `boxes`,
+/// bent forward and crouched if it must ([`Posture::reaching`]; the candidate at heading h faces
+/// h + `facing`). 1 within [`EASY_REACH`] of the reach standing, half that bent and crouched as far
+/// as it goes, falling off over 3 cm beyond. Where nothing is within reach (a chest behind a bed),
+/// a millionth of it falling off over 30 cm still draws the nearest, and the judge says it missed.
+fn reach_closeness(boxes: &[Aabb], reacher: Reacher, facing: f32, c: &Candidate) -> f32 {
+    let (shoulder, pivot) = (c.world_point(reacher.shoulder), c.world_point(reacher.pivot));
+    let p = Posture::reaching(shoulder, pivot, forward(c.heading + facing), reacher.reach, boxes);
+    let beyond = (p.distance - EASY_REACH * reacher.reach).max(0.0);
+    let effort = 0.5 * (p.bend / MAX_BEND + p.crouch / MAX_CROUCH);
+    ((-beyond / 0.03).exp() + 1e-6 * (-beyond / 0.3).exp()) * (1.0 - 0.5 * effort)
 }
 
 /// Share of a pose's points inside the scene that costs a candidate a factor e of its weight. At
@@ -722,20 +725,6 @@ fn objective(
     (value, grad.to_vec())
 }
 
-/// A seated pose's feet put down on the floor in front of the seat: each ankle goes to its standing
-/// height below its knee (shins upright, as people sit), as far as the leg reaches. A sampled sit pose
-/// carries its own leg angles, which rarely match the seat's height.
-pub fn plant_feet(skel: &Skeleton, analysis: &SceneAnalysis, pose: &mut Pose) {
-    let rest = skel.rest_positions();
-    let forward = Quat::from_rotation_y(pose.heading()) * Vec3::Z;
-    for (left, knee, ankle) in [(true, Joint::LeftLeg, Joint::LeftFoot), (false, Joint::RightLeg, Joint::RightFoot)] {
-        let a = ankle as usize;
-        let at = skel.joint_positions(pose)[knee as usize];
-        let target = Vec3::new(at.x, analysis.floor.height + rest[a].y, at.z);
-        crate::motion::ik::reach_ankle_towards(skel, pose, left, target, Some(forward));
-    }
-}
-
 /// The Place Refiner's offset (dx, dz, dheading in the world) for a drawn candidate.
 pub type Refiner<'a> = dyn Fn(&Candidate) -> [f32; 3] + 'a;
 
@@ -752,6 +741,8 @@ pub struct Placing {
     /// How far each pose faces ([`Pose::facing`]) from its heading: a candidate at heading h faces
     /// h plus this.
     facings: Vec<f32>,
+    /// Each pose's reaching arm ([`Reacher`]), for a reach.
+    reachers: Vec<Reacher>,
 }
 
 impl Placing {
@@ -771,7 +762,8 @@ impl Placing {
         let locals: Vec<Vec<(Vec3, u32)>> = poses.iter().map(|p| model.point_set(p)).collect();
         let axes = locals.iter().map(|l| body_axis(l)).collect();
         let facings = poses.iter().map(|p| matching::wrap(p.facing() - p.heading())).collect();
-        Placing { poses, stood, seats, locals, axes, facings }
+        let reachers = poses.iter().map(|p| Reacher::of(model, p)).collect();
+        Placing { poses, stood, seats, locals, axes, facings, reachers }
     }
 }
 
@@ -814,6 +806,7 @@ pub fn choose(
         return Err(AnchorError::NoCandidates);
     }
     let fits = |open: bool, s: &PoseScore| if open { weight(action, s, n) } else { 0.0 };
+    let boxes: Vec<Aabb> = step.objects.iter().map(|&i| analysis.objects[i].bounds).collect();
     let strategy = |c: &Candidate, s: &PoseScore, open: bool| {
         let w = fits(open, s);
         let local = &locals[c.set as usize];
@@ -834,9 +827,14 @@ pub fn choose(
                 w * seat_cover(analysis, &step.objects, local, c)
                     * seat_facing(analysis, &step.objects, facing, local, c)
             }
-            StepAction::Reach => w * reach_closeness(analysis, step, local, c),
-            StepAction::Stand | StepAction::Squat => {
-                w * stand_facing(analysis, &step.objects, placing.facings[c.set as usize], c)
+            StepAction::Stand | StepAction::Squat | StepAction::Reach => {
+                let facing = placing.facings[c.set as usize];
+                let w = w * stand_facing(analysis, &step.objects, facing, c);
+                if action == StepAction::Reach {
+                    w * reach_closeness(&boxes, placing.reachers[c.set as usize], facing, c)
+                } else {
+                    w
+                }
             }
             _ => w,
         }
@@ -905,8 +903,10 @@ pub fn choose(
     // placement's translation, raised by its own height.
     let mut placed = pose.with_heading(x[3]);
     placed.root = Vec3::new(x[0], x[1] + pose.root.y, x[2]);
-    if action == StepAction::Sit {
-        plant_feet(&model.skeleton, analysis, &mut placed);
+    match action {
+        StepAction::Sit => plant_feet(&model.skeleton, analysis, &mut placed),
+        StepAction::Reach => reach_object(model, analysis, &step.objects, &mut placed),
+        _ => {}
     }
     Ok(Anchor { pose: placed, candidates: scored, chosen, refined, optimisation })
 }
@@ -938,27 +938,6 @@ mod tests {
         }
         p.root.y = pelvis_height;
         p
-    }
-
-    #[test]
-    fn a_seated_pose_gets_its_feet_on_the_floor() {
-        let skel = Skeleton::canonical();
-        let a = default_analysis();
-        let c = a.walkable.cell_center(a.walkable.width / 2, a.walkable.depth / 2);
-        let mut p = seated(skel, a.floor.height + 0.5);
-        p.root.x = c.x;
-        p.root.z = c.z;
-        let before = skel.joint_positions(&p);
-        plant_feet(skel, &a, &mut p);
-        let after = skel.joint_positions(&p);
-        let rest = skel.rest_positions();
-        for ankle in [Joint::LeftFoot, Joint::RightFoot] {
-            let k = ankle as usize;
-            assert!(before[k].y - a.floor.height > 0.3, "the test pose's feet start in the air");
-            assert!((after[k].y - (a.floor.height + rest[k].y)).abs() < 0.02, "{ankle:?} at {}", after[k].y);
-        }
-        // The hips did not move: only the legs bent.
-        assert!(after[Joint::Hips as usize].abs_diff_eq(before[Joint::Hips as usize], 1e-5));
     }
 
     #[test]

@@ -9,6 +9,7 @@ pub mod crowd;
 pub mod export;
 pub mod hands;
 pub mod lbfgs;
+pub mod limbs;
 pub mod mapper;
 pub mod matching;
 pub mod matching_apd;
