@@ -152,13 +152,15 @@ pub async fn place(ctx: &Context<'_>, step: &Step, seed: u64) -> Result<Anchor, 
         let context_seed = rng.random::<u64>();
         let refine = |c: &Candidate| {
             let at = Vec3::from(c.translation);
+            // The refiner's frame turns with the way the candidate faces ([`PlaceQuery`]).
+            let facing = c.heading + placing.facings[c.set as usize];
             let mut points_rng = ChaCha8Rng::seed_from_u64(context_seed);
-            let points = crate::scene::points::context(&ctx.cloud, at, floor, c.heading, &mut points_rng);
+            let points = crate::scene::points::context(&ctx.cloud, at, floor, facing, &mut points_rng);
             let pose = &placing.poses[c.set as usize];
             match ctx.networks.place_offsets(&[PlaceQuery { pose, points: &points }], &[refine_z]) {
-                // Candidate-frame offsets to world: rotate (dx, dz) by the candidate heading.
+                // Candidate-frame offsets to world: rotate (dx, dz) by the candidate facing.
                 Ok(o) => {
-                    let (s, co) = c.heading.sin_cos();
+                    let (s, co) = facing.sin_cos();
                     let (dx, dz) = (o[0][0], o[0][1]);
                     [dx * co + dz * s, -dx * s + dz * co, o[0][2]]
                 }

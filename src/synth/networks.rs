@@ -144,7 +144,8 @@ impl Canonical {
 /// A placed candidate for the Place Refiner: where and how it faces, and its scene context.
 pub struct PlaceQuery<'a> {
     pub pose: &'a Pose,
-    /// Scene points relative to (candidate x, floor, candidate z), turned by -candidate heading.
+    /// Scene points relative to (candidate x, floor, candidate z), turned by -candidate facing (the
+    /// candidate's heading turned by the pose's [`Pose::facing`] less its heading).
     pub points: &'a [[f32; 3]],
 }
 
@@ -337,7 +338,9 @@ impl Networks {
     pub fn place_offsets(&self, queries: &[PlaceQuery<'_>], zs: &[[f32; LATENT]]) -> Result<Vec<[f32; 3]>, NnError> {
         let n = queries.len();
         let z: Vec<f32> = zs.iter().flatten().copied().collect();
-        let rot: Vec<f32> = queries.iter().flat_map(|q| rot_rows(&q.pose.with_heading(0.0))).collect();
+        // Facing-free, as trained: a lying body's heading (the Hips' +Z, pointing up) is noise.
+        let facing_free = |p: &Pose| p.with_heading(super::matching::wrap(p.heading() - p.facing()));
+        let rot: Vec<f32> = queries.iter().flat_map(|q| rot_rows(&facing_free(q.pose))).collect();
         let heights: Vec<f32> = queries.iter().map(|q| q.pose.root.y).collect();
         // The card says how many context points the PointNet takes.
         let count = self

@@ -2,15 +2,16 @@
 
 Conventions (the model cards repeat them):
 - Pose feature (pose CVAE, place refiner): 151 values = the 25 x 6 local 6D rotations with the root's
-  heading removed (root rotation turned by -heading about Y, so the body faces +Z), then the root
-  height above the floor. Normalised by mean/std computed here over the training split.
+  facing removed (root rotation turned by -facing about Y, so the Hips' left-right axis is +X and the
+  body faces +Z; `Pose::facing`), then the root height above the floor. Normalised by mean/std
+  computed here over the training split.
 - Motion frame feature (motion CVAE): 153 values = the 25 x 6 6D rotations in the window's canonical
   frame (start root at the origin, start heading 0), then the root position (x, y, z) in that frame.
 - Place refiner candidates: 0.2 m floor grid (cell centres at (i + 0.5) * 0.2 in world x and z), 8
-  headings k * pi / 4. A training pose gets one of the 4 cell centres around it (the 2 x 2 block of
-  cells whose centres enclose the root) and one of the 2 headings that bracket its heading; the target
-  is the offset (dx, dz in the candidate's frame, dheading). Context points go into the candidate's
-  frame: relative to (candidate x, floor, candidate z), turned by -candidate heading about Y; 512 of
+  facings k * pi / 4. A training pose gets one of the 4 cell centres around it (the 2 x 2 block of
+  cells whose centres enclose the root) and one of the 2 facings that bracket its facing; the target
+  is the offset (dx, dz in the candidate's frame, dfacing). Context points go into the candidate's
+  frame: relative to (candidate x, floor, candidate z), turned by -candidate facing about Y; 512 of
   the 2048 stored points per sample, redrawn every epoch (PointNet cost on 2 CPU cores).
 - Mapper: K = 16 direction bins over direction01 = (atan2(dx, dz) + pi) / (2 pi), bin k centred at
   (k + 0.5) / K.
@@ -124,12 +125,15 @@ class Dataset:
         pl = self.json("interaction/placements.json")
         mask = np.array([rooms[p["room"]] == split for p in pl], dtype=bool)
         poses = self.arr("interaction/place_poses.npy")[mask]
-        root = self.arr("interaction/place_root.npy")[mask]
+        # The yaw of a placement is the way the body faces (the Hips' left-right axis), not its stored
+        # heading (the Hips' +Z): lying, +Z points up and its yaw is noise, and so was a lie's label.
+        root = self.arr("interaction/place_root.npy")[mask].astype(np.float32)
+        root[:, 3] = facing_of_6d(torch.from_numpy(np.ascontiguousarray(poses[:, 0], dtype=np.float32))).numpy()
         points = self.arr("interaction/place_points.npy")[mask]
         actions = self.skeleton.actions
         return {
-            "pose": canonical_pose_features(poses, root),
-            "root": root.astype(np.float32),
+            "pose": canonical_pose_features(poses, root, yaw="facing"),
+            "root": root,
             "points": points.astype(np.float32),
             "action": np.array([actions.index(p["action"]) for p in np.asarray(pl, dtype=object)[mask]], dtype=np.int64),
         }

@@ -143,12 +143,12 @@ def _spec(net: str, m, ckpt: dict, data: Path | None, B: int):
         pose = torch.round(pose.double() * 1e5).float() / 1e5
         inputs = {"z": torch.randn(B, m.latent, generator=g), "rot6d": pose[:, :150].reshape(B, 25, 6).contiguous(), "root_height": pose[:, 150:151].contiguous(), "points": points.contiguous()}
         ins = [_io("z", (B, m.latent), "latent code; N(0, I), or zeros for the mean offset"),
-               _io("rot6d", (B, 25, 6), "the placed pose: pose decoder output (heading-free 6D)"),
+               _io("rot6d", (B, 25, 6), "the placed pose, facing-free: joint 0 (Hips) turned about Y so its left-right axis is +X (the body faces +Z; Pose::facing)"),
                _io("root_height", (B, 1), "the placed pose's Hips height above the floor, metres"),
-               _io("points", (B, n_pts, 3), f"{n_pts} scene surface points (uniform over the surface area) within 1.5 m (horizontally) of the candidate, relative to (candidate x, floor, candidate z), turned by -candidate heading about Y (candidate frame), metres; repeat points when fewer, zeros when none")]
-        outs = [_io("offsets", (B, 3), "dx, dz (metres, candidate frame) and dheading (radians): true placement = candidate + R_y(candidate heading) (dx, 0, dz), heading = candidate heading + dheading")]
+               _io("points", (B, n_pts, 3), f"{n_pts} scene surface points (uniform over the surface area) within 1.5 m (horizontally) of the candidate, relative to (candidate x, floor, candidate z), turned by -candidate facing about Y (candidate frame), metres; repeat points when fewer, zeros when none")]
+        outs = [_io("offsets", (B, 3), "dx, dz (metres, candidate frame) and dfacing (radians): true placement = candidate + R_y(candidate facing) (dx, 0, dz), facing = candidate facing + dfacing (the same turn of the heading)")]
         extra = {"context_points": n_pts, "candidates": {"cell_m": D.CELL, "cell_centres": "((i + 0.5) * 0.2, (j + 0.5) * 0.2) in world x, z", "headings": D.HEADINGS,
-                                "heading_grid": "k * pi / 4", "training": "one of the 4 cell centres around the true root (the 2 x 2 block enclosing it) and one of the 2 grid headings bracketing its heading; offsets within +-0.2 m per axis and +-pi/4"},
+                                "heading_grid": "k * pi / 4, of the facing (Pose::facing)", "training": "one of the 4 cell centres around the true root (the 2 x 2 block enclosing it) and one of the 2 grid facings bracketing its facing; offsets within +-0.2 m per axis and +-pi/4"},
                  "normalisation": {"pose_feature": ckpt["stats"]["pose"], "offset_scale": list(map(float, m.scale)), "note": "applied inside the graph"}}
         decimals = {"z": None, "rot6d": 5, "root_height": 5, "points": 3}
     elif net in ("mapper", "mapper_context"):
