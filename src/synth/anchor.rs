@@ -521,11 +521,14 @@ fn lying_along(analysis: &SceneAnalysis, beds: &[usize], body: Option<f32>, c: &
 }
 
 /// Strategy S for sitting, beyond cover: how nearly the body faces the front of the backed seat
-/// under its buttocks ([`SupportSurface::front`]), `((1 + cos)/2)^4` of the angle between them (1
-/// facing it, 0.53 at 45 degrees, 1/16 sideways, 0 facing the backrest); 1 on a seat without a front
+/// under its buttocks ([`SupportSurface::front`]), `((1 + cos)/2)^6` of the angle between them (1
+/// facing it, 0.39 at 45 degrees, 1/64 sideways, 0 facing the backrest); 1 on a seat without a front
 /// (a stool, a bed's edge). Contact and collision alone sat a third of the bodies on dining chairs
-/// sideways or facing the backrest (the studio's, 1 seed). The sideways weight is not 0: where the
-/// front is blocked (a chair pushed in under a low table) a body still sits, the judge says how.
+/// sideways or facing the backrest (the studio's, 1 seed). The 8 headings of a place leave one
+/// within 22.5 degrees of the front (0.79 or more), so one turned past the judge's 45 degrees (0.37)
+/// weighs under [`DRAW_FLOOR`] of it, all else equal; at the power 4 (0.53 at 45 degrees) 2 of 426
+/// sits were drawn 46 degrees turned. The sideways weight is not 0: where the front is blocked (a
+/// chair pushed in under a low table) a body still sits, the judge says how.
 fn seat_facing(analysis: &SceneAnalysis, seats: &[usize], facing: f32, local: &[(Vec3, u32)], c: &Candidate) -> f32 {
     let buttocks: Vec<Vec3> =
         local.iter().filter(|(_, l)| *l == BodyPart::Pelvis as u32).map(|(p, _)| c.world_point(*p)).collect();
@@ -540,7 +543,7 @@ fn seat_facing(analysis: &SceneAnalysis, seats: &[usize], facing: f32, local: &[
         .filter(|s| s.covers(at, 0.0))
         .find_map(|s| s.front);
     let Some(front) = front else { return 1.0 };
-    facing_weight(c.heading + facing, front, 4)
+    facing_weight(c.heading + facing, front, 6)
 }
 
 /// Strategy S for standing, squatting or reaching at an object, beyond contact: how nearly the body faces the way to the
