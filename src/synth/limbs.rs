@@ -84,7 +84,7 @@ impl Reacher {
         let j = skel.joint_positions(pose);
         let arm = reaching_arm(skel, pose);
         let [shoulder, elbow, wrist] = ARMS[arm].1.map(|k| j[k as usize]);
-        let hand = hand_points(model, pose)[arm].iter().map(|p| p.distance(wrist)).fold(0.0, f32::max);
+        let hand = hand_points(model, pose, arm).iter().map(|p| p.distance(wrist)).fold(0.0, f32::max);
         let base = Vec3::new(pose.root.x, 0.0, pose.root.z);
         let local = |p: Vec3| Quat::from_rotation_y(-pose.heading()) * (p - base);
         Reacher {
@@ -192,12 +192,12 @@ pub fn reach_object(model: &BodyModel, analysis: &SceneAnalysis, objects: &[usiz
     };
     let arm = reaching_arm(skel, pose);
     let chain = ARMS[arm].1;
-    let nearest_hand = |pose: &Pose| {
-        let hands = hand_points(model, pose)[arm].clone();
-        let nearest = hands.iter().filter_map(|&h| on_box(h).map(|q| (h.distance(q), h, q)));
-        nearest.min_by(|a, b| a.0.total_cmp(&b.0))
+    // The hand point nearest the boxes, its distance and the box point nearest it.
+    let nearest = |hands: &[Vec3]| {
+        let on = hands.iter().filter_map(|&h| on_box(h).map(|q| (h.distance(q), h, q)));
+        on.min_by(|a, b| a.0.total_cmp(&b.0))
     };
-    let Some((d, ..)) = nearest_hand(pose) else { return };
+    let Some((d, ..)) = nearest(&hand_points(model, pose, arm)) else { return };
     let keep_hand = d <= TOUCH_UP;
     if !keep_hand {
         let j = skel.joint_positions(pose);
@@ -208,7 +208,8 @@ pub fn reach_object(model: &BodyModel, analysis: &SceneAnalysis, objects: &[usiz
     }
     for _ in 0..REACH_PASSES {
         let joints = skel.joint_positions(pose);
-        let Some((d, hand, q)) = nearest_hand(pose) else { return };
+        let hands = hand_points(model, pose, arm);
+        let Some((d, hand, q)) = nearest(&hands) else { return };
         if d <= REACH_TOUCH + 0.005 {
             return;
         }
@@ -216,7 +217,6 @@ pub fn reach_object(model: &BodyModel, analysis: &SceneAnalysis, objects: &[usiz
             (hand, q)
         } else {
             let Some(q) = on_box(joints[chain[0] as usize]) else { return };
-            let hands = hand_points(model, pose)[arm].clone();
             let Some(&hand) = hands.iter().min_by(|a, b| a.distance(q).total_cmp(&b.distance(q))) else { return };
             (hand, q)
         };
@@ -234,13 +234,11 @@ pub fn reach_object(model: &BodyModel, analysis: &SceneAnalysis, objects: &[usiz
 /// vertices near the wrist are weighted to the forearm too), so one move can leave it short.
 const REACH_PASSES: usize = 3;
 
-/// The world hand points of `pose`, per arm of [`ARMS`].
-fn hand_points(model: &BodyModel, pose: &Pose) -> [Vec<Vec3>; 2] {
+/// The world hand points of `arm` ([`ARMS`]) of `pose`.
+fn hand_points(model: &BodyModel, pose: &Pose, arm: usize) -> Vec<Vec3> {
     let placement = Candidate { set: 0, heading: pose.heading(), translation: [pose.root.x, 0.0, pose.root.z] };
-    let points = model.point_set(pose);
-    ARMS.map(|(part, _)| {
-        points.iter().filter(|(_, l)| *l == part.label()).map(|(p, _)| placement.world_point(*p)).collect()
-    })
+    let label = ARMS[arm].0.label();
+    model.point_set(pose).into_iter().filter(|(_, l)| *l == label).map(|(p, _)| placement.world_point(p)).collect()
 }
 
 #[cfg(test)]
