@@ -919,30 +919,14 @@ pub fn choose(
 #[cfg(test)]
 mod tests {
     use std::f32::consts::FRAC_PI_2;
-    use std::sync::Arc;
 
     use super::*;
-    use crate::scene::{AnalysisOptions, procedural};
-
-    /// The default scene's analysis.
-    fn default_analysis() -> SceneAnalysis {
-        crate::scene::analyse(Arc::new(procedural::default_scene()), AnalysisOptions::default(), |_| {}, || false)
-            .unwrap()
-    }
+    use crate::scene::procedural;
+    use crate::synth::limbs::tests::{default_analysis, seated};
 
     /// The first step of `program`, resolved in `a`.
     fn step_in(a: &SceneAnalysis, program: &str) -> Step {
         crate::synth::steps::resolve(&crate::synth::steps::parse(program).unwrap(), a).unwrap().remove(0)
-    }
-
-    /// A seated shape: thighs forward, shins straight on from them, so the feet stick out in the air.
-    fn seated(skel: &Skeleton, pelvis_height: f32) -> Pose {
-        let mut p = Pose::rest(skel);
-        for j in [Joint::LeftUpLeg, Joint::RightUpLeg] {
-            p.rotations[j as usize] = Quat::from_rotation_x(-FRAC_PI_2);
-        }
-        p.root.y = pelvis_height;
-        p
     }
 
     #[test]

@@ -143,10 +143,9 @@ impl Posture {
             Posture { bend, crouch, distance: distance(turned - Vec3::Y * crouch) }
         };
         let cost = |p: &Posture| p.bend / MAX_BEND + 3.0 * p.crouch / MAX_CROUCH;
-        let all = (0..=bends).flat_map(|k| (0..=crouches).map(move |c| (k, c))).map(|(k, c)| at(k, c));
-        let (easy, hard): (Vec<Posture>, Vec<Posture>) = all.partition(|p| p.distance <= EASY_REACH * reach);
-        let least = easy.into_iter().min_by(|a, b| cost(a).total_cmp(&cost(b)));
-        least.or_else(|| hard.into_iter().min_by(|a, b| a.distance.total_cmp(&b.distance))).unwrap_or_default()
+        let all = || (0..=bends).flat_map(|k| (0..=crouches).map(move |c| (k, c))).map(|(k, c)| at(k, c));
+        let least = all().filter(|p| p.distance <= EASY_REACH * reach).min_by(|a, b| cost(a).total_cmp(&cost(b)));
+        least.or_else(|| all().min_by(|a, b| a.distance.total_cmp(&b.distance))).unwrap_or_default()
     }
 
     /// The posture applied to `pose`: the hips lowered with the ankles kept, then the back bent
@@ -242,20 +241,21 @@ fn hand_points(model: &BodyModel, pose: &Pose, arm: usize) -> Vec<Vec3> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use std::f32::consts::FRAC_PI_2;
     use std::sync::Arc;
 
     use super::*;
     use crate::scene::{AnalysisOptions, procedural};
 
-    fn default_analysis() -> SceneAnalysis {
+    /// The default scene's analysis.
+    pub(crate) fn default_analysis() -> SceneAnalysis {
         crate::scene::analyse(Arc::new(procedural::default_scene()), AnalysisOptions::default(), |_| {}, || false)
             .unwrap()
     }
 
     /// A seated shape: thighs forward, shins straight on from them, so the feet stick out in the air.
-    fn seated(skel: &Skeleton, pelvis_height: f32) -> Pose {
+    pub(crate) fn seated(skel: &Skeleton, pelvis_height: f32) -> Pose {
         let mut p = Pose::rest(skel);
         for j in [Joint::LeftUpLeg, Joint::RightUpLeg] {
             p.rotations[j as usize] = Quat::from_rotation_x(-FRAC_PI_2);
