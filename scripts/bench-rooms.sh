@@ -7,10 +7,12 @@
 # Tables on stdout, JSON in target/bench/<base>/ (or --out DIR).
 #   scripts/bench-rooms.sh [--data ../shared/data] [--takes 3] [--gpu] [--base full|refined|synthesized|matching|network]
 #                          [--anchors sampling-refiner|sampling|baseline] [--out DIR] [--release] [--no-scans]
+#                          [--plans 'assets/rooms/heldout_*.json']  (other plans instead of the default scene and
+#                                                                   the Quaternius rooms)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-data=../shared/data takes=3 base=full anchors=sampling-refiner out="" profile=debug scans=1 extra=()
+data=../shared/data takes=3 base=full anchors=sampling-refiner out="" profile=debug scans=1 extra=() plans=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --data) data="$2"; shift 2 ;;
@@ -21,6 +23,7 @@ while [ $# -gt 0 ]; do
     --out) out="$2"; shift 2 ;;
     --release) profile=release; shift ;;
     --no-scans) scans=0; shift ;;
+    --plans) plans="$2"; shift 2 ;;
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -35,19 +38,20 @@ run() { # NAME PROGRAMS [SCENE]
   "$bin" eval "${scene[@]}" --programs "$programs" --takes "$takes" --base "$base" --anchors "$anchors" \
     --json "$out/$name.json" "${extra[@]}"
 }
-run default assets/rooms/default.programs
-for plan in assets/rooms/quaternius_*.json; do
+[ -n "$plans" ] || run default assets/rooms/default.programs
+plans="${plans:-assets/rooms/quaternius_*.json}"
+for plan in $plans; do
   name="$(basename "$plan" .json)"
   "$bin" scene compose "$plan" --data "$data" --out "target/rooms/$name.glb"
   run "$name" "assets/rooms/$name.programs" "target/rooms/$name.glb"
 done
-for plan in assets/rooms/quaternius_*.json; do
+for plan in $plans; do
   name="$(basename "$plan" .json)_stripped"
   "$bin" scene compose "$plan" --data "$data" --strip-names --out "target/rooms/$name.glb"
   run "$name" assets/rooms/bare.programs "target/rooms/$name.glb"
 done
 [ "$scans" = 1 ] || exit 0
-for plan in assets/rooms/quaternius_*.json; do
+for plan in $plans; do
   name="$(basename "$plan" .json)_scanned"
   "$bin" scene compose "$plan" --data "$data" --scan 0.035 --out "target/rooms/$name.glb"
   run "$name" assets/rooms/bare.programs "target/rooms/$name.glb"

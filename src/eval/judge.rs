@@ -15,6 +15,8 @@
 //!   [`SQUAT_PELVIS`] above the floor; **reach** when the feet are down and a hand is within [`REACH`]
 //!   of the target object's box. A stand, squat or reach at an object also must not turn its back on
 //!   it (faces within [`STAND_TURN`] of the way to it).
+//! - **every step** is wrong where a limb passes through a piece of furniture ([`passes_through`]):
+//!   a shin down through a mattress to the floor, a forearm through a table top.
 //!
 //! Every step reports the object it used: the one whose surface the buttocks are over, else the nearest.
 //!
@@ -29,8 +31,8 @@ use serde::Serialize;
 use crate::body::pose_scoring::Candidate;
 use crate::body::{BodyModel, BodyPart, Joint, NET_JOINTS, Pose, Skeleton, turn_from};
 use crate::motion::feet::{self, NEAR_FLOOR};
-use crate::scene::SceneAnalysis;
 use crate::scene::affordance::{Affordance, ObjectInfo, SupportSurface, SurfaceKind, is_seat};
+use crate::scene::{Category, SceneAnalysis};
 
 /// A body part touches a surface when its lowest point is at most this far above it.
 pub const TOUCH: f32 = 0.03;
@@ -57,6 +59,17 @@ pub const SQUAT_PELVIS: f32 = 0.65;
 pub const REACH: f32 = 0.10;
 /// Surfaces count as under a point this far beyond their rectangle.
 const OVER_MARGIN: f32 = 0.05;
+/// The limbs' bones, hip to knee to ankle and shoulder to elbow to wrist, with their names.
+pub const LIMB_BONES: [(Joint, Joint, &str); 8] = [
+    (Joint::LeftUpLeg, Joint::LeftLeg, "left thigh"),
+    (Joint::LeftLeg, Joint::LeftFoot, "left shin"),
+    (Joint::RightUpLeg, Joint::RightLeg, "right thigh"),
+    (Joint::RightLeg, Joint::RightFoot, "right shin"),
+    (Joint::LeftArm, Joint::LeftForeArm, "left upper arm"),
+    (Joint::LeftForeArm, Joint::LeftHand, "left forearm"),
+    (Joint::RightArm, Joint::RightForeArm, "right upper arm"),
+    (Joint::RightForeArm, Joint::RightHand, "right forearm"),
+];
 /// Frames a foot must be off the floor before its landing counts as a step (0.13 s; a swing lasts
 /// about 0.4 s).
 const MIN_SWING: usize = 4;
@@ -142,6 +155,46 @@ pub fn seat_under<'a>(
         .flat_map(|o| o.surfaces.iter().map(move |s| (o, s)))
         .filter(|(o, s)| sittable(o, s) && over(s, p) && s.height <= p.y + OVER_MARGIN)
         .max_by(|a, b| a.1.height.total_cmp(&b.1.height))
+}
+
+/// A bone passes through a face when both its ends are at least this far from the face's plane, one
+/// each side: a limb resting on a cushion, or a knee grazing a side, is not through it.
+const THROUGH_DEPTH: f32 = 0.05;
+
+/// The furniture (any object but the floor) that the bone `a`-`b` passes through: its centre line
+/// crosses the object's mesh with both ends [`THROUGH_DEPTH`] or more from the face it crosses, a
+/// shin down through a mattress, a forearm through a table top. Hollow models (a mattress over an
+/// empty bed frame) are no obstacle in the distance field, so the scoring let a body sit in the
+/// middle of a bed with its shins down through it.
+pub fn passes_through(analysis: &SceneAnalysis, a: Vec3, b: Vec3) -> Option<&ObjectInfo> {
+    let d = b - a;
+    let len = d.length();
+    let mut from = a;
+    let mut left = len;
+    while left > 1e-4 {
+        let hit = analysis.bvh.ray_cast(from, d, left)?;
+        let o = analysis.objects.get(hit.object)?;
+        // The normal faces `a`: how far each end lies from the face's plane, on its own side.
+        let (ahead, behind) = ((a - hit.point).dot(hit.normal), (hit.point - b).dot(hit.normal));
+        if o.category != Category::Floor && ahead.min(behind) >= THROUGH_DEPTH {
+            return Some(o);
+        }
+        from = hit.point + d / len * 1e-3;
+        left -= hit.t + 1e-3;
+    }
+    None
+}
+
+/// The first limb bone of `pose` ([`LIMB_BONES`]) that passes through furniture, with the object.
+pub fn limb_through<'a>(
+    analysis: &'a SceneAnalysis,
+    skel: &Skeleton,
+    pose: &Pose,
+) -> Option<(&'static str, &'a ObjectInfo)> {
+    let j = skel.joint_positions(pose);
+    LIMB_BONES
+        .iter()
+        .find_map(|&(a, b, name)| passes_through(analysis, j[a as usize], j[b as usize]).map(|o| (name, o)))
 }
 
 /// Horizontal distance from `p` to an object's box.
@@ -289,6 +342,9 @@ pub fn judge_step(
                 }
             }
         }
+    }
+    if let Some((bone, o)) = limb_through(analysis, &model.skeleton, pose) {
+        why.push(format!("the {bone} passes through {}", o.name));
     }
     StepJudgement {
         expect,
@@ -563,6 +619,25 @@ mod step_tests {
         let air = resting(model, Pose::rest(&model.skeleton), c.x, c.z, &[BodyPart::Pelvis], 0.45);
         let j = judge_step(model, a, Expect::Sit, &[], &air);
         assert!(!j.right && j.why.iter().any(|w| w.contains("no seat")), "{j:?}");
+    }
+
+    #[test]
+    fn a_bone_down_through_a_bed_passes_through_it_and_one_beside_it_does_not() {
+        let a = scene();
+        let (_, bed) = object(a, "bed_1");
+        let top = bed.surfaces.iter().find(|s| s.kind == SurfaceKind::Lying).unwrap();
+        let floor = a.floor.height;
+        // A shin from a knee over the mattress's middle down to an ankle on the floor.
+        let knee = top.center + Vec3::Y * 0.1;
+        let ankle = Vec3::new(knee.x, floor + 0.08, knee.z);
+        assert_eq!(passes_through(a, knee, ankle).map(|o| o.name.as_str()), Some("bed_1"));
+        assert!(passes_through(a, ankle, knee).is_some(), "either way up");
+        // The same shin down past the mattress's edge, and a thigh lying along its top.
+        let out = top.rect.point(0.0, 0.5) + top.rect.across() * 0.15;
+        let (knee_out, ankle_out) = (Vec3::new(out.x, knee.y, out.y), Vec3::new(out.x, ankle.y, out.y));
+        assert!(passes_through(a, knee_out, ankle_out).is_none());
+        let resting = top.center + Vec3::Y * 0.06;
+        assert!(passes_through(a, resting, resting + Vec3::new(0.4, 0.0, 0.0)).is_none(), "on it is not through it");
     }
 
     #[test]

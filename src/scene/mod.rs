@@ -16,6 +16,7 @@ pub mod export;
 pub(crate) mod glb_write;
 pub mod import;
 pub mod labels;
+mod names;
 pub mod points;
 pub mod procedural;
 #[cfg(not(target_arch = "wasm32"))]
@@ -145,26 +146,6 @@ impl Category {
         Category::Lamp,
         Category::Other,
     ];
-
-    /// Category from a node name's tokens (`Couch_L.002` -> Sofa); `None` for names that say nothing.
-    pub fn from_name(name: &str) -> Option<Category> {
-        let lower = name.to_ascii_lowercase();
-        const TABLE: &[(&[&str], Category)] = &[
-            (&["floor", "ground"], Category::Floor),
-            (&["wall"], Category::Wall),
-            (&["door"], Category::Door),
-            (&["sofa", "couch"], Category::Sofa),
-            (&["armchair"], Category::Armchair),
-            (&["stool"], Category::Stool),
-            (&["chair", "seat"], Category::Chair),
-            (&["bed"], Category::Bed),
-            (&["desk"], Category::Desk),
-            (&["table"], Category::Table),
-            (&["shelf", "shelves", "bookcase", "cabinet", "drawer", "wardrobe"], Category::Shelf),
-            (&["lamp", "light"], Category::Lamp),
-        ];
-        TABLE.iter().find(|(words, _)| words.iter().any(|w| lower.contains(w))).map(|&(_, c)| c)
-    }
 }
 
 /// A named group of meshes: one piece of furniture, a wall, the floor.

@@ -271,6 +271,16 @@ mod tests {
     }
 
     #[test]
+    fn a_floor_lamp_is_furniture_not_the_room() {
+        // A sofa and a floor lamp in centimetres, without walls: read as a room 2.6 m high, the lamp's
+        // 150 units made them inches.
+        let (sofa, lamp) = (boxed(Vec3::new(200.0, 85.0, 90.0)), boxed(Vec3::new(30.0, 150.0, 30.0)));
+        let objects =
+            [RawObject { name: "Sofa", triangles: &sofa }, RawObject { name: "Floor_Lamp", triangles: &lamp }];
+        assert_eq!(detect(&objects).scale, 0.01);
+    }
+
+    #[test]
     fn a_bed_is_measured_by_its_length() {
         // A tall headboard does not make a real bed look twice its size, and a 2x bed is halved.
         let real = boxed(Vec3::new(1.6, 1.3, 2.1));

@@ -35,6 +35,7 @@ use super::steps::{Step, StepAction};
 use super::{lbfgs, matching};
 use crate::body::pose_scoring::{self, BodyPointSets, Candidate, PoseScore};
 use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton, turn_from};
+use crate::eval::judge;
 use crate::motion::matching::MatchingDb;
 use crate::scene::affordance::{ObjectInfo, SupportSurface, SurfaceKind, is_seat};
 use crate::scene::{Aabb, SceneAnalysis, WalkableGrid};
@@ -748,6 +749,8 @@ pub struct Placing {
     facings: Vec<f32>,
     /// Each pose's reaching arm ([`Reacher`]), for a reach.
     reachers: Vec<Reacher>,
+    /// Each pose's limb bones ([`judge::LIMB_BONES`]) in its point-set frame, for [`limbs_clear`].
+    bones: Vec<Vec<(Vec3, Vec3)>>,
 }
 
 impl Placing {
@@ -768,9 +771,31 @@ impl Placing {
         let axes = locals.iter().map(|l| body_axis(l)).collect();
         let facings = poses.iter().map(|p| matching::wrap(p.facing() - p.heading())).collect();
         let reachers = poses.iter().map(|p| Reacher::of(model, p)).collect();
-        Placing { poses, stood, seats, locals, axes, facings, reachers }
+        let bones = poses.iter().map(|p| local_bones(&model.skeleton, p)).collect();
+        Placing { poses, stood, seats, locals, axes, facings, reachers, bones }
     }
 }
+
+/// `pose`'s limb bones in the frame of [`BodyModel::point_set`] (heading removed, the root over the
+/// origin), where a [`Candidate`] places them as it places the points.
+fn local_bones(skel: &Skeleton, pose: &Pose) -> Vec<(Vec3, Vec3)> {
+    let j = skel.joint_positions(pose);
+    let unturn = Quat::from_rotation_y(-pose.heading());
+    let base = Vec3::new(pose.root.x, 0.0, pose.root.z);
+    let local = |k: Joint| unturn * (j[k as usize] - base);
+    judge::LIMB_BONES.iter().map(|&(a, b, _)| (local(a), local(b))).collect()
+}
+
+/// Whether a candidate's limbs keep out of the furniture ([`judge::passes_through`]), beyond the
+/// collision score: the distance field misses hollow models, and bodies sat in the middle of a bed
+/// whose mattress is a sheet over an empty frame, their shins down through it.
+fn limbs_clear(analysis: &SceneAnalysis, bones: &[(Vec3, Vec3)], c: &Candidate) -> bool {
+    !bones.iter().any(|&(a, b)| judge::passes_through(analysis, c.world_point(a), c.world_point(b)).is_some())
+}
+
+/// Anchors placed with a limb through furniture before the last is kept anyway (the judge then says
+/// which limb): each takes its candidate out and draws again.
+const THROUGH_REDRAWS: usize = 32;
 
 /// Places one of `placing`'s poses for `step`: scores candidates (`scores` from one pose_scoring
 /// dispatch of [`candidates`]), draws one by strategy S (`sampling`; else takes the one of best
@@ -858,14 +883,72 @@ pub fn choose(
             weight: *w,
         })
         .collect();
-    let picked = if sampling {
-        draw(&weights, rng)
+    let parts: Vec<u32> = contact_parts(action).iter().map(|p| *p as u32).collect();
+    let feet: Vec<u32> = if action == StepAction::Sit {
+        [BodyPart::LeftFoot, BodyPart::RightFoot].iter().map(|p| *p as u32).collect()
     } else {
-        let fit: Vec<f32> = scores.iter().zip(&open).map(|(s, o)| fits(*o, s)).collect();
-        let best = fit.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).filter(|(_, w)| **w > 0.0);
-        best.map(|(i, _)| i)
+        Vec::new()
     };
-    let Some(chosen) = picked else {
+    // The anchor at candidate `chosen`: refined, optimised, its limbs fitted.
+    let place_at = |chosen: usize| {
+        let c = candidates[chosen];
+        let (pose, local) = (&poses[c.set as usize], &locals[c.set as usize]);
+        let proposed = refine.map(|f| f(&c)).unwrap_or([0.0; 3]);
+        // The Place Refiner's offset is a proposal: the share of it taken is the largest of 1, 1/2,
+        // 1/4 that strategy S weighs at least REFINER_KEEP of the drawn candidate, its limbs clear
+        // (its heading offsets of 20-30 degrees turned a body lying on a sofa into the armrest: 35 %
+        // of its vertices inside).
+        let mut one = BodyPointSets::default();
+        one.push_set(local.iter().copied());
+        let shifted = |k: f32| Candidate {
+            set: c.set,
+            heading: c.heading + k * proposed[2],
+            translation: [c.translation[0] + k * proposed[0], c.translation[1], c.translation[2] + k * proposed[1]],
+        };
+        let taken = [1.0, 0.5, 0.25].into_iter().find(|&k| {
+            let t = shifted(k);
+            let score = pose_scoring::cpu(&analysis.sdf, &one, &[Candidate { set: 0, ..t }])[0];
+            strategy(&t, &score, is_open(&t)) >= REFINER_KEEP * weights[chosen]
+                && limbs_clear(analysis, &placing.bones[c.set as usize], &t)
+        });
+        let refined = proposed.map(|v| v * taken.unwrap_or(0.0));
+        let x0 =
+            [c.translation[0] + refined[0], c.translation[1], c.translation[2] + refined[1], c.heading + refined[2]];
+        let mut x = x0.to_vec();
+        let optimisation = lbfgs::minimise(&mut x, 10, 1e-3, |x| objective(analysis, local, &parts, &feet, &x0, x));
+        // The body frame of `point_set` has the root over its origin, so the root lands on the
+        // placement's translation, raised by its own height.
+        let mut placed = pose.with_heading(x[3]);
+        placed.root = Vec3::new(x[0], x[1] + pose.root.y, x[2]);
+        match action {
+            StepAction::Sit => plant_feet(&model.skeleton, analysis, &mut placed),
+            StepAction::Reach => reach_object(model, analysis, &step.objects, &mut placed),
+            _ => {}
+        }
+        (placed, refined, optimisation)
+    };
+    // Strategy S draws by weight; without it the best fit is taken. An anchor whose limbs pass
+    // through furniture ([`judge::limb_through`]: the distance field misses hollow models, and the
+    // IK bends and crouches after scoring) is taken out and the pick made again.
+    let mut pool: Vec<f32> =
+        if sampling { weights.clone() } else { scores.iter().zip(&open).map(|(s, o)| fits(*o, s)).collect() };
+    let mut placed = None;
+    for _ in 0..THROUGH_REDRAWS {
+        let drawn = if sampling {
+            draw(&pool, rng)
+        } else {
+            pool.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).filter(|(_, w)| **w > 0.0).map(|(i, _)| i)
+        };
+        let Some(chosen) = drawn else { break };
+        let (pose, refined, optimisation) = place_at(chosen);
+        let through = judge::limb_through(analysis, &model.skeleton, &pose).is_some();
+        placed = Some((chosen, pose, refined, optimisation));
+        if !through {
+            break;
+        }
+        pool[chosen] = 0.0;
+    }
+    let Some((chosen, pose, refined, optimisation)) = placed else {
         let best = scores
             .iter()
             .zip(&scored)
@@ -876,44 +959,7 @@ pub fn choose(
             .unwrap_or_default();
         return Err(AnchorError::NothingFits { best });
     };
-    let c = candidates[chosen];
-    let (pose, local) = (&poses[c.set as usize], &locals[c.set as usize]);
-    let proposed = refine.map(|f| f(&c)).unwrap_or([0.0; 3]);
-    // The Place Refiner's offset is a proposal: the share of it taken is the largest of 1, 1/2, 1/4
-    // that strategy S weighs at least REFINER_KEEP of the drawn candidate (its heading offsets of
-    // 20-30 degrees turned a body lying on a sofa into the armrest: 35 % of its vertices inside).
-    let mut one = BodyPointSets::default();
-    one.push_set(local.iter().copied());
-    let shifted = |k: f32| Candidate {
-        set: c.set,
-        heading: c.heading + k * proposed[2],
-        translation: [c.translation[0] + k * proposed[0], c.translation[1], c.translation[2] + k * proposed[1]],
-    };
-    let taken = [1.0, 0.5, 0.25].into_iter().find(|&k| {
-        let t = shifted(k);
-        let score = pose_scoring::cpu(&analysis.sdf, &one, &[Candidate { set: 0, ..t }])[0];
-        strategy(&t, &score, is_open(&t)) >= REFINER_KEEP * weights[chosen]
-    });
-    let refined = proposed.map(|v| v * taken.unwrap_or(0.0));
-    let x0 = [c.translation[0] + refined[0], c.translation[1], c.translation[2] + refined[1], c.heading + refined[2]];
-    let parts: Vec<u32> = contact_parts(action).iter().map(|p| *p as u32).collect();
-    let mut x = x0.to_vec();
-    let feet: Vec<u32> = if action == StepAction::Sit {
-        [BodyPart::LeftFoot, BodyPart::RightFoot].iter().map(|p| *p as u32).collect()
-    } else {
-        Vec::new()
-    };
-    let optimisation = lbfgs::minimise(&mut x, 10, 1e-3, |x| objective(analysis, local, &parts, &feet, &x0, x));
-    // The body frame of `point_set` has the root over its origin, so the root lands on the
-    // placement's translation, raised by its own height.
-    let mut placed = pose.with_heading(x[3]);
-    placed.root = Vec3::new(x[0], x[1] + pose.root.y, x[2]);
-    match action {
-        StepAction::Sit => plant_feet(&model.skeleton, analysis, &mut placed),
-        StepAction::Reach => reach_object(model, analysis, &step.objects, &mut placed),
-        _ => {}
-    }
-    Ok(Anchor { pose: placed, candidates: scored, chosen, refined, optimisation })
+    Ok(Anchor { pose, candidates: scored, chosen, refined, optimisation })
 }
 
 #[cfg(test)]
@@ -952,6 +998,40 @@ mod tests {
                 assert!(gap.abs() < 0.03, "on a {h:.2} m seat the {ankle:?} is {gap:.3} m off the floor");
             }
         }
+    }
+
+    #[test]
+    fn a_sit_on_a_bed_keeps_its_shins_out_of_the_mattress() {
+        let model = BodyModel::canonical();
+        let a = default_analysis();
+        let step = step_in(&a, "sit@bed_1");
+        let bed = &a.objects[step.objects[0]];
+        let top = bed.surfaces.iter().find(|s| s.kind == SurfaceKind::Lying).expect("a mattress");
+        // The sample's legs fitted to the mattress's height: feet down on the floor, 0.45 m below.
+        let (pose, _) = seat_fits(model, &a, &step, &seated(&model.skeleton, 0.5))
+            .into_iter()
+            .find(|(_, h)| *h == top.height)
+            .expect("a fit for the mattress");
+        let placing = Placing::on_seats(model, vec![pose], vec![top.height]);
+        let support = support_height(StepAction::Sit, &placing.locals[0]);
+        let bones = &placing.bones[0];
+        // The pelvis at `at`, the body facing the way `yaw` (`atan2(x, z)`).
+        let facing = |at: Vec2, yaw: f32| Candidate {
+            set: 0,
+            heading: yaw - placing.facings[0],
+            translation: [at.x, top.height - support, at.y],
+        };
+        let middle = facing(top.rect.center, 0.0);
+        assert!(!limbs_clear(&a, bones, &middle), "shins down through the mattress");
+        // 10 cm in from an edge, facing out of the bed, the shins go down beside it.
+        let (half, r) = (top.rect.size * 0.5, top.rect);
+        let clear = (0..8).any(|k| {
+            let yaw = k as f32 * std::f32::consts::FRAC_PI_4;
+            let out = Vec2::new(yaw.sin(), yaw.cos());
+            let to_edge = (half.x / out.dot(r.axis).abs()).min(half.y / out.dot(r.across()).abs());
+            limbs_clear(&a, bones, &facing(r.center + out * (to_edge - 0.1), yaw))
+        });
+        assert!(clear, "some edge of the bed lets the legs hang beside it");
     }
 
     #[test]
@@ -1121,14 +1201,18 @@ mod tests {
         let a = default_analysis();
         let (step, placing, cands, scores) = sofa_sit(model, &a);
         let fit: Vec<f32> = scores.iter().map(|s| weight(StepAction::Sit, s, model.points.len())).collect();
-        let best = (0..fit.len()).max_by(|&i, &j| fit[i].total_cmp(&fit[j])).unwrap();
+        let mut by_fit: Vec<usize> = (0..fit.len()).collect();
+        by_fit.sort_by(|&i, &j| fit[j].total_cmp(&fit[i]));
         let chosen = |sampling: bool, seed: u64| {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             choose(model, &a, &a.walkable, &step, &placing, &cands, &scores, None, sampling, &mut rng)
                 .expect("an anchor")
                 .chosen
         };
-        assert!((0..6).all(|seed| chosen(false, seed) == best), "the baseline takes the best fit");
+        // The best fit, or the next best where a better one's limbs pass through furniture.
+        let best = chosen(false, 0);
+        assert!(by_fit[..THROUGH_REDRAWS].contains(&best), "the baseline takes one of the best fits");
+        assert!((1..6).all(|seed| chosen(false, seed) == best), "the same whatever the draw");
         let drawn: std::collections::HashSet<usize> = (0..6).map(|seed| chosen(true, seed)).collect();
         assert!(drawn.len() > 1, "strategy S draws among the plausible candidates: {drawn:?}");
     }

@@ -512,10 +512,11 @@ fn feet_on_floor(model: &BodyModel, pose: &mut Pose, floor: f32) {
 /// The pose to hold at `anchor` after an entry clip whose last frame is `arrived`. For a sit the
 /// clip's own seated pose (knees forward, feet flat, hands on the thighs), its buttocks put on the
 /// seat under its pelvis (`targets`: the objects the step named), or as high as the anchor's where
-/// no seat is found: the pose network's seated samples lean far back with a leg stretched out. For a
-/// lie or a squat the anchor with the clip's arms: a lie-down's entry ends as the back lands, the
-/// legs still in the air, and a squat's before it is down. For a reach the anchor (its hands are what
-/// was placed).
+/// no seat is found: the pose network's seated samples lean far back with a leg stretched out; its
+/// shins upright where its own legs would pass through furniture. For a
+/// lie or a squat the anchor with the clip's arms (an arm of the clip's that would pass through
+/// furniture keeps the anchor's): a lie-down's entry ends as the back lands, the legs still in the
+/// air, and a squat's before it is down. For a reach the anchor (its hands are what was placed).
 pub fn held_pose(
     model: &BodyModel,
     analysis: &SceneAnalysis,
@@ -535,12 +536,26 @@ pub fn held_pose(
                 held.root.y += want - has;
             }
             feet_on_floor(model, &mut held, analysis.floor.height);
+            // A clip's feet tucked back under its seat went through a chair's front rail: shins
+            // upright below the knees instead.
+            if crate::eval::judge::limb_through(analysis, &model.skeleton, &held).is_some() {
+                super::limbs::plant_feet(&model.skeleton, analysis, &mut held);
+                feet_on_floor(model, &mut held, analysis.floor.height);
+            }
             held
         }
         StepAction::Lie | StepAction::Squat => {
+            // The clip's arms, one at a time, where they keep out of the furniture: a lie-down's
+            // propping arm ended 5-10 cm into the mattress. Else the anchor's, placed clear of it.
             let mut held = anchor.clone();
-            for j in ARM_JOINTS {
-                held.rotations[j as usize] = arrived.rotations[j as usize];
+            for side in ARM_JOINTS.chunks(ARM_JOINTS.len() / 2) {
+                let mut with = held.clone();
+                for &j in side {
+                    with.rotations[j as usize] = arrived.rotations[j as usize];
+                }
+                if crate::eval::judge::limb_through(analysis, &model.skeleton, &with).is_none() {
+                    held = with;
+                }
             }
             held
         }
