@@ -749,8 +749,6 @@ pub struct Placing {
     facings: Vec<f32>,
     /// Each pose's reaching arm ([`Reacher`]), for a reach.
     reachers: Vec<Reacher>,
-    /// Each pose's limb bones ([`judge::LIMB_BONES`]) in its point-set frame, for [`limbs_clear`].
-    bones: Vec<Vec<(Vec3, Vec3)>>,
 }
 
 impl Placing {
@@ -771,26 +769,24 @@ impl Placing {
         let axes = locals.iter().map(|l| body_axis(l)).collect();
         let facings = poses.iter().map(|p| matching::wrap(p.facing() - p.heading())).collect();
         let reachers = poses.iter().map(|p| Reacher::of(model, p)).collect();
-        let bones = poses.iter().map(|p| local_bones(&model.skeleton, p)).collect();
-        Placing { poses, stood, seats, locals, axes, facings, reachers, bones }
+        Placing { poses, stood, seats, locals, axes, facings, reachers }
     }
 }
 
-/// `pose`'s limb bones in the frame of [`BodyModel::point_set`] (heading removed, the root over the
-/// origin), where a [`Candidate`] places them as it places the points.
-fn local_bones(skel: &Skeleton, pose: &Pose) -> Vec<(Vec3, Vec3)> {
-    let j = skel.joint_positions(pose);
-    let unturn = Quat::from_rotation_y(-pose.heading());
-    let base = Vec3::new(pose.root.x, 0.0, pose.root.z);
-    let local = |k: Joint| unturn * (j[k as usize] - base);
-    judge::LIMB_BONES.iter().map(|&(a, b, _)| (local(a), local(b))).collect()
+/// `pose` where candidate-frame placement (`heading`, `translation`) puts it: the body frame of
+/// [`BodyModel::point_set`] has the root over its origin, so the root lands on the translation,
+/// raised by its own height.
+fn placed_at(pose: &Pose, heading: f32, translation: [f32; 3]) -> Pose {
+    let mut placed = pose.with_heading(heading);
+    placed.root = Vec3::new(translation[0], translation[1] + pose.root.y, translation[2]);
+    placed
 }
 
-/// Whether a candidate's limbs keep out of the furniture ([`judge::passes_through`]), beyond the
-/// collision score: the distance field misses hollow models, and bodies sat in the middle of a bed
-/// whose mattress is a sheet over an empty frame, their shins down through it.
-fn limbs_clear(analysis: &SceneAnalysis, bones: &[(Vec3, Vec3)], c: &Candidate) -> bool {
-    !bones.iter().any(|&(a, b)| judge::passes_through(analysis, c.world_point(a), c.world_point(b)).is_some())
+/// Whether `pose` placed at candidate `c` keeps its limbs out of the furniture ([`judge::limb_through`]),
+/// beyond the collision score: the distance field misses hollow models, and bodies sat in the middle
+/// of a bed whose mattress is a sheet over an empty frame, their shins down through it.
+fn limbs_clear(analysis: &SceneAnalysis, skel: &Skeleton, pose: &Pose, c: &Candidate) -> bool {
+    judge::limb_through(analysis, skel, &placed_at(pose, c.heading, c.translation)).is_none()
 }
 
 /// Anchors placed with a limb through furniture before the last is kept anyway (the judge then says
@@ -909,17 +905,14 @@ pub fn choose(
             let t = shifted(k);
             let score = pose_scoring::cpu(&analysis.sdf, &one, &[Candidate { set: 0, ..t }])[0];
             strategy(&t, &score, is_open(&t)) >= REFINER_KEEP * weights[chosen]
-                && limbs_clear(analysis, &placing.bones[c.set as usize], &t)
+                && limbs_clear(analysis, &model.skeleton, pose, &t)
         });
         let refined = proposed.map(|v| v * taken.unwrap_or(0.0));
         let x0 =
             [c.translation[0] + refined[0], c.translation[1], c.translation[2] + refined[1], c.heading + refined[2]];
         let mut x = x0.to_vec();
         let optimisation = lbfgs::minimise(&mut x, 10, 1e-3, |x| objective(analysis, local, &parts, &feet, &x0, x));
-        // The body frame of `point_set` has the root over its origin, so the root lands on the
-        // placement's translation, raised by its own height.
-        let mut placed = pose.with_heading(x[3]);
-        placed.root = Vec3::new(x[0], x[1] + pose.root.y, x[2]);
+        let mut placed = placed_at(pose, x[3], [x[0], x[1], x[2]]);
         match action {
             StepAction::Sit => plant_feet(&model.skeleton, analysis, &mut placed),
             StepAction::Reach => reach_object(model, analysis, &step.objects, &mut placed),
@@ -1012,9 +1005,9 @@ mod tests {
             .into_iter()
             .find(|(_, h)| *h == top.height)
             .expect("a fit for the mattress");
-        let placing = Placing::on_seats(model, vec![pose], vec![top.height]);
+        let placing = Placing::on_seats(model, vec![pose.clone()], vec![top.height]);
         let support = support_height(StepAction::Sit, &placing.locals[0]);
-        let bones = &placing.bones[0];
+        let clear = |c: &Candidate| limbs_clear(&a, &model.skeleton, &pose, c);
         // The pelvis at `at`, the body facing the way `yaw` (`atan2(x, z)`).
         let facing = |at: Vec2, yaw: f32| Candidate {
             set: 0,
@@ -1022,16 +1015,16 @@ mod tests {
             translation: [at.x, top.height - support, at.y],
         };
         let middle = facing(top.rect.center, 0.0);
-        assert!(!limbs_clear(&a, bones, &middle), "shins down through the mattress");
+        assert!(!clear(&middle), "shins down through the mattress");
         // 10 cm in from an edge, facing out of the bed, the shins go down beside it.
         let (half, r) = (top.rect.size * 0.5, top.rect);
-        let clear = (0..8).any(|k| {
+        let beside = (0..8).any(|k| {
             let yaw = k as f32 * std::f32::consts::FRAC_PI_4;
             let out = Vec2::new(yaw.sin(), yaw.cos());
             let to_edge = (half.x / out.dot(r.axis).abs()).min(half.y / out.dot(r.across()).abs());
-            limbs_clear(&a, bones, &facing(r.center + out * (to_edge - 0.1), yaw))
+            clear(&facing(r.center + out * (to_edge - 0.1), yaw))
         });
-        assert!(clear, "some edge of the bed lets the legs hang beside it");
+        assert!(beside, "some edge of the bed lets the legs hang beside it");
     }
 
     #[test]

@@ -6,7 +6,8 @@
 use glam::{Quat, Vec3};
 
 use crate::body::pose_scoring::Candidate;
-use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton};
+use crate::body::{ARM_JOINTS, BodyModel, BodyPart, Joint, Pose, Skeleton};
+use crate::eval::judge;
 use crate::motion::ik;
 use crate::scene::{Aabb, SceneAnalysis};
 
@@ -45,6 +46,25 @@ pub fn ground_feet(model: &BodyModel, pose: &mut Pose) {
             ik::reach_ankle_towards(skel, pose, left, target, Some(pole));
         }
     }
+}
+
+/// Whether arm `arm` (0 left, 1 right, as [`ARMS`]) of `pose` passes through furniture: its upper arm
+/// or forearm bone ([`judge::passes_through`]).
+pub fn arm_through(analysis: &SceneAnalysis, skel: &Skeleton, pose: &Pose, arm: usize) -> bool {
+    let j = skel.joint_positions(pose);
+    let [shoulder, elbow, wrist] = ARMS[arm].1.map(|k| j[k as usize]);
+    judge::passes_through(analysis, shoulder, elbow).is_some()
+        || judge::passes_through(analysis, elbow, wrist).is_some()
+}
+
+/// `pose` with arm `arm` (shoulder to hand, [`ARM_JOINTS`]) as `from` has it.
+pub fn with_arm(pose: &Pose, from: &Pose, arm: usize) -> Pose {
+    let mut out = pose.clone();
+    let per_arm = ARM_JOINTS.len() / 2;
+    for &k in &ARM_JOINTS[arm * per_arm..(arm + 1) * per_arm] {
+        out.rotations[k as usize] = from.rotations[k as usize];
+    }
+    out
 }
 
 /// How far from the object's box a reaching hand's nearest point is put (m): touching, not in it.
@@ -262,6 +282,34 @@ pub(crate) mod tests {
         }
         p.root.y = pelvis_height;
         p
+    }
+
+    #[test]
+    fn an_arm_hanging_down_through_the_bed_passes_through_it_and_is_swapped_alone() {
+        let skel = Skeleton::canonical();
+        let a = default_analysis();
+        let bed = a.objects.iter().find(|o| o.name == "bed_1").unwrap();
+        let top = bed.surfaces.iter().find(|s| s.kind == crate::scene::affordance::SurfaceKind::Lying).unwrap();
+        // Standing with the left shoulder 15 cm over the mattress's middle: the hanging arm goes into it.
+        let mut p = Pose::rest(skel);
+        let shoulder = skel.joint_positions(&p)[Joint::LeftArm as usize];
+        ik::reach_towards(skel, &mut p, ARMS[0].1, shoulder - Vec3::Y * 0.5, None);
+        p.root += Vec3::new(top.center.x, top.height + 0.15, top.center.z) - shoulder;
+        assert!(arm_through(&a, skel, &p, 0), "the left arm down through the mattress");
+        let mut high = p.clone();
+        high.root.y += 1.0;
+        assert!(!arm_through(&a, skel, &high, 0), "a metre higher it is clear");
+        // With the left arm of another pose: only the left arm's joints change.
+        let mut other = Pose::rest(skel);
+        for q in other.rotations.iter_mut() {
+            *q = Quat::from_rotation_x(0.3);
+        }
+        let swapped = with_arm(&p, &other, 0);
+        for k in 0..p.rotations.len() {
+            let left = ARM_JOINTS[..ARM_JOINTS.len() / 2].iter().any(|&j| j as usize == k);
+            let expected = if left { other.rotations[k] } else { p.rotations[k] };
+            assert_eq!(swapped.rotations[k], expected, "joint {k}");
+        }
     }
 
     #[test]

@@ -12,10 +12,10 @@ use glam::{Quat, Vec3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::path;
 use super::soles::SOLE_CLEARANCE;
 use super::steps::StepAction;
-use crate::body::{ARM_JOINTS, BodyModel, BodyPart, Joint, Pose, Skeleton};
+use super::{limbs, path};
+use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton};
 use crate::motion::clip::{Action, FPS};
 use crate::motion::ik;
 use crate::motion::inertialize::{Inertializer, angular_velocity};
@@ -539,7 +539,7 @@ pub fn held_pose(
             // A clip's feet tucked back under its seat went through a chair's front rail: shins
             // upright below the knees instead.
             if crate::eval::judge::limb_through(analysis, &model.skeleton, &held).is_some() {
-                super::limbs::plant_feet(&model.skeleton, analysis, &mut held);
+                limbs::plant_feet(&model.skeleton, analysis, &mut held);
                 feet_on_floor(model, &mut held, analysis.floor.height);
             }
             held
@@ -548,12 +548,9 @@ pub fn held_pose(
             // The clip's arms, one at a time, where they keep out of the furniture: a lie-down's
             // propping arm ended 5-10 cm into the mattress. Else the anchor's, placed clear of it.
             let mut held = anchor.clone();
-            for side in ARM_JOINTS.chunks(ARM_JOINTS.len() / 2) {
-                let mut with = held.clone();
-                for &j in side {
-                    with.rotations[j as usize] = arrived.rotations[j as usize];
-                }
-                if crate::eval::judge::limb_through(analysis, &model.skeleton, &with).is_none() {
+            for arm in 0..2 {
+                let with = limbs::with_arm(&held, arrived, arm);
+                if !limbs::arm_through(analysis, &model.skeleton, &with, arm) {
                     held = with;
                 }
             }

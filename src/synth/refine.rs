@@ -10,8 +10,8 @@
 use glam::{Quat, Vec3};
 use serde::Serialize;
 
-use crate::body::{ARM_JOINTS, BodyModel, BodyPart, Pose, Skeleton};
-use crate::eval::judge;
+use super::limbs;
+use crate::body::{BodyModel, BodyPart, Pose};
 use crate::motion::{feet, ik};
 use crate::scene::SceneAnalysis;
 
@@ -327,31 +327,21 @@ pub fn refine(
     let tracks = feet::on_floor(skel, poses, analysis.floor.height);
     ik::lock_feet(skel, poses, &tracks, 3, ik::Knees::Facing);
     super::soles::lift_soles(model, poses, analysis.floor.height);
+    // An arm the hands pass would move through furniture keeps its pose from before it: pushed out
+    // of a bed frame's side rail along the distance field, a lying body's hanging hand turned its
+    // elbow into the hollow mattress above (14 of 255 lies on the bench rooms, right before it).
     let before = poses.to_vec();
     super::hands::hands_out(model, &analysis.sdf, poses);
-    keep_arms_clear(analysis, skel, &before, poses);
-    Some(RefineReport { losses, iterations: o.iterations })
-}
-
-/// Undoes the hands pass on an arm it moved through furniture ([`judge::passes_through`]): pushed
-/// out of a bed frame's side rail along the distance field, a lying body's hanging hand turned its
-/// elbow into the hollow mattress above (14 of 255 lies on the bench rooms, right before it).
-fn keep_arms_clear(analysis: &SceneAnalysis, skel: &Skeleton, before: &[Pose], after: &mut [Pose]) {
-    let arm_through = |pose: &Pose, side: usize| {
-        let j = skel.joint_positions(pose);
-        judge::LIMB_BONES[4 + 2 * side..6 + 2 * side]
-            .iter()
-            .any(|&(a, b, _)| judge::passes_through(analysis, j[a as usize], j[b as usize]).is_some())
-    };
-    for (was, pose) in before.iter().zip(after.iter_mut()) {
-        for (side, joints) in ARM_JOINTS.chunks(ARM_JOINTS.len() / 2).enumerate() {
-            if arm_through(pose, side) && !arm_through(was, side) {
-                for &k in joints {
-                    pose.rotations[k as usize] = was.rotations[k as usize];
-                }
+    for (pose, was) in poses.iter_mut().zip(&before) {
+        for arm in 0..2 {
+            // Most frames' hands are clear, their arms untouched by the pass: no ray casts for them.
+            let moved = limbs::with_arm(was, pose, arm).rotations != was.rotations;
+            if moved && limbs::arm_through(analysis, skel, pose, arm) && !limbs::arm_through(analysis, skel, was, arm) {
+                *pose = limbs::with_arm(pose, was, arm);
             }
         }
     }
+    Some(RefineReport { losses, iterations: o.iterations })
 }
 
 #[cfg(test)]
