@@ -47,6 +47,7 @@ def pooled(files: list[dict]) -> dict:
         "sit": rate("sit"), "lie": rate("lie"), "stand": rate("stand"), "other": rate("other"),
         "cadence": per_take(lambda m: m["figures_refined"]["cadence"]),
         "slide": per_take(lambda m: m["figures_refined"].get("median_slide_cm")),
+        "through": through(ms),
         "nc_raw": frames("motion_raw", "non_collision"), "nc_opt": frames("motion_refined", "non_collision"),
         "ct_raw": frames("motion_raw", "contact"), "ct_opt": frames("motion_refined", "contact"),
         "piece_apd": per_take(lambda m: m.get("piece_apd")),
@@ -59,6 +60,14 @@ def pooled(files: list[dict]) -> dict:
     }
 
 
+def through(ms: list[dict]) -> float | None:
+    """Share (%) of the refined frames with a limb or the head through furniture; None before it was measured."""
+    figs = [m["figures_refined"] for m in ms]
+    if any(f.get("through_frames") is None for f in figs):
+        return None
+    return 100.0 * sum(f["through_frames"] for f in figs) / max(sum(f["frames"] for f in figs), 1)
+
+
 def fmt(v, spec):
     return "-" if v is None else format(v, spec)
 
@@ -66,10 +75,10 @@ def fmt(v, spec):
 def main(argv: list[str]) -> int:
     root, rows = Path(argv[1]), argv[2:]
     print("| row | takes | sits right | lies right | stands right | squats, reaches, walks right | cadence (steps/s) | median slide (cm/frame) "
-          "| non-collision w/o / w/ opt | contact w/o / w/ opt | per-piece APD (m) | per-piece APD, a style per sample (m) "
+          "| frames through furniture (%) | non-collision w/o / w/ opt | contact w/o / w/ opt | per-piece APD (m) | per-piece APD, a style per sample (m) "
           "| anchor entropy / cluster "
           "| position entropy / cluster | sit / lie / at-object turned, median (deg) | s per take |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     real = None
     for row in rows:
         files = [json.loads(p.read_text()) for p in sorted((root / row).glob("*.json"))]
@@ -84,14 +93,14 @@ def main(argv: list[str]) -> int:
 
         print(f"| {row} | {r['takes']} | {frac('sit')} | {frac('lie')} | {frac('stand')} | {frac('other')} "
               f"| {fmt(r['cadence'], '.2f')} "
-              f"| {fmt(r['slide'], '.2f')} | {r['nc_raw']:.4f} / {r['nc_opt']:.4f} | {r['ct_raw']:.4f} / {r['ct_opt']:.4f} "
+              f"| {fmt(r['slide'], '.2f')} | {fmt(r['through'], '.2f')} | {r['nc_raw']:.4f} / {r['nc_opt']:.4f} | {r['ct_raw']:.4f} / {r['ct_opt']:.4f} "
               f"| {fmt(r['piece_apd'], '.3f')} | {fmt(r['piece_apd_styles'], '.3f')} | {r['anchor_entropy']:.3f} / {r['anchor_cluster']:.3f} "
               f"| {r['position_entropy']:.3f} / {r['position_cluster']:.3f} "
               f"| {fmt(r['sit_turn'], '.1f')} / {fmt(r['lie_turn'], '.1f')} / {fmt(r['stand_turn'], '.1f')} "
               f"| {fmt(r['seconds'], '.2f')} |")
     if real:
         print(f"| real val walks | - | - | - | - | - | {fmt(real.get('cadence'), '.2f')} "
-              f"| {fmt(real.get('median_slide_cm'), '.2f')} | - | - | - | - | - | - | - | - |")
+              f"| {fmt(real.get('median_slide_cm'), '.2f')} | - | - | - | - | - | - | - | - | - |")
     return 0
 
 

@@ -320,8 +320,8 @@ fn character_json(
             let s = &steps[*i];
             crate::eval::judge::judge_step(model, analysis, s.spec.action.expect(), &s.objects, &a.pose)
         }).collect::<Vec<_>>(),
-        "figures": crate::eval::judge::motion_figures(&model.skeleton, &result.refined, analysis.floor.height),
-        "figures_raw": crate::eval::judge::motion_figures(&model.skeleton, &result.raw, analysis.floor.height),
+        "figures": crate::eval::judge::motion_figures_in(analysis, &model.skeleton, &result.refined),
+        "figures_raw": crate::eval::judge::motion_figures_in(analysis, &model.skeleton, &result.raw),
         "program": text,
         "steps": result.steps,
         "anchors": result.anchors().iter().map(|(i, a)| json!({

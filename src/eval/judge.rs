@@ -15,15 +15,17 @@
 //!   [`SQUAT_PELVIS`] above the floor; **reach** when the feet are down and a hand is within [`REACH`]
 //!   of the target object's box. A stand, squat or reach at an object also must not turn its back on
 //!   it (faces within [`STAND_TURN`] of the way to it).
-//! - **every step** is wrong where a limb passes through a piece of furniture ([`passes_through`]):
-//!   a shin down through a mattress to the floor, a forearm through a table top.
+//! - **every step** is wrong where a limb or the head passes through a piece of furniture
+//!   ([`passes_through`]): a shin down through a mattress to the floor, a forearm through a table
+//!   top, a head up in a bunk's top bed.
 //!
 //! Every step reports the object it used: the one whose surface the buttocks are over, else the nearest.
 //!
 //! Per motion: stepping cadence over the walking frames (root faster than [`WALKING_SPEED`]) and the
 //! left/right alternation of the foot strikes; the median slide of near-floor feet (the median: the
 //! mean is dominated by swing frames); the largest per-frame jump of a joint relative to the root; the
-//! largest change of root speed between frames; and the frames in the bind pose.
+//! largest change of root speed between frames; the frames in the bind pose; and the frames with a
+//! limb or the head through furniture (the step rule, on every frame).
 
 use glam::{Quat, Vec2, Vec3};
 use serde::Serialize;
@@ -185,16 +187,33 @@ pub fn passes_through(analysis: &SceneAnalysis, a: Vec3, b: Vec3) -> Option<&Obj
     None
 }
 
-/// The first limb bone of `pose` ([`LIMB_BONES`]) that passes through furniture, with the object.
-pub fn limb_through<'a>(
+/// The name [`bone_through`] gives the head.
+pub const HEAD: &str = "head";
+
+/// The head's bone of `pose` in the world: from the neck to the top of the head (the Head joint's
+/// end site; without one, as far again as from the upper neck).
+pub fn head_bone(skel: &Skeleton, pose: &Pose) -> (Vec3, Vec3) {
+    let world = skel.world_transforms(pose);
+    let at = |j: Joint| Vec3::from(world[j as usize].translation);
+    let head = Joint::Head as usize;
+    let top = match skel.end_sites.get(head).copied().flatten() {
+        Some(end) => world[head].transform_point3(end),
+        None => at(Joint::Head) * 2.0 - at(Joint::Neck1),
+    };
+    (at(Joint::Neck), top)
+}
+
+/// The first bone of `pose` that passes through furniture, a limb's ([`LIMB_BONES`]) or the head's
+/// ([`HEAD`]: a body sat upright on a bunk's lower bed, its head in the top one), with the object.
+pub fn bone_through<'a>(
     analysis: &'a SceneAnalysis,
     skel: &Skeleton,
     pose: &Pose,
 ) -> Option<(&'static str, &'a ObjectInfo)> {
     let j = skel.joint_positions(pose);
-    LIMB_BONES
-        .iter()
-        .find_map(|&(a, b, name)| passes_through(analysis, j[a as usize], j[b as usize]).map(|o| (name, o)))
+    let limbs = LIMB_BONES.iter().map(|&(a, b, name)| (j[a as usize], j[b as usize], name));
+    let (neck, top) = head_bone(skel, pose);
+    limbs.chain([(neck, top, HEAD)]).find_map(|(a, b, name)| passes_through(analysis, a, b).map(|o| (name, o)))
 }
 
 /// Horizontal distance from `p` to an object's box.
@@ -343,7 +362,7 @@ pub fn judge_step(
             }
         }
     }
-    if let Some((bone, o)) = limb_through(analysis, &model.skeleton, pose) {
+    if let Some((bone, o)) = bone_through(analysis, &model.skeleton, pose) {
         why.push(format!("the {bone} passes through {}", o.name));
     }
     StepJudgement {
@@ -386,9 +405,23 @@ pub struct MotionFigures {
     pub max_root_speed_jump: f32,
     /// Frames whose network joints are all at their bind rotations.
     pub bind_pose_frames: usize,
+    /// Frames with a limb or the head through furniture ([`bone_through`]), the walk, the sit-down
+    /// and the getting up as well as the steps' frames; `None` for motions without a scene (real clips).
+    pub through_frames: Option<usize>,
 }
 
-/// The per-motion figures of `poses` (30 fps) on a floor at height `floor`.
+/// The per-motion figures of `poses` (30 fps) in the scene of `analysis`: [`motion_figures`] on its
+/// floor, and the frames with a bone through its furniture.
+pub fn motion_figures_in(analysis: &SceneAnalysis, skel: &Skeleton, poses: &[Pose]) -> MotionFigures {
+    let through = crate::par::map(poses, |p| bone_through(analysis, skel, p).is_some());
+    MotionFigures {
+        through_frames: Some(through.iter().filter(|&&t| t).count()),
+        ..motion_figures(skel, poses, analysis.floor.height)
+    }
+}
+
+/// The per-motion figures of `poses` (30 fps) on a floor at height `floor`, without a scene's
+/// furniture ([`MotionFigures::through_frames`] `None`).
 pub fn motion_figures(skel: &Skeleton, poses: &[Pose], floor: f32) -> MotionFigures {
     let fps = crate::motion::clip::FPS;
     let n = poses.len();
@@ -462,6 +495,7 @@ pub fn motion_figures(skel: &Skeleton, poses: &[Pose], floor: f32) -> MotionFigu
         max_joint_jump,
         max_root_speed_jump,
         bind_pose_frames: poses.iter().filter(|p| bind(p)).count(),
+        through_frames: None,
     }
 }
 
@@ -491,6 +525,7 @@ pub fn pooled(figures: &[MotionFigures]) -> MotionFigures {
         max_joint_jump: figures.iter().map(|f| f.max_joint_jump).fold(0.0, f32::max),
         max_root_speed_jump: figures.iter().map(|f| f.max_root_speed_jump).fold(0.0, f32::max),
         bind_pose_frames: figures.iter().map(|f| f.bind_pose_frames).sum(),
+        through_frames: figures.iter().map(|f| f.through_frames).sum(),
     }
 }
 
@@ -638,6 +673,30 @@ mod step_tests {
         assert!(passes_through(a, knee_out, ankle_out).is_none());
         let resting = top.center + Vec3::Y * 0.06;
         assert!(passes_through(a, resting, resting + Vec3::new(0.4, 0.0, 0.0)).is_none(), "on it is not through it");
+    }
+
+    #[test]
+    fn a_head_up_through_a_table_top_is_named_and_one_under_it_is_not() {
+        let (model, a) = (BodyModel::canonical(), scene());
+        let skel = &model.skeleton;
+        let (i, table) = object(a, "table_1");
+        let c = table.bounds.center();
+        let (neck, top) = head_bone(skel, &Pose::rest(skel));
+        assert!(top.y - neck.y > 0.15, "the head's bone reaches the top of the head: {neck} -> {top}");
+        // Upright at the table's middle, the neck 10 cm under its top: the head in the table.
+        let at = |neck_y: f32| {
+            let mut p = Pose::rest(skel);
+            p.root += Vec3::new(c.x, neck_y, c.z) - neck;
+            p
+        };
+        let j = judge_step(model, a, Expect::Stand, &[i], &at(table.bounds.max.y - 0.1));
+        assert!(j.why.iter().any(|w| w == "the head passes through table_1"), "{j:?}");
+        let under = at(table.bounds.max.y - 0.5);
+        assert_eq!(bone_through(a, skel, &under).map(|(bone, _)| bone), None, "a crouch under the table is clear");
+        // Per motion, every frame counts: one of three frames up through the table.
+        let frames = [under.clone(), at(table.bounds.max.y - 0.1), under];
+        assert_eq!(motion_figures_in(a, skel, &frames).through_frames, Some(1));
+        assert_eq!(motion_figures(skel, &frames, a.floor.height).through_frames, None, "no scene, not measured");
     }
 
     #[test]

@@ -262,7 +262,7 @@ impl ProgramMetrics {
         };
         let figures = |refined: bool| {
             let per = crate::par::map(&takes, |m| {
-                judge::motion_figures(&model.skeleton, if refined { m.refined } else { m.raw }, analysis.floor.height)
+                judge::motion_figures_in(analysis, &model.skeleton, if refined { m.refined } else { m.raw })
             });
             judge::pooled(&per)
         };
@@ -359,13 +359,17 @@ pub fn figures_table(columns: &[(&str, &MotionFigures)]) -> String {
     let heads: Vec<&str> = columns.iter().map(|(h, _)| *h).collect();
     let mut t = format!("\n| motion | {} |\n|---|{}\n", heads.join(" | "), "---:|".repeat(columns.len()));
     type Cell<'a> = &'a dyn Fn(&MotionFigures) -> String;
-    let rows: [(&str, Cell<'_>); 7] = [
+    let rows: [(&str, Cell<'_>); 8] = [
         ("cadence while walking (steps/s)", &|f| format!("{:.2}", f.cadence)),
         ("left/right alternation", &|f| format!("{:.2}", f.alternation)),
         ("median near-floor foot slide (cm/frame)", &|f| format!("{:.2}", f.median_slide_cm)),
         ("largest joint jump per frame (m)", &|f| format!("{:.3}", f.max_joint_jump)),
         ("largest root speed jump (m/s)", &|f| format!("{:.3}", f.max_root_speed_jump)),
         ("frames in the bind pose", &|f| f.bind_pose_frames.to_string()),
+        ("frames with a limb or the head through furniture (%)", &|f| match f.through_frames {
+            Some(n) => format!("{:.2}", 100.0 * n as f32 / f.frames.max(1) as f32),
+            None => "-".to_string(),
+        }),
         ("walking seconds", &|f| format!("{:.1}", f.walking_s)),
     ];
     for (name, cell) in rows {

@@ -17,7 +17,8 @@
 //!    when a room has no bed.
 //! 5. **Table**: 0.35-1.2 m up (a standing adult's elbow is about 1.1 m: higher tops, a mantel, a
 //!    fridge, are reached, not leant on), at least 25 cm across and 0.1 m², filling half its
-//!    rectangle. Hands touch it, or any top up to 1.3 m.
+//!    rectangle. Hands touch it, or any top up to 1.3 m, or any piece but the room's floor and walls
+//!    whose box a hand reaches ([`TOUCH_BAND`]: a lamp on a night stand, a shelf on the wall).
 //!
 //! A **bed** is an object whose mattress (rule 2) is half its footprint, has no seat, and is at most
 //! 2.3 m long (a body's length and a little: a 3.5 m lounge with one flat cushion run is a sofa).
@@ -150,13 +151,17 @@ pub fn analyse_object(object: &SceneObject, scene_bvh: &SceneBvh, floor: f32) ->
         category_source,
         bounds,
         size: bounds.size(),
-        affordances: affordances_of(&surfaces, bounds, floor),
+        affordances: affordances_of(&surfaces, bounds, floor, category),
         surfaces,
     }
 }
 
-/// The affordances that an object's surfaces give it.
-pub fn affordances_of(surfaces: &[SupportSurface], bounds: Aabb, floor: f32) -> Vec<Affordance> {
+/// Lowest and highest a hand touches, over the floor (m): crouched to a low plant, and an arm raised
+/// to a shelf on the wall (a standing adult's fingertips reach about 2.1 m).
+const TOUCH_BAND: std::ops::RangeInclusive<f32> = 0.35..=1.9;
+
+/// The affordances that an object's surfaces (and its box and `category`) give it.
+pub fn affordances_of(surfaces: &[SupportSurface], bounds: Aabb, floor: f32, category: Category) -> Vec<Affordance> {
     let kinds = |k: SurfaceKind| surfaces.iter().any(|s| s.kind == k);
     let mut out = Vec::new();
     // A bed's edge and a sofa's run are seats too.
@@ -170,9 +175,15 @@ pub fn affordances_of(surfaces: &[SupportSurface], bounds: Aabb, floor: f32) -> 
     if kinds(SurfaceKind::Floor) {
         out.push(Affordance::StandOn);
     }
-    // Hands touch a table top, or the top of a sofa's back and arms.
+    // Hands touch a table top, or the top of a sofa's back and arms; and any piece (not the room's
+    // floor or walls) within a hand's reach of the floor, whatever its top: a lamp on a night stand,
+    // a shelf on the wall, a window.
     let at_hand = |s: &SupportSurface| s.kind != SurfaceKind::Floor && (0.35..=1.3).contains(&s.height_above_floor);
-    if kinds(SurfaceKind::Table) || surfaces.iter().any(|s| at_hand(s) && s.area >= 0.1 && s.kind == SurfaceKind::Other)
+    let room_part = matches!(category, Category::Floor | Category::Wall);
+    let in_reach = bounds.min.y - floor <= *TOUCH_BAND.end() && bounds.max.y - floor >= *TOUCH_BAND.start();
+    if kinds(SurfaceKind::Table)
+        || surfaces.iter().any(|s| at_hand(s) && s.area >= 0.1 && s.kind == SurfaceKind::Other)
+        || (in_reach && !room_part)
     {
         out.push(Affordance::Touch);
     }

@@ -8,7 +8,7 @@ use std::path::Path;
 use glam::{Quat, Vec2, Vec3};
 use serde::Deserialize;
 
-use super::procedural::{Rgba, shell};
+use super::procedural::{Rgba, WALL_HEIGHT, shell};
 use super::units::{FrameFix, UpAxis};
 use super::{Aabb, Category, Scene, SceneError, SceneObject, import};
 
@@ -35,7 +35,16 @@ pub struct Item {
     /// Degrees about +Y from the model's front (+Z) to the facing in the room: 90 faces +X.
     #[serde(default)]
     pub facing: f32,
+    /// Height of the piece's base over the floor (m): a window's sill, a shelf on the wall.
+    #[serde(default)]
+    pub above: f32,
+    /// Hung from the ceiling (the walls' top) instead: a ceiling light, a chandelier.
+    #[serde(default)]
+    pub hang: bool,
 }
+
+/// A piece at most this tall (m) lies flat on the floor, and others may stand on it: a rug.
+const FLAT: f32 = 0.05;
 
 /// Pieces may touch walls and each other by this much (rounded model corners), no more.
 const OVERLAP_TOLERANCE: f32 = 0.03;
@@ -86,7 +95,7 @@ pub fn compose(plan: &RoomPlan, furniture: &Path) -> Result<Scene, SceneError> {
                 item.name, b.min.x, b.max.x, b.min.z, b.max.z
             )));
         }
-        if let Some((other, _)) = footprints.iter().find(|(_, o)| overlap(&b, o) > OVERLAP_TOLERANCE) {
+        if let Some((other, _)) = footprints.iter().find(|(_, o)| collide(&b, o)) {
             return Err(invalid(format!("'{}' overlaps '{other}'", item.name)));
         }
         footprints.push((&item.name, b));
@@ -95,19 +104,30 @@ pub fn compose(plan: &RoomPlan, furniture: &Path) -> Result<Scene, SceneError> {
     Ok(Scene { name: plan.name.clone(), objects, frame: FrameFix::identity() })
 }
 
-/// One model as one object: scaled, turned to `facing`, its footprint centred on `at`, standing on y = 0.
+/// One model as one object: scaled, turned to `facing`, its footprint centred on `at`, standing on
+/// the floor (or [`Item::above`] it), or hung from the ceiling ([`Item::hang`]).
 fn piece(item: &Item, path: &Path, scale: f32) -> Result<SceneObject, SceneError> {
     let model = import::from_path(path, Some(FrameFix::user(UpAxis::Y, scale)))?;
     let turn = Quat::from_rotation_y(item.facing.to_radians());
     let mut meshes: Vec<_> = model.objects.into_iter().flat_map(|o| o.meshes).collect();
     let turned = meshes.iter().flat_map(|m| m.positions.iter().map(|&p| turn.mul_vec3(p)));
     let b = Aabb::from_points(turned);
-    let offset = Vec3::new(item.at[0] - b.center().x, -b.min.y, item.at[1] - b.center().z);
+    let base = if item.hang { WALL_HEIGHT - (b.max.y - b.min.y) } else { item.above };
+    let offset = Vec3::new(item.at[0] - b.center().x, base - b.min.y, item.at[1] - b.center().z);
     for m in &mut meshes {
         m.positions.iter_mut().for_each(|p| *p = turn.mul_vec3(*p) + offset);
         m.normals.iter_mut().for_each(|n| *n = turn.mul_vec3(*n));
     }
     Ok(SceneObject { name: item.name.clone(), name_category: Category::from_name(&item.name), meshes })
+}
+
+/// Whether two pieces' boxes take the same room: their footprints overlap by more than
+/// [`OVERLAP_TOLERANCE`] at heights both reach, neither of them a rug on the floor ([`FLAT`]): a
+/// ceiling light hangs over a table, a table stands on a rug.
+fn collide(a: &Aabb, b: &Aabb) -> bool {
+    let tall = |x: &Aabb| x.max.y - x.min.y > FLAT;
+    let heights = a.max.y.min(b.max.y) - a.min.y.max(b.min.y);
+    tall(a) && tall(b) && heights > OVERLAP_TOLERANCE && overlap(a, b) > OVERLAP_TOLERANCE
 }
 
 /// How deep two footprints overlap on the floor (the smaller of the x and z overlaps; <= 0 apart).
@@ -128,6 +148,17 @@ mod tests {
         assert!((overlap(&a, &b) - 0.1).abs() < 1e-6);
         let c = Aabb { min: Vec3::new(1.5, 0.0, 0.0), max: Vec3::new(2.0, 1.0, 1.0) };
         assert!(overlap(&a, &c) < 0.0);
+    }
+
+    #[test]
+    fn a_light_over_a_table_and_a_table_on_a_rug_do_not_collide_two_tables_do() {
+        let table = Aabb { min: Vec3::ZERO, max: Vec3::new(1.0, 0.75, 1.0) };
+        let other = Aabb { min: Vec3::new(0.5, 0.0, 0.5), max: Vec3::new(1.5, 0.75, 1.5) };
+        let light = Aabb { min: Vec3::new(0.2, 2.0, 0.2), max: Vec3::new(0.8, 2.6, 0.8) };
+        let rug = Aabb { min: Vec3::new(-1.0, 0.0, -1.0), max: Vec3::new(2.0, 0.02, 2.0) };
+        assert!(collide(&table, &other));
+        assert!(!collide(&table, &light) && !collide(&light, &table));
+        assert!(!collide(&table, &rug) && !collide(&rug, &other));
     }
 
     #[test]

@@ -226,7 +226,7 @@ fn random_plan(name: &str, sizes: &HashMap<&str, Vec2>, rng: &mut ChaCha8Rng) ->
             if clear {
                 placed.push((at, s));
                 let name = format!("{}_{k}", class.word());
-                items.push(Item { model: model.to_string(), name, at: at.to_array(), facing });
+                items.push(Item { model: model.to_string(), name, at: at.to_array(), facing, above: 0.0, hang: false });
                 classes.push((class, surface));
                 break;
             }

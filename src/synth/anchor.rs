@@ -32,7 +32,7 @@ use super::limbs::{
 };
 use super::networks::{self, PlaceQuery};
 use super::steps::{Step, StepAction};
-use super::{lbfgs, matching};
+use super::{duck, lbfgs, matching};
 use crate::body::pose_scoring::{self, BodyPointSets, Candidate, PoseScore};
 use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton, turn_from};
 use crate::eval::judge;
@@ -311,27 +311,32 @@ fn seat_fits(model: &BodyModel, analysis: &SceneAnalysis, step: &Step, pose: &Po
     let support = support_height(StepAction::Sit, &model.point_set(pose));
     seat_heights(analysis, step)
         .into_iter()
-        .map(|h| {
+        .map(|(h, room)| {
             // Lifted so the buttocks rest at `h` (the pose's floor is at 0, the scene's at its height).
             let lift = Vec3::Y * (h - support);
             let mut fitted = pose.clone();
             fitted.root += lift;
             plant_feet(&model.skeleton, analysis, &mut fitted);
+            // Ducked under what is low over the seat (a bunk's top bed), or every candidate's head is in it.
+            if let Some(top) = duck::ceiling(h, room) {
+                duck::duck_under(&model.skeleton, &mut fitted, top);
+            }
             fitted.root -= lift;
             (fitted, h)
         })
         .collect()
 }
 
-/// The distinct heights of the seats a sit `step` can use, lowest first.
-fn seat_heights(analysis: &SceneAnalysis, step: &Step) -> Vec<f32> {
-    let mut heights: Vec<f32> = step
+/// The distinct heights of the seats a sit `step` can use, lowest first, each with the least free
+/// room over a seat of that height ([`SupportSurface::free_above`]).
+fn seat_heights(analysis: &SceneAnalysis, step: &Step) -> Vec<(f32, f32)> {
+    let mut heights: Vec<(f32, f32)> = step
         .objects
         .iter()
-        .flat_map(|&i| surfaces_for(&analysis.objects[i], StepAction::Sit).map(|s| s.height))
+        .flat_map(|&i| surfaces_for(&analysis.objects[i], StepAction::Sit).map(|s| (s.height, s.free_above)))
         .collect();
-    heights.sort_by(f32::total_cmp);
-    heights.dedup();
+    heights.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    heights.dedup_by(|later, kept| later.0 == kept.0);
     heights
 }
 
@@ -782,11 +787,11 @@ fn placed_at(pose: &Pose, heading: f32, translation: [f32; 3]) -> Pose {
     placed
 }
 
-/// Whether `pose` placed at candidate `c` keeps its limbs out of the furniture ([`judge::limb_through`]),
+/// Whether `pose` placed at candidate `c` keeps its limbs out of the furniture ([`judge::bone_through`]),
 /// beyond the collision score: the distance field misses hollow models, and bodies sat in the middle
 /// of a bed whose mattress is a sheet over an empty frame, their shins down through it.
 fn limbs_clear(analysis: &SceneAnalysis, skel: &Skeleton, pose: &Pose, c: &Candidate) -> bool {
-    judge::limb_through(analysis, skel, &placed_at(pose, c.heading, c.translation)).is_none()
+    judge::bone_through(analysis, skel, &placed_at(pose, c.heading, c.translation)).is_none()
 }
 
 /// Anchors placed with a limb through furniture before the last is kept anyway (the judge then says
@@ -921,7 +926,7 @@ pub fn choose(
         (placed, refined, optimisation)
     };
     // Strategy S draws by weight; without it the best fit is taken. An anchor whose limbs pass
-    // through furniture ([`judge::limb_through`]: the distance field misses hollow models, and the
+    // through furniture ([`judge::bone_through`]: the distance field misses hollow models, and the
     // IK bends and crouches after scoring) is taken out and the pick made again.
     let mut pool: Vec<f32> =
         if sampling { weights.clone() } else { scores.iter().zip(&open).map(|(s, o)| fits(*o, s)).collect() };
@@ -934,7 +939,7 @@ pub fn choose(
         };
         let Some(chosen) = drawn else { break };
         let (pose, refined, optimisation) = place_at(chosen);
-        let through = judge::limb_through(analysis, &model.skeleton, &pose).is_some();
+        let through = judge::bone_through(analysis, &model.skeleton, &pose).is_some();
         placed = Some((chosen, pose, refined, optimisation));
         if !through {
             break;
@@ -977,7 +982,7 @@ mod tests {
         let fits = seat_fits(model, &a, &step, &seated(skel, 0.5));
         let heights = seat_heights(&a, &step);
         assert!(heights.len() > 1, "the default scene has seats of several heights: {heights:?}");
-        assert_eq!(fits.iter().map(|f| f.1).collect::<Vec<_>>(), heights);
+        assert_eq!(fits.iter().map(|f| f.1).collect::<Vec<_>>(), heights.iter().map(|h| h.0).collect::<Vec<_>>());
         let rest = skel.rest_positions();
         for (pose, h) in &fits {
             // Placed as a candidate places it: the buttocks on the seat.

@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::soles::SOLE_CLEARANCE;
 use super::steps::StepAction;
-use super::{limbs, path};
+use super::{duck, limbs, path};
 use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton};
 use crate::motion::clip::{Action, FPS};
 use crate::motion::ik;
@@ -536,9 +536,11 @@ pub fn held_pose(
                 held.root.y += want - has;
             }
             feet_on_floor(model, &mut held, analysis.floor.height);
+            // Its head kept under what is low over the seat (a bunk's top bed), as the anchor's is.
+            duck::duck_clear(analysis, &model.skeleton, &mut held);
             // A clip's feet tucked back under its seat went through a chair's front rail: shins
             // upright below the knees instead.
-            if crate::eval::judge::limb_through(analysis, &model.skeleton, &held).is_some() {
+            if crate::eval::judge::bone_through(analysis, &model.skeleton, &held).is_some() {
                 limbs::plant_feet(&model.skeleton, analysis, &mut held);
                 feet_on_floor(model, &mut held, analysis.floor.height);
             }

@@ -6,6 +6,7 @@
 pub mod anchor;
 pub mod context;
 pub mod crowd;
+pub mod duck;
 pub mod export;
 pub mod hands;
 pub mod lbfgs;

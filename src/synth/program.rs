@@ -16,6 +16,7 @@ use serde::Serialize;
 
 use super::anchor::{self, Anchor, AnchorMethod};
 use super::context::Context;
+use super::duck;
 use super::mapper::{self, NeuralMap};
 use super::matching::{self, Played, Walker};
 use super::motion::{self, HOLD_FRAMES};
@@ -369,6 +370,7 @@ async fn walk(
         let action = inp.steps[step].spec.action;
         let seed = stage_seed(inp.seed, Stage::Motion, (leg as u64) << 16);
         let t0 = web_time::Instant::now();
+        let leg_start = out.poses.len();
         let leg_result = match inp.base {
             MotionBase::Network => {
                 let current = out.poses.last().cloned().unwrap_or_else(|| start.clone());
@@ -384,7 +386,7 @@ async fn walk(
             }
             _ => {
                 let targets = &inp.steps[step].objects;
-                let r = matching_leg(
+                matching_leg(
                     inp,
                     &grid,
                     &plan.map,
@@ -394,10 +396,7 @@ async fn walk(
                     loco.as_ref(),
                     &mut out,
                     seed,
-                );
-                on_motion(&out.poses);
-                crate::par::yield_now().await;
-                r
+                )
             }
         };
         let (walked, route, pose) = match leg_result {
@@ -416,7 +415,12 @@ async fn walk(
             std::iter::repeat_n(action.pose_action(), HOLD_FRAMES),
         ));
         held = Some((action, pose));
+        if inp.base != MotionBase::Network {
+            // The clips' heads under what is low over a seat (a bunk's top bed), before they are shown.
+            duck::duck_frames(inp.analysis, &inp.model.skeleton, &mut out.poses, leg_start);
+        }
         on_motion(&out.poses);
+        crate::par::yield_now().await;
         routes.push(walked);
         planned.push(route);
     }

@@ -313,7 +313,7 @@ pub fn character_metrics(model: &BodyModel, analysis: &SceneAnalysis, m: &Measur
         tracks: report::joint_tracks(model, m.refined),
         anchor_vectors: m.anchors.iter().map(report::anchor_vector).collect(),
         judgements: report::judge_steps(model, analysis, m, m.refined),
-        figures: judge::motion_figures(&model.skeleton, m.refined, analysis.floor.height),
+        figures: judge::motion_figures_in(analysis, &model.skeleton, m.refined),
     }
 }
 

@@ -146,8 +146,9 @@ fn contents(p: &mut ProgramState, ui: &mut egui::Ui) {
         }
         let f = &m.figures;
         ui.label(format!(
-            "walking {:.1} s: cadence {:.2} steps/s, alternation {:.2}; median foot slide {:.2} cm/frame; largest joint jump {:.2} m; {} bind-pose frames",
-            f.walking_s, f.cadence, f.alternation, f.median_slide_cm, f.max_joint_jump, f.bind_pose_frames
+            "walking {:.1} s: cadence {:.2} steps/s, alternation {:.2}; median foot slide {:.2} cm/frame; largest joint jump {:.2} m; {} bind-pose frames; {} frames with a limb or the head through furniture",
+            f.walking_s, f.cadence, f.alternation, f.median_slide_cm, f.max_joint_jump, f.bind_pose_frames,
+            f.through_frames.unwrap_or(0)
         ));
     }
 
