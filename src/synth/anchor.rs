@@ -787,7 +787,7 @@ fn placed_at(pose: &Pose, heading: f32, translation: [f32; 3]) -> Pose {
     placed
 }
 
-/// Whether `pose` placed at candidate `c` keeps its limbs out of the furniture ([`judge::bone_through`]),
+/// Whether `pose` placed at candidate `c` keeps its limbs and head out of the furniture ([`judge::bone_through`]),
 /// beyond the collision score: the distance field misses hollow models, and bodies sat in the middle
 /// of a bed whose mattress is a sheet over an empty frame, their shins down through it.
 fn limbs_clear(analysis: &SceneAnalysis, skel: &Skeleton, pose: &Pose, c: &Candidate) -> bool {
