@@ -193,7 +193,11 @@ pub const HEAD: &str = "head";
 /// The head's bone of `pose` in the world: from the neck to the top of the head (the Head joint's
 /// end site; without one, as far again as from the upper neck).
 pub fn head_bone(skel: &Skeleton, pose: &Pose) -> (Vec3, Vec3) {
-    let world = skel.world_transforms(pose);
+    head_bone_in(skel, &skel.world_transforms(pose))
+}
+
+/// [`head_bone`] from the pose's joint transforms in the world.
+fn head_bone_in(skel: &Skeleton, world: &[glam::Affine3A]) -> (Vec3, Vec3) {
     let at = |j: Joint| Vec3::from(world[j as usize].translation);
     let head = Joint::Head as usize;
     let top = match skel.end_sites.get(head).copied().flatten() {
@@ -210,9 +214,11 @@ pub fn bone_through<'a>(
     skel: &Skeleton,
     pose: &Pose,
 ) -> Option<(&'static str, &'a ObjectInfo)> {
-    let j = skel.joint_positions(pose);
+    // One pass of forward kinematics for the limbs and the head: this runs on every frame of a take.
+    let world = skel.world_transforms(pose);
+    let j: Vec<Vec3> = world.iter().map(|w| Vec3::from(w.translation)).collect();
     let limbs = LIMB_BONES.iter().map(|&(a, b, name)| (j[a as usize], j[b as usize], name));
-    let (neck, top) = head_bone(skel, pose);
+    let (neck, top) = head_bone_in(skel, &world);
     limbs.chain([(neck, top, HEAD)]).find_map(|(a, b, name)| passes_through(analysis, a, b).map(|o| (name, o)))
 }
 

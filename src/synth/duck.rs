@@ -111,7 +111,9 @@ pub fn duck_frames(analysis: &SceneAnalysis, skel: &Skeleton, poses: &mut [Pose]
     }
     let slope = MAX_DUCK / EASE_FRAMES as f32;
     for (t, pose) in poses[from..].iter_mut().enumerate() {
-        let eased = need.iter().enumerate().map(|(k, &n)| n - slope * k.abs_diff(t) as f32).fold(0.0, f32::max);
+        // Only frames within the ease can reach this one.
+        let near = t.saturating_sub(EASE_FRAMES)..(t + EASE_FRAMES + 1).min(need.len());
+        let eased = near.map(|k| need[k] - slope * k.abs_diff(t) as f32).fold(0.0, f32::max);
         if eased > 0.0 {
             bend_forward(skel, pose, eased);
         }
