@@ -623,6 +623,9 @@ const FOOT_CONTACT_WINDOW: usize = 3;
 /// floor, a knee resting on a seat 6 cm over it.
 const INTRUSION_MARGIN: f32 = 0.02;
 
+/// What a thigh or shin through furniture costs in [`Placed::intrusion`], as metres of a joint in it.
+const BONE_THROUGH: f32 = 0.2;
+
 /// Cost of a metre of knee or ankle in the scene against the shape distance (a mean joint distance
 /// in metres) when entries and exits are chosen.
 const INTRUSION_WEIGHT: f32 = 20.0;
@@ -635,8 +638,50 @@ pub const BACK_STEP: f32 = 0.03;
 const BACK_COST: f32 = 2.0;
 const UNWALKABLE_COST: f32 = 1.0;
 
+/// Farthest a lie-down's or get-up's sitting on the edge is moved from where it lies (m): the derived
+/// clips sit 0.4 m from the lying line, and a body lying in the middle of a double bed (1.5 m wide)
+/// sat 0.75 m in from its edge, its lower legs through the mattress; a king-size bed is 2 m wide.
+const MAX_EDGE: f32 = 1.0;
+
 /// Root height change under which a segment counts as staying at one height (m).
 const MIN_DESCENT: f32 = 0.05;
+
+/// Share of the way up from the standing ankle height to the lying one at which a lie-down's feet
+/// are over its surface: pulled from the edge before that, they swung into its side.
+const FEET_UP: f32 = 0.85;
+
+/// Per frame of `frames` (a lie-down when `standing_first`, else a get-up), how much of its offset
+/// from the lying line the segment has: all of it from the standing end until the mean ankle is up
+/// over the surface ([`FEET_UP`]), then none by the lying end, eased. A lie-down sits on the edge
+/// with its lower legs hanging and swings them onto the surface as it lies back: it can slide in to
+/// where it lies only once they are up.
+fn legs_down(
+    db: &MatchingDb,
+    skel: &Skeleton,
+    frames: std::ops::RangeInclusive<usize>,
+    standing_first: bool,
+) -> Vec<f32> {
+    let mut ankles: Vec<f32> = frames
+        .map(|i| {
+            let j = skel.joint_positions(&db.pose(i));
+            0.5 * (j[Joint::LeftFoot as usize].y + j[Joint::RightFoot as usize].y)
+        })
+        .collect();
+    // From the standing end.
+    if !standing_first {
+        ankles.reverse();
+    }
+    let (standing, lying) = (ankles[0], ankles[ankles.len() - 1]);
+    let up_at = standing + FEET_UP * (lying - standing);
+    let n = ankles.len();
+    let up = ankles.iter().position(|&a| a >= up_at).unwrap_or(n - 1);
+    let mut share: Vec<f32> =
+        (0..n).map(|i| if i <= up { 1.0 } else { 1.0 - smoothstep((i - up) as f32 / (n - 1 - up) as f32) }).collect();
+    if !standing_first {
+        share.reverse();
+    }
+    share
+}
 
 /// A database segment placed in the scene: frames `first..=last`, turned by `turn` about +Y and
 /// shifted by `shift` on the floor.
@@ -653,6 +698,9 @@ pub struct Placed {
     back: Vec3,
     /// Whether the first frame is the standing end (an entry, placed to end on its anchor).
     standing_first: bool,
+    /// Per frame of a lie-down or get-up, how much of [`Placed::back`] it has ([`legs_down`]); `None`
+    /// for the others, whose offset follows the root's descent.
+    legs_down: Option<Vec<f32>>,
 }
 
 impl Placed {
@@ -661,33 +709,51 @@ impl Placed {
         let shift = flat(pose.root - Quat::from_rotation_y(turn) * db.root[at]);
         let lift = pose.root.y - floor - db.root[at].y;
         let lift = if at == last { [0.0, lift] } else { [lift, 0.0] };
-        Placed { first, last, turn, shift, lift, back: Vec3::ZERO, standing_first: at == last }
+        Placed { first, last, turn, shift, lift, back: Vec3::ZERO, standing_first: at == last, legs_down: None }
     }
 
     /// The offset [`Placed::back`] at frame `i`: all of it at the standing end, none where the body
-    /// is on its surface, following the root's descent ([`Placed::lift_share`]).
+    /// is on its surface: following the root's descent ([`Placed::lift_share`]), or for a lie the legs'
+    /// rise onto the surface ([`Placed::legs_down`]).
     fn back_at(&self, db: &MatchingDb, i: usize) -> Vec3 {
+        if let Some(down) = &self.legs_down {
+            return self.back * down[i - self.first];
+        }
         let u = (i - self.first) as f32 / (self.last - self.first).max(1) as f32;
         let share = self.lift_share(db, i, u);
         self.back * if self.standing_first { 1.0 - share } else { share }
     }
 
-    /// The segment with its standing end moved up to [`MAX_BACK`] away from its surface end (along
-    /// `away`), where that takes the knees and ankles out of the scene or the standing spot onto
-    /// walkable floor, and its cost: intrusion, [`BACK_COST`] a metre and [`UNWALKABLE_COST`] for a
-    /// standing spot off the walkable floor. A lie-down lands its pelvis 0.4-0.5 m from where it
-    /// stood, so beside a chaise solid to the floor its standing feet were inside it (studio, 2 % of
-    /// the take's body inside for 80 frames), and a start too near furniture to walk to had the body
-    /// walk to the anchor and slide from there into the clip's start, through the chaise.
+    /// The segment as a lie-down or get-up: its [`Placed::back`] held while the legs hang over the
+    /// edge ([`legs_down`]), and searched up to [`MAX_EDGE`].
+    fn lying(self, db: &MatchingDb, skel: &Skeleton) -> Placed {
+        let down = legs_down(db, skel, self.first..=self.last, self.standing_first);
+        Placed { legs_down: Some(down), ..self }
+    }
+
+    /// The segment with its standing end moved up to [`MAX_BACK`] from its surface end (along `away`,
+    /// or to either side of it but for a lie), where that takes the legs out of the scene or the
+    /// standing spot onto walkable floor, and its cost: intrusion, [`BACK_COST`] a metre and
+    /// [`UNWALKABLE_COST`] for a standing spot off the walkable floor.
+    /// - A lie-down lands its pelvis 0.4-0.5 m from where it stood, so beside a chaise solid to the
+    ///   floor its standing feet were inside it (studio, 2 % of the take's body inside for 80 frames),
+    ///   and a start too near furniture to walk to had the body walk to the anchor and slide from
+    ///   there into the clip's start, through the chaise.
+    /// - A chair pushed in at a table has no room in front of it: the body stood up with its thighs
+    ///   through the table top (the held-out den, 7 of 10 get-ups there). It steps out to the side.
     fn backed_off(self, db: &MatchingDb, skel: &Skeleton, ground: &Ground<'_>, away: Vec3) -> (f32, Placed) {
         let away = flat(away).normalize_or_zero();
-        let steps = if away == Vec3::ZERO { 0 } else { (MAX_BACK / BACK_STEP).round() as usize };
+        let (most, sides) = if self.legs_down.is_some() { (MAX_EDGE, 0) } else { (MAX_BACK, 2) };
+        let steps = if away == Vec3::ZERO { 0 } else { (most / BACK_STEP).round() as usize };
         let standing = if self.standing_first { self.first } else { self.last };
+        let side = Vec3::new(away.z, 0.0, -away.x);
+        let ways = [away, side, -side];
         (0..=steps)
-            .map(|k| {
-                let placed = Placed { back: away * (k as f32 * BACK_STEP), ..self.clone() };
+            .flat_map(|k| ways[..1 + sides].iter().map(move |&way| (k, way)))
+            .map(|(k, way)| {
+                let placed = Placed { back: way * (k as f32 * BACK_STEP), ..self.clone() };
                 let unwalkable = !(ground.walkable)(placed.placed_root(db, standing, ground.floor));
-                let cost = placed.intrusion(db, skel, ground.sdf, ground.floor)
+                let cost = placed.intrusion(db, skel, ground)
                     + BACK_COST * k as f32 * BACK_STEP
                     + if unwalkable { UNWALKABLE_COST } else { 0.0 };
                 (cost, placed)
@@ -734,21 +800,33 @@ impl Placed {
         out
     }
 
-    /// How far the segment's knees and ankles go into the scene (`scene`'s SDF), placed as it is
-    /// before the start's difference fades in: metres over the joints, averaged over every third
-    /// frame, times [`INTRUSION_WEIGHT`]. A lie-down that sits on the wrong side of a sofa, or a
-    /// get-up that steps into a bed's frame, costs more than any difference in shape.
-    fn intrusion(&self, db: &MatchingDb, skel: &Skeleton, scene: &SdfGrid, floor: f32) -> f32 {
+    /// How far the segment's knees and ankles go into the scene (`ground`'s SDF), placed as it is
+    /// before the start's difference fades in: metres over the joints, and [`BONE_THROUGH`] for each
+    /// thigh or shin through furniture, averaged over every third frame, times [`INTRUSION_WEIGHT`].
+    /// A lie-down that sits on the wrong side of a sofa, or a get-up that steps into a bed's frame,
+    /// costs more than any difference in shape.
+    fn intrusion(&self, db: &MatchingDb, skel: &Skeleton, ground: &Ground<'_>) -> f32 {
         let joints = [Joint::LeftLeg, Joint::RightLeg, Joint::LeftFoot, Joint::RightFoot];
+        let bones = [
+            (Joint::LeftUpLeg, Joint::LeftLeg),
+            (Joint::LeftLeg, Joint::LeftFoot),
+            (Joint::RightUpLeg, Joint::RightLeg),
+            (Joint::RightLeg, Joint::RightFoot),
+        ];
         let frames: Vec<usize> = (self.first..=self.last).step_by(3).collect();
         let depth: f32 = frames
             .iter()
             .map(|&i| {
                 let mut p = db.pose(i);
                 p.rotations[0] = Quat::from_rotation_y(self.turn) * p.rotations[0];
-                p.root = self.placed_root(db, i, floor + self.lift_at(db, i));
+                p.root = self.placed_root(db, i, ground.floor + self.lift_at(db, i));
                 let at = skel.joint_positions(&p);
-                joints.iter().map(|&j| (INTRUSION_MARGIN - scene.sample(at[j as usize])).max(0.0)).sum::<f32>()
+                let into = joints
+                    .iter()
+                    .map(|&j| (INTRUSION_MARGIN - ground.sdf.sample(at[j as usize])).max(0.0))
+                    .sum::<f32>();
+                let through = bones.iter().filter(|&&(a, b)| (ground.through)(at[a as usize], at[b as usize])).count();
+                into + BONE_THROUGH * through as f32
             })
             .sum();
         INTRUSION_WEIGHT * depth / frames.len().max(1) as f32
@@ -907,10 +985,13 @@ fn pick<T>(mut options: Vec<(f32, T)>, seed: u64) -> Option<T> {
     Some(options.swap_remove(k).1)
 }
 
-/// What entries and exits are placed against: the scene's SDF, whether a floor point is walkable,
-/// and the floor's height.
+/// What entries and exits are placed against: the scene's SDF, whether a bone from one point to
+/// another passes through furniture, whether a floor point is walkable, and the floor's height.
 pub struct Ground<'a> {
     pub sdf: &'a SdfGrid,
+    /// A hollow model (a mattress over an empty frame) is no obstacle in the SDF: a shin down through
+    /// it has both ends outside.
+    pub through: &'a dyn Fn(Vec3, Vec3) -> bool,
     pub walkable: &'a dyn Fn(Vec3) -> bool,
     pub floor: f32,
 }
@@ -960,6 +1041,7 @@ pub fn entry(
         // Long enough to blend into the anchor: earlier standing frames lead in.
         let first = first.min(last.saturating_sub(MIN_SEGMENT)).max(clip.start);
         let placed = Placed::aligned(db, first, last, last, anchor, ground.floor);
+        let placed = if label == Action::Lie { placed.lying(db, skel) } else { placed };
         let away = placed.placed_root(db, first, 0.0) - anchor.root;
         (last - first >= MIN_SEGMENT).then(|| {
             let (intrusion, placed) = placed.backed_off(db, skel, ground, away);
@@ -986,6 +1068,7 @@ pub fn exit(
         let from = bottom(db, skel, &run, label).max(run.end.saturating_sub(HOLD_SEARCH)).min(run.end - 1);
         let (cost, first) = nearest_in_shape(db, skel, from..run.end, held, ground.floor)?;
         let placed = Placed::aligned(db, first, last, first, held, ground.floor);
+        let placed = if label == Action::Lie { placed.lying(db, skel) } else { placed };
         let away = placed.placed_root(db, last, 0.0) - held.root;
         let (intrusion, placed) = placed.backed_off(db, skel, ground, away);
         Some((cost + intrusion, placed))
@@ -1111,7 +1194,7 @@ mod tests {
 
     /// `sdf` at `floor` with every floor point walkable.
     fn open_ground(sdf: &SdfGrid, floor: f32) -> Ground<'_> {
-        Ground { sdf, walkable: &|_| true, floor }
+        Ground { sdf, through: &|_, _| false, walkable: &|_| true, floor }
     }
 
     /// A scene with nothing near the body.
@@ -1134,10 +1217,10 @@ mod tests {
             max: start + Vec3::new(0.3, 0.3, 0.3),
         }
         .sdf();
-        let before = first_choice.intrusion(&db, skel, &block, 0.0);
+        let before = first_choice.intrusion(&db, skel, &open_ground(&block, 0.0));
         assert!(before > 0.5, "the block is in the way ({before})");
         let chosen = entry(&db, skel, &anchor, StepAction::Lie, &open_ground(&block, 0.0), 3).expect("an entry clip");
-        let after = chosen.intrusion(&db, skel, &block, 0.0);
+        let after = chosen.intrusion(&db, skel, &open_ground(&block, 0.0));
         assert!(after < 0.2 * before, "{after} in the block against {before}");
     }
 
@@ -1153,7 +1236,7 @@ mod tests {
         let reach = flat(start - anchor.root).length() + 0.1;
         let walkable = |p: Vec3| flat(p - anchor.root).length() > reach;
         assert!(!walkable(start));
-        let ground = Ground { sdf: &open(), walkable: &walkable, floor: 0.0 };
+        let ground = Ground { sdf: &open(), through: &|_, _| false, walkable: &walkable, floor: 0.0 };
         let away = placed.placed_root(&db, placed.first, 0.0) - anchor.root;
         let (_, backed) = placed.backed_off(&db, skel, &ground, away);
         let (start, _) = backed.start(&db, 0.0);
@@ -1169,6 +1252,54 @@ mod tests {
             "ends {:.3} m off",
             flat(last.root - anchor.root).length()
         );
+    }
+
+    #[test]
+    fn a_lie_down_into_the_middle_of_a_wide_bed_sits_on_its_edge_with_the_lower_legs_over_it() {
+        let db = db();
+        let (skel, model) = (Skeleton::canonical(), BodyModel::canonical());
+        let (end, _) = lie_downs(&db, skel)[0];
+        // The clip's lying pose turned to lie along +Z, in the middle of a bed 1.6 m wide: a mattress
+        // 16 cm thick over an open frame, as the Quaternius beds are.
+        let lying = db.pose(end);
+        let j = skel.joint_positions(&lying);
+        let along = flat(j[Joint::Head as usize] - lying.root);
+        let mut anchor = lying.rotate_about_y(-along.x.atan2(along.z));
+        anchor.root = lying.root;
+        let top = model.lowest_point(&anchor, &[BodyPart::Pelvis, BodyPart::Back]) - 0.01;
+        let mattress = crate::motion::derive::Support {
+            min: Vec3::new(anchor.root.x - 0.8, top - 0.16, anchor.root.z - 1.2),
+            max: Vec3::new(anchor.root.x + 0.8, top, anchor.root.z + 1.2),
+        };
+        let sdf = mattress.sdf();
+        let through = |a: Vec3, b: Vec3| (1..10).any(|k| sdf.sample(a.lerp(b, k as f32 / 10.0)) < -0.02);
+        let walkable = |p: Vec3| sdf.sample(Vec3::new(p.x, top, p.z)) > 0.2;
+        let ground = Ground { sdf: &sdf, through: &through, walkable: &walkable, floor: 0.0 };
+        let legs = [
+            (Joint::LeftUpLeg, Joint::LeftLeg),
+            (Joint::LeftLeg, Joint::LeftFoot),
+            (Joint::RightUpLeg, Joint::RightLeg),
+            (Joint::RightLeg, Joint::RightFoot),
+        ];
+        for seed in 0..3 {
+            let placed = entry(&db, skel, &anchor, StepAction::Lie, &ground, seed).expect("an entry clip");
+            let (start, _) = placed.start(&db, 0.0);
+            let mut shown = Pose::rest(skel);
+            shown.root = Vec3::new(start.x, shown.root.y, start.z);
+            let played = placed.play(&db, skel, &shown, &shown, 0.0);
+            // Sat 0.8 m in from the edge, the lower legs hung down through the mattress.
+            let through_frames = played
+                .poses
+                .iter()
+                .filter(|p| {
+                    let at = skel.joint_positions(p);
+                    legs.iter().any(|&(a, b)| through(at[a as usize], at[b as usize]))
+                })
+                .count();
+            assert!(through_frames <= 3, "seed {seed}: {through_frames} frames with a leg through the mattress");
+            let last = played.poses.last().expect("frames");
+            assert!(flat(last.root - anchor.root).length() < 0.02, "seed {seed}: ends on the anchor");
+        }
     }
 
     fn default_analysis() -> &'static SceneAnalysis {

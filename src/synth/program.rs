@@ -559,7 +559,8 @@ fn matching_leg(
     let skel = &inp.model.skeleton;
     let floor = inp.analysis.floor.height;
     let walkable = |p: Vec3| grid.is_walkable(p);
-    let ground = matching::Ground { sdf: &inp.analysis.sdf, walkable: &walkable, floor };
+    let through = |a: Vec3, b: Vec3| crate::eval::judge::passes_through(inp.analysis, a, b).is_some();
+    let ground = matching::Ground { sdf: &inp.analysis.sdf, through: &through, walkable: &walkable, floor };
     if let Some((was, pose)) = held
         && let Some(exit) = matching::exit(db, skel, &pose, was, &ground, seed ^ 2)
     {
