@@ -1254,6 +1254,52 @@ mod tests {
         );
     }
 
+    /// Frames of `poses` with a thigh or shin that `through` says passes through something.
+    fn legs_through(poses: &[Pose], through: &dyn Fn(Vec3, Vec3) -> bool) -> usize {
+        let legs = [
+            (Joint::LeftUpLeg, Joint::LeftLeg),
+            (Joint::LeftLeg, Joint::LeftFoot),
+            (Joint::RightUpLeg, Joint::RightLeg),
+            (Joint::RightLeg, Joint::RightFoot),
+        ];
+        let skel = Skeleton::canonical();
+        let through_in = |p: &&Pose| {
+            let at = skel.joint_positions(p);
+            legs.iter().any(|&(a, b)| through(at[a as usize], at[b as usize]))
+        };
+        poses.iter().filter(through_in).count()
+    }
+
+    #[test]
+    fn a_get_up_from_a_chair_pushed_in_at_a_table_steps_out_to_the_side() {
+        let db = db();
+        let skel = Skeleton::canonical();
+        let run = runs(&db, Action::Sit).remove(0);
+        let seated = db.pose(bottom(&db, skel, &run, Action::Sit));
+        // Seated facing +Z, a table top 8 cm thick at 0.7 m over the knees.
+        let mut held = seated.rotate_about_y(-seated.facing());
+        held.root = seated.root;
+        let j = skel.joint_positions(&held);
+        let knees = (j[Joint::LeftLeg as usize] + j[Joint::RightLeg as usize]) * 0.5;
+        let top = crate::motion::derive::Support {
+            min: Vec3::new(knees.x - 0.6, 0.68, knees.z - 0.1),
+            max: Vec3::new(knees.x + 0.6, 0.76, knees.z + 1.0),
+        };
+        let sdf = top.sdf();
+        let through = |a: Vec3, b: Vec3| (1..20).any(|k| sdf.sample(a.lerp(b, k as f32 / 20.0)) < -0.01);
+        let walkable = |p: Vec3| sdf.sample(Vec3::new(p.x, 0.72, p.z)) > 0.1;
+        let ground = Ground { sdf: &sdf, through: &through, walkable: &walkable, floor: 0.0 };
+        for seed in 0..3 {
+            let placed = exit(&db, skel, &held, StepAction::Sit, &ground, seed).expect("an exit clip");
+            let played = placed.play(&db, skel, &held, &held, 0.0);
+            // Stood up in place, the thighs went up through the table top's edge.
+            let frames = legs_through(&played.poses, &through);
+            assert!(frames <= 3, "seed {seed}: {frames} frames with a leg through the table");
+            let first = &played.poses[0];
+            assert!(flat(first.root - held.root).length() < 0.02, "seed {seed}: starts from the seat");
+        }
+    }
+
     #[test]
     fn a_lie_down_into_the_middle_of_a_wide_bed_sits_on_its_edge_with_the_lower_legs_over_it() {
         let db = db();
@@ -1275,12 +1321,6 @@ mod tests {
         let through = |a: Vec3, b: Vec3| (1..10).any(|k| sdf.sample(a.lerp(b, k as f32 / 10.0)) < -0.02);
         let walkable = |p: Vec3| sdf.sample(Vec3::new(p.x, top, p.z)) > 0.2;
         let ground = Ground { sdf: &sdf, through: &through, walkable: &walkable, floor: 0.0 };
-        let legs = [
-            (Joint::LeftUpLeg, Joint::LeftLeg),
-            (Joint::LeftLeg, Joint::LeftFoot),
-            (Joint::RightUpLeg, Joint::RightLeg),
-            (Joint::RightLeg, Joint::RightFoot),
-        ];
         for seed in 0..3 {
             let placed = entry(&db, skel, &anchor, StepAction::Lie, &ground, seed).expect("an entry clip");
             let (start, _) = placed.start(&db, 0.0);
@@ -1288,14 +1328,7 @@ mod tests {
             shown.root = Vec3::new(start.x, shown.root.y, start.z);
             let played = placed.play(&db, skel, &shown, &shown, 0.0);
             // Sat 0.8 m in from the edge, the lower legs hung down through the mattress.
-            let through_frames = played
-                .poses
-                .iter()
-                .filter(|p| {
-                    let at = skel.joint_positions(p);
-                    legs.iter().any(|&(a, b)| through(at[a as usize], at[b as usize]))
-                })
-                .count();
+            let through_frames = legs_through(&played.poses, &through);
             assert!(through_frames <= 3, "seed {seed}: {through_frames} frames with a leg through the mattress");
             let last = played.poses.last().expect("frames");
             assert!(flat(last.root - anchor.root).length() < 0.02, "seed {seed}: ends on the anchor");
