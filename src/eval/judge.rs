@@ -169,6 +169,11 @@ const THROUGH_DEPTH: f32 = 0.05;
 /// empty bed frame) are no obstacle in the distance field, so the scoring let a body sit in the
 /// middle of a bed with its shins down through it.
 pub fn passes_through(analysis: &SceneAnalysis, a: Vec3, b: Vec3) -> Option<&ObjectInfo> {
+    passes_through_by(analysis, a, b, THROUGH_DEPTH)
+}
+
+/// [`passes_through`] with both ends `depth` or more from the face.
+fn passes_through_by(analysis: &SceneAnalysis, a: Vec3, b: Vec3, depth: f32) -> Option<&ObjectInfo> {
     let d = b - a;
     let len = d.length();
     let mut from = a;
@@ -178,7 +183,7 @@ pub fn passes_through(analysis: &SceneAnalysis, a: Vec3, b: Vec3) -> Option<&Obj
         let o = analysis.objects.get(hit.object)?;
         // The normal faces `a`: how far each end lies from the face's plane, on its own side.
         let (ahead, behind) = ((a - hit.point).dot(hit.normal), (hit.point - b).dot(hit.normal));
-        if o.category != Category::Floor && ahead.min(behind) >= THROUGH_DEPTH {
+        if o.category != Category::Floor && ahead.min(behind) >= depth {
             return Some(o);
         }
         from = hit.point + d / len * 1e-3;
@@ -214,12 +219,29 @@ pub fn bone_through<'a>(
     skel: &Skeleton,
     pose: &Pose,
 ) -> Option<(&'static str, &'a ObjectInfo)> {
+    bone_through_by(analysis, skel, pose, THROUGH_DEPTH)
+}
+
+/// How far into furniture (m) a planner keeps a bone short of, under the judge's [`THROUGH_DEPTH`]:
+/// an anchor whose shin was 4.5 cm into a shelf was clear, and the entry and refinement after it
+/// moved it 1 cm further, through (the living room's `squat@shelf_1`).
+pub const PLAN_DEPTH: f32 = 0.025;
+
+/// [`bone_through`] with both ends of a bone `depth` or more from the face it crosses.
+pub fn bone_through_by<'a>(
+    analysis: &'a SceneAnalysis,
+    skel: &Skeleton,
+    pose: &Pose,
+    depth: f32,
+) -> Option<(&'static str, &'a ObjectInfo)> {
     // One pass of forward kinematics for the limbs and the head: this runs on every frame of a take.
     let world = skel.world_transforms(pose);
     let j: Vec<Vec3> = world.iter().map(|w| Vec3::from(w.translation)).collect();
     let limbs = LIMB_BONES.iter().map(|&(a, b, name)| (j[a as usize], j[b as usize], name));
     let (neck, top) = head_bone_in(skel, &world);
-    limbs.chain([(neck, top, HEAD)]).find_map(|(a, b, name)| passes_through(analysis, a, b).map(|o| (name, o)))
+    limbs
+        .chain([(neck, top, HEAD)])
+        .find_map(|(a, b, name)| passes_through_by(analysis, a, b, depth).map(|o| (name, o)))
 }
 
 /// Horizontal distance from `p` to an object's box.
@@ -703,6 +725,25 @@ mod step_tests {
         let frames = [under.clone(), at(table.bounds.max.y - 0.1), under];
         assert_eq!(motion_figures_in(a, skel, &frames).through_frames, Some(1));
         assert_eq!(motion_figures(skel, &frames, a.floor.height).through_frames, None, "no scene, not measured");
+    }
+
+    #[test]
+    fn a_planner_keeps_short_of_what_the_judge_calls_through() {
+        let (model, a) = (BodyModel::canonical(), scene());
+        let skel = &model.skeleton;
+        let (_, table) = object(a, "table_1");
+        let c = table.bounds.center();
+        // Off the table's middle (clear of a pedestal), the underside of its top.
+        let x = c.x + 0.6 * (table.bounds.max.x - c.x);
+        let up = a.bvh.ray_cast(Vec3::new(x, table.bounds.max.y - 0.3, c.z), Vec3::Y, 1.0).expect("the top");
+        assert!(table.bounds.max.y - up.point.y > 0.035, "the top is thicker than the test's 3.5 cm");
+        let (neck, top) = head_bone(skel, &Pose::rest(skel));
+        // Upright under the top, the head's top 3.5 cm up into it.
+        let mut p = Pose::rest(skel);
+        p.root += Vec3::new(x, up.point.y + 0.035 - (top.y - neck.y), c.z) - neck;
+        assert_eq!(bone_through(a, skel, &p).map(|(bone, _)| bone), None, "within the judge's depth");
+        let planned = bone_through_by(a, skel, &p, PLAN_DEPTH).map(|(bone, _)| bone);
+        assert_eq!(planned, Some(HEAD), "past the planner's");
     }
 
     #[test]

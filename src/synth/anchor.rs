@@ -791,7 +791,7 @@ fn placed_at(pose: &Pose, heading: f32, translation: [f32; 3]) -> Pose {
 /// beyond the collision score: the distance field misses hollow models, and bodies sat in the middle
 /// of a bed whose mattress is a sheet over an empty frame, their shins down through it.
 fn limbs_clear(analysis: &SceneAnalysis, skel: &Skeleton, pose: &Pose, c: &Candidate) -> bool {
-    judge::bone_through(analysis, skel, &placed_at(pose, c.heading, c.translation)).is_none()
+    judge::bone_through_by(analysis, skel, &placed_at(pose, c.heading, c.translation), judge::PLAN_DEPTH).is_none()
 }
 
 /// Anchors placed with a limb through furniture before the last is kept anyway (the judge then says
@@ -939,7 +939,7 @@ pub fn choose(
         };
         let Some(chosen) = drawn else { break };
         let (pose, refined, optimisation) = place_at(chosen);
-        let through = judge::bone_through(analysis, &model.skeleton, &pose).is_some();
+        let through = judge::bone_through_by(analysis, &model.skeleton, &pose, judge::PLAN_DEPTH).is_some();
         placed = Some((chosen, pose, refined, optimisation));
         if !through {
             break;
