@@ -634,6 +634,9 @@ const INTRUSION_WEIGHT: f32 = 20.0;
 /// [`BACK_STEP`], what a metre of it costs against intrusion, and what a standing spot off the
 /// walkable floor costs ([`Placed::backed_off`]).
 pub const MAX_BACK: f32 = 0.3;
+/// Farthest it is moved to the side (m): out from between a chair and the table it is pushed in at,
+/// past the chair's side (0.3 m left the shins through the studio's chair seats as it stood up).
+const MAX_SIDE: f32 = 0.5;
 pub const BACK_STEP: f32 = 0.03;
 const BACK_COST: f32 = 2.0;
 const UNWALKABLE_COST: f32 = 1.0;
@@ -743,13 +746,17 @@ impl Placed {
     ///   through the table top (the held-out den, 7 of 10 get-ups there). It steps out to the side.
     fn backed_off(self, db: &MatchingDb, skel: &Skeleton, ground: &Ground<'_>, away: Vec3) -> (f32, Placed) {
         let away = flat(away).normalize_or_zero();
-        let (most, sides) = if self.legs_down.is_some() { (MAX_EDGE, 0) } else { (MAX_BACK, 2) };
-        let steps = if away == Vec3::ZERO { 0 } else { (most / BACK_STEP).round() as usize };
-        let standing = if self.standing_first { self.first } else { self.last };
         let side = Vec3::new(away.z, 0.0, -away.x);
-        let ways = [away, side, -side];
-        (0..=steps)
-            .flat_map(|k| ways[..1 + sides].iter().map(move |&way| (k, way)))
+        let ways = match self.legs_down.is_some() {
+            true => vec![(away, MAX_EDGE)],
+            false => vec![(away, MAX_BACK), (side, MAX_SIDE), (-side, MAX_SIDE)],
+        };
+        let standing = if self.standing_first { self.first } else { self.last };
+        let steps = |most: f32| if away == Vec3::ZERO { 0 } else { (most / BACK_STEP).round() as usize };
+        // Not moved at all once, then each way's steps.
+        let moves = ways.into_iter().flat_map(|(way, most)| (1..=steps(most)).map(move |k| (k, way)));
+        std::iter::once((0, Vec3::ZERO))
+            .chain(moves)
             .map(|(k, way)| {
                 let placed = Placed { back: way * (k as f32 * BACK_STEP), ..self.clone() };
                 let unwalkable = !(ground.walkable)(placed.placed_root(db, standing, ground.floor));
