@@ -243,13 +243,13 @@ fn lie_downs(model: &BodyModel, db: &MatchingDb, step: &Step, rng: &mut impl Rng
 }
 
 /// Strategy S for a lie-down's lying pose: 1 when the spot it stood on, placed with the candidate and
-/// backed off up to [`matching::MAX_BACK`] (as its entry is), is walkable floor, else 0. A lie along a
+/// backed off up to [`matching::MAX_EDGE`] (as its entry is), is walkable floor, else 0. A lie along a
 /// bed whose lie-down starts on the wall's side, or inside a chaise's armrest, has no way in.
 fn standing_room(reach: &WalkableGrid, c: &Candidate, stood: Vec2) -> f32 {
     let at = c.world_point(Vec3::new(stood.x, 0.0, stood.y));
     let centre = Vec3::from(c.translation);
     let away = Vec3::new(at.x - centre.x, 0.0, at.z - centre.z).normalize_or_zero();
-    let steps = (matching::MAX_BACK / matching::BACK_STEP).round() as usize;
+    let steps = (matching::MAX_EDGE / matching::BACK_STEP).round() as usize;
     let reachable = (0..=steps).any(|k| reach.is_walkable(at + away * (k as f32 * matching::BACK_STEP)));
     f32::from(u8::from(reachable))
 }

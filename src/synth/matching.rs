@@ -626,6 +626,9 @@ const INTRUSION_MARGIN: f32 = 0.02;
 /// What a thigh or shin through furniture costs in [`Placed::intrusion`], as metres of a joint in it.
 const BONE_THROUGH: f32 = 0.2;
 
+/// The thighs and shins of the judge's limbs.
+const LEG_BONES: &[(Joint, Joint, &str)] = crate::eval::judge::LIMB_BONES.split_at(4).0;
+
 /// Cost of a metre of knee or ankle in the scene against the shape distance (a mean joint distance
 /// in metres) when entries and exits are chosen.
 const INTRUSION_WEIGHT: f32 = 20.0;
@@ -633,7 +636,7 @@ const INTRUSION_WEIGHT: f32 = 20.0;
 /// Farthest an entry's or exit's standing end is moved back from its surface (m), in steps of
 /// [`BACK_STEP`], what a metre of it costs against intrusion, and what a standing spot off the
 /// walkable floor costs ([`Placed::backed_off`]).
-pub const MAX_BACK: f32 = 0.3;
+const MAX_BACK: f32 = 0.3;
 /// Farthest it is moved to the side (m): out from between a chair and the table it is pushed in at,
 /// past the chair's side (0.3 m left the shins through the studio's chair seats as it stood up).
 const MAX_SIDE: f32 = 0.5;
@@ -644,7 +647,7 @@ const UNWALKABLE_COST: f32 = 1.0;
 /// Farthest a lie-down's or get-up's sitting on the edge is moved from where it lies (m): the derived
 /// clips sit 0.4 m from the lying line, and a body lying in the middle of a double bed (1.5 m wide)
 /// sat 0.75 m in from its edge, its lower legs through the mattress; a king-size bed is 2 m wide.
-const MAX_EDGE: f32 = 1.0;
+pub const MAX_EDGE: f32 = 1.0;
 
 /// Root height change under which a segment counts as staying at one height (m).
 const MIN_DESCENT: f32 = 0.05;
@@ -734,10 +737,10 @@ impl Placed {
         Placed { legs_down: Some(down), ..self }
     }
 
-    /// The segment with its standing end moved up to [`MAX_BACK`] from its surface end (along `away`,
-    /// or to either side of it but for a lie), where that takes the legs out of the scene or the
-    /// standing spot onto walkable floor, and its cost: intrusion, [`BACK_COST`] a metre and
-    /// [`UNWALKABLE_COST`] for a standing spot off the walkable floor.
+    /// The segment with its standing end moved from its surface end, up to [`MAX_BACK`] along `away`
+    /// or [`MAX_SIDE`] to either side of it (a lie: up to [`MAX_EDGE`] along `away`), where that takes
+    /// the legs out of the scene or the standing spot onto walkable floor, and its cost: intrusion,
+    /// [`BACK_COST`] a metre and [`UNWALKABLE_COST`] for a standing spot off the walkable floor.
     /// - A lie-down lands its pelvis 0.4-0.5 m from where it stood, so beside a chaise solid to the
     ///   floor its standing feet were inside it (studio, 2 % of the take's body inside for 80 frames),
     ///   and a start too near furniture to walk to had the body walk to the anchor and slide from
@@ -814,12 +817,6 @@ impl Placed {
     /// costs more than any difference in shape.
     fn intrusion(&self, db: &MatchingDb, skel: &Skeleton, ground: &Ground<'_>) -> f32 {
         let joints = [Joint::LeftLeg, Joint::RightLeg, Joint::LeftFoot, Joint::RightFoot];
-        let bones = [
-            (Joint::LeftUpLeg, Joint::LeftLeg),
-            (Joint::LeftLeg, Joint::LeftFoot),
-            (Joint::RightUpLeg, Joint::RightLeg),
-            (Joint::RightLeg, Joint::RightFoot),
-        ];
         let frames: Vec<usize> = (self.first..=self.last).step_by(3).collect();
         let depth: f32 = frames
             .iter()
@@ -832,7 +829,8 @@ impl Placed {
                     .iter()
                     .map(|&j| (INTRUSION_MARGIN - ground.sdf.sample(at[j as usize])).max(0.0))
                     .sum::<f32>();
-                let through = bones.iter().filter(|&&(a, b)| (ground.through)(at[a as usize], at[b as usize])).count();
+                let through =
+                    LEG_BONES.iter().filter(|&&(a, b, _)| (ground.through)(at[a as usize], at[b as usize])).count();
                 into + BONE_THROUGH * through as f32
             })
             .sum();
@@ -1263,16 +1261,10 @@ mod tests {
 
     /// Frames of `poses` with a thigh or shin that `through` says passes through something.
     fn legs_through(poses: &[Pose], through: &dyn Fn(Vec3, Vec3) -> bool) -> usize {
-        let legs = [
-            (Joint::LeftUpLeg, Joint::LeftLeg),
-            (Joint::LeftLeg, Joint::LeftFoot),
-            (Joint::RightUpLeg, Joint::RightLeg),
-            (Joint::RightLeg, Joint::RightFoot),
-        ];
         let skel = Skeleton::canonical();
         let through_in = |p: &&Pose| {
             let at = skel.joint_positions(p);
-            legs.iter().any(|&(a, b)| through(at[a as usize], at[b as usize]))
+            LEG_BONES.iter().any(|&(a, b, _)| through(at[a as usize], at[b as usize]))
         };
         poses.iter().filter(through_in).count()
     }
