@@ -756,20 +756,24 @@ impl Placed {
         };
         let standing = if self.standing_first { self.first } else { self.last };
         let steps = |most: f32| if away == Vec3::ZERO { 0 } else { (most / BACK_STEP).round() as usize };
-        // Not moved at all once, then each way's steps.
         let moves = ways.into_iter().flat_map(|(way, most)| (1..=steps(most)).map(move |k| (k, way)));
-        std::iter::once((0, Vec3::ZERO))
-            .chain(moves)
+        let cost = |placed: &Placed, k: usize| {
+            let unwalkable = !(ground.walkable)(placed.placed_root(db, standing, ground.floor));
+            placed.intrusion(db, skel, ground)
+                + BACK_COST * k as f32 * BACK_STEP
+                + if unwalkable { UNWALKABLE_COST } else { 0.0 }
+        };
+        // Clear and walkable as it is: any move would only cost more.
+        let unmoved = cost(&self, 0);
+        if unmoved <= 0.0 {
+            return (unmoved, self);
+        }
+        moves
             .map(|(k, way)| {
                 let placed = Placed { back: way * (k as f32 * BACK_STEP), ..self.clone() };
-                let unwalkable = !(ground.walkable)(placed.placed_root(db, standing, ground.floor));
-                let cost = placed.intrusion(db, skel, ground)
-                    + BACK_COST * k as f32 * BACK_STEP
-                    + if unwalkable { UNWALKABLE_COST } else { 0.0 };
-                (cost, placed)
+                (cost(&placed, k), placed)
             })
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-            .expect("at least the segment as it is")
+            .fold((unmoved, self.clone()), |best, next| if next.0 < best.0 { next } else { best })
     }
 
     /// How much of the way from the first frame's lift to the last's frame `i` (at `u` of the
@@ -830,7 +834,7 @@ impl Placed {
                     .map(|&j| (INTRUSION_MARGIN - ground.sdf.sample(at[j as usize])).max(0.0))
                     .sum::<f32>();
                 let through =
-                    LEG_BONES.iter().filter(|&&(a, b, _)| (ground.through)(at[a as usize], at[b as usize])).count();
+                    LEG_BONES.iter().filter(|&&(a, b, _)| ground.bone_through(at[a as usize], at[b as usize])).count();
                 into + BONE_THROUGH * through as f32
             })
             .sum();
@@ -999,6 +1003,19 @@ pub struct Ground<'a> {
     pub through: &'a dyn Fn(Vec3, Vec3) -> bool,
     pub walkable: &'a dyn Fn(Vec3) -> bool,
     pub floor: f32,
+}
+
+/// Most the trilinear SDF reads over the distance to the nearest surface (m): half a 5 cm voxel's
+/// diagonal, with some to spare.
+const SDF_SLACK: f32 = 0.05;
+
+impl Ground<'_> {
+    /// [`Ground::through`], asked only of a bone with a surface within its half length of its middle
+    /// (the SDF says so): most bones of most frames are in the open, and the ray casts were most of
+    /// the cost of placing an entry.
+    fn bone_through(&self, a: Vec3, b: Vec3) -> bool {
+        self.sdf.sample((a + b) * 0.5) <= 0.5 * a.distance(b) + SDF_SLACK && (self.through)(a, b)
+    }
 }
 
 /// Of a run of `label` in `clip`, the frames an entry into it may end on (its first [`HOLD_SEARCH`],
