@@ -787,7 +787,8 @@ fn placed_at(pose: &Pose, heading: f32, translation: [f32; 3]) -> Pose {
     placed
 }
 
-/// Whether `pose` placed at candidate `c` keeps its limbs and head out of the furniture ([`judge::bone_through`]),
+/// Whether `pose` placed at candidate `c` keeps its limbs and head out of the furniture
+/// ([`judge::bone_through_by`], [`judge::PLAN_DEPTH`] short of it),
 /// beyond the collision score: the distance field misses hollow models, and bodies sat in the middle
 /// of a bed whose mattress is a sheet over an empty frame, their shins down through it.
 fn limbs_clear(analysis: &SceneAnalysis, skel: &Skeleton, pose: &Pose, c: &Candidate) -> bool {
@@ -926,7 +927,7 @@ pub fn choose(
         (placed, refined, optimisation)
     };
     // Strategy S draws by weight; without it the best fit is taken. An anchor whose limbs pass
-    // through furniture ([`judge::bone_through`]: the distance field misses hollow models, and the
+    // through furniture ([`judge::bone_through_by`]: the distance field misses hollow models, and the
     // IK bends and crouches after scoring) is taken out and the pick made again.
     let mut pool: Vec<f32> =
         if sampling { weights.clone() } else { scores.iter().zip(&open).map(|(s, o)| fits(*o, s)).collect() };
