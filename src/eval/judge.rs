@@ -703,6 +703,13 @@ mod step_tests {
         assert!(passes_through(a, resting, resting + Vec3::new(0.4, 0.0, 0.0)).is_none(), "on it is not through it");
     }
 
+    /// The rest pose, upright, with its neck at `neck`.
+    fn neck_at(skel: &Skeleton, neck: Vec3) -> Pose {
+        let mut p = Pose::rest(skel);
+        p.root += neck - head_bone(skel, &p).0;
+        p
+    }
+
     #[test]
     fn a_head_up_through_a_table_top_is_named_and_one_under_it_is_not() {
         let (model, a) = (BodyModel::canonical(), scene());
@@ -712,11 +719,7 @@ mod step_tests {
         let (neck, top) = head_bone(skel, &Pose::rest(skel));
         assert!(top.y - neck.y > 0.15, "the head's bone reaches the top of the head: {neck} -> {top}");
         // Upright at the table's middle, the neck 10 cm under its top: the head in the table.
-        let at = |neck_y: f32| {
-            let mut p = Pose::rest(skel);
-            p.root += Vec3::new(c.x, neck_y, c.z) - neck;
-            p
-        };
+        let at = |neck_y: f32| neck_at(skel, Vec3::new(c.x, neck_y, c.z));
         let j = judge_step(model, a, Expect::Stand, &[i], &at(table.bounds.max.y - 0.1));
         assert!(j.why.iter().any(|w| w == "the head passes through table_1"), "{j:?}");
         let under = at(table.bounds.max.y - 0.5);
@@ -739,8 +742,7 @@ mod step_tests {
         assert!(table.bounds.max.y - up.point.y > 0.035, "the top is thicker than the test's 3.5 cm");
         let (neck, top) = head_bone(skel, &Pose::rest(skel));
         // Upright under the top, the head's top 3.5 cm up into it.
-        let mut p = Pose::rest(skel);
-        p.root += Vec3::new(x, up.point.y + 0.035 - (top.y - neck.y), c.z) - neck;
+        let p = neck_at(skel, Vec3::new(x, up.point.y + 0.035 - (top.y - neck.y), c.z));
         assert_eq!(bone_through(a, skel, &p).map(|(bone, _)| bone), None, "within the judge's depth");
         let planned = bone_through_by(a, skel, &p, PLAN_DEPTH).map(|(bone, _)| bone);
         assert_eq!(planned, Some(HEAD), "past the planner's");
