@@ -151,3 +151,33 @@ fn seat_fronts_point_away_from_the_backrest() {
     }
     assert!(checked >= 3, "{checked} seats checked");
 }
+
+/// The Place Refiner's training rooms are turned to the world's axes (`dataset::interaction`): the
+/// analysis of a turned room finds the same seats and beds, their surfaces turned with the room.
+#[test]
+fn a_room_turned_to_the_world_axes_has_its_surfaces_turned_with_it() {
+    use scene::affordance::SurfaceKind;
+    let spec = scene::procedural::RoomSpec { layout: scene::procedural::Layout::Bedroom, seed: 3 };
+    let angle = 0.5_f32;
+    let analyse = |s: Scene| scene::analyse(Arc::new(s), Default::default(), |_| {}, || false).expect("analysis");
+    let (straight, turned) = (
+        analyse(scene::procedural::generate(&spec)),
+        analyse(scene::procedural::generate(&spec).turned_about_y(angle)),
+    );
+    let lying = |a: &SceneAnalysis| {
+        let s = a.objects.iter().flat_map(|o| &o.surfaces).find(|s| s.kind == SurfaceKind::Lying).expect("a bed");
+        (s.rect.axis, s.rect.size, s.height)
+    };
+    let ((axis0, size0, h0), (axis1, size1, h1)) = (lying(&straight), lying(&turned));
+    // The long axis, either way along it, turned by the room's angle (seen from above, +Y up).
+    let want = glam::Quat::from_rotation_y(angle) * Vec3::new(axis0.x, 0.0, axis0.y);
+    let along = (want.x * axis1.x + want.z * axis1.y).abs();
+    assert!(along > 0.99, "bed axis {axis1} against {want} turned ({along:.3})");
+    assert!((size1 - size0).abs().max_element() < 0.1, "bed {size1} against {size0}");
+    assert!((h1 - h0).abs() < 0.02, "bed height {h1} against {h0}");
+    let seats =
+        |a: &SceneAnalysis| a.objects.iter().flat_map(|o| &o.surfaces).filter(|s| s.kind == SurfaceKind::Seat).count();
+    assert_eq!(seats(&turned), seats(&straight));
+    let f = turned.walkable.walkable_fraction() / straight.walkable.walkable_fraction();
+    assert!((0.9..1.1).contains(&f), "walkable area {f:.2} of the straight room's");
+}

@@ -113,6 +113,10 @@ enum SceneCommand {
         /// (no objects, no names; `scene::scan`).
         #[arg(long, value_name = "VOXEL")]
         scan: Option<f32>,
+        /// Turn the whole room by DEG degrees about the vertical (counter-clockwise seen from above):
+        /// rooms people load stand at any angle to the world's axes.
+        #[arg(long, value_name = "DEG", default_value_t = 0.0)]
+        turn: f32,
     },
     /// Analyse a scene: units and up axis, floor, walkable area, objects and their affordances.
     Analyse {
@@ -250,9 +254,13 @@ pub fn main() -> anyhow::Result<()> {
             println!("wrote {} ({} objects, {} triangles)", out.display(), scene.objects.len(), scene.triangle_count());
             Ok(())
         }
-        Command::Scene { command: SceneCommand::Compose { plan, data, out, strip_names, scan } } => {
+        Command::Scene { command: SceneCommand::Compose { plan, data, out, strip_names, scan, turn } } => {
+            if !turn.is_finite() {
+                bail!("--turn must be a number of degrees, got {turn}");
+            }
             let plan = scene::compose::load_plan(&plan)?;
-            let mut scene = scene::compose::compose(&plan, &data.join("furniture/quaternius-house-interior"))?;
+            let mut scene = scene::compose::compose(&plan, &data.join("furniture/quaternius-house-interior"))?
+                .turned_about_y(turn.to_radians());
             if strip_names {
                 for (i, o) in scene.objects.iter_mut().enumerate() {
                     o.name = format!("node_{i}");

@@ -251,10 +251,7 @@ fn variant_of(named: &Scene, variant: Variant, yaw: f32) -> Result<(Scene, Quat)
         Variant::ZUpCentimetres => (Quat::from_rotation_x(std::f32::consts::FRAC_PI_2) * turn, 100.0),
         _ => (turn, 1.0),
     };
-    for m in scene.objects.iter_mut().flat_map(|o| o.meshes.iter_mut()) {
-        m.positions.iter_mut().for_each(|p| *p = to_file.mul_vec3(*p) * scale);
-        m.normals.iter_mut().for_each(|n| *n = to_file.mul_vec3(*n));
-    }
+    scene = scene.transformed(to_file, Vec3::ZERO, scale);
     if variant == Variant::Scan {
         scene = scan::scanned(&scene, SCAN_VOXEL);
     }

@@ -27,7 +27,7 @@ pub mod sdf_sample;
 pub mod segment;
 pub mod surfaces;
 #[cfg(test)]
-mod test_meshes;
+pub(crate) mod test_meshes;
 mod texture;
 pub mod units;
 pub mod walkable;
@@ -188,6 +188,23 @@ impl Scene {
 
     pub fn object(&self, name: &str) -> Option<&SceneObject> {
         self.objects.iter().find(|o| o.name == name)
+    }
+
+    /// The scene turned by `angle` (radians, counter-clockwise seen from above, as [`glam::Quat::from_rotation_y`])
+    /// about the vertical line through its bounds' centre: the same room standing at another angle to
+    /// the world's axes.
+    pub fn turned_about_y(self, angle: f32) -> Scene {
+        let pivot = self.bounds().center() * Vec3::new(1.0, 0.0, 1.0);
+        self.transformed(glam::Quat::from_rotation_y(angle), pivot, 1.0)
+    }
+
+    /// Every vertex `p` moved to `about + rotation * (p - about) * scale`, its normals turned with it.
+    pub fn transformed(mut self, rotation: glam::Quat, about: Vec3, scale: f32) -> Scene {
+        for m in self.objects.iter_mut().flat_map(|o| o.meshes.iter_mut()) {
+            m.positions.iter_mut().for_each(|p| *p = about + rotation * (*p - about) * scale);
+            m.normals.iter_mut().for_each(|n| *n = rotation * *n);
+        }
+        self
     }
 
     /// All triangles with the index of the object they belong to.

@@ -48,25 +48,25 @@ const STEPS: [(i32, i32); 8] = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1
 
 /// The nearest walkable cell to `p` within `radius` cells (people start next to furniture).
 pub fn nearest_walkable(grid: &WalkableGrid, p: Vec3, radius: usize) -> Option<Cell> {
-    let (ci, cj) = grid.cell_of(p)?;
-    let mut best: Option<(f32, Cell)> = None;
+    walkable_near(grid, p, radius).first().copied()
+}
+
+/// The walkable cells within `radius` cells of `p`'s (a square), nearest first.
+fn walkable_near(grid: &WalkableGrid, p: Vec3, radius: usize) -> Vec<Cell> {
+    let Some((ci, cj)) = grid.cell_of(p) else { return Vec::new() };
     let r = radius as i64;
-    for dj in -r..=r {
-        for di in -r..=r {
+    let mut cells: Vec<(i64, Cell)> = (-r..=r)
+        .flat_map(|dj| (-r..=r).map(move |di| (di, dj)))
+        .filter_map(|(di, dj)| {
             let (i, j) = (ci as i64 + di, cj as i64 + dj);
-            if i < 0 || j < 0 || i as usize >= grid.width || j as usize >= grid.depth {
-                continue;
-            }
-            let (i, j) = (i as usize, j as usize);
-            if grid.walkable[grid.index(i, j)] {
-                let d = (di * di + dj * dj) as f32;
-                if best.is_none_or(|(b, _)| d < b) {
-                    best = Some((d, (i, j)));
-                }
-            }
-        }
-    }
-    best.map(|(_, c)| c)
+            let inside = i >= 0 && j >= 0 && (i as usize) < grid.width && (j as usize) < grid.depth;
+            (inside && grid.walkable[grid.index(i as usize, j as usize)])
+                .then_some((di * di + dj * dj, (i as usize, j as usize)))
+        })
+        .collect();
+    // Stable: of cells as near, the first in scan order.
+    cells.sort_by_key(|c| c.0);
+    cells.into_iter().map(|(_, c)| c).collect()
 }
 
 /// A* from `start` to `goal` over walkable cells, 8-connected (no corner cutting), where a step from
@@ -289,15 +289,42 @@ pub enum RouteError {
 /// The floor point a route uses for a pose: its own root if walkable, else the nearest walkable
 /// cell within 1.6 m (a seated body's root is over the seat).
 pub fn floor_point(analysis: &SceneAnalysis, root: Vec3) -> Option<Vec3> {
-    let p = Vec3::new(root.x, analysis.floor.height, root.z);
-    if analysis.walkable.is_walkable(p) {
+    let grid = &analysis.walkable;
+    let p = Vec3::new(root.x, grid.floor_height, root.z);
+    if grid.is_walkable(p) {
         return Some(p);
     }
-    nearest_walkable(&analysis.walkable, p, 16).map(|(i, j)| analysis.walkable.cell_center(i, j))
+    nearest_walkable(grid, p, FLOOR_POINT_CELLS).map(|(i, j)| grid.cell_center(i, j))
 }
 
-/// Stage: the route from the pose `from` to the anchor pose `to` over `grid` (the walkable grid less
-/// the avoided cells), following `map` ([`plan`]). The last stretch leaves the grid for the anchor
+/// How far [`floor_point`] looks for walkable floor, in cells.
+const FLOOR_POINT_CELLS: usize = 16;
+
+/// Heights over the floor (m) at which the way from a body off the walkable floor to where its route
+/// starts or ends must pass no surface: a shin's.
+const LEG_HEIGHTS: [f32; 2] = [0.2, 0.4];
+
+/// Where a route starts or ends for a pose at `root` on `grid`: its own floor point if walkable, else
+/// the nearest walkable cell the body gets to in a straight line with its legs clear of the scene
+/// ([`LEG_HEIGHTS`]; the nearest at all when none is): a body that got up beside a chair walked from
+/// there to the nearest cell, on the chair's far side, with a shin through the chair.
+fn floor_point_clear(analysis: &SceneAnalysis, grid: &WalkableGrid, root: Vec3) -> Option<Vec3> {
+    let p = Vec3::new(root.x, grid.floor_height, root.z);
+    if grid.is_walkable(p) {
+        return Some(p);
+    }
+    let cells: Vec<Vec3> =
+        walkable_near(grid, p, FLOOR_POINT_CELLS).into_iter().map(|(i, j)| grid.cell_center(i, j)).collect();
+    let clear = |c: Vec3| {
+        let d = c - p;
+        d.length() < 1e-4
+            || LEG_HEIGHTS.iter().all(|&h| analysis.bvh.ray_cast(p + Vec3::Y * h, d, d.length()).is_none())
+    };
+    cells.iter().find(|&&c| clear(c)).or(cells.first()).copied()
+}
+
+/// Stage: the route from the pose `from` to the anchor pose `to` over `grid` (the walkable floor the
+/// character's start reaches, less the avoided cells; both ends on it), following `map` ([`plan`]). The last stretch leaves the grid for the anchor
 /// itself (onto a seat, a bed). Deterministic: the map carries the diversity.
 pub fn route(
     analysis: &SceneAnalysis,
@@ -306,7 +333,8 @@ pub fn route(
     from: &Pose,
     to: &Pose,
 ) -> Result<Vec<Vec3>, RouteError> {
-    let (Some(a), Some(b)) = (floor_point(analysis, from.root), floor_point(analysis, to.root)) else {
+    let (Some(a), Some(b)) = (floor_point_clear(analysis, grid, from.root), floor_point_clear(analysis, grid, to.root))
+    else {
         return Err(RouteError::NoFloorNear);
     };
     let mut route = plan(grid, map, a, b)?;
@@ -343,6 +371,27 @@ mod tests {
             supported: vec![true; w * d],
             walkable,
         }
+    }
+
+    /// A body in a slot too narrow to walk (0.3 m), between a low bench and a tall partition: the
+    /// nearest walkable floor is over the partition, the way out is along the slot.
+    #[test]
+    fn a_body_off_the_walkable_floor_starts_its_route_where_its_legs_get_to_in_a_straight_line() {
+        use crate::scene::test_meshes::{boxed, closed_room, scene_of};
+        let mut parts = closed_room([2.0, 2.0], 2.5);
+        parts.push(boxed(Vec3::new(-1.0, 0.0, 0.0), Vec3::new(1.0, 0.5, 0.4)));
+        parts.push(boxed(Vec3::new(-1.0, 0.0, 0.7), Vec3::new(1.0, 2.0, 0.8)));
+        let scene = std::sync::Arc::new(scene_of(parts));
+        let analysis = crate::scene::analyse(scene, Default::default(), |_| {}, || false).unwrap();
+        let body = Vec3::new(0.3, 0.9, 0.55);
+        assert!(!analysis.walkable.is_walkable(body), "the slot is walkable");
+        let nearest = floor_point(&analysis, body).unwrap();
+        assert!(nearest.z > 0.8, "the nearest floor {nearest} is not over the partition");
+        let start = floor_point_clear(&analysis, &analysis.walkable, body).unwrap();
+        assert!(
+            start.x.abs() > 1.0 && (0.4..0.7).contains(&start.z),
+            "the route starts at {start}, not out of the slot"
+        );
     }
 
     #[test]

@@ -330,6 +330,10 @@ async fn walk(
     } else {
         path::with_avoided(&inp.analysis.walkable, inp.avoid)
     };
+    // Only the floor the start walks to: a get-up that stood in a pocket the grid does not connect
+    // (a gap between a chair and a desk at an angle to the grid) had no route on (the studio turned 30
+    // degrees), and a route from there began on the nearest cell of the pocket.
+    let grid = path::reachable_from(&grid, inp.start.root);
     let floor = inp.analysis.floor.height;
     let start = motion::standing_at(inp.networks, &inp.start, floor, stage_seed(inp.seed, Stage::Motion, u64::MAX))?;
     let mut out = Played::not_played(vec![start.clone()], [Action::Stand]);
