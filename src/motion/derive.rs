@@ -18,7 +18,7 @@
 use glam::{Quat, UVec3, Vec3};
 
 use super::clip::{Action, Clip, ClipMeta};
-use super::ik;
+use super::{ik, smoothstep};
 use crate::body::pose_scoring::{self, BodyPointSets, Candidate};
 use crate::body::{ARM_JOINTS, BodyModel, BodyPart, Joint, Pose, Skeleton};
 use crate::scene::SdfGrid;
@@ -62,11 +62,6 @@ pub struct Derived {
     /// Over the frames on the support: mean fraction of body points inside it and the deepest one (m).
     pub penetration_fraction: f32,
     pub max_penetration: f32,
-}
-
-fn smoothstep(x: f32) -> f32 {
-    let x = x.clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
 }
 
 fn forward(pose: &Pose) -> Vec3 {

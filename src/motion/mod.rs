@@ -44,3 +44,9 @@ pub use gltf_export::{GlbExportError, SkinMaterial, clip_to_glb, clips_to_glb};
 pub use gltf_import::{GlbImportError, glb_to_poses};
 pub use load::{FileBytes, LoadOptions, load_bytes, load_source};
 pub use source::{SourceClip, SourceFormat, SourceJoint, SourceSkeleton};
+
+/// 0 to 1 with zero slope at both ends, for `x` clamped to 0-1: the ease of every blend in time.
+pub fn smoothstep(x: f32) -> f32 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}

@@ -14,7 +14,7 @@
 use glam::Vec3;
 
 use super::clip::{Action, Clip, ClipMeta};
-use super::feet;
+use super::{feet, smoothstep};
 use crate::body::{Joint, Pose, Skeleton};
 
 /// Frames over which the playback rate eases to rest (or from rest).
@@ -23,11 +23,6 @@ pub const EASE_FRAMES: usize = 30;
 pub const SETTLE_FRAMES: usize = 12;
 /// Frames the standing pose is held.
 const HOLD_FRAMES: usize = 24;
-
-fn smoothstep(x: f32) -> f32 {
-    let x = x.clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
-}
 
 /// The clip's pose at fractional frame `t` (root lerped, rotations slerped).
 fn sample(poses: &[Pose], t: f32) -> Pose {

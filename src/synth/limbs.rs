@@ -51,10 +51,29 @@ pub fn ground_feet(model: &BodyModel, pose: &mut Pose) {
 /// Whether arm `arm` (0 left, 1 right, as [`ARMS`]) of `pose` passes through furniture: its upper arm
 /// or forearm bone ([`judge::passes_through`]).
 pub fn arm_through(analysis: &SceneAnalysis, skel: &Skeleton, pose: &Pose, arm: usize) -> bool {
+    chain_through(analysis, skel, pose, ARMS[arm].1)
+}
+
+/// Whether leg `leg` (0 left, 1 right, as [`LEGS`]) of `pose` passes through furniture: its thigh or
+/// shin bone ([`judge::passes_through`]).
+pub fn leg_through(analysis: &SceneAnalysis, skel: &Skeleton, pose: &Pose, leg: usize) -> bool {
+    chain_through(analysis, skel, pose, LEGS[leg])
+}
+
+/// Whether either bone of a two-bone chain (its three joints) passes through furniture.
+fn chain_through(analysis: &SceneAnalysis, skel: &Skeleton, pose: &Pose, chain: [Joint; 3]) -> bool {
     let j = skel.joint_positions(pose);
-    let [shoulder, elbow, wrist] = ARMS[arm].1.map(|k| j[k as usize]);
-    judge::passes_through(analysis, shoulder, elbow).is_some()
-        || judge::passes_through(analysis, elbow, wrist).is_some()
+    let [a, b, c] = chain.map(|k| j[k as usize]);
+    judge::passes_through(analysis, a, b).is_some() || judge::passes_through(analysis, b, c).is_some()
+}
+
+/// `pose` with leg `leg` (hip to toes) as `from` has it.
+pub fn with_leg(pose: &Pose, from: &Pose, leg: usize) -> Pose {
+    let mut out = pose.clone();
+    for k in LEGS[leg].into_iter().chain([[Joint::LeftToeBase, Joint::RightToeBase][leg]]) {
+        out.rotations[k as usize] = from.rotations[k as usize];
+    }
+    out
 }
 
 /// `pose` with arm `arm` (shoulder to hand, [`ARM_JOINTS`]) as `from` has it.
@@ -73,6 +92,10 @@ const REACH_TOUCH: f32 = 0.01;
 /// Farthest a reaching hand is moved with its orientation kept (m): a touch-up of where the sample
 /// already reached. Farther, the hand turns with the forearm, as a hand reaching out does.
 const TOUCH_UP: f32 = 0.12;
+
+/// The legs' hip, knee and ankle joints, left then right.
+const LEGS: [[Joint; 3]; 2] =
+    [[Joint::LeftUpLeg, Joint::LeftLeg, Joint::LeftFoot], [Joint::RightUpLeg, Joint::RightLeg, Joint::RightFoot]];
 
 const ARMS: [(BodyPart, [Joint; 3]); 2] = [
     (BodyPart::LeftHand, [Joint::LeftArm, Joint::LeftForeArm, Joint::LeftHand]),

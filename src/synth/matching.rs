@@ -22,6 +22,7 @@ use crate::motion::inertialize::{Inertializer, angular_velocity};
 use crate::motion::matching::features::{self, Future};
 use crate::motion::matching::search::{self, Candidates};
 use crate::motion::matching::{DbClip, HORIZONS, MatchingDb};
+use crate::motion::smoothstep;
 use crate::scene::{SceneAnalysis, SdfGrid};
 
 /// Frames between searches (Clavet 2016: every few frames is enough and keeps clips playing).
@@ -64,11 +65,6 @@ const VELOCITY_DECAY: f32 = 0.8;
 /// `a` wrapped into [-pi, pi).
 pub fn wrap(a: f32) -> f32 {
     (a + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU) - std::f32::consts::PI
-}
-
-fn smoothstep(x: f32) -> f32 {
-    let x = x.clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
 }
 
 fn flat(v: Vec3) -> Vec3 {

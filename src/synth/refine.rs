@@ -319,29 +319,80 @@ pub fn refine(
     let (mut last, mut g) = objective(analysis, &frames, &mut near, contacts, resting, o, &x);
     hold_anchors(&mut last, &mut g, anchored, o.anchor, &x);
     losses.push(last);
-    for (t, p) in poses.iter_mut().enumerate() {
-        let turned = p.with_heading(frames[t].heading + x[4 * t + 3]);
-        *p = Pose { root: p.root + Vec3::new(x[4 * t], x[4 * t + 1], x[4 * t + 2]), rotations: turned.rotations };
-    }
     let skel = &model.skeleton;
+    let all_corrected = |x: &[f32]| -> Vec<Pose> {
+        crate::par::map_range(poses.len(), |t| corrected(&poses[t], frames[t].heading, &x[4 * t..4 * t + 4]))
+    };
+    let through_before: Vec<bool> =
+        crate::par::map(poses, |p| crate::eval::judge::bone_through(analysis, skel, p).is_some());
+    let after = all_corrected(&x);
+    let newly: Vec<bool> = crate::par::map_range(poses.len(), |t| {
+        !through_before[t] && crate::eval::judge::bone_through(analysis, skel, &after[t]).is_some()
+    });
+    keep_clear(&mut x, &newly);
+    let out = if newly.contains(&true) { all_corrected(&x) } else { after };
+    poses.clone_from_slice(&out);
+    // A leg the foot lock turns through furniture keeps its pose from before it: a seated foot pinned
+    // to where it stood bent the shin into the chair's rail (the living room, 54 frames of a sit).
+    let before = poses.to_vec();
     let tracks = feet::on_floor(skel, poses, analysis.floor.height);
     ik::lock_feet(skel, poses, &tracks, 3, ik::Knees::Facing);
     super::soles::lift_soles(model, poses, analysis.floor.height);
+    keep_limbs_clear(poses, &before, |p, leg| limbs::leg_through(analysis, skel, p, leg), limbs::with_leg);
     // An arm the hands pass would move through furniture keeps its pose from before it: pushed out
     // of a bed frame's side rail along the distance field, a lying body's hanging hand turned its
     // elbow into the hollow mattress above (14 of 255 lies on the bench rooms, right before it).
     let before = poses.to_vec();
     super::hands::hands_out(model, &analysis.sdf, poses);
-    for (pose, was) in poses.iter_mut().zip(&before) {
-        for arm in 0..2 {
-            // Most frames' hands are clear, their arms untouched by the pass: no ray casts for them.
-            let moved = limbs::with_arm(was, pose, arm).rotations != was.rotations;
-            if moved && limbs::arm_through(analysis, skel, pose, arm) && !limbs::arm_through(analysis, skel, was, arm) {
-                *pose = limbs::with_arm(pose, was, arm);
+    keep_limbs_clear(poses, &before, |p, arm| limbs::arm_through(analysis, skel, p, arm), limbs::with_arm);
+    Some(RefineReport { losses, iterations: o.iterations })
+}
+
+/// Per frame, each of the two limbs a pass moved (`with(pose, from, limb)` poses it as `from` does)
+/// through furniture (`through`), clear in `before`, keeps its pose from `before`.
+fn keep_limbs_clear(
+    poses: &mut [Pose],
+    before: &[Pose],
+    through: impl Fn(&Pose, usize) -> bool,
+    with: fn(&Pose, &Pose, usize) -> Pose,
+) {
+    for (pose, was) in poses.iter_mut().zip(before) {
+        for limb in 0..2 {
+            // Most frames' limbs are untouched by the pass: no ray casts for them.
+            let moved = with(was, pose, limb).rotations != was.rotations;
+            if moved && through(pose, limb) && !through(was, limb) {
+                *pose = with(pose, was, limb);
             }
         }
     }
-    Some(RefineReport { losses, iterations: o.iterations })
+}
+
+/// `pose` moved by a frame's correction `x` (dx, dy, dz, dheading), its heading `heading` before it.
+fn corrected(pose: &Pose, heading: f32, x: &[f32]) -> Pose {
+    let turned = pose.with_heading(heading + x[3]);
+    Pose { root: pose.root + Vec3::new(x[0], x[1], x[2]), rotations: turned.rotations }
+}
+
+/// Frames on either side over which a frame's correction is let back in ([`keep_clear`]).
+const CLEAR_EASE: usize = 10;
+
+/// Takes the correction off the frames it put a bone through furniture that was clear before
+/// (`newly`), easing it back in over [`CLEAR_EASE`] frames either side: the distance field sees a hollow
+/// model (a mattress over an open frame) only as its shell, and pushed out of the bed's rail, a
+/// lying-down thigh went up through the mattress (the bedroom, 35 frames of 11,956).
+fn keep_clear(x: &mut [f32], newly: &[bool]) {
+    let n = newly.len();
+    let mut share = vec![1.0f32; n];
+    for s in (0..n).filter(|&s| newly[s]) {
+        for (t, w) in
+            share.iter_mut().enumerate().take((s + CLEAR_EASE).min(n - 1) + 1).skip(s.saturating_sub(CLEAR_EASE))
+        {
+            *w = w.min(crate::motion::smoothstep(t.abs_diff(s) as f32 / CLEAR_EASE as f32));
+        }
+    }
+    for (t, w) in share.into_iter().enumerate() {
+        x[4 * t..4 * t + 4].iter_mut().for_each(|v| *v *= w);
+    }
 }
 
 #[cfg(test)]
@@ -369,6 +420,45 @@ mod tests {
                 p
             })
             .collect()
+    }
+
+    #[test]
+    fn a_frame_the_correction_put_through_furniture_keeps_none_of_it_and_its_neighbours_ease_back_in() {
+        let n = 40;
+        let mut x = vec![0.1f32; 4 * n];
+        let newly: Vec<bool> = (0..n).map(|t| t == 20).collect();
+        keep_clear(&mut x, &newly);
+        assert_eq!(&x[80..84], &[0.0; 4], "the frame put through keeps its correction");
+        let share = |t: usize| x[4 * t] / 0.1;
+        assert!((1..CLEAR_EASE).all(|d| share(20 - d) < share(20 - d - 1) && share(20 + d) < share(20 + d + 1)));
+        assert!((0..n).filter(|t| t.abs_diff(20) >= CLEAR_EASE).all(|t| share(t) == 1.0), "frames far off changed");
+    }
+
+    /// A pass swings the left leg forward into the bed beside the body (through its mattress) and
+    /// bends the right knee a little (clear): only the left leg gets its pose back.
+    #[test]
+    fn a_leg_a_pass_moved_through_furniture_keeps_its_pose_from_before_it() {
+        let a = scene();
+        let model = BodyModel::canonical();
+        let skel = &model.skeleton;
+        let bed = a.objects.iter().find(|o| o.name == "bed_1").unwrap();
+        let lying = bed.surfaces.iter().find(|s| s.kind == crate::scene::affordance::SurfaceKind::Lying).unwrap();
+        // Beside the bed's long side, facing it.
+        let across = glam::Vec2::new(-lying.rect.axis.y, lying.rect.axis.x);
+        let side = glam::Vec2::new(lying.center.x, lying.center.z) + across * (lying.rect.size.y / 2.0 + 0.4);
+        let mut before = Pose::rest(skel).rotate_about_y((-across.x).atan2(-across.y));
+        before.root = Vec3::new(side.x, before.root.y + a.floor.height, side.y);
+        let mut after = before.clone();
+        let (left_hip, right_knee) = (crate::body::Joint::LeftUpLeg as usize, crate::body::Joint::RightLeg as usize);
+        after.rotations[left_hip] = after.rotations[left_hip] * Quat::from_rotation_x(-0.9);
+        after.rotations[right_knee] = after.rotations[right_knee] * Quat::from_rotation_x(0.15);
+        let through = |p: &Pose, leg: usize| limbs::leg_through(a, skel, p, leg);
+        assert!(!through(&before, 0) && !through(&before, 1), "the standing legs are through the bed");
+        assert!(through(&after, 0) && !through(&after, 1), "the swung leg is not through the bed, or the bent one is");
+        let mut poses = vec![after.clone()];
+        keep_limbs_clear(&mut poses, std::slice::from_ref(&before), through, limbs::with_leg);
+        assert_eq!(poses[0].rotations[left_hip], before.rotations[left_hip], "the leg through the bed stayed");
+        assert_eq!(poses[0].rotations[right_knee], after.rotations[right_knee], "the clear bent leg was put back");
     }
 
     #[test]
