@@ -9,10 +9,12 @@
 #                          [--anchors sampling-refiner|sampling|baseline] [--out DIR] [--release] [--no-scans]
 #                          [--plans 'assets/rooms/heldout_*.json']  (other plans instead of the default scene and
 #                                                                   the Quaternius rooms)
+#                          [--turn DEG]  (also each room turned DEG degrees to the world's axes, `scene compose
+#                                         --turn`, with its own programs)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-data=../shared/data takes=3 base=full anchors=sampling-refiner out="" profile=debug scans=1 extra=() plans=""
+data=../shared/data takes=3 base=full anchors=sampling-refiner out="" profile=debug scans=1 extra=() plans="" turn=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --data) data="$2"; shift 2 ;;
@@ -24,6 +26,7 @@ while [ $# -gt 0 ]; do
     --release) profile=release; shift ;;
     --no-scans) scans=0; shift ;;
     --plans) plans="$2"; shift 2 ;;
+    --turn) turn="$2"; shift 2 ;;
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -50,6 +53,13 @@ for plan in $plans; do
   "$bin" scene compose "$plan" --data "$data" --strip-names --out "target/rooms/$name.glb"
   run "$name" assets/rooms/bare.programs "target/rooms/$name.glb"
 done
+if [ -n "$turn" ]; then
+  for plan in $plans; do
+    name="$(basename "$plan" .json)"
+    "$bin" scene compose "$plan" --data "$data" --turn "$turn" --out "target/rooms/${name}_turned.glb"
+    run "${name}_turned" "assets/rooms/$name.programs" "target/rooms/${name}_turned.glb"
+  done
+fi
 [ "$scans" = 1 ] || exit 0
 for plan in $plans; do
   name="$(basename "$plan" .json)_scanned"

@@ -152,8 +152,8 @@ fn seat_fronts_point_away_from_the_backrest() {
     assert!(checked >= 3, "{checked} seats checked");
 }
 
-/// The Place Refiner's training rooms are turned to the world's axes (`dataset::interaction`): the
-/// analysis of a turned room finds the same seats and beds, their surfaces turned with the room.
+/// Rooms people load stand at any angle to the world's axes (`scene compose --turn`): the analysis of a
+/// turned room finds the same seats and beds, their surfaces turned with the room.
 #[test]
 fn a_room_turned_to_the_world_axes_has_its_surfaces_turned_with_it() {
     use scene::affordance::SurfaceKind;

@@ -324,8 +324,9 @@ fn floor_point_clear(analysis: &SceneAnalysis, grid: &WalkableGrid, root: Vec3) 
 }
 
 /// Stage: the route from the pose `from` to the anchor pose `to` over `grid` (the walkable floor the
-/// character's start reaches, less the avoided cells; both ends on it), following `map` ([`plan`]). The last stretch leaves the grid for the anchor
-/// itself (onto a seat, a bed). Deterministic: the map carries the diversity.
+/// character's start reaches, less the avoided cells; both ends on it, [`floor_point_clear`]), following
+/// `map` ([`plan`]). The last stretch leaves the grid for the anchor itself (onto a seat, a bed).
+/// Deterministic: the map carries the diversity.
 pub fn route(
     analysis: &SceneAnalysis,
     grid: &WalkableGrid,

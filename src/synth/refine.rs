@@ -450,8 +450,8 @@ mod tests {
         before.root = Vec3::new(side.x, before.root.y + a.floor.height, side.y);
         let mut after = before.clone();
         let (left_hip, right_knee) = (crate::body::Joint::LeftUpLeg as usize, crate::body::Joint::RightLeg as usize);
-        after.rotations[left_hip] = after.rotations[left_hip] * Quat::from_rotation_x(-0.9);
-        after.rotations[right_knee] = after.rotations[right_knee] * Quat::from_rotation_x(0.15);
+        after.rotations[left_hip] *= Quat::from_rotation_x(-0.9);
+        after.rotations[right_knee] *= Quat::from_rotation_x(0.15);
         let through = |p: &Pose, leg: usize| limbs::leg_through(a, skel, p, leg);
         assert!(!through(&before, 0) && !through(&before, 1), "the standing legs are through the bed");
         assert!(through(&after, 0) && !through(&after, 1), "the swung leg is not through the bed, or the bent one is");
