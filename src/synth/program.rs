@@ -331,7 +331,7 @@ async fn walk(
         path::with_avoided(&inp.analysis.walkable, inp.avoid)
     };
     // Only the floor the start walks to: a get-up that stood in a pocket the grid does not connect
-    // (a gap between a chair and a desk at an angle to the grid) had no route on (the studio turned 30
+    // (a gap between a chair and its table at an angle to the grid) had no route on (the studio turned 30
     // degrees), and a route from there began on the nearest cell of the pocket.
     let grid = path::reachable_from(&grid, inp.start.root);
     let floor = inp.analysis.floor.height;
