@@ -69,8 +69,13 @@ fn chain_through(analysis: &SceneAnalysis, skel: &Skeleton, pose: &Pose, chain: 
 
 /// `pose` with leg `leg` (hip to toes) as `from` has it.
 pub fn with_leg(pose: &Pose, from: &Pose, leg: usize) -> Pose {
+    with_joints(pose, from, LEGS[leg].into_iter().chain([[Joint::LeftToeBase, Joint::RightToeBase][leg]]))
+}
+
+/// `pose` with the rotations of `joints` as `from` has them.
+fn with_joints(pose: &Pose, from: &Pose, joints: impl IntoIterator<Item = Joint>) -> Pose {
     let mut out = pose.clone();
-    for k in LEGS[leg].into_iter().chain([[Joint::LeftToeBase, Joint::RightToeBase][leg]]) {
+    for k in joints {
         out.rotations[k as usize] = from.rotations[k as usize];
     }
     out
@@ -78,12 +83,8 @@ pub fn with_leg(pose: &Pose, from: &Pose, leg: usize) -> Pose {
 
 /// `pose` with arm `arm` (shoulder to hand, [`ARM_JOINTS`]) as `from` has it.
 pub fn with_arm(pose: &Pose, from: &Pose, arm: usize) -> Pose {
-    let mut out = pose.clone();
     let per_arm = ARM_JOINTS.len() / 2;
-    for &k in &ARM_JOINTS[arm * per_arm..(arm + 1) * per_arm] {
-        out.rotations[k as usize] = from.rotations[k as usize];
-    }
-    out
+    with_joints(pose, from, ARM_JOINTS[arm * per_arm..(arm + 1) * per_arm].iter().copied())
 }
 
 /// How far from the object's box a reaching hand's nearest point is put (m): touching, not in it.

@@ -333,7 +333,7 @@ pub fn refine(
     let out = if newly.contains(&true) { all_corrected(&x) } else { after };
     poses.clone_from_slice(&out);
     // A leg the foot lock turns through furniture keeps its pose from before it: a seated foot pinned
-    // to where it stood bent the shin into the chair's rail (the living room, 54 frames of a sit).
+    // to where it stood bent the shin into the chair's rail (the living room, 19 frames of a sit).
     let before = poses.to_vec();
     let tracks = feet::on_floor(skel, poses, analysis.floor.height);
     ik::lock_feet(skel, poses, &tracks, 3, ik::Knees::Facing);
