@@ -80,6 +80,7 @@ pub fn show(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
     let ppp = ui.ctx().pixels_per_point();
     let size = [(rect.width() * ppp).round().max(1.0) as u32, (rect.height() * ppp).round().max(1.0) as u32];
     let characters = app.characters();
+    let moved = app.director.moved_objects();
     let cast = app.director.cast.members.len() == characters.len();
     if app.director.follow
         && cast
@@ -104,8 +105,10 @@ pub fn show(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
         }
         _ => empty_overlay(),
     };
-    ui.painter()
-        .add(egui_wgpu::Callback::new_paint_callback(rect, ViewportCallback { params, characters, overlay, size }));
+    ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+        rect,
+        ViewportCallback { params, characters, overlay, moved, size },
+    ));
     name_labels(app, ui, rect, &labels);
     if painting && let Some(pos) = response.hover_pos() {
         let (hit, ray) = hit_at(app, pos);

@@ -13,8 +13,14 @@ pub fn on_rig(character: &Character, clip: &Clip) -> Clip {
     Clip { poses: clip.poses.iter().map(|p| character.rig_pose(p)).collect(), ..clip.clone() }
 }
 
-/// The rig, its mesh and materials, playing `clips` (poses on the fitted body), one animation each.
-pub fn to_glb(character: &Character, clips: &[Clip], scene: Option<&Scene>) -> Result<Vec<u8>, GlbExportError> {
+/// The rig, its mesh and materials, playing `clips` (poses on the fitted body), one animation each,
+/// in `scene` with its `moved` objects moving.
+pub fn to_glb(
+    character: &Character,
+    clips: &[Clip],
+    scene: Option<&Scene>,
+    moved: &[crate::motion::MovedObject],
+) -> Result<Vec<u8>, GlbExportError> {
     let materials: Vec<SkinMaterial> = character
         .rig
         .materials
@@ -22,7 +28,7 @@ pub fn to_glb(character: &Character, clips: &[Clip], scene: Option<&Scene>) -> R
         .map(|m| SkinMaterial { name: m.name.clone(), color: m.color, indices: m.indices.clone() })
         .collect();
     let on_rig: Vec<Clip> = clips.iter().map(|c| on_rig(character, c)).collect();
-    crate::motion::clips_to_glb(&on_rig, &character.rig_body(), &materials, scene)
+    crate::motion::clips_to_glb(&on_rig, &character.rig_body(), &materials, scene, moved)
 }
 
 /// `clip` as BVH on the rig's joints.

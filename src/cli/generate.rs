@@ -320,8 +320,12 @@ fn character_json(
             let s = &steps[*i];
             crate::eval::judge::judge_step(model, analysis, s.spec.action.expect(), &s.objects, &a.pose)
         }).collect::<Vec<_>>(),
-        "figures": crate::eval::judge::motion_figures_in(analysis, &model.skeleton, &result.refined),
-        "figures_raw": crate::eval::judge::motion_figures_in(analysis, &model.skeleton, &result.raw),
+        "figures": crate::eval::judge::motion_figures_in(&m.scenes(analysis), &model.skeleton, &result.refined),
+        "figures_raw": crate::eval::judge::motion_figures_in(&m.scenes(analysis), &model.skeleton, &result.raw),
+        "pulls": result.pulls.iter().map(|p| json!({
+            "object": analysis.objects[p.object].name, "offset": p.offset.to_array(),
+            "frames": [p.frames.start, p.frames.end],
+        })).collect::<Vec<_>>(),
         "program": text,
         "steps": result.steps,
         "anchors": result.anchors().iter().map(|(i, a)| json!({
@@ -334,8 +338,8 @@ fn character_json(
         "style": result.style,
         "conflicting_frames": t.conflicts,
         "anchor_metrics": report::body_metrics(model, analysis, &anchors, 1),
-        "motion_raw": report::body_metrics(model, analysis, &result.raw, 5),
-        "motion_refined": report::body_metrics(model, analysis, &result.refined, 5),
+        "motion_raw": report::body_metrics_in(model, &[(m.scenes(analysis), &result.raw)], 5),
+        "motion_refined": report::body_metrics_in(model, &[(m.scenes(analysis), &result.refined)], 5),
         "skating_raw": report::foot_skating(model, analysis, &result.raw),
         "skating_refined": report::foot_skating(model, analysis, &result.refined),
         "refine_losses": result.refine.losses,
@@ -517,6 +521,7 @@ fn measured_groups<'a>(programs: &[(&TakeProgram, &'a [Take])], takes_each: usiz
             .into_iter()
             .map(|expect| report::JudgeAt { expect, targets: Vec::new(), frame: None })
             .collect(),
+        moved: Vec::new(),
     };
     let mut out = Vec::new();
     for (program, takes) in programs {

@@ -34,6 +34,7 @@ use crate::body::pose_scoring::Candidate;
 use crate::body::{BodyModel, BodyPart, Joint, NET_JOINTS, Pose, Skeleton, turn_from};
 use crate::motion::feet::{self, NEAR_FLOOR};
 use crate::scene::affordance::{Affordance, ObjectInfo, SupportSurface, SurfaceKind, is_seat};
+use crate::scene::moved::Timeline;
 use crate::scene::{Category, SceneAnalysis};
 
 /// A body part touches a surface when its lowest point is at most this far above it.
@@ -438,13 +439,13 @@ pub struct MotionFigures {
     pub through_frames: Option<usize>,
 }
 
-/// The per-motion figures of `poses` (30 fps) in the scene of `analysis`: [`motion_figures`] on its
-/// floor, and the frames with a bone through its furniture.
-pub fn motion_figures_in(analysis: &SceneAnalysis, skel: &Skeleton, poses: &[Pose]) -> MotionFigures {
-    let through = crate::par::map(poses, |p| bone_through(analysis, skel, p).is_some());
+/// The per-motion figures of `poses` (30 fps) in the scene as it stands at each frame (`scenes`):
+/// [`motion_figures`] on its floor, and the frames with a bone through its furniture.
+pub fn motion_figures_in(scenes: &Timeline<'_>, skel: &Skeleton, poses: &[Pose]) -> MotionFigures {
+    let through = crate::par::map_range(poses.len(), |t| bone_through(scenes.at(t), skel, &poses[t]).is_some());
     MotionFigures {
         through_frames: Some(through.iter().filter(|&&t| t).count()),
-        ..motion_figures(skel, poses, analysis.floor.height)
+        ..motion_figures(skel, poses, scenes.at(0).floor.height)
     }
 }
 
@@ -726,7 +727,7 @@ mod step_tests {
         assert_eq!(bone_through(a, skel, &under).map(|(bone, _)| bone), None, "a crouch under the table is clear");
         // Per motion, every frame counts: one of three frames up through the table.
         let frames = [under.clone(), at(table.bounds.max.y - 0.1), under];
-        assert_eq!(motion_figures_in(a, skel, &frames).through_frames, Some(1));
+        assert_eq!(motion_figures_in(&Timeline::still(a), skel, &frames).through_frames, Some(1));
         assert_eq!(motion_figures(skel, &frames, a.floor.height).through_frames, None, "no scene, not measured");
     }
 

@@ -8,6 +8,7 @@ use super::metrics;
 use crate::body::{BodyModel, NET_JOINTS, Pose, rot6d, skin_cpu};
 use crate::motion::feet;
 use crate::scene::SceneAnalysis;
+use crate::scene::moved::Timeline;
 
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct BodyMetrics {
@@ -18,11 +19,18 @@ pub struct BodyMetrics {
 
 /// Non-collision and contact averaged over `poses` (every `stride`-th), from the SDF at all vertices.
 pub fn body_metrics(model: &BodyModel, analysis: &SceneAnalysis, poses: &[Pose], stride: usize) -> BodyMetrics {
-    let chosen: Vec<&Pose> = poses.iter().step_by(stride.max(1)).collect();
+    body_metrics_in(model, &[(Timeline::still(analysis), poses)], stride)
+}
+
+/// [`body_metrics`] over motions one after the other (every `stride`-th frame of them all), each
+/// frame in the scene as it stands then.
+pub fn body_metrics_in(model: &BodyModel, motions: &[(Timeline<'_>, &[Pose])], stride: usize) -> BodyMetrics {
+    let all = motions.iter().flat_map(|(scenes, poses)| poses.iter().enumerate().map(move |(t, p)| (scenes.at(t), p)));
+    let chosen: Vec<(&SceneAnalysis, &Pose)> = all.step_by(stride.max(1)).collect();
     if chosen.is_empty() {
         return BodyMetrics::default();
     }
-    let per: Vec<(f32, f32)> = crate::par::map(&chosen, |p| {
+    let per: Vec<(f32, f32)> = crate::par::map(&chosen, |(analysis, p)| {
         let (verts, _) = skin_cpu(model, &model.skeleton.skin_matrices(p));
         let sdf: Vec<f32> = verts.iter().map(|v| analysis.sdf.sample(*v)).collect();
         (metrics::non_collision(&sdf), metrics::contact(&sdf))
@@ -79,6 +87,15 @@ pub struct Measured<'a> {
     /// Per step what it asks, the objects it named and the frame its pose is reached at (`None`:
     /// not reached, which a person sees as wrong).
     pub judged: Vec<JudgeAt>,
+    /// The scene from each frame on where an object moved in the take (a chair pulled out), in order.
+    pub moved: Vec<(usize, &'a SceneAnalysis)>,
+}
+
+impl<'a> Measured<'a> {
+    /// The scene at each frame: `first`, then as [`Measured::moved`] says.
+    pub fn scenes(&self, first: &'a SceneAnalysis) -> Timeline<'a> {
+        Timeline::new(first, self.moved.clone())
+    }
 }
 
 /// Where and how to judge one step of a take.
@@ -99,8 +116,9 @@ pub fn judge_steps(
     m.judged
         .iter()
         .map(|j| {
-            let pose = poses.get(j.frame?)?;
-            Some(judge::judge_step(model, analysis, j.expect, &j.targets, pose))
+            let frame = j.frame?;
+            let pose = poses.get(frame)?;
+            Some(judge::judge_step(model, m.scenes(analysis).at(frame), j.expect, &j.targets, pose))
         })
         .collect()
 }
@@ -260,9 +278,12 @@ impl ProgramMetrics {
             let of = refined_judged.iter().filter(|(x, _)| es.contains(x));
             of.filter_map(|(_, s)| s.as_ref()?.turned_deg).collect()
         };
+        let motions = |refined: bool| -> Vec<(Timeline<'_>, &[Pose])> {
+            takes.iter().map(|m| (m.scenes(analysis), if refined { m.refined } else { m.raw })).collect()
+        };
         let figures = |refined: bool| {
             let per = crate::par::map(&takes, |m| {
-                judge::motion_figures_in(analysis, &model.skeleton, if refined { m.refined } else { m.raw })
+                judge::motion_figures_in(&m.scenes(analysis), &model.skeleton, if refined { m.refined } else { m.raw })
             });
             judge::pooled(&per)
         };
@@ -278,8 +299,8 @@ impl ProgramMetrics {
             takes: takes.len(),
             steps_reached: reached as f32 / steps.max(1) as f32,
             anchors: body_metrics(model, analysis, &anchors, 1),
-            motion_raw: body_metrics(model, analysis, &all(&|r| r.raw.to_vec()), 5),
-            motion_refined: body_metrics(model, analysis, &all(&|r| r.refined.to_vec()), 5),
+            motion_raw: body_metrics_in(model, &motions(false), 5),
+            motion_refined: body_metrics_in(model, &motions(true), 5),
             skating_raw: takes.iter().map(|r| foot_skating(model, analysis, r.raw)).sum::<f32>() / n,
             skating_refined: takes.iter().map(|r| foot_skating(model, analysis, r.refined)).sum::<f32>() / n,
             apd,

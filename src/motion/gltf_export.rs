@@ -45,8 +45,29 @@ pub enum GlbExportError {
 /// Encode `clip` (poses on `model.skeleton`) as a GLB with the skinned body playing it, in `scene`
 /// when one is given.
 pub fn clip_to_glb(clip: &Clip, model: &BodyModel, scene: Option<&Scene>) -> Result<Vec<u8>, GlbExportError> {
+    clip_to_glb_moving(clip, model, scene, &[])
+}
+
+/// [`clip_to_glb`] with objects of `scene` moving as `moved` says (clip 0: `clip`).
+pub fn clip_to_glb_moving(
+    clip: &Clip,
+    model: &BodyModel,
+    scene: Option<&Scene>,
+    moved: &[MovedObject],
+) -> Result<Vec<u8>, GlbExportError> {
     let skin = SkinMaterial { name: "skin".into(), color: SKIN_COLOR, indices: 0..model.indices.len() };
-    clips_to_glb(std::slice::from_ref(clip), model, &[skin], scene)
+    clips_to_glb(std::slice::from_ref(clip), model, &[skin], scene, moved)
+}
+
+/// An object of the scene that moves in one of the clips (a chair a character pulls out): its
+/// offset from where the scene has it, per frame of that clip (the node's translation).
+#[derive(Clone, Debug)]
+pub struct MovedObject {
+    /// Index into the scene's objects.
+    pub object: usize,
+    /// Index into the clips.
+    pub clip: usize,
+    pub offsets: Vec<Vec3>,
 }
 
 /// One material of a skinned body: its base colour over a range of the body's index list.
@@ -59,12 +80,14 @@ pub struct SkinMaterial {
 }
 
 /// Encode `clips` (poses on `model.skeleton`, one animation each, named after the clip) as one GLB of
-/// the skinned body with `materials`, in `scene` when one is given. Provenance is the first clip's.
+/// the skinned body with `materials`, in `scene` when one is given, its `moved` objects moving in
+/// their clips' animations. Provenance is the first clip's.
 pub fn clips_to_glb(
     clips: &[Clip],
     model: &BodyModel,
     materials: &[SkinMaterial],
     scene: Option<&Scene>,
+    moved: &[MovedObject],
 ) -> Result<Vec<u8>, GlbExportError> {
     let first = clips.first().ok_or_else(|| GlbExportError::Empty { clip: "(no clip)".into() })?;
     for clip in clips {
@@ -77,15 +100,18 @@ pub fn clips_to_glb(
     let mut w = GlbWriter::new();
     let joints = push_joints(&mut w, model);
     let body = push_body(&mut w, model, materials, &joints);
-    for clip in clips {
-        push_animation(&mut w, clip, &joints);
-    }
+    let animations: Vec<_> = clips.iter().map(|clip| push_animation(&mut w, clip, &joints)).collect();
 
     let skel = &model.skeleton;
     let mut roots: Vec<_> = (0..skel.len()).filter(|&j| skel.parent(j).is_none()).map(|j| joints[j]).collect();
     roots.push(body);
     if let Some(scene) = scene {
-        roots.extend(push_scene(&mut w, scene)?);
+        let nodes = push_scene(&mut w, scene)?;
+        for m in moved {
+            let (Some(&node), Some(&animation)) = (nodes.get(m.object), animations.get(m.clip)) else { continue };
+            push_translation(&mut w, animation, node, &m.offsets);
+        }
+        roots.extend(nodes);
     }
     w.root.asset.copyright = (!first.meta.licence.is_empty()).then(|| format!("motion: {}", first.meta.licence));
     let meta = serde_json::to_value(&first.meta).map_err(|e| GlbExportError::Encode(e.to_string()))?;
@@ -275,7 +301,40 @@ fn push_body(
 }
 
 /// The clip's one animation: per-joint rotations, the root's translation, labels and contacts.
-fn push_animation(w: &mut GlbWriter, clip: &Clip, joints: &[json::Index<json::Node>]) {
+/// A channel of `animation` moving `node` by `offsets` (one per frame, on the animation's own times).
+fn push_translation(
+    w: &mut GlbWriter,
+    animation: json::Index<json::Animation>,
+    node: json::Index<json::Node>,
+    offsets: &[Vec3],
+) {
+    use json::accessor::{ComponentType as C, Type as T};
+    let spec = AccessorSpec { type_: T::Vec3, component: C::F32, target: None, bounds: None };
+    let output = w.push_accessor(&le_f32s(offsets.iter().flat_map(|v| v.to_array())), offsets.len(), spec);
+    let a = &mut w.root.animations[animation.value()];
+    let Some(input) = a.samplers.first().map(|s| s.input) else { return };
+    let sampler = json::Index::new(a.samplers.len() as u32);
+    a.samplers.push(json::animation::Sampler {
+        extensions: None,
+        extras: Default::default(),
+        input,
+        interpolation: Valid(json::animation::Interpolation::Linear),
+        output,
+    });
+    a.channels.push(json::animation::Channel {
+        sampler,
+        target: json::animation::Target {
+            extensions: None,
+            extras: Default::default(),
+            node,
+            path: Valid(json::animation::Property::Translation),
+        },
+        extensions: None,
+        extras: Default::default(),
+    });
+}
+
+fn push_animation(w: &mut GlbWriter, clip: &Clip, joints: &[json::Index<json::Node>]) -> json::Index<json::Animation> {
     use json::accessor::{ComponentType as C, Type as T};
     let frames = clip.poses.len();
     let times: Vec<f32> = (0..frames).map(|k| k as f32 / FPS).collect();
@@ -332,4 +391,5 @@ fn push_animation(w: &mut GlbWriter, clip: &Clip, joints: &[json::Index<json::No
     });
     let labels: Vec<&str> = clip.labels.iter().map(|a| a.name()).collect();
     w.set_extras(ExtrasOf::Animation(animation), value!({ "fps": FPS, "labels": labels, "contacts": clip.contacts }));
+    animation
 }

@@ -40,7 +40,7 @@ pub use bvh_export::write_bvh;
 pub use canonical::to_source;
 pub use deepmimic::{load_deepmimic, parse_deepmimic};
 pub use error::MotionError;
-pub use gltf_export::{GlbExportError, SkinMaterial, clip_to_glb, clips_to_glb};
+pub use gltf_export::{GlbExportError, MovedObject, SkinMaterial, clip_to_glb, clip_to_glb_moving, clips_to_glb};
 pub use gltf_import::{GlbImportError, glb_to_poses};
 pub use load::{FileBytes, LoadOptions, load_bytes, load_source};
 pub use source::{SourceClip, SourceFormat, SourceJoint, SourceSkeleton};

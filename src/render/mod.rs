@@ -73,6 +73,11 @@ pub struct FrameParams {
 
 struct SceneBuffers {
     vertices: wgpu::Buffer,
+    /// The vertices as uploaded, each object's range of them, and the offset each is drawn at now
+    /// ([`SceneRenderer::set_object_offsets`]).
+    placed: Vec<Vertex>,
+    ranges: Vec<std::ops::Range<usize>>,
+    offsets: Vec<Vec3>,
     indices: wgpu::Buffer,
     index_count: u32,
     bounds: Aabb,
@@ -188,7 +193,9 @@ impl SceneRenderer {
     pub fn set_scene(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene, floor: f32) {
         let mut vertices = Vec::new();
         let mut indices = Vec::new();
+        let mut ranges = Vec::new();
         for (id, object) in scene.objects.iter().enumerate() {
+            let first = vertices.len();
             for mesh in &object.meshes {
                 let base = vertices.len() as u32;
                 vertices.extend(mesh.positions.iter().zip(&mesh.normals).map(|(p, n)| Vertex {
@@ -199,15 +206,43 @@ impl SceneRenderer {
                 }));
                 indices.extend(mesh.indices.iter().map(|i| base + i));
             }
+            ranges.push(first..vertices.len());
         }
         let buffer = |label, contents: &[u8], usage| crate::gpu::filled_buffer(device, queue, label, contents, usage);
         self.scene = Some(SceneBuffers {
-            vertices: buffer("scene vertices", bytemuck::cast_slice(&vertices), wgpu::BufferUsages::VERTEX),
+            vertices: buffer(
+                "scene vertices",
+                bytemuck::cast_slice(&vertices),
+                wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            ),
+            offsets: vec![Vec3::ZERO; ranges.len()],
+            placed: vertices,
+            ranges,
             indices: buffer("scene indices", bytemuck::cast_slice(&indices), wgpu::BufferUsages::INDEX),
             index_count: indices.len() as u32,
             bounds: scene.bounds(),
             floor,
         });
+    }
+
+    /// Draws each object of `moved` (index, offset) moved by its offset, every other one where the
+    /// scene has it: the chairs a take pulls out. Only the objects whose offset changed are uploaded.
+    pub fn set_object_offsets(&mut self, queue: &wgpu::Queue, moved: &[(usize, Vec3)]) {
+        let Some(s) = &mut self.scene else { return };
+        for object in 0..s.ranges.len() {
+            let by = moved.iter().find(|(o, _)| *o == object).map_or(Vec3::ZERO, |(_, v)| *v);
+            if by == s.offsets[object] {
+                continue;
+            }
+            s.offsets[object] = by;
+            let range = s.ranges[object].clone();
+            let shifted: Vec<Vertex> = s.placed[range.clone()]
+                .iter()
+                .map(|v| Vertex { position: (Vec3::from(v.position) + by).to_array(), ..*v })
+                .collect();
+            let at = (range.start * size_of::<Vertex>()) as u64;
+            queue.write_buffer(&s.vertices, at, bytemuck::cast_slice(&shifted));
+        }
     }
 
     /// The users' characters ([`BodyRef`]) that following frames may draw.

@@ -22,6 +22,8 @@ pub struct ViewportResources {
     overlay: Option<Arc<Overlay>>,
     /// The users' characters the renderer holds: uploaded again only when the drawn set changes.
     bodies: Vec<BodyRef>,
+    /// The objects drawn moved ([`ViewportCallback::moved`]).
+    moved: Vec<(usize, glam::Vec3)>,
     /// What the target holds: `None` once anything it was rendered from has changed.
     drawn: Option<(FrameParams, Vec<CharacterDraw>)>,
 }
@@ -105,6 +107,7 @@ impl ViewportResources {
             decode,
             overlay: None,
             bodies: Vec::new(),
+            moved: Vec::new(),
             drawn: None,
         }
     }
@@ -116,6 +119,7 @@ impl ViewportResources {
     /// Uploads the scene ([`SceneRenderer::set_scene`]); the next frame renders it.
     pub fn set_scene(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &crate::scene::Scene, floor: f32) {
         self.renderer.set_scene(device, queue, scene, floor);
+        self.moved.clear();
         self.drawn = None;
     }
 
@@ -143,6 +147,8 @@ pub struct ViewportCallback {
     pub params: FrameParams,
     pub characters: Vec<CharacterDraw>,
     pub overlay: Arc<Overlay>,
+    /// Objects drawn moved (index, offset): the chairs the take has pulled out by this frame.
+    pub moved: Vec<(usize, glam::Vec3)>,
     /// Viewport size in physical pixels.
     pub size: [u32; 2],
 }
@@ -168,6 +174,11 @@ impl egui_wgpu::CallbackTrait for ViewportCallback {
                 if !bodies.contains(b) {
                     bodies.push(b.clone());
                 }
+            }
+            if self.moved != r.moved {
+                r.renderer.set_object_offsets(queue, &self.moved);
+                r.moved = self.moved.clone();
+                r.drawn = None;
             }
             if bodies != r.bodies {
                 r.renderer.set_bodies(device, queue, &bodies);

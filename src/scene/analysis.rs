@@ -64,6 +64,8 @@ pub struct SceneAnalysis {
     /// The scene's surface points the Place Refiner's contexts are drawn from, once drawn
     /// (`synth::context::Context::prepare`: seeded by the scene alone, the same for every take).
     pub surface_cloud: std::sync::OnceLock<Arc<[Vec3]>>,
+    /// What it was made with ([`SceneAnalysis::with_object_moved`] makes its walkable cells again).
+    pub options: AnalysisOptions,
 }
 
 /// What `scenewalk scene analyse --json` prints.
@@ -283,6 +285,7 @@ impl AnalysisJob {
                     timings: std::mem::take(&mut self.timings),
                     map_contexts: Default::default(),
                     surface_cloud: Default::default(),
+                    options: self.opts.clone(),
                 }))
             }
         }

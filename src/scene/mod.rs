@@ -16,6 +16,7 @@ pub mod export;
 pub(crate) mod glb_write;
 pub mod import;
 pub mod labels;
+pub mod moved;
 mod names;
 pub mod points;
 pub mod procedural;
@@ -108,6 +109,15 @@ impl Aabb {
 
     pub fn center(&self) -> Vec3 {
         (self.min + self.max) * 0.5
+    }
+
+    pub fn contains(&self, p: Vec3) -> bool {
+        p.cmpge(self.min).all() && p.cmple(self.max).all()
+    }
+
+    /// Moved by `by`.
+    pub fn translated(self, by: Vec3) -> Aabb {
+        Aabb { min: self.min + by, max: self.max + by }
     }
 }
 

@@ -200,25 +200,37 @@ pub fn build(
         supported: vec![false; width * depth],
         walkable: vec![false; width * depth],
     };
-    let cells: Vec<(bool, bool)> = crate::par::map_range(width * depth, |k| {
-        let c = grid.cell_center(k % width, k / width);
-        let supported = !real_floor
-            || bvh
-                .ray_cast(c + Vec3::Y * STEP_HEIGHT, -Vec3::Y, STEP_HEIGHT + 0.1)
-                .is_some_and(|h| (h.point.y - floor_height).abs() < 0.05 && h.normal.y > 0.9);
-        let steps = ((opts.head_height - STEP_HEIGHT) / (sdf.voxel * 0.5)).ceil() as usize;
-        let clear = supported
-            && (0..=steps).all(|s| {
-                let y = floor_height + STEP_HEIGHT + (opts.head_height - STEP_HEIGHT) * s as f32 / steps as f32;
-                sdf.sample(Vec3::new(c.x, y, c.z)) >= opts.body_radius
-            });
-        (supported, clear)
-    });
+    let cells: Vec<(bool, bool)> =
+        crate::par::map_range(width * depth, |k| cell_state(&grid, k, sdf, bvh, real_floor, opts));
     for (k, (s, w)) in cells.into_iter().enumerate() {
         grid.supported[k] = s;
         grid.walkable[k] = w;
     }
     grid
+}
+
+/// Whether cell `k` of `grid` has floor under it and room for a body: (supported, walkable).
+pub(crate) fn cell_state(
+    grid: &WalkableGrid,
+    k: usize,
+    sdf: &SdfGrid,
+    bvh: &SceneBvh,
+    real_floor: bool,
+    opts: &WalkableOptions,
+) -> (bool, bool) {
+    let c = grid.cell_center(k % grid.width, k / grid.width);
+    let floor_height = grid.floor_height;
+    let supported = !real_floor
+        || bvh
+            .ray_cast(c + Vec3::Y * STEP_HEIGHT, -Vec3::Y, STEP_HEIGHT + 0.1)
+            .is_some_and(|h| (h.point.y - floor_height).abs() < 0.05 && h.normal.y > 0.9);
+    let steps = ((opts.head_height - STEP_HEIGHT) / (sdf.voxel * 0.5)).ceil() as usize;
+    let clear = supported
+        && (0..=steps).all(|s| {
+            let y = floor_height + STEP_HEIGHT + (opts.head_height - STEP_HEIGHT) * s as f32 / steps as f32;
+            sdf.sample(Vec3::new(c.x, y, c.z)) >= opts.body_radius
+        });
+    (supported, clear)
 }
 
 #[cfg(test)]

@@ -2,11 +2,16 @@
 //! scene) or BVH, on the character's own rig when it wears one (then one animation per program step,
 //! named by the step), else on the canonical body (one animation for the whole program).
 
+use std::ops::Range;
+
+use glam::Vec3;
+
 use super::program::ProgramResult;
+use super::pull::offsets_at;
 use crate::body::BodyModel;
 use crate::character::{Character, export};
 use crate::motion::clip::{Action, Clip, ClipMeta};
-use crate::motion::{GlbExportError, clip_to_glb, to_source, write_bvh};
+use crate::motion::{GlbExportError, MovedObject, clip_to_glb_moving, to_source, write_bvh};
 use crate::scene::Scene;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -36,29 +41,55 @@ pub fn clip_of(result: &ProgramResult, name: &str) -> Clip {
     }
 }
 
-/// `clip` (a character's whole program) cut into one clip per reached step, named "k step".
-pub fn step_clips(result: &ProgramResult, clip: &Clip) -> Vec<Clip> {
+/// `clip` (a character's whole program) cut into one clip per reached step, named "k step", each
+/// with the frames of the program it plays.
+pub fn step_clips(result: &ProgramResult, clip: &Clip) -> Vec<(Clip, Range<usize>)> {
     let holds: Vec<(String, Option<usize>)> =
         result.steps.iter().map(|s| (s.step.clone(), s.frame.filter(|_| s.reached))).collect();
     let spans = export::step_spans(&holds, &clip.labels, clip.poses.len());
     if spans.is_empty() {
-        return vec![clip.clone()];
+        return vec![(clip.clone(), 0..clip.poses.len())];
     }
     spans
         .into_iter()
         .enumerate()
-        .map(|(k, (step, range))| Clip {
-            name: format!("{} {step}", k + 1),
-            meta: clip.meta.clone(),
-            poses: clip.poses[range.clone()].to_vec(),
-            labels: clip.labels[range].to_vec(),
-            contacts: Vec::new(),
+        .map(|(k, (step, range))| {
+            let part = Clip {
+                name: format!("{} {step}", k + 1),
+                meta: clip.meta.clone(),
+                poses: clip.poses[range.clone()].to_vec(),
+                labels: clip.labels[range.clone()].to_vec(),
+                contacts: Vec::new(),
+            };
+            (part, range)
         })
         .collect()
 }
 
+/// The chairs `result` pulls out, in each clip (`ranges`: the program's frames each plays) where
+/// one is moved or moving: its offset per frame of the clip.
+fn moved_objects(result: &ProgramResult, ranges: &[Range<usize>]) -> Vec<MovedObject> {
+    let mut objects: Vec<usize> = result.pulls.iter().map(|p| p.object).collect();
+    objects.dedup();
+    let mut out = Vec::new();
+    for (clip, range) in ranges.iter().enumerate() {
+        for &object in &objects {
+            let offsets: Vec<Vec3> = range
+                .clone()
+                .map(|f| {
+                    offsets_at(&result.pulls, f).into_iter().find(|(o, _)| *o == object).map_or(Vec3::ZERO, |m| m.1)
+                })
+                .collect();
+            if offsets.iter().any(|v| *v != Vec3::ZERO) {
+                out.push(MovedObject { object, clip, offsets });
+            }
+        }
+    }
+    out
+}
+
 /// The file of one character's program: `name` names the animation, `body` is the character it wore
-/// (`None`: the canonical body), `scene` goes into a GLB beside it.
+/// (`None`: the canonical body), `scene` goes into a GLB beside it, the chairs it pulls out moving.
 pub fn encode(
     result: &ProgramResult,
     name: &str,
@@ -68,8 +99,14 @@ pub fn encode(
 ) -> Result<Vec<u8>, GlbExportError> {
     let clip = clip_of(result, name);
     Ok(match (format, body) {
-        (Format::Glb, Some(c)) => export::to_glb(c, &step_clips(result, &clip), scene)?,
-        (Format::Glb, None) => clip_to_glb(&clip, BodyModel::canonical(), scene)?,
+        (Format::Glb, Some(c)) => {
+            let (clips, ranges): (Vec<Clip>, Vec<Range<usize>>) = step_clips(result, &clip).into_iter().unzip();
+            export::to_glb(c, &clips, scene, &moved_objects(result, &ranges))?
+        }
+        (Format::Glb, None) => {
+            let moved = moved_objects(result, &[0..clip.poses.len()]);
+            clip_to_glb_moving(&clip, BodyModel::canonical(), scene, &moved)?
+        }
         (Format::Bvh, Some(c)) => export::to_bvh(c, &clip).into_bytes(),
         (Format::Bvh, None) => write_bvh(&to_source(&clip, &BodyModel::canonical().skeleton)).into_bytes(),
     })

@@ -625,6 +625,11 @@ const BONE_THROUGH: f32 = 0.2;
 /// The thighs and shins of the judge's limbs.
 const LEG_BONES: &[(Joint, Joint, &str)] = crate::eval::judge::LIMB_BONES.split_at(4).0;
 
+/// Most [`Placed::intrusion`] a segment counts as clear with ([`Placed::clear`]): 2 mm of joint in
+/// the scene on average (a knee grazing a seat's front edge as the body sits: 1.3 mm on the default
+/// scene's chairs), less than one bone through furniture in one frame of the segment's.
+const CLEAR_INTRUSION: f32 = INTRUSION_WEIGHT * 0.002;
+
 /// Cost of a metre of knee or ankle in the scene against the shape distance (a mean joint distance
 /// in metres) when entries and exits are chosen.
 const INTRUSION_WEIGHT: f32 = 20.0;
@@ -770,6 +775,14 @@ impl Placed {
                 (cost(&placed, k), placed)
             })
             .fold((unmoved, self.clone()), |best, next| if next.0 < best.0 { next } else { best })
+    }
+
+    /// Whether the segment keeps its knees and ankles out of the scene ([`CLEAR_INTRUSION`]) and its
+    /// legs out of the furniture, and stands on walkable floor.
+    pub fn clear(&self, db: &MatchingDb, skel: &Skeleton, ground: &Ground<'_>) -> bool {
+        let standing = if self.standing_first { self.first } else { self.last };
+        (ground.walkable)(self.placed_root(db, standing, ground.floor))
+            && self.intrusion(db, skel, ground) <= CLEAR_INTRUSION
     }
 
     /// How much of the way from the first frame's lift to the last's frame `i` (at `u` of the

@@ -19,6 +19,7 @@ pub mod networks;
 pub mod path;
 pub mod path_refiner;
 pub mod program;
+pub mod pull;
 pub mod refine;
 pub mod samples;
 pub mod soles;

@@ -11,6 +11,8 @@
 //! motion (the app does this when the user paints a region to avoid). A step that cannot be done
 //! (nothing fits, unreachable) is reported and skipped; the rest still runs.
 
+use std::sync::Arc;
+
 use glam::Vec3;
 use serde::Serialize;
 
@@ -22,6 +24,7 @@ use super::matching::{self, Played, Walker};
 use super::motion::{self, HOLD_FRAMES};
 use super::path::{self, RouteError};
 use super::path_refiner;
+use super::pull::{self, Pull};
 use super::refine::{self, RefineOptions, RefineReport};
 use super::steps::{Step, StepAction};
 use super::synthesizer;
@@ -169,6 +172,8 @@ pub struct ProgramResult {
     pub kept_plan: bool,
     /// The walking style the matching base played (the one asked for, or drawn for "any").
     pub style: Option<String>,
+    /// The chairs it pulled out, in order ([`pull`]).
+    pub pulls: Vec<Pull>,
 }
 
 impl ProgramResult {
@@ -272,12 +277,12 @@ async fn place_anchor(
 }
 
 /// Runs the program (see the module docs). `on_motion` receives the motion made so far after each
-/// piece, so playback can start before the end.
+/// piece, and the chairs pulled out in it, so playback can start before the end.
 pub async fn run(
     inp: &Inputs<'_>,
     mut progress: impl FnMut(Progress),
     cancel: impl Fn() -> bool,
-    on_motion: impl FnMut(&[Pose]),
+    on_motion: impl FnMut(&[Pose], &[Pull]),
 ) -> Result<ProgramResult, RunError> {
     let mut ctx = Context::prepare(inp.scene, inp.analysis, inp.model, inp.networks, inp.compute).await;
     ctx.anchors = inp.anchors;
@@ -295,7 +300,7 @@ pub async fn replan_routes(
     earlier_take: bool,
     progress: impl FnMut(Progress),
     cancel: impl Fn() -> bool,
-    on_motion: impl FnMut(&[Pose]),
+    on_motion: impl FnMut(&[Pose], &[Pull]),
 ) -> Result<ProgramResult, RunError> {
     walk(inp, plan, Planning::Kept { earlier_take }, progress, cancel, on_motion).await
 }
@@ -316,7 +321,7 @@ async fn walk(
     planning: Planning<'_>,
     mut progress: impl FnMut(Progress),
     cancel: impl Fn() -> bool,
-    mut on_motion: impl FnMut(&[Pose]),
+    mut on_motion: impl FnMut(&[Pose], &[Pull]),
 ) -> Result<ProgramResult, RunError> {
     let mut m = Monitor { progress: &mut progress, cancel: &cancel };
     let kept_plan = matches!(planning, Planning::Kept { earlier_take: true });
@@ -325,15 +330,16 @@ async fn walk(
         .iter()
         .map(|s| StepReport { step: s.spec.to_string(), reached: false, error: None, frame: None })
         .collect();
-    let grid = if inp.avoid.is_empty() {
-        inp.analysis.walkable.clone()
-    } else {
-        path::with_avoided(&inp.analysis.walkable, inp.avoid)
-    };
     // Only the floor the start walks to: a get-up that stood in a pocket the grid does not connect
     // (a gap between a chair and its table at an angle to the grid) had no route on (the studio turned 30
     // degrees), and a route from there began on the nearest cell of the pocket.
-    let grid = path::reachable_from(&grid, inp.start.root);
+    let mut world = World {
+        scene: inp.scene,
+        first: inp.analysis,
+        pulled: None,
+        grid: walk_grid(inp.analysis, inp.avoid, inp.start.root),
+    };
+    let mut pulls: Vec<Pull> = Vec::new();
     let floor = inp.analysis.floor.height;
     let start = motion::standing_at(inp.networks, &inp.start, floor, stage_seed(inp.seed, Stage::Motion, u64::MAX))?;
     let mut out = Played::not_played(vec![start.clone()], [Action::Stand]);
@@ -378,7 +384,7 @@ async fn walk(
         let leg_result = match inp.base {
             MotionBase::Network => {
                 let current = out.poses.last().cloned().unwrap_or_else(|| start.clone());
-                let route = path::route(inp.analysis, &grid, Some(&plan.map), &current, &anchor.pose);
+                let route = path::route(inp.analysis, &world.grid, Some(&plan.map), &current, &anchor.pose);
                 path_seconds += t0.elapsed().as_secs_f64();
                 match route {
                     Ok(route) => {
@@ -390,9 +396,11 @@ async fn walk(
             }
             _ => {
                 let targets = &inp.steps[step].objects;
-                matching_leg(
+                // An anchor placed on a chair an earlier step pulled out goes with it.
+                let anchor = &pull::moved_with(anchor, &pulls, inp.analysis, &inp.model.skeleton);
+                let leg = matching_leg(
                     inp,
-                    &grid,
+                    &world,
                     &plan.map,
                     anchor,
                     (action, targets),
@@ -400,7 +408,16 @@ async fn walk(
                     loco.as_ref(),
                     &mut out,
                     seed,
-                )
+                    &start,
+                );
+                leg.map(|(walked, route, pose, pulled)| {
+                    if let Some(p) = pulled {
+                        world.pulled = Some((p.scene.clone(), p.analysis.clone()));
+                        world.grid = walk_grid(&p.analysis, inp.avoid, out.poses[out.poses.len() - 1].root);
+                        pulls.push(p);
+                    }
+                    (walked, route, pose)
+                })
             }
         };
         let (walked, route, pose) = match leg_result {
@@ -421,9 +438,9 @@ async fn walk(
         held = Some((action, pose));
         if inp.base != MotionBase::Network {
             // The clips' heads under what is low over a seat (a bunk's top bed), before they are shown.
-            duck::duck_frames(inp.analysis, &inp.model.skeleton, &mut out.poses, leg_start);
+            duck::duck_frames(world.analysis(), &inp.model.skeleton, &mut out.poses, leg_start);
         }
-        on_motion(&out.poses);
+        on_motion(&out.poses, &pulls);
         crate::par::yield_now().await;
         routes.push(walked);
         planned.push(route);
@@ -455,9 +472,31 @@ async fn walk(
     let contacts = feet::on_floor(&inp.model.skeleton, &refined, floor).contacts();
     let options = RefineOptions::default();
     let resting = settled_on_furniture(&poses, &labels);
-    let report =
-        refine::refine(inp.model, inp.analysis, &mut refined, &contacts, &anchored, &resting, &options, &cancel)
-            .ok_or(RunError::Cancelled)?;
+    // Each stretch in the scene as it stands then (before, between and after the pulls), the pulls'
+    // frames held where they are: the hand stays on the chair, the stretches meet where they were.
+    let mut held_still = anchored.clone();
+    for p in &pulls {
+        held_still[p.frames.clone()].fill(true);
+    }
+    let mut report = RefineReport::default();
+    let cuts: Vec<usize> =
+        std::iter::once(0).chain(pulls.iter().map(Pull::from_frame)).chain([refined.len()]).collect();
+    for (k, span) in cuts.windows(2).enumerate() {
+        let analysis = k.checked_sub(1).map_or(inp.analysis, |p| &*pulls[p].analysis);
+        let r = span[0]..span[1];
+        let part = refine::refine(
+            inp.model,
+            analysis,
+            &mut refined[r.clone()],
+            &contacts[r.clone()],
+            &held_still[r.clone()],
+            &resting[r],
+            &options,
+            &cancel,
+        )
+        .ok_or(RunError::Cancelled)?;
+        report.add(part);
+    }
     timings.push((Stage::Refine.name(), t0.elapsed().as_secs_f64()));
     (m.progress)(Progress { stage: Stage::Refine, fraction: 1.0 });
     Ok(ProgramResult {
@@ -472,6 +511,7 @@ async fn walk(
         timings,
         kept_plan,
         style,
+        pulls,
     })
 }
 
@@ -512,7 +552,7 @@ async fn network_leg<P: FnMut(Progress), C: Fn() -> bool>(
     action: StepAction,
     leg: usize,
     out: &mut Played,
-    on_motion: &mut impl FnMut(&[Pose]),
+    on_motion: &mut impl FnMut(&[Pose], &[Pull]),
     m: &mut Monitor<'_, P, C>,
 ) -> Result<(), RunError> {
     let floor = inp.analysis.floor.height;
@@ -534,23 +574,60 @@ async fn network_leg<P: FnMut(Progress), C: Fn() -> bool>(
         }
         let labels = motion::piece_labels(frames.len(), last, action);
         out.extend(Played::not_played(frames, labels));
-        on_motion(&out.poses);
+        on_motion(&out.poses, &[]);
         crate::par::yield_now().await;
         m.check(Stage::Motion, (leg as f32 + (k + 1) as f32 / bounds.len() as f32) / legs)?;
     }
     Ok(())
 }
 
+/// The scene a program walks in now: as analysed, or as the pulls so far left it; and the walkable
+/// floor of it that the character's start reaches, less the avoided cells.
+struct World<'a> {
+    scene: &'a Scene,
+    first: &'a SceneAnalysis,
+    pulled: Option<(Arc<Scene>, Arc<SceneAnalysis>)>,
+    grid: WalkableGrid,
+}
+
+impl World<'_> {
+    fn scene(&self) -> &Scene {
+        self.pulled.as_ref().map_or(self.scene, |p| &p.0)
+    }
+
+    fn analysis(&self) -> &SceneAnalysis {
+        self.pulled.as_ref().map_or(self.first, |p| &p.1)
+    }
+}
+
+/// The walkable floor of `analysis` reachable from `from`, less the cells in `avoid` (empty: none).
+fn walk_grid(analysis: &SceneAnalysis, avoid: &[bool], from: Vec3) -> WalkableGrid {
+    let grid = if avoid.is_empty() { analysis.walkable.clone() } else { path::with_avoided(&analysis.walkable, avoid) };
+    path::reachable_from(&grid, from)
+}
+
+/// `f` of what entries and exits are placed against in `analysis`, walking on `grid`.
+fn with_ground<T>(analysis: &SceneAnalysis, grid: &WalkableGrid, f: impl FnOnce(&matching::Ground<'_>) -> T) -> T {
+    let walkable = |p: Vec3| grid.is_walkable(p);
+    let through = |a: Vec3, b: Vec3| crate::eval::judge::passes_through(analysis, a, b).is_some();
+    f(&matching::Ground { sdf: &analysis.sdf, through: &through, walkable: &walkable, floor: analysis.floor.height })
+}
+
+/// What a leg of the matching base leaves: the route walked, the route planned, the pose to hold and
+/// the chair it pulled out, if any.
+type MatchedLeg = (Vec<Vec3>, Vec<Vec3>, Pose, Option<Pull>);
+
 /// One leg of the matching base: out of the pose held (its exit clip), along the route to where the
 /// entry clip into the anchor starts (the anchor itself when there is none or that spot cannot be
-/// reached; refined by the Path Refiner where [`MotionBase::refines_paths`], its upper body styled by the
-/// Motion Synthesizer where [`MotionBase::synthesizes`]), into the anchor;
-/// returns the route walked, the route planned and the pose to hold ([`matching::held_pose`]: the
-/// entry clip's last frame where the action bears on a surface, the anchor for a reach).
+/// reached; [`walk_route`]), into the anchor; returns the routes and the pose to hold
+/// ([`matching::held_pose`]: the entry clip's last frame where the action bears on a surface, the
+/// anchor for a reach). A sit whose entry has no clear placement, on a chair pushed in at a table,
+/// first walks beside the chair and pulls it out ([`pull_chair`]); the rest of the leg plays in the
+/// scene with the chair moved.
 #[allow(clippy::too_many_arguments)]
 fn matching_leg(
     inp: &Inputs<'_>,
-    grid: &WalkableGrid,
+    world: &World<'_>,
     map: &NeuralMap,
     anchor: &Anchor,
     (action, targets): (StepAction, &[usize]),
@@ -558,63 +635,83 @@ fn matching_leg(
     loco: Option<&matching::Locomotion>,
     out: &mut Played,
     seed: u64,
-) -> Result<(Vec<Vec3>, Vec<Vec3>, Pose), RouteError> {
+    stand: &Pose,
+) -> Result<MatchedLeg, RouteError> {
     let db = &*inp.networks.matching_for(&inp.model.skeleton);
     let skel = &inp.model.skeleton;
-    let floor = inp.analysis.floor.height;
-    let walkable = |p: Vec3| grid.is_walkable(p);
-    let through = |a: Vec3, b: Vec3| crate::eval::judge::passes_through(inp.analysis, a, b).is_some();
-    let ground = matching::Ground { sdf: &inp.analysis.sdf, through: &through, walkable: &walkable, floor };
+    let floor = world.first.floor.height;
     if let Some((was, pose)) = held
-        && let Some(exit) = matching::exit(db, skel, &pose, was, &ground, seed ^ 2)
+        && let Some(exit) =
+            with_ground(world.analysis(), &world.grid, |g| matching::exit(db, skel, &pose, was, g, seed ^ 2))
     {
         let (before, shown) = out.shown();
         let frames = exit.play(db, &inp.model.skeleton, before, shown, floor);
         out.extend(frames);
     }
-    let entry = matching::entry(db, skel, &anchor.pose, action, &ground, seed ^ 3);
+    let entry_in = |a: &SceneAnalysis, grid: &WalkableGrid, pose: &Pose| {
+        with_ground(a, grid, |g| {
+            matching::entry(db, skel, pose, action, g, seed ^ 3).map(|e| {
+                let clear = e.clear(db, skel, g);
+                (e, clear)
+            })
+        })
+    };
+    let (mut walked_all, mut planned_all) = (Vec::new(), Vec::new());
+    let mut entry = entry_in(world.analysis(), &world.grid, &anchor.pose);
+    let blocked = action == StepAction::Sit && entry.as_ref().is_some_and(|(_, clear)| !clear);
+    let pulled = match blocked {
+        true => {
+            // The entry's standing start in the scene after a pull, where both the entry into the
+            // anchor and the exit from it are clear.
+            let clear_start = |a: &SceneAnalysis, g: &WalkableGrid, p: &Pose| {
+                let (e, clear) = entry_in(a, g, p)?;
+                let exit = with_ground(a, g, |gr| {
+                    matching::exit(db, skel, p, action, gr, seed ^ 2).is_some_and(|x| x.clear(db, skel, gr))
+                });
+                (clear && exit).then(|| e.start(db, floor).0)
+            };
+            let ways = (&mut walked_all, &mut planned_all);
+            pull_chair(inp, world, map, &anchor.pose, targets, loco, out, seed, ways, &clear_start, stand)?
+        }
+        false => None,
+    };
+    let (analysis, grid, anchor_pose) = match &pulled {
+        Some(p) => {
+            let grid = walk_grid(&p.analysis, inp.avoid, out.poses[out.poses.len() - 1].root);
+            let pose = pull::moved(&anchor.pose, p.offset);
+            entry = entry_in(&p.analysis, &grid, &pose);
+            (&*p.analysis, std::borrow::Cow::Owned(grid), pose)
+        }
+        None => (world.analysis(), std::borrow::Cow::Borrowed(&world.grid), anchor.pose.clone()),
+    };
+    let entry = entry.map(|(e, _)| e);
     // The entry's start, when a body can stand there: the route goes there instead.
     let entry_start = entry.as_ref().map(|e| e.start(db, floor)).filter(|(p, _)| grid.is_walkable(*p));
     let current = out.poses[out.poses.len() - 1].clone();
-    let route = match entry_start {
-        Some((p, yaw)) => {
-            let mut goal = current.with_heading(yaw);
-            goal.root = Vec3::new(p.x, current.root.y, p.z);
-            path::route(inp.analysis, grid, Some(map), &current, &goal)
-                .or_else(|_| path::route(inp.analysis, grid, Some(map), &current, &anchor.pose))?
-        }
-        None => path::route(inp.analysis, grid, Some(map), &current, &anchor.pose)?,
-    };
-    let walked = if inp.base.refines_paths() {
-        path_refiner::refine(inp.networks, grid, &route, seed ^ 5).unwrap_or_else(|e| {
-            log::warn!("path refiner: {e}; walking the planned route");
-            route.clone()
-        })
-    } else {
-        route.clone()
-    };
-    let end_yaw = entry_start.map_or(anchor.pose.facing(), |(_, yaw)| yaw);
+    let goal = entry_start.map(|(p, yaw)| {
+        let mut goal = current.with_heading(yaw);
+        goal.root = Vec3::new(p.x, current.root.y, p.z);
+        goal
+    });
+    let end_yaw = entry_start.map_or(anchor_pose.facing(), |(_, yaw)| yaw);
     let leg_start = out.poses.len();
-    let turn = facing_route(out.shown().1, &route);
-    let turns = turn.len();
-    out.extend(Played::not_played(turn, std::iter::repeat_n(Action::Stand, turns)));
-    let (before, shown) = out.shown();
-    if let Some(mut walker) = loco.and_then(|l| Walker::new(db, skel, l, before, shown, floor)) {
-        let mut walk = walker.walk(&walked, Some(end_yaw)).0;
-        if inp.base.synthesizes()
-            && let Err(e) = synthesizer::stylise(inp.networks, shown, &mut walk.poses, &walk.labels, seed ^ 6)
-        {
-            log::warn!("motion synthesizer: {e}; the walk keeps the clips' upper body");
-        }
-        out.extend(walk);
-    }
+    let (target, fallback) = match &goal {
+        Some(g) => (g, Some(&anchor_pose)),
+        None => (&anchor_pose, None),
+    };
+    // After a pull the short way into the chair is walked as checked ([`pull::steps_clear`]): the
+    // shortest route, not the neural map's nor the Path Refiner's, whose sway took a shin through it.
+    let map = pulled.is_none().then_some(map);
+    let (walked, route) = walk_route(inp, analysis, &grid, map, target, fallback, end_yaw, loco, out, seed)?;
+    walked_all.extend(walked);
+    planned_all.extend(route);
     let held = match entry {
         Some(e) => {
             let (before, shown) = out.shown();
             let mut played = e.play(db, &inp.model.skeleton, before, shown, floor);
             let held = played.poses.last().map_or_else(
-                || anchor.pose.clone(),
-                |last| matching::held_pose(inp.model, inp.analysis, targets, &anchor.pose, last, action),
+                || anchor_pose.clone(),
+                |last| matching::held_pose(inp.model, analysis, targets, &anchor_pose, last, action),
             );
             motion::land(&mut played.poses, &held);
             out.extend(played);
@@ -623,14 +720,128 @@ fn matching_leg(
         None => {
             // Turned towards the anchor on the spot first, so the landing does not spin the body.
             let (_, shown) = out.shown();
-            let turn = matching::turn_on_spot(shown, matching::wrap(anchor.pose.facing() - shown.facing()));
+            let turn = matching::turn_on_spot(shown, matching::wrap(anchor_pose.facing() - shown.facing()));
             let turns = turn.len();
             out.extend(Played::not_played(turn, std::iter::repeat_n(Action::Stand, turns)));
-            motion::land(&mut out.poses[leg_start..], &anchor.pose);
-            anchor.pose.clone()
+            motion::land(&mut out.poses[leg_start..], &anchor_pose);
+            anchor_pose.clone()
         }
     };
-    Ok((walked, route, held))
+    Ok((walked_all, planned_all, held, pulled))
+}
+
+/// The pull of the chair under `anchor` when one frees a clear way into it and out (`clear_start`
+/// gives the entry's standing start, in the scene after the pull, on its walkable floor, the anchor
+/// moved with the chair): the walk to
+/// beside the chair (its routes appended to `walked` and `planned`) and the pull's frames played into
+/// `out`. `None` when the seat is no chair a hand pulls, or no pull frees its entry.
+#[allow(clippy::too_many_arguments)]
+fn pull_chair(
+    inp: &Inputs<'_>,
+    world: &World<'_>,
+    map: &NeuralMap,
+    anchor: &Pose,
+    targets: &[usize],
+    loco: Option<&matching::Locomotion>,
+    out: &mut Played,
+    seed: u64,
+    (walked, planned): (&mut Vec<Vec3>, &mut Vec<Vec3>),
+    clear_start: &dyn Fn(&SceneAnalysis, &WalkableGrid, &Pose) -> Option<Vec3>,
+    stand: &Pose,
+) -> Result<Option<Pull>, RouteError> {
+    let skel = &inp.model.skeleton;
+    let Some(chair) = pull::chair_under(world.analysis(), skel, anchor, targets) else { return Ok(None) };
+    let from = out.poses[out.poses.len() - 1].root;
+    let (entry_clear, way_clear) = (
+        |after: &SceneAnalysis, offset: Vec3| {
+            clear_start(after, &walk_grid(after, inp.avoid, from), &pull::moved(anchor, offset))
+        },
+        |after: &SceneAnalysis, spot: Vec3, start: Vec3| {
+            let grid = walk_grid(after, inp.avoid, spot);
+            let (mut a, mut b) = (Pose::rest(skel), Pose::rest(skel));
+            (a.root, b.root) = (spot, start);
+            path::route(after, &grid, None, &a, &b).is_ok_and(|r| pull::steps_clear(after, &r))
+        },
+    );
+    let plan = pull::plan(world.scene(), world.analysis(), &world.grid, chair, from, entry_clear, way_clear);
+    let Some(plan) = plan else { return Ok(None) };
+    let mut goal = out.poses[out.poses.len() - 1].with_heading(plan.yaw);
+    goal.root = Vec3::new(plan.spot.x, goal.root.y, plan.spot.z);
+    let (w, p) = walk_route(inp, world.analysis(), &world.grid, Some(map), &goal, None, plan.yaw, loco, out, seed)?;
+    walked.extend(w);
+    planned.extend(p);
+    // Facing along the chair, as the hold was chosen for: the walk arrives facing the way it went.
+    let turn = matching::turn_on_spot(out.shown().1, matching::wrap(plan.yaw - out.shown().1.facing()));
+    let turns = turn.len();
+    out.extend(Played::not_played(turn, std::iter::repeat_n(Action::Stand, turns)));
+    let begin = out.poses.len();
+    let arrived = out.shown().1;
+    let mut standing = stand.with_heading(arrived.heading());
+    standing.root = Vec3::new(arrived.root.x, stand.root.y, arrived.root.z);
+    let (poses, moving) = pull::frames(skel, arrived, &standing, plan.hold, plan.offset, plan.arm);
+    let n = poses.len();
+    out.extend(Played::not_played(poses, std::iter::repeat_n(Action::Stand, n)));
+    Ok(Some(Pull {
+        object: chair.0,
+        offset: plan.offset,
+        frames: begin + moving.start..begin + moving.end,
+        scene: Arc::new(plan.scene),
+        analysis: Arc::new(plan.analysis),
+    }))
+}
+
+/// Walks from the last pose of `out` along a route to `goal` (to `fallback` where none goes to
+/// `goal`) on the neural `map`, refined by the Path Refiner where [`MotionBase::refines_paths`] (without
+/// a map: the shortest route, walked as planned), styled by the Motion Synthesizer where
+/// [`MotionBase::synthesizes`], arriving facing `end_yaw`: the route walked and the route planned.
+#[allow(clippy::too_many_arguments)]
+fn walk_route(
+    inp: &Inputs<'_>,
+    analysis: &SceneAnalysis,
+    grid: &WalkableGrid,
+    map: Option<&NeuralMap>,
+    goal: &Pose,
+    fallback: Option<&Pose>,
+    end_yaw: f32,
+    loco: Option<&matching::Locomotion>,
+    out: &mut Played,
+    seed: u64,
+) -> Result<(Vec<Vec3>, Vec<Vec3>), RouteError> {
+    let db = &*inp.networks.matching_for(&inp.model.skeleton);
+    let skel = &inp.model.skeleton;
+    let current = out.poses[out.poses.len() - 1].clone();
+    let route = match path::route(analysis, grid, map, &current, goal) {
+        Ok(r) => r,
+        Err(e) => match fallback {
+            Some(f) => path::route(analysis, grid, map, &current, f)?,
+            None => return Err(e),
+        },
+    };
+    let walked = if inp.base.refines_paths() && map.is_some() {
+        path_refiner::refine(inp.networks, grid, &route, seed ^ 5).unwrap_or_else(|e| {
+            log::warn!("path refiner: {e}; walking the planned route");
+            route.clone()
+        })
+    } else {
+        route.clone()
+    };
+    // A short way beside furniture starts facing where it goes: a walk that turned as it stepped swung
+    // a shin through the chair just pulled out beside the body.
+    let most = if map.is_some() { WALK_START_TURN } else { SHORT_WAY_START_TURN };
+    let turn = facing_route(out.shown().1, &route, most);
+    let turns = turn.len();
+    out.extend(Played::not_played(turn, std::iter::repeat_n(Action::Stand, turns)));
+    let (before, shown) = out.shown();
+    if let Some(mut walker) = loco.and_then(|l| Walker::new(db, skel, l, before, shown, analysis.floor.height)) {
+        let mut walk = walker.walk(&walked, Some(end_yaw)).0;
+        if inp.base.synthesizes()
+            && let Err(e) = synthesizer::stylise(inp.networks, shown, &mut walk.poses, &walk.labels, seed ^ 6)
+        {
+            log::warn!("motion synthesizer: {e}; the walk keeps the clips' upper body");
+        }
+        out.extend(walk);
+    }
+    Ok((walked, route))
 }
 
 /// Vertical root speed (m/s, over [`SETTLE_WINDOW`] frames either side) under which a body on a seat
@@ -654,16 +865,18 @@ fn settled_on_furniture(poses: &[Pose], labels: &[Action]) -> Vec<bool> {
 /// How far along a route (m) the way it goes is taken, and the most a walk may start turned from it.
 const ROUTE_AHEAD: f32 = 0.3;
 const WALK_START_TURN: f32 = std::f32::consts::FRAC_PI_2;
+/// The most a walk without the neural map ([`walk_route`]) may start turned from its route.
+const SHORT_WAY_START_TURN: f32 = std::f32::consts::FRAC_PI_8;
 
-/// The frames of a turn on the spot towards `route` when it starts more than [`WALK_START_TURN`] from
+/// The frames of a turn on the spot towards `route` when it starts more than `most` (radians) from
 /// where `shown` faces (none otherwise): no walking clip turns round in place, and a walker sent to a
 /// point 0.75 m behind it circled the bedroom for 12 s.
-fn facing_route(shown: &Pose, route: &[Vec3]) -> Vec<Pose> {
+fn facing_route(shown: &Pose, route: &[Vec3], most: f32) -> Vec<Pose> {
     let ahead =
         route.iter().map(|p| Vec3::new(p.x - shown.root.x, 0.0, p.z - shown.root.z)).find(|d| d.length() > ROUTE_AHEAD);
     let Some(d) = ahead else { return Vec::new() };
     let angle = matching::wrap(d.x.atan2(d.z) - shown.facing());
-    if angle.abs() <= WALK_START_TURN {
+    if angle.abs() <= most {
         return Vec::new();
     }
     matching::turn_on_spot(shown, angle)
@@ -695,13 +908,13 @@ mod tests {
         let mut shown = Pose::rest(crate::body::Skeleton::canonical());
         shown.root = Vec3::new(1.0, shown.root.y, 2.0);
         let behind = [Vec3::new(1.0, 0.0, 2.0), Vec3::new(1.1, 0.0, 1.2)];
-        let turn = facing_route(&shown, &behind);
+        let turn = facing_route(&shown, &behind, WALK_START_TURN);
         let last = turn.last().expect("a turn");
         let d = behind[1] - shown.root;
         assert!(matching::wrap(last.facing() - d.x.atan2(d.z)).abs() < 1e-3, "faces the route at the end");
         assert!(turn.iter().all(|p| p.root == shown.root), "on the spot");
         let ahead = [Vec3::new(1.0, 0.0, 2.0), Vec3::new(1.5, 0.0, 3.0)];
-        assert!(facing_route(&shown, &ahead).is_empty(), "a route ahead is walked at once");
+        assert!(facing_route(&shown, &ahead, WALK_START_TURN).is_empty(), "a route ahead is walked at once");
     }
 
     #[test]

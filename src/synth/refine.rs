@@ -56,6 +56,19 @@ pub struct RefineReport {
     pub iterations: usize,
 }
 
+impl RefineReport {
+    /// With the report of another stretch of the same motion: the objectives summed per iteration.
+    pub fn add(&mut self, other: RefineReport) {
+        if self.losses.is_empty() {
+            *self = other;
+            return;
+        }
+        for (a, b) in self.losses.iter_mut().zip(&other.losses) {
+            *a += b;
+        }
+    }
+}
+
 /// Per frame: body points in the body frame (root over the origin, heading removed) and labels.
 struct Frame {
     local: Vec<(Vec3, u32)>,

@@ -11,6 +11,7 @@ pub use super::anchor::AnchorMethod;
 use super::crowd;
 use super::networks::Networks;
 use super::program::{self, Inputs, MotionBase, Plan, ProgramResult, RunError, Stage};
+use super::pull::Pull;
 use super::steps::Step;
 use crate::body::{BodyModel, Pose};
 use crate::character::Character;
@@ -104,10 +105,11 @@ pub enum TakeEvent {
         stage: Stage,
         fraction: f32,
     },
-    /// The motion made so far (raw), to play before the take is done.
+    /// The motion made so far (raw), to play before the take is done, and the chairs it pulled out.
     Motion {
         character: usize,
         poses: Vec<Pose>,
+        pulls: Vec<Pull>,
     },
     /// A character's finished program, or why it has none.
     Character {
@@ -139,6 +141,7 @@ fn delay(mut r: ProgramResult, frames: usize) -> ProgramResult {
     for s in &mut r.steps {
         s.frame = s.frame.map(|f| f + frames);
     }
+    r.pulls = r.pulls.into_iter().map(|p| p.delayed(frames)).collect();
     r
 }
 
@@ -172,7 +175,8 @@ async fn plan_around(
     }
     let progress =
         |p: program::Progress| emit(TakeEvent::Progress { character: c, stage: p.stage, fraction: p.fraction });
-    let on_motion = |m: &[Pose]| emit(TakeEvent::Motion { character: c, poses: m.to_vec() });
+    let on_motion =
+        |m: &[Pose], p: &[Pull]| emit(TakeEvent::Motion { character: c, poses: m.to_vec(), pulls: p.to_vec() });
     let mut best = match &cp.keep {
         Some(plan) => {
             program::replan_routes(&inputs(inp, cp, seed, &avoid), plan.clone(), true, progress, cancelled, on_motion)
@@ -297,6 +301,7 @@ pub fn measured<'a>(r: &'a ProgramResult, steps: &[Step]) -> Measured<'a> {
                 frame: report.frame.filter(|_| report.reached),
             })
             .collect(),
+        moved: r.pulls.iter().map(|p| (p.from_frame(), &*p.analysis)).collect(),
     }
 }
 
@@ -304,8 +309,8 @@ pub fn measured<'a>(r: &'a ProgramResult, steps: &[Step]) -> Measured<'a> {
 pub fn character_metrics(model: &BodyModel, analysis: &SceneAnalysis, m: &Measured<'_>) -> CharacterMetrics {
     CharacterMetrics {
         anchors: report::body_metrics(model, analysis, &m.anchors, 1),
-        raw: report::body_metrics(model, analysis, m.raw, METRIC_STRIDE),
-        refined: report::body_metrics(model, analysis, m.refined, METRIC_STRIDE),
+        raw: report::body_metrics_in(model, &[(m.scenes(analysis), m.raw)], METRIC_STRIDE),
+        refined: report::body_metrics_in(model, &[(m.scenes(analysis), m.refined)], METRIC_STRIDE),
         skating_raw: report::foot_skating(model, analysis, m.raw),
         skating_refined: report::foot_skating(model, analysis, m.refined),
         reached: m.reached,
@@ -313,7 +318,7 @@ pub fn character_metrics(model: &BodyModel, analysis: &SceneAnalysis, m: &Measur
         tracks: report::joint_tracks(model, m.refined),
         anchor_vectors: m.anchors.iter().map(report::anchor_vector).collect(),
         judgements: report::judge_steps(model, analysis, m, m.refined),
-        figures: judge::motion_figures_in(analysis, &model.skeleton, m.refined),
+        figures: judge::motion_figures_in(&m.scenes(analysis), &model.skeleton, m.refined),
     }
 }
 

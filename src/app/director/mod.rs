@@ -225,6 +225,13 @@ impl ProgramState {
             .collect()
     }
 
+    /// Where the viewed take has moved objects by this frame (the chairs its characters pulled out).
+    pub fn moved_objects(&self) -> Vec<(usize, Vec3)> {
+        let Some(take) = self.takes.viewed() else { return Vec::new() };
+        let frame = self.timeline.frame(take.frames(self.optimised));
+        crate::synth::pull::offsets_at(take.characters.iter().flat_map(|c| c.pulls()), frame)
+    }
+
     /// What the takes are run with (programs and spots), to tell "another take" or a re-plan of the
     /// routes from a new program.
     fn signature(&self, spots: &[Vec3]) -> String {

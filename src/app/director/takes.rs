@@ -9,6 +9,7 @@ use crate::body::Pose;
 use crate::eval::metrics;
 use crate::motion::clip::Action;
 use crate::synth::program::Stage;
+use crate::synth::pull::Pull;
 
 pub const MAX_TAKES: usize = 10;
 /// Seconds over which a character's finished motion fades in over the streamed one it was playing
@@ -19,8 +20,9 @@ const DIVERSITY_K: usize = 20;
 
 #[derive(Default)]
 pub struct TakeCharacter {
-    /// The raw motion as it arrives, before the result.
+    /// The raw motion as it arrives, before the result, and the chairs it pulled out.
     pub streamed: Vec<Pose>,
+    streamed_pulls: Vec<Pull>,
     pub outcome: Option<Result<std::sync::Arc<CharacterTake>, String>>,
     pub metrics: Option<Box<CharacterMetrics>>,
     pub progress: Option<(Stage, f32)>,
@@ -63,6 +65,11 @@ impl TakeCharacter {
         let Some(t) = self.done() else { return [false; 2] };
         let c = if plays_refined(t, optimised) { &t.contacts_refined } else { &t.contacts_raw };
         c.get(frame).copied().unwrap_or_default()
+    }
+
+    /// The chairs its motion pulls out ([`TakeCharacter::motion`]'s frames).
+    pub fn pulls(&self) -> &[Pull] {
+        self.done().map_or(&self.streamed_pulls, |t| &t.result.pulls)
     }
 
     pub fn done(&self) -> Option<&CharacterTake> {
@@ -175,14 +182,16 @@ impl Takes {
                 let c = slot(take, character);
                 take.characters[c].progress = Some((stage, fraction));
             }
-            Event::Motion { character, poses, .. } => {
+            Event::Motion { character, poses, pulls, .. } => {
                 let c = slot(take, character);
                 take.characters[c].streamed = poses;
+                take.characters[c].streamed_pulls = pulls;
             }
             Event::Character { character, outcome, .. } => {
                 let c = slot(take, character);
                 let ch = &mut take.characters[c];
                 let streamed = std::mem::take(&mut ch.streamed);
+                ch.streamed_pulls.clear();
                 // A result that waited at its start has other frame numbers than its stream: no fade.
                 let aligned = matches!(&outcome, Ok(t) if t.delay == 0);
                 ch.fading_from = (aligned && !streamed.is_empty()).then(|| (streamed, web_time::Instant::now()));
@@ -264,9 +273,9 @@ mod tests {
     fn events_fill_their_take_and_stale_ones_are_dropped() {
         let mut takes = Takes::default();
         takes.start(1, 10, 2, false);
-        takes.apply(Event::Motion { job: 1, character: 1, poses: walk(61, 0.0) });
+        takes.apply(Event::Motion { job: 1, character: 1, poses: walk(61, 0.0), pulls: Vec::new() });
         takes.apply(Event::Progress { job: 1, character: 0, stage: Stage::Motion, fraction: 0.5 });
-        takes.apply(Event::Motion { job: 99, character: 0, poses: walk(200, 0.0) });
+        takes.apply(Event::Motion { job: 99, character: 0, poses: walk(200, 0.0), pulls: Vec::new() });
         let t = takes.viewed().unwrap();
         assert_eq!((t.frames(true), t.characters[1].motion(false).len()), (61, 61));
         assert_eq!(t.characters[0].progress, Some((Stage::Motion, 0.5)));
@@ -309,11 +318,11 @@ mod tests {
     fn a_failed_or_cancelled_program_leaves_the_previous_take_playing() {
         let mut takes = Takes::default();
         takes.start(1, 1, 1, false);
-        takes.apply(Event::Motion { job: 1, character: 0, poses: walk(90, 0.0) });
+        takes.apply(Event::Motion { job: 1, character: 0, poses: walk(90, 0.0), pulls: Vec::new() });
         takes.apply(Event::Finished { job: 1, error: None });
         for (job, error) in [(2, "cancelled"), (3, "the take failed unexpectedly: boom")] {
             takes.start(job, job, 1, false);
-            takes.apply(Event::Motion { job, character: 0, poses: walk(30, 5.0) });
+            takes.apply(Event::Motion { job, character: 0, poses: walk(30, 5.0), pulls: Vec::new() });
             assert_eq!(takes.viewed().unwrap().job, job, "the new take streams on screen");
             takes.apply(Event::Finished { job, error: Some(error.into()) });
             let viewed = takes.viewed().unwrap();

@@ -72,11 +72,12 @@ pub enum Event {
         stage: Stage,
         fraction: f32,
     },
-    /// The motion made so far (raw), to play before the take is done.
+    /// The motion made so far (raw), to play before the take is done, and the chairs it pulled out.
     Motion {
         job: u64,
         character: usize,
         poses: Vec<Pose>,
+        pulls: Vec<crate::synth::pull::Pull>,
     },
     Character {
         job: u64,
@@ -119,7 +120,7 @@ impl Event {
     fn of_take(job: u64, e: TakeEvent) -> Event {
         match e {
             TakeEvent::Progress { character, stage, fraction } => Event::Progress { job, character, stage, fraction },
-            TakeEvent::Motion { character, poses } => Event::Motion { job, character, poses },
+            TakeEvent::Motion { character, poses, pulls } => Event::Motion { job, character, poses, pulls },
             TakeEvent::Character { character, outcome } => Event::Character { job, character, outcome },
             TakeEvent::Metrics { character, metrics } => Event::Metrics { job, character, metrics },
         }

@@ -1,0 +1,325 @@
+//! Pulling a chair out from the table it is pushed in at, before sitting on it. A chair pushed in
+//! leaves no room in front of its seat: every placement of a sit's entry stood under the table's edge
+//! or in the chair (the default scene's `chair_1`, 9 cm from its table: 133 of the 196 frames through
+//! furniture in every room's programs). A person stands beside the chair, takes its backrest in the
+//! near hand, pulls it back and steps in front of it. From the pull on, the take plays in the scene
+//! with the chair where it was pulled to ([`SceneAnalysis::with_object_moved`]).
+
+use std::ops::Range;
+use std::sync::Arc;
+
+use glam::{Vec2, Vec3};
+
+use super::anchor::Anchor;
+use crate::body::{Joint, Pose, Skeleton};
+use crate::motion::{ik, smoothstep};
+use crate::scene::moved::Timeline;
+use crate::scene::{Scene, SceneAnalysis, WalkableGrid};
+
+/// How far a chair is pulled back (m), the least that frees its entry first.
+const PULLS: [f32; 4] = [0.2, 0.3, 0.4, 0.5];
+/// Widest and highest a chair one hand pulls out is (m): not a sofa, an armchair or a bench.
+const MOST_ACROSS: f32 = 0.8;
+const MOST_HIGH: f32 = 1.3;
+/// Lowest a backrest's top is over the floor for a standing hand to hold it (m).
+const LEAST_BACK: f32 = 0.65;
+/// Closest any point of the pulled chair, off the floor, comes to other furniture (m).
+const CHAIR_CLEARANCE: f32 = 0.01;
+/// Where the body stands beside the backrest's near top corner: this far out to the side (m).
+const BESIDE: [f32; 2] = [0.4, 0.5];
+/// The hand's reach for the backrest, the pull and letting go (frames at 30 fps).
+const REACH_FRAMES: usize = 12;
+const PULL_FRAMES: usize = 30;
+const LET_GO_FRAMES: usize = 12;
+/// The wrist's height over the backrest's top (m): the palm on it.
+const WRIST_OVER: f32 = 0.035;
+
+/// A chair pulled out during a character's program.
+#[derive(Clone)]
+pub struct Pull {
+    /// Index into the scene's objects.
+    pub object: usize,
+    /// Where it moves (m, along the floor).
+    pub offset: Vec3,
+    /// Frames of the motion over which it moves, eased ([`Pull::share`]).
+    pub frames: Range<usize>,
+    /// The scene and its analysis from the middle of the pull on.
+    pub scene: Arc<Scene>,
+    pub analysis: Arc<SceneAnalysis>,
+}
+
+impl Pull {
+    /// How much of its offset the chair has at `frame`.
+    pub fn share(&self, frame: usize) -> f32 {
+        let n = self.frames.len().max(1) as f32;
+        smoothstep((frame.saturating_sub(self.frames.start) as f32 / n).clamp(0.0, 1.0))
+    }
+
+    /// The frame from which the scene counts as pulled ([`Timeline`]).
+    pub fn from_frame(&self) -> usize {
+        self.frames.start + self.frames.len() / 2
+    }
+
+    /// Moved later by `frames` (a character waiting at its start).
+    pub fn delayed(mut self, frames: usize) -> Pull {
+        self.frames = self.frames.start + frames..self.frames.end + frames;
+        self
+    }
+}
+
+/// Per object that `pulls` move, its offset at `frame` (what the renderer draws).
+pub fn offsets_at<'a>(pulls: impl IntoIterator<Item = &'a Pull>, frame: usize) -> Vec<(usize, Vec3)> {
+    let mut out: Vec<(usize, Vec3)> = Vec::new();
+    for p in pulls.into_iter().filter(|p| frame >= p.frames.start) {
+        let by = p.offset * p.share(frame);
+        match out.iter_mut().find(|(o, _)| *o == p.object) {
+            Some((_, v)) => *v += by,
+            None => out.push((p.object, by)),
+        }
+    }
+    out
+}
+
+/// The scenes a motion with `pulls` plays in, frame by frame.
+pub fn timeline<'a>(first: &'a SceneAnalysis, pulls: &'a [Pull]) -> Timeline<'a> {
+    Timeline::new(first, pulls.iter().map(|p| (p.from_frame(), &*p.analysis)).collect())
+}
+
+/// `pose` moved by `offset`.
+pub fn moved(pose: &Pose, offset: Vec3) -> Pose {
+    let mut p = pose.clone();
+    p.root += offset;
+    p
+}
+
+/// `anchor` moved with the chair under it where `pulls` moved that chair (placed in the scene as it
+/// was analysed, `first`).
+pub fn moved_with(anchor: &Anchor, pulls: &[Pull], first: &SceneAnalysis, skel: &Skeleton) -> Anchor {
+    let Some((object, _)) = chair_under(first, skel, &anchor.pose, &[]) else { return anchor.clone() };
+    let by: Vec3 = pulls.iter().filter(|p| p.object == object).map(|p| p.offset).sum();
+    Anchor { pose: moved(&anchor.pose, by), ..anchor.clone() }
+}
+
+/// The chair the seated `pose` sits on when one hand can pull it: a seat with a backrest (its front
+/// known) of an object at most [`MOST_ACROSS`] wide and [`MOST_HIGH`] high; its index and the way its
+/// sitter faces.
+pub fn chair_under(analysis: &SceneAnalysis, skel: &Skeleton, pose: &Pose, targets: &[usize]) -> Option<(usize, Vec2)> {
+    let pelvis = skel.joint_positions(pose)[Joint::Hips as usize];
+    let (info, seat) = crate::eval::judge::seat_under(analysis, targets, pelvis)?;
+    let front = seat.front?;
+    let size = info.bounds.size();
+    let pullable = size.x.max(size.z) <= MOST_ACROSS
+        && size.y <= MOST_HIGH
+        && info.bounds.max.y - analysis.floor.height >= LEAST_BACK;
+    let object = analysis.objects.iter().position(|o| std::ptr::eq(o, info))?;
+    pullable.then_some((object, front))
+}
+
+/// Where the pull goes: the chair moved back and the scene with it, where the body stands beside it
+/// and faces, and the point of the backrest its hand holds.
+pub struct Plan {
+    pub offset: Vec3,
+    pub scene: Scene,
+    pub analysis: SceneAnalysis,
+    /// Floor point and yaw of the standing body.
+    pub spot: Vec3,
+    pub yaw: f32,
+    /// The backrest's near top corner before the pull (the wrist goes just over it).
+    pub hold: Vec3,
+    /// 0: the left arm holds it, 1: the right.
+    pub arm: usize,
+}
+
+/// The least pull of the chair `object` (sat on facing `front`, as [`chair_under`] gives them) back along the floor that its chair's path
+/// keeps clear of other furniture and after which `entry_clear` gives, in the moved scene (the
+/// chair's offset given), a clear entry's standing start; with a standing spot beside the chair
+/// walkable before and after (`grid`: the floor the character walks before the pull) from which the
+/// way to that start is clear (`way_clear`, in the moved scene); the side nearer `from`. `None` when
+/// no pull does.
+pub fn plan(
+    scene: &Scene,
+    analysis: &SceneAnalysis,
+    grid: &WalkableGrid,
+    (object, front): (usize, Vec2),
+    from: Vec3,
+    entry_clear: impl Fn(&SceneAnalysis, Vec3) -> Option<Vec3>,
+    way_clear: impl Fn(&SceneAnalysis, Vec3, Vec3) -> bool,
+) -> Option<Plan> {
+    let front3 = Vec3::new(front.x, 0.0, front.y).normalize_or_zero();
+    let points: Vec<Vec3> = scene.objects[object].meshes.iter().flat_map(|m| m.positions.iter().copied()).collect();
+    let top = points.iter().map(|p| p.y).fold(f32::MIN, f32::max);
+    for d in PULLS {
+        let offset = -front3 * d;
+        if !path_clear(analysis, object, &points, offset) {
+            continue;
+        }
+        let moved = scene.with_object_moved(object, offset);
+        let after = analysis.with_object_moved(&moved, object, offset);
+        let Some(start) = entry_clear(&after, offset) else { continue };
+        if let Some((spot, hold, arm)) = stand_beside(&points, top, front3, d, from, |p| {
+            grid.is_walkable(p) && after.walkable.is_walkable(p) && way_clear(&after, p, start)
+        }) {
+            let yaw = front3.x.atan2(front3.z);
+            return Some(Plan { offset, scene: moved, analysis: after, spot, yaw, hold, arm });
+        }
+    }
+    None
+}
+
+/// Heights over the floor the legs are checked at as they step (m: above the clearance, which the
+/// solid floor would take), how close to furniture there (m), and the spacing of the checks along
+/// the way (m).
+const SHINS: [f32; 2] = [0.25, 0.4];
+const STEP_CLEARANCE: f32 = 0.18;
+const STEP_EVERY: f32 = 0.05;
+
+/// Whether the legs walk along `route` (floor points) without meeting furniture: its line at shin
+/// heights keeps [`STEP_CLEARANCE`] from it (a leg swings that far from the body's line). Stepping
+/// round the pulled chair's front corner 0.16 m from its side put a shin through it for 40 frames.
+pub fn steps_clear(analysis: &SceneAnalysis, route: &[Vec3]) -> bool {
+    let floor = analysis.floor.height;
+    route.windows(2).all(|w| {
+        let way = Vec3::new(w[1].x - w[0].x, 0.0, w[1].z - w[0].z);
+        let n = (way.length() / STEP_EVERY).ceil() as usize;
+        (0..=n).all(|k| {
+            let p = w[0] + way * (k as f32 / n.max(1) as f32);
+            SHINS.iter().all(|&h| analysis.sdf.sample(Vec3::new(p.x, floor + h, p.z)) >= STEP_CLEARANCE)
+        })
+    })
+}
+
+/// Whether the chair's points (`points`, off the floor) keep [`CHAIR_CLEARANCE`] from every other
+/// object along the way to `offset` (checked at each tenth of it).
+fn path_clear(analysis: &SceneAnalysis, object: usize, points: &[Vec3], offset: Vec3) -> bool {
+    let floor = analysis.floor.height;
+    let others = |p: Vec3| {
+        analysis.bvh.closest(p, CHAIR_CLEARANCE).is_some_and(|c| c.object != object)
+            || (analysis.sdf.sample(p) < 0.0 && !analysis.objects[object].bounds.contains(p))
+    };
+    let step = points.len().div_ceil(400).max(1);
+    (1..=10).all(|k| {
+        let by = offset * (k as f32 / 10.0);
+        points.iter().step_by(step).filter(|p| p.y > floor + 0.05).all(|&p| !others(p + by))
+    })
+}
+
+/// Of the chair's two top back corners, the one a body beside it, on walkable floor, holds: the
+/// floor spot [`BESIDE`] out from it and half the pull ahead of it (the hand goes from ahead of the
+/// shoulder to behind it), the corner, and the arm (0 left, 1 right). The side nearer `from` first.
+fn stand_beside(
+    points: &[Vec3],
+    top: f32,
+    front: Vec3,
+    pull: f32,
+    from: Vec3,
+    walkable: impl Fn(Vec3) -> bool,
+) -> Option<(Vec3, Vec3, usize)> {
+    // The body faces `front`; its right is `front` turned a quarter clockwise seen from above.
+    let right = Vec3::new(-front.z, 0.0, front.x);
+    let high: Vec<Vec3> = points.iter().copied().filter(|p| p.y >= top - 0.03).collect();
+    let corner =
+        |side: f32| high.iter().copied().max_by(|a, b| (a.dot(right) * side).total_cmp(&(b.dot(right) * side)));
+    let mut sides = [1.0f32, -1.0];
+    sides.sort_by(|a, b| {
+        let d = |s: f32| corner(s).map_or(f32::MAX, |c| (c + right * s * BESIDE[0] - from).length());
+        d(*a).total_cmp(&d(*b))
+    });
+    for out in BESIDE {
+        for side in sides {
+            let Some(c) = corner(side) else { continue };
+            let spot = c + right * side * out - front * (0.5 * pull);
+            let spot = Vec3::new(spot.x, 0.0, spot.z);
+            if walkable(spot) {
+                // The chair on the body's right (side -1: the spot is to its left) is held by the right hand.
+                let arm = if side < 0.0 { 1 } else { 0 };
+                return Some((spot, c, arm));
+            }
+        }
+    }
+    None
+}
+
+/// The frames of the pull from `arrived` (the body on its spot as its walk left it) into `standing`
+/// (a standing pose there, settled as the hand reaches: a walk can end mid-stride): the hand reaches
+/// for the backrest at `hold`, holds it while the chair moves by `offset` (frames [`REACH_FRAMES`] on,
+/// [`PULL_FRAMES`] long), and lets go; the range of the chair's move within them.
+pub fn frames(
+    skel: &Skeleton,
+    arrived: &Pose,
+    standing: &Pose,
+    hold: Vec3,
+    offset: Vec3,
+    arm: usize,
+) -> (Vec<Pose>, Range<usize>) {
+    let chain = match arm {
+        0 => [Joint::LeftArm, Joint::LeftForeArm, Joint::LeftHand],
+        _ => [Joint::RightArm, Joint::RightForeArm, Joint::RightHand],
+    };
+    let rest = skel.joint_positions(standing)[chain[2] as usize];
+    let grip = hold + Vec3::Y * WRIST_OVER;
+    let total = REACH_FRAMES + PULL_FRAMES + LET_GO_FRAMES;
+    let moving = REACH_FRAMES..REACH_FRAMES + PULL_FRAMES;
+    let poses = (0..total)
+        .map(|t| {
+            let held = if t < REACH_FRAMES {
+                smoothstep(t as f32 / REACH_FRAMES as f32)
+            } else if t < moving.end {
+                1.0
+            } else {
+                1.0 - smoothstep((t - moving.end) as f32 / LET_GO_FRAMES as f32)
+            };
+            let moved = smoothstep(((t as f32 - moving.start as f32) / PULL_FRAMES as f32).clamp(0.0, 1.0));
+            let target = rest.lerp(grip + offset * moved, held);
+            let settle = smoothstep((t as f32 / REACH_FRAMES as f32).min(1.0));
+            let mut p = arrived.blend(standing, settle);
+            ik::reach_towards(skel, &mut p, chain, target, None);
+            p
+        })
+        .collect();
+    (poses, moving)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::BodyModel;
+
+    /// The default scene's `chair_1`, pushed in at its table: a seated pose over its seat finds the
+    /// chair, a pull back clears its path, and the hand holds the backrest while it moves.
+    #[test]
+    fn a_chair_pushed_in_at_its_table_is_pulled_back_by_a_hand_on_its_backrest() {
+        let scene = crate::scene::procedural::default_scene();
+        let analysis = crate::synth::limbs::tests::default_analysis();
+        let skel = &BodyModel::canonical().skeleton;
+        let chair = scene.objects.iter().position(|o| o.name == "chair_1").unwrap();
+        let info = &analysis.objects[chair];
+        let seat = info.surfaces.iter().find(|s| s.front.is_some()).expect("a seat with a backrest");
+        let front = seat.front.unwrap();
+        let mut sitting = crate::synth::limbs::tests::seated(skel, seat.height + 0.12);
+        sitting = sitting.with_heading(front.x.atan2(front.y));
+        (sitting.root.x, sitting.root.z) = (seat.center.x, seat.center.z);
+        assert_eq!(chair_under(&analysis, skel, &sitting, &[]).map(|c| c.0), Some(chair));
+        // Clear once pulled at least 0.3 m.
+        let start = seat.center + Vec3::new(front.x, 0.0, front.y) * 0.3;
+        let cleared = |_: &SceneAnalysis, off: Vec3| (off.length() > 0.25).then_some(start + off);
+        let plan = plan(&scene, &analysis, &analysis.walkable, (chair, front), Vec3::ZERO, cleared, |_, _, _| true)
+            .expect("a pull");
+        assert!((plan.offset.length() - 0.3).abs() < 1e-4, "the least pull that frees the entry");
+        let back = -Vec3::new(front.x, 0.0, front.y);
+        assert!(plan.offset.normalize().dot(back) > 0.99, "pulled back, away from the table");
+        assert!(analysis.walkable.is_walkable(plan.spot) && plan.analysis.walkable.is_walkable(plan.spot));
+        let moved_seat = plan.analysis.objects[chair].surfaces.iter().find(|s| s.front.is_some()).unwrap();
+        assert!((moved_seat.center - seat.center - plan.offset).length() < 1e-4);
+        let mut standing = Pose::rest(skel).with_heading(plan.yaw);
+        standing.root = Vec3::new(plan.spot.x, standing.root.y, plan.spot.z);
+        let (poses, moving) = frames(skel, &standing, &standing, plan.hold, plan.offset, plan.arm);
+        let wrist = if plan.arm == 0 { Joint::LeftHand } else { Joint::RightHand };
+        for t in [moving.start, moving.start + moving.len() / 2, moving.end - 1] {
+            let share = smoothstep((t - moving.start) as f32 / moving.len() as f32);
+            let at = skel.joint_positions(&poses[t])[wrist as usize];
+            let want = plan.hold + Vec3::Y * WRIST_OVER + plan.offset * share;
+            assert!(at.distance(want) < 0.03, "frame {t}: the wrist is {:.3} m from the backrest", at.distance(want));
+        }
+        assert!(poses.iter().all(|p| p.root.distance(standing.root) < 1e-5), "the feet stay where they stand");
+    }
+}
