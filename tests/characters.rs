@@ -156,7 +156,7 @@ fn a_take_exports_on_the_characters_own_rig() {
             contacts: Vec::new(),
         })
         .collect();
-    let bytes = export::to_glb(&c, &clips, None).unwrap();
+    let bytes = export::to_glb(&c, &clips, None, &[]).unwrap();
 
     let gltf = gltf::Gltf::from_slice(&bytes).unwrap();
     let skin = gltf.skins().next().unwrap();

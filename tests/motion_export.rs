@@ -17,7 +17,8 @@ use scenewalk::motion::clip::{Action, Clip, ClipMeta};
 use scenewalk::motion::label::{Content, label};
 use scenewalk::motion::retarget::retarget;
 use scenewalk::motion::{
-    GlbExportError, GlbImportError, LoadOptions, clip_to_glb, glb_to_poses, load_source, rigs, to_source, write_bvh,
+    GlbExportError, GlbImportError, LoadOptions, MovedObject, clip_to_glb, clip_to_glb_moving, glb_to_poses,
+    load_source, rigs, to_source, write_bvh,
 };
 use scenewalk::scene::procedural::default_scene;
 
@@ -163,6 +164,37 @@ fn glb_round_trip_keeps_joint_positions_and_validates() {
         round_trip(&clip, false, &dir);
         round_trip(&clip, true, &dir);
     }
+}
+
+/// A chair a take pulls out moves in the GLB: the animation has a translation channel on the chair's
+/// node with the offset of every frame, and no other scene node moves.
+#[test]
+fn an_object_the_take_moves_is_animated_in_the_glb() {
+    let clip = synthetic_clip(1.0);
+    let scene = default_scene();
+    let chair = scene.objects.iter().position(|o| o.name == "chair_1").expect("the default scene's chair_1");
+    let n = clip.frame_count();
+    let offsets: Vec<Vec3> = (0..n).map(|k| Vec3::new(0.0, 0.0, 0.4 * k as f32 / (n - 1) as f32)).collect();
+    let moved = [MovedObject { object: chair, clip: 0, offsets: offsets.clone() }];
+    let glb = clip_to_glb_moving(&clip, BodyModel::canonical(), Some(&scene), &moved).expect("export");
+    let gltf = gltf::Gltf::from_slice(&glb).expect("a GLB gltf reads");
+    let animation = gltf.animations().next().expect("an animation");
+    let scene_nodes: Vec<String> = scene.objects.iter().map(|o| o.name.clone()).collect();
+    let moving: Vec<_> = animation
+        .channels()
+        .filter(|c| c.target().node().name().is_some_and(|name| scene_nodes.iter().any(|s| s == name)))
+        .collect();
+    assert_eq!(moving.len(), 1, "one scene node moves");
+    let channel = &moving[0];
+    assert_eq!(channel.target().node().name(), Some("chair_1"));
+    assert_eq!(channel.target().property(), gltf::animation::Property::Translation);
+    let reader = channel.reader(|_| gltf.blob.as_deref());
+    let Some(gltf::animation::util::ReadOutputs::Translations(out)) = reader.read_outputs() else {
+        panic!("translations")
+    };
+    let read: Vec<Vec3> = out.map(Vec3::from).collect();
+    assert_eq!(read.len(), n);
+    assert!(read.iter().zip(&offsets).all(|(a, b)| a.distance(*b) < 1e-6), "the offsets of every frame");
 }
 
 #[test]

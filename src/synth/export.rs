@@ -104,7 +104,7 @@ pub fn encode(
             export::to_glb(c, &clips, scene, &moved_objects(result, &ranges))?
         }
         (Format::Glb, None) => {
-            let moved = moved_objects(result, &[0..clip.poses.len()]);
+            let moved = moved_objects(result, std::slice::from_ref(&(0..clip.poses.len())));
             clip_to_glb_moving(&clip, BodyModel::canonical(), scene, &moved)?
         }
         (Format::Bvh, Some(c)) => export::to_bvh(c, &clip).into_bytes(),

@@ -671,7 +671,7 @@ fn matching_leg(
                 (clear && exit).then(|| e.start(db, floor).0)
             };
             let ways = (&mut walked_all, &mut planned_all);
-            pull_chair(inp, world, map, &anchor.pose, targets, loco, out, seed, ways, &clear_start, stand)?
+            pull_chair(inp, world, map, &anchor.pose, targets, loco, out, seed, ways, &clear_start, stand)
         }
         false => None,
     };
@@ -732,9 +732,9 @@ fn matching_leg(
 
 /// The pull of the chair under `anchor` when one frees a clear way into it and out (`clear_start`
 /// gives the entry's standing start, in the scene after the pull, on its walkable floor, the anchor
-/// moved with the chair): the walk to
-/// beside the chair (its routes appended to `walked` and `planned`) and the pull's frames played into
-/// `out`. `None` when the seat is no chair a hand pulls, or no pull frees its entry.
+/// moved with the chair): the walk to beside the chair (its routes appended to `walked` and
+/// `planned`) and the pull's frames played into `out`. `None` when the seat is no chair a hand
+/// pulls, no pull frees its entry or no route goes to beside it (the leg then goes on unpulled).
 #[allow(clippy::too_many_arguments)]
 fn pull_chair(
     inp: &Inputs<'_>,
@@ -748,9 +748,9 @@ fn pull_chair(
     (walked, planned): (&mut Vec<Vec3>, &mut Vec<Vec3>),
     clear_start: &dyn Fn(&SceneAnalysis, &WalkableGrid, &Pose) -> Option<Vec3>,
     stand: &Pose,
-) -> Result<Option<Pull>, RouteError> {
+) -> Option<Pull> {
     let skel = &inp.model.skeleton;
-    let Some(chair) = pull::chair_under(world.analysis(), skel, anchor, targets) else { return Ok(None) };
+    let chair = pull::chair_under(world.analysis(), skel, anchor, targets)?;
     let from = out.poses[out.poses.len() - 1].root;
     let (entry_clear, way_clear) = (
         |after: &SceneAnalysis, offset: Vec3| {
@@ -763,31 +763,41 @@ fn pull_chair(
             path::route(after, &grid, None, &a, &b).is_ok_and(|r| pull::steps_clear(after, &r))
         },
     );
-    let plan = pull::plan(world.scene(), world.analysis(), &world.grid, chair, from, entry_clear, way_clear);
-    let Some(plan) = plan else { return Ok(None) };
+    let plan = pull::plan(world.scene(), world.analysis(), &world.grid, chair, from, entry_clear, way_clear)?;
     let mut goal = out.poses[out.poses.len() - 1].with_heading(plan.yaw);
     goal.root = Vec3::new(plan.spot.x, goal.root.y, plan.spot.z);
-    let (w, p) = walk_route(inp, world.analysis(), &world.grid, Some(map), &goal, None, plan.yaw, loco, out, seed)?;
+    let (w, p) =
+        walk_route(inp, world.analysis(), &world.grid, Some(map), &goal, None, plan.yaw, loco, out, seed).ok()?;
     walked.extend(w);
     planned.extend(p);
+    // A walk stops within 0.15-0.45 m of its end; the hand reaches the backrest from the spot only
+    // (stopped 0.27 m wide of it, the wrist stayed 15-23 cm from the chair): the rest of the way as
+    // a short walk.
+    if out.shown().1.root.with_y(0.0).distance(plan.spot.with_y(0.0)) > SPOT_MISS
+        && let Ok((w, p)) = walk_route(inp, world.analysis(), &world.grid, None, &goal, None, plan.yaw, loco, out, seed)
+    {
+        walked.extend(w);
+        planned.extend(p);
+    }
     // Facing along the chair, as the hold was chosen for: the walk arrives facing the way it went.
     let turn = matching::turn_on_spot(out.shown().1, matching::wrap(plan.yaw - out.shown().1.facing()));
     let turns = turn.len();
     out.extend(Played::not_played(turn, std::iter::repeat_n(Action::Stand, turns)));
     let begin = out.poses.len();
+    // Settled on the spot as the hand reaches: what the walks left of the way, a shuffle.
     let arrived = out.shown().1;
     let mut standing = stand.with_heading(arrived.heading());
-    standing.root = Vec3::new(arrived.root.x, stand.root.y, arrived.root.z);
+    standing.root = Vec3::new(plan.spot.x, stand.root.y, plan.spot.z);
     let (poses, moving) = pull::frames(skel, arrived, &standing, plan.hold, plan.offset, plan.arm);
     let n = poses.len();
     out.extend(Played::not_played(poses, std::iter::repeat_n(Action::Stand, n)));
-    Ok(Some(Pull {
+    Some(Pull {
         object: chair.0,
         offset: plan.offset,
         frames: begin + moving.start..begin + moving.end,
         scene: Arc::new(plan.scene),
         analysis: Arc::new(plan.analysis),
-    }))
+    })
 }
 
 /// Walks from the last pose of `out` along a route to `goal` (to `fallback` where none goes to
@@ -865,6 +875,9 @@ fn settled_on_furniture(poses: &[Pose], labels: &[Action]) -> Vec<bool> {
 /// How far along a route (m) the way it goes is taken, and the most a walk may start turned from it.
 const ROUTE_AHEAD: f32 = 0.3;
 const WALK_START_TURN: f32 = std::f32::consts::FRAC_PI_2;
+/// How far from the spot beside a chair a walk may stop before another short one takes the body
+/// there (m): the pull's settling covers the rest.
+const SPOT_MISS: f32 = 0.1;
 /// The most a walk without the neural map ([`walk_route`]) may start turned from its route.
 const SHORT_WAY_START_TURN: f32 = std::f32::consts::FRAC_PI_8;
 

@@ -1,7 +1,7 @@
 //! Pulling a chair out from the table it is pushed in at, before sitting on it. A chair pushed in
 //! leaves no room in front of its seat: every placement of a sit's entry stood under the table's edge
 //! or in the chair (the default scene's `chair_1`, 9 cm from its table: 133 of the 196 frames through
-//! furniture in every room's programs). A person stands beside the chair, takes its backrest in the
+//! furniture of its 20 programs, seed 0). A person stands beside the chair, takes its backrest in the
 //! near hand, pulls it back and steps in front of it. From the pull on, the take plays in the scene
 //! with the chair where it was pulled to ([`SceneAnalysis::with_object_moved`]).
 
@@ -26,7 +26,7 @@ const LEAST_BACK: f32 = 0.65;
 /// Closest any point of the pulled chair, off the floor, comes to other furniture (m).
 const CHAIR_CLEARANCE: f32 = 0.01;
 /// Where the body stands beside the backrest's near top corner: this far out to the side (m).
-const BESIDE: [f32; 2] = [0.4, 0.5];
+const BESIDE: [f32; 2] = [0.3, 0.4];
 /// The hand's reach for the backrest, the pull and letting go (frames at 30 fps).
 const REACH_FRAMES: usize = 12;
 const PULL_FRAMES: usize = 30;
@@ -130,12 +130,12 @@ pub struct Plan {
     pub arm: usize,
 }
 
-/// The least pull of the chair `object` (sat on facing `front`, as [`chair_under`] gives them) back along the floor that its chair's path
-/// keeps clear of other furniture and after which `entry_clear` gives, in the moved scene (the
-/// chair's offset given), a clear entry's standing start; with a standing spot beside the chair
-/// walkable before and after (`grid`: the floor the character walks before the pull) from which the
-/// way to that start is clear (`way_clear`, in the moved scene); the side nearer `from`. `None` when
-/// no pull does.
+/// The least pull of the chair `object` (sat on facing `front`, as [`chair_under`] gives them) back
+/// along the floor whose path keeps clear of other furniture and after which `entry_clear` gives, in
+/// the moved scene (the chair's offset given), a clear entry's standing start; with a standing spot
+/// beside the chair walkable before and after (`grid`: the floor the character walks before the
+/// pull) from which the way to that start is clear (`way_clear`, in the moved scene); the side nearer
+/// `from`. `None` when no pull does.
 pub fn plan(
     scene: &Scene,
     analysis: &SceneAnalysis,
@@ -156,9 +156,10 @@ pub fn plan(
         let moved = scene.with_object_moved(object, offset);
         let after = analysis.with_object_moved(&moved, object, offset);
         let Some(start) = entry_clear(&after, offset) else { continue };
-        if let Some((spot, hold, arm)) = stand_beside(&points, top, front3, d, from, |p| {
+        let beside = stand_beside(&points, (top, analysis.floor.height), front3, d, from, |p| {
             grid.is_walkable(p) && after.walkable.is_walkable(p) && way_clear(&after, p, start)
-        }) {
+        });
+        if let Some((spot, hold, arm)) = beside {
             let yaw = front3.x.atan2(front3.z);
             return Some(Plan { offset, scene: moved, analysis: after, spot, yaw, hold, arm });
         }
@@ -203,12 +204,13 @@ fn path_clear(analysis: &SceneAnalysis, object: usize, points: &[Vec3], offset: 
     })
 }
 
-/// Of the chair's two top back corners, the one a body beside it, on walkable floor, holds: the
-/// floor spot [`BESIDE`] out from it and half the pull ahead of it (the hand goes from ahead of the
-/// shoulder to behind it), the corner, and the arm (0 left, 1 right). The side nearer `from` first.
+/// Of the chair's two top back corners (`top`: its highest point), the one a body beside it, on
+/// walkable floor, holds: the floor point [`BESIDE`] out from it and half the pull ahead of it (the
+/// hand goes from ahead of the shoulder to behind it), the corner, and the arm (0 left, 1 right).
+/// The side nearer `from` first.
 fn stand_beside(
     points: &[Vec3],
-    top: f32,
+    (top, floor): (f32, f32),
     front: Vec3,
     pull: f32,
     from: Vec3,
@@ -228,7 +230,7 @@ fn stand_beside(
         for side in sides {
             let Some(c) = corner(side) else { continue };
             let spot = c + right * side * out - front * (0.5 * pull);
-            let spot = Vec3::new(spot.x, 0.0, spot.z);
+            let spot = Vec3::new(spot.x, floor, spot.z);
             if walkable(spot) {
                 // The chair on the body's right (side -1: the spot is to its left) is held by the right hand.
                 let arm = if side < 0.0 { 1 } else { 0 };
@@ -272,11 +274,45 @@ pub fn frames(
             let target = rest.lerp(grip + offset * moved, held);
             let settle = smoothstep((t as f32 / REACH_FRAMES as f32).min(1.0));
             let mut p = arrived.blend(standing, settle);
+            lean_towards(skel, &mut p, chain, target);
             ik::reach_towards(skel, &mut p, chain, target, None);
             p
         })
         .collect();
     (poses, moving)
+}
+
+/// The joint the back leans at towards a hold beyond the arm's reach, the most it leans (rad, 20
+/// degrees) and the search's step.
+const LEAN_AT: Joint = Joint::LowerBack;
+const MOST_LEAN: f32 = 0.35;
+const LEAN_STEP: f32 = 0.035;
+/// Share of the arm's length (shoulder to elbow to wrist) a reach takes without leaning.
+const EASY_ARM: f32 = 0.97;
+
+/// `pose` leant at [`LEAN_AT`] towards `target` (the way to it seen from above) as little as brings
+/// the shoulder of `chain` within [`EASY_ARM`] of the arm's length of it, at most [`MOST_LEAN`]: with
+/// the chair pulled 0.4 m past a body standing 0.4 m beside it, the straight arm's wrist stayed 11 cm
+/// short of the backrest.
+fn lean_towards(skel: &Skeleton, pose: &mut Pose, chain: [Joint; 3], target: Vec3) {
+    let j = skel.joint_positions(pose);
+    let [shoulder, elbow, wrist] = chain.map(|k| j[k as usize]);
+    let reach = EASY_ARM * (shoulder.distance(elbow) + elbow.distance(wrist));
+    let pivot = j[LEAN_AT as usize];
+    let way = Vec3::new(target.x - pivot.x, 0.0, target.z - pivot.z);
+    let Some(axis) = Vec3::Y.cross(way).try_normalize() else { return };
+    let steps = (MOST_LEAN / LEAN_STEP).round() as usize;
+    let lean = (0..=steps)
+        .map(|k| k as f32 * LEAN_STEP)
+        .find(|&a| (pivot + glam::Quat::from_axis_angle(axis, a) * (shoulder - pivot)).distance(target) <= reach)
+        .unwrap_or(MOST_LEAN);
+    if lean > 0.0 {
+        let world = skel.world_transforms(pose);
+        let rot = |k: usize| glam::Quat::from_mat3a(&world[k].matrix3);
+        let k = LEAN_AT as usize;
+        let parent = skel.parents[k].map(rot).unwrap_or(glam::Quat::IDENTITY);
+        pose.rotations[k] = (parent.inverse() * glam::Quat::from_axis_angle(axis, lean) * rot(k)).normalize();
+    }
 }
 
 #[cfg(test)]

@@ -416,6 +416,49 @@ mod tests {
         assert_eq!(events.iter().filter(|e| matches!(e, TakeEvent::Metrics { .. })).count(), 3);
     }
 
+    /// A sit on a chair pushed in at its table (the default scene's `chair_1`, 9 cm from `table_1`):
+    /// the character pulls it back first, a hand on it while it moves, and sits on it with no limb
+    /// through it; the judge sees the chair where it was pulled to.
+    #[test]
+    fn a_chair_pushed_in_at_its_table_is_pulled_out_and_sat_on() {
+        let f = fixture();
+        let characters = programs(&["sit@chair_1"], &f.1, f.0.bounds().center());
+        let compute = Compute::cpu_only();
+        let take = pollster::block_on(run(&inputs(f, &compute, &characters, &[]), &|_| {}, &|| false)).unwrap();
+        let (outcome, metrics) = &take.characters[0];
+        let t = outcome.as_ref().expect("the program runs");
+        let chair = f.0.objects.iter().position(|o| o.name == "chair_1").unwrap();
+        let table = f.1.objects.iter().find(|o| o.name == "table_1").unwrap();
+        let [pull] = t.result.pulls.as_slice() else { panic!("{} pulls", t.result.pulls.len()) };
+        assert_eq!(pull.object, chair);
+        let away = f.1.objects[chair].bounds.center() - table.bounds.center();
+        assert!(pull.offset.y == 0.0 && pull.offset.dot(away) > 0.0, "back from the table: {}", pull.offset);
+        let skel = &BodyModel::canonical().skeleton;
+        let outside = |b: crate::scene::Aabb, p: Vec3| (b.min - p).max(p - b.max).max(Vec3::ZERO).length();
+        for frame in pull.frames.clone().step_by(5) {
+            let moved = f.1.objects[chair].bounds.translated(pull.offset * pull.share(frame));
+            let j = skel.joint_positions(&t.result.refined[frame]);
+            let wrists = [crate::body::Joint::LeftHand, crate::body::Joint::RightHand];
+            let near = wrists.iter().map(|&w| outside(moved, j[w as usize])).fold(f32::MAX, f32::min);
+            // The wrist is 3.5 cm over the backrest's top (the palm on it).
+            assert!(near < 0.06, "frame {frame}: the nearest wrist is {near:.2} m from the moving chair");
+        }
+        let judged = metrics.as_ref().and_then(|m| m.judgements[0].clone()).expect("the sit is judged");
+        assert!(judged.right, "{judged:?}");
+        let scenes = crate::synth::pull::timeline(&f.1, &t.result.pulls);
+        let hold = t.result.steps[0].frame.expect("the sit is reached");
+        let through = (pull.frames.end..hold)
+            .filter(|&k| {
+                judge::bone_through(scenes.at(k), skel, &t.result.refined[k]).is_some_and(|(_, o)| o.name == "chair_1")
+            })
+            .count();
+        assert!(
+            through * 20 <= hold - pull.frames.end,
+            "{through} of {} frames through the chair",
+            hold - pull.frames.end
+        );
+    }
+
     /// A take that keeps an earlier plan (what the app does when the user paints a region to avoid)
     /// has the same anchors and map, and its routes go around the painted cells.
     #[test]
