@@ -20,7 +20,7 @@ use super::anchor::{self, Anchor, AnchorMethod};
 use super::context::Context;
 use super::duck;
 use super::mapper::{self, NeuralMap};
-use super::matching::{self, Played, Walker};
+use super::matching::{self, Placed as PlacedClip, Played, Walker};
 use super::motion::{self, HOLD_FRAMES};
 use super::path::{self, RouteError};
 use super::path_refiner;
@@ -649,26 +649,21 @@ fn matching_leg(
         out.extend(frames);
     }
     let entry_in = |a: &SceneAnalysis, grid: &WalkableGrid, pose: &Pose| {
-        with_ground(a, grid, |g| {
-            matching::entry(db, skel, pose, action, g, seed ^ 3).map(|e| {
-                let clear = e.clear(db, skel, g);
-                (e, clear)
-            })
-        })
+        with_ground(a, grid, |g| matching::entry(db, skel, pose, action, g, seed ^ 3))
     };
+    // Only a sit's, and only once: its leg bones' ray casts cost as much as placing the entry.
+    let clear = |a: &SceneAnalysis, grid: &WalkableGrid, e: &PlacedClip| with_ground(a, grid, |g| e.clear(db, skel, g));
     let (mut walked_all, mut planned_all) = (Vec::new(), Vec::new());
     let mut entry = entry_in(world.analysis(), &world.grid, &anchor.pose);
-    let blocked = action == StepAction::Sit && entry.as_ref().is_some_and(|(_, clear)| !clear);
+    let blocked = action == StepAction::Sit && entry.as_ref().is_some_and(|e| !clear(world.analysis(), &world.grid, e));
     let pulled = match blocked {
         true => {
             // The entry's standing start in the scene after a pull, where both the entry into the
             // anchor and the exit from it are clear.
             let clear_start = |a: &SceneAnalysis, g: &WalkableGrid, p: &Pose| {
-                let (e, clear) = entry_in(a, g, p)?;
-                let exit = with_ground(a, g, |gr| {
-                    matching::exit(db, skel, p, action, gr, seed ^ 2).is_some_and(|x| x.clear(db, skel, gr))
-                });
-                (clear && exit).then(|| e.start(db, floor).0)
+                let e = entry_in(a, g, p).filter(|e| clear(a, g, e))?;
+                let exit = with_ground(a, g, |gr| matching::exit(db, skel, p, action, gr, seed ^ 2));
+                exit.is_some_and(|x| clear(a, g, &x)).then(|| e.start(db, floor).0)
             };
             let ways = (&mut walked_all, &mut planned_all);
             pull_chair(inp, world, map, &anchor.pose, targets, loco, out, seed, ways, &clear_start, stand)
@@ -684,7 +679,6 @@ fn matching_leg(
         }
         None => (world.analysis(), std::borrow::Cow::Borrowed(&world.grid), anchor.pose.clone()),
     };
-    let entry = entry.map(|(e, _)| e);
     // The entry's start, when a body can stand there: the route goes there instead.
     let entry_start = entry.as_ref().map(|e| e.start(db, floor)).filter(|(p, _)| grid.is_walkable(*p));
     let current = out.poses[out.poses.len() - 1].clone();
