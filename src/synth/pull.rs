@@ -82,7 +82,12 @@ pub fn offsets_at<'a>(pulls: impl IntoIterator<Item = &'a Pull>, frame: usize) -
 
 /// The scenes a motion with `pulls` plays in, frame by frame.
 pub fn timeline<'a>(first: &'a SceneAnalysis, pulls: &'a [Pull]) -> Timeline<'a> {
-    Timeline::new(first, pulls.iter().map(|p| (p.from_frame(), &*p.analysis)).collect())
+    Timeline::new(first, changes(pulls))
+}
+
+/// Per pull, the frame from which the scene is the one it left, and that scene.
+pub fn changes(pulls: &[Pull]) -> Vec<(usize, &SceneAnalysis)> {
+    pulls.iter().map(|p| (p.from_frame(), &*p.analysis)).collect()
 }
 
 /// `pose` moved by `offset`.

@@ -301,7 +301,7 @@ pub fn measured<'a>(r: &'a ProgramResult, steps: &[Step]) -> Measured<'a> {
                 frame: report.frame.filter(|_| report.reached),
             })
             .collect(),
-        moved: r.pulls.iter().map(|p| (p.from_frame(), &*p.analysis)).collect(),
+        moved: super::pull::changes(&r.pulls),
     }
 }
 
