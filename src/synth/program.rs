@@ -413,7 +413,9 @@ async fn walk(
                 leg.map(|(walked, route, pose, pulled)| {
                     if let Some(p) = pulled {
                         world.pulled = Some((p.scene.clone(), p.analysis.clone()));
-                        world.grid = walk_grid(&p.analysis, inp.avoid, out.poses[out.poses.len() - 1].root);
+                        // From where the body stood to pull: the leg ends seated on the chair, off the
+                        // walkable floor (from there the turned studio's next two steps had no floor).
+                        world.grid = walk_grid(&p.analysis, inp.avoid, p.stood);
                         pulls.push(p);
                     }
                     (walked, route, pose)
@@ -672,7 +674,7 @@ fn matching_leg(
     };
     let (analysis, grid, anchor_pose) = match &pulled {
         Some(p) => {
-            let grid = walk_grid(&p.analysis, inp.avoid, out.poses[out.poses.len() - 1].root);
+            let grid = walk_grid(&p.analysis, inp.avoid, p.stood);
             let pose = pull::moved(&anchor.pose, p.offset);
             entry = entry_in(&p.analysis, &grid, &pose);
             (&*p.analysis, std::borrow::Cow::Owned(grid), pose)
@@ -789,6 +791,7 @@ fn pull_chair(
         object: chair.0,
         offset: plan.offset,
         frames: begin + moving.start..begin + moving.end,
+        stood: plan.spot,
         scene: Arc::new(plan.scene),
         analysis: Arc::new(plan.analysis),
     })

@@ -43,6 +43,8 @@ pub struct Pull {
     pub offset: Vec3,
     /// Frames of the motion over which it moves, eased ([`Pull::share`]).
     pub frames: Range<usize>,
+    /// The floor point the body pulls it from (walkable after the pull).
+    pub stood: Vec3,
     /// The scene and its analysis from the middle of the pull on.
     pub scene: Arc<Scene>,
     pub analysis: Arc<SceneAnalysis>,
