@@ -311,14 +311,14 @@ fn character_json(
         Err(e) => return json!({ "program": text, "error": e }),
     };
     let result = &t.result;
-    let anchors: Vec<_> = result.anchors().iter().map(|(_, a)| a.pose.clone()).collect();
     let m = take::measured(result, steps);
+    let scenes = m.scenes(analysis);
     json!({
         "judged": report::judge_steps(model, analysis, &m, &result.refined),
         "judged_raw": report::judge_steps(model, analysis, &m, &result.raw),
-        "judged_anchors": result.anchors().iter().map(|(i, a)| {
+        "judged_anchors": result.anchor_poses().iter().zip(&m.anchors).map(|((i, pose), (_, frame))| {
             let s = &steps[*i];
-            crate::eval::judge::judge_step(model, analysis, s.spec.action.expect(), &s.objects, &a.pose)
+            crate::eval::judge::judge_step(model, scenes.at(*frame), s.spec.action.expect(), &s.objects, pose)
         }).collect::<Vec<_>>(),
         "figures": crate::eval::judge::motion_figures_in(&m.scenes(analysis), &model.skeleton, &result.refined),
         "figures_raw": crate::eval::judge::motion_figures_in(&m.scenes(analysis), &model.skeleton, &result.raw),
@@ -331,13 +331,14 @@ fn character_json(
         "anchors": result.anchors().iter().map(|(i, a)| json!({
             "step": i, "root": a.pose.root.to_array(), "heading": a.pose.heading(),
             "candidates": a.candidates.len(), "refined_offset": a.refined, "optimisation": a.optimisation,
+            "placed_pulled_back": a.pull_first.as_ref().map(|f| f.offset.to_array()),
         })).collect::<Vec<_>>(),
         "frames": result.refined.len(),
         "waited_frames": t.delay,
         "replans": t.replans,
         "style": result.style,
         "conflicting_frames": t.conflicts,
-        "anchor_metrics": report::body_metrics(model, analysis, &anchors, 1),
+        "anchor_metrics": report::anchor_metrics(model, analysis, &[&m]),
         "motion_raw": report::body_metrics_in(model, &[(m.scenes(analysis), &result.raw)], 5),
         "motion_refined": report::body_metrics_in(model, &[(m.scenes(analysis), &result.refined)], 5),
         "skating_raw": report::foot_skating(model, analysis, &result.raw),

@@ -26,11 +26,23 @@ pub fn body_metrics(model: &BodyModel, analysis: &SceneAnalysis, poses: &[Pose],
 /// frame in the scene as it stands then.
 pub fn body_metrics_in(model: &BodyModel, motions: &[(Timeline<'_>, &[Pose])], stride: usize) -> BodyMetrics {
     let all = motions.iter().flat_map(|(scenes, poses)| poses.iter().enumerate().map(move |(t, p)| (scenes.at(t), p)));
-    let chosen: Vec<(&SceneAnalysis, &Pose)> = all.step_by(stride.max(1)).collect();
+    body_metrics_of(model, &all.step_by(stride.max(1)).collect::<Vec<_>>())
+}
+
+/// [`body_metrics`] of the anchors of `takes`, each in the scene as it stands at the frame it is
+/// held (a sit on a chair pulled out, with the chair where it was pulled to).
+pub fn anchor_metrics<'a>(model: &BodyModel, first: &'a SceneAnalysis, takes: &[&Measured<'a>]) -> BodyMetrics {
+    let chosen: Vec<(&SceneAnalysis, &Pose)> =
+        takes.iter().flat_map(|m| m.anchors.iter().map(|(p, frame)| (m.scenes(first).at(*frame), p))).collect();
+    body_metrics_of(model, &chosen)
+}
+
+/// Non-collision and contact of each pose in its scene.
+fn body_metrics_of(model: &BodyModel, chosen: &[(&SceneAnalysis, &Pose)]) -> BodyMetrics {
     if chosen.is_empty() {
         return BodyMetrics::default();
     }
-    let per: Vec<(f32, f32)> = crate::par::map(&chosen, |(analysis, p)| {
+    let per: Vec<(f32, f32)> = crate::par::map(chosen, |(analysis, p)| {
         let (verts, _) = skin_cpu(model, &model.skeleton.skin_matrices(p));
         let sdf: Vec<f32> = verts.iter().map(|v| analysis.sdf.sample(*v)).collect();
         (metrics::non_collision(&sdf), metrics::contact(&sdf))
@@ -77,7 +89,8 @@ pub fn joint_tracks(model: &BodyModel, poses: &[Pose]) -> Vec<Vec<glam::Vec3>> {
 /// One character's take as the figures read it (the pipeline's results lend themselves as this); a
 /// character whose program failed has no motion and reached none of its steps.
 pub struct Measured<'a> {
-    pub anchors: Vec<Pose>,
+    /// Each anchor's pose as taken and the frame it is held at.
+    pub anchors: Vec<(Pose, usize)>,
     pub raw: &'a [Pose],
     pub refined: &'a [Pose],
     pub steps: usize,
@@ -224,7 +237,7 @@ impl ProgramMetrics {
         let takes: Vec<&Measured<'_>> = groups.iter().flat_map(|g| g.iter()).collect();
         let n = takes.len().max(1) as f32;
         let all = |f: &dyn Fn(&Measured<'_>) -> Vec<Pose>| takes.iter().flat_map(|r| f(r)).collect::<Vec<_>>();
-        let anchors = all(&|r| r.anchors.clone());
+        let anchors = all(&|r| r.anchors.iter().map(|(p, _)| p.clone()).collect());
         let vectors: Vec<Vec<f32>> = anchors.iter().map(anchor_vector).collect();
         let diversity = metrics::diversity(&vectors, 20, 0);
         let placings: Vec<Vec<f32>> = anchors.iter().map(position_vector).collect();
@@ -298,7 +311,7 @@ impl ProgramMetrics {
             turned_at_object_deg: turned(&[Expect::Stand, Expect::Squat, Expect::Reach]),
             takes: takes.len(),
             steps_reached: reached as f32 / steps.max(1) as f32,
-            anchors: body_metrics(model, analysis, &anchors, 1),
+            anchors: anchor_metrics(model, analysis, &takes),
             motion_raw: body_metrics_in(model, &motions(false), 5),
             motion_refined: body_metrics_in(model, &motions(true), 5),
             skating_raw: takes.iter().map(|r| foot_skating(model, analysis, r.raw)).sum::<f32>() / n,

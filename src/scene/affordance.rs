@@ -20,6 +20,10 @@
 //!    rectangle. Hands touch it, or any top up to 1.3 m, or any piece but the room's floor and walls
 //!    whose box a hand reaches ([`TOUCH_BAND`]: a lamp on a night stand, a shelf on the wall).
 //!
+//! 6. **A seat by its name**: an object named as a seat (a chair, a stool, an ottoman, a toilet) with no
+//!    seat by rule 3 sits on its top that rule 5 calls a table, when that top is at seat height with
+//!    45 cm free above: a lidded toilet without a tank, a cube ottoman (solid boxes with no back).
+//!
 //! A **bed** is an object whose mattress (rule 2) is half its footprint, has no seat, and is at most
 //! 2.3 m long (a body's length and a little: a 3.5 m lounge with one flat cushion run is a sofa).
 
@@ -140,7 +144,10 @@ pub fn analyse_object(object: &SceneObject, scene_bvh: &SceneBvh, floor: f32) ->
     let tris: Vec<[Vec3; 3]> = object.meshes.iter().flat_map(|m| m.triangles()).collect();
     let own = SceneBvh::from_triangles(&tris, &vec![0; tris.len()]);
     let (regions, footprint) = surfaces::regions(&own, scene_bvh, bounds, floor);
-    let surfaces = classify(&regions, floor);
+    let mut surfaces = classify(&regions, floor);
+    if matches!(object.name_category, Some(Category::Chair | Category::Armchair | Category::Stool)) {
+        seats_by_name(&regions, &mut surfaces, floor);
+    }
     let (category, category_source) = match object.name_category {
         Some(c) => (c, "name"),
         None => (category_from_shape(&surfaces, bounds, floor, footprint), "shape"),
@@ -263,6 +270,23 @@ fn classify(regions: &[Region], floor: f32) -> Vec<SupportSurface> {
     out
 }
 
+/// Rule 6 over the surfaces `classify` made of `regions` (one per region, in order).
+fn seats_by_name(regions: &[Region], surfaces: &mut [SupportSurface], floor: f32) {
+    if surfaces.iter().any(|s| s.kind == SurfaceKind::Seat) {
+        return;
+    }
+    for (r, s) in regions.iter().zip(surfaces.iter_mut()) {
+        let above = r.height - floor;
+        if s.kind == SurfaceKind::Table && (0.3..=0.75).contains(&above) && r.free_above >= 0.45 {
+            let why = format!(
+                "{:.2} x {:.2} m at {above:.2} m: a top at seat height of an object named a seat (rule 6)",
+                r.rect.size.x, r.rect.size.y
+            );
+            *s = surface(r, floor, SurfaceKind::Seat, why);
+        }
+    }
+}
+
 fn kind_of(r: &Region, above: f32) -> (SurfaceKind, String) {
     let (long, short) = (r.rect.size.x, r.rect.size.y);
     let dims = format!("{long:.2} x {short:.2} m at {above:.2} m");
@@ -340,5 +364,40 @@ fn category_from_shape(surfaces: &[SupportSurface], b: Aabb, floor: f32, footpri
         Category::Wall
     } else {
         Category::Other
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use glam::Vec3;
+
+    use super::*;
+    use crate::scene::test_meshes::{boxed, closed_room};
+    use crate::scene::units::FrameFix;
+    use crate::scene::{Scene, analyse};
+
+    /// A room with one solid box 0.5 x 0.6 m, 0.48 m high (a lidded toilet, a cube ottoman, a night
+    /// stand) named `name`: what it affords.
+    fn solid_box_named(name: &str) -> Vec<Affordance> {
+        let mut objects: Vec<SceneObject> = closed_room([2.0, 2.0], 2.5)
+            .into_iter()
+            .enumerate()
+            .map(|(i, m)| SceneObject { name: format!("shell_{i}"), name_category: None, meshes: vec![m] })
+            .collect();
+        let top = boxed(Vec3::new(-0.25, 0.0, -0.3), Vec3::new(0.25, 0.48, 0.3));
+        objects.push(SceneObject { name: name.into(), name_category: Category::from_name(name), meshes: vec![top] });
+        let scene = Arc::new(Scene { name: "t".into(), objects, frame: FrameFix::identity() });
+        let a = analyse(scene, Default::default(), |_| {}, || false).unwrap();
+        a.objects.iter().find(|o| o.name == name).unwrap().affordances.clone()
+    }
+
+    #[test]
+    fn a_solid_box_at_seat_height_is_a_seat_only_when_its_name_says_so() {
+        assert!(solid_box_named("toilet_1").contains(&Affordance::Sit));
+        assert!(solid_box_named("Ottoman").contains(&Affordance::Sit));
+        let stand = solid_box_named("nightstand_1");
+        assert!(!stand.contains(&Affordance::Sit) && stand.contains(&Affordance::Touch), "{stand:?}");
     }
 }

@@ -11,7 +11,7 @@ const WORDS: &[(&[&str], Category)] = &[
     (&["door"], Category::Door),
     (&["sofa", "couch"], Category::Sofa),
     (&["armchair"], Category::Armchair),
-    (&["stool"], Category::Stool),
+    (&["stool", "ottoman", "pouf", "toilet"], Category::Stool),
     (&["chair", "seat"], Category::Chair),
     (&["bed"], Category::Bed),
     (&["desk"], Category::Desk),
@@ -87,6 +87,7 @@ mod tests {
         assert_eq!(of("floor"), Some(Category::Floor));
         assert_eq!(of("wall_north"), Some(Category::Wall));
         assert_eq!(of("NightStand_1"), None);
+        assert_eq!(of("Bathroom_Toilet2"), Some(Category::Stool));
         assert_eq!(of("node_7"), None);
     }
 

@@ -1,7 +1,8 @@
 //! A whole room in one object (a scan, a one-mesh export) split into pieces the analysis can judge.
 //!
 //! An object is split only when it holds a floor among its parts: a connected piece with at least
-//! 1 m² of upward faces at its lowest level. A chair's legs or a sofa's cushions are never split off, because a lone
+//! 1 m² of upward faces at its lowest level, with the object rising [`ROOM_RISE`] above it (a
+//! bathtub's bottom is a floor's worth of upward faces inside 0.5 m walls). A chair's legs or a sofa's cushions are never split off, because a lone
 //! piece of furniture has no floor. The pieces are the object's connected components (vertices welded
 //! at 1 mm, across its meshes); the floor and walls (at least 1.8 m tall and at most 35 cm thick, or
 //! covering half the room's footprint) stay apart, and the other components join wherever their turned
@@ -19,6 +20,9 @@ use super::surfaces::Rect;
 use super::{Aabb, Mesh, Scene, SceneObject};
 
 const WELD: f32 = 0.001;
+/// Least height (m) of an object above its floor piece's top for it to hold a room: a wall, a
+/// shelf, a chair's back; more than a bathtub (0.46 m in the Quaternius pack) or a shower tray.
+const ROOM_RISE: f32 = 0.75;
 const TOUCH: f32 = 0.02;
 /// Where furniture is fused to the floor (a scan), what lies this close above the floor's top is
 /// floor: the fillet where a leg meets it.
@@ -69,7 +73,9 @@ fn split(object: &SceneObject) -> Option<Vec<SceneObject>> {
     }
     let comps = components(&object.meshes, every());
     let footprint = |b: &Aabb| b.size().x * b.size().z;
-    let is_floor = |c: &Component| c.low_up_area >= 1.0 && c.bounds.min.y - all.min.y < 0.12;
+    let is_floor = |c: &Component| {
+        c.low_up_area >= 1.0 && c.bounds.min.y - all.min.y < 0.12 && all.max.y - c.floor_top >= ROOM_RISE
+    };
     let is_wall = |c: &Component| {
         let (h, p) = (c.bounds.size().y, c.plan.size);
         (h >= 1.8 && p.y <= 0.35 && p.x >= 1.0) || p.x * p.y >= 0.5 * footprint(&all)
@@ -453,6 +459,22 @@ mod tests {
         assert!((bed.max - Vec3::new(1.0, 0.9, 0.0)).abs().max_element() < 0.04, "{bed:?}");
         assert!(bed.min.z < -1.9 && bed.min.z > -1.98, "cut off the wall: {bed:?}");
         assert!((chair.max - Vec3::new(-1.6, 0.45, 0.4)).abs().max_element() < 0.04, "{chair:?}");
+    }
+
+    #[test]
+    fn a_bathtub_is_not_a_room() {
+        // Its bottom, a separate slab (as the Quaternius bathtub's), inside a shell 0.46 m high.
+        let bottom = boxed(Vec3::new(0.05, 0.0, 0.05), Vec3::new(0.75, 0.1, 1.85));
+        let sides = [
+            boxed(Vec3::new(0.0, 0.0, 0.0), Vec3::new(0.05, 0.46, 1.9)),
+            boxed(Vec3::new(0.75, 0.0, 0.0), Vec3::new(0.8, 0.46, 1.9)),
+            boxed(Vec3::new(0.05, 0.0, 0.0), Vec3::new(0.75, 0.46, 0.05)),
+            boxed(Vec3::new(0.05, 0.0, 1.85), Vec3::new(0.75, 0.46, 1.9)),
+        ];
+        let mut parts = vec![bottom];
+        parts.extend(sides);
+        let o = SceneObject { name: "bathtub".into(), name_category: None, meshes: vec![joined(&parts)] };
+        assert!(split(&o).is_none());
     }
 
     #[test]

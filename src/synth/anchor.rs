@@ -64,6 +64,9 @@ pub struct Anchor {
     pub refined: [f32; 3],
     /// Objective before and after each L-BFGS iteration.
     pub optimisation: Vec<f32>,
+    /// A sit placed on its chair pulled back first ([`super::pull::PullFirst`]); `pose` is then where
+    /// it sits on the chair as it stands before the pull, and the pull moves it with the chair.
+    pub pull_first: Option<super::pull::PullFirst>,
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -958,7 +961,7 @@ pub fn choose(
             .unwrap_or_default();
         return Err(AnchorError::NothingFits { best });
     };
-    Ok(Anchor { pose, candidates: scored, chosen, refined, optimisation })
+    Ok(Anchor { pose, candidates: scored, chosen, refined, optimisation, pull_first: None })
 }
 
 #[cfg(test)]

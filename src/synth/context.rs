@@ -49,6 +49,20 @@ impl<'a> Context<'a> {
         Context { analysis, model, networks, compute, sdf, cloud, anchors: AnchorMethod::default(), reach: None }
     }
 
+    /// `ctx` for `analysis` of `scene` instead (the scene after a chair was pulled out), anchors
+    /// placed on `reach`.
+    pub async fn moved(
+        ctx: &Context<'a>,
+        scene: &Scene,
+        analysis: &'a SceneAnalysis,
+        reach: WalkableGrid,
+    ) -> Context<'a> {
+        let mut moved = Context::prepare(scene, analysis, ctx.model, ctx.networks, ctx.compute).await;
+        moved.anchors = ctx.anchors;
+        moved.reach = Some(reach);
+        moved
+    }
+
     /// The floor anchors are placed on: what the character can walk to, the whole walkable floor
     /// where no start is known.
     pub fn reach(&self) -> &WalkableGrid {

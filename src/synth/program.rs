@@ -174,6 +174,9 @@ pub struct ProgramResult {
     pub style: Option<String>,
     /// The chairs it pulled out, in order ([`pull`]).
     pub pulls: Vec<Pull>,
+    /// Each walked step's anchor where the body took it: moved with the chair pulled out under it,
+    /// or placed with the chair unmoved where the pull it was placed for was not made.
+    pub sat: Vec<(usize, Pose)>,
 }
 
 impl ProgramResult {
@@ -183,6 +186,12 @@ impl ProgramResult {
 
     pub fn reached(&self) -> usize {
         self.steps.iter().filter(|s| s.reached).count()
+    }
+
+    /// Each anchor's pose as taken ([`ProgramResult::sat`]), as placed for a step not walked.
+    pub fn anchor_poses(&self) -> Vec<(usize, Pose)> {
+        let sat = |i: usize| self.sat.iter().find(|(j, _)| *j == i).map(|(_, p)| p.clone());
+        self.plan.anchors.iter().map(|(i, a)| (*i, sat(*i).unwrap_or_else(|| a.pose.clone()))).collect()
     }
 }
 
@@ -239,7 +248,7 @@ async fn plan_first(
     let mut placed = Placed::default();
     let mut seconds = 0.0;
     for i in 0..inp.steps.len() {
-        seconds += place_anchor(inp, ctx, i, &mut placed, m).await?;
+        seconds += place_anchor(inp, ctx, inp.scene, i, &mut placed, m).await?;
         if !placed.anchors.is_empty() {
             break;
         }
@@ -258,10 +267,12 @@ struct Placed {
     anchor_errors: Vec<(usize, String)>,
 }
 
-/// Places step `i`'s anchor into `placed` (or its error); returns the seconds it took.
+/// Places step `i`'s anchor into `placed` (or its error), in `scene` as `ctx` analysed it; returns the
+/// seconds it took.
 async fn place_anchor(
     inp: &Inputs<'_>,
     ctx: &Context<'_>,
+    scene: &Scene,
     i: usize,
     placed: &mut Placed,
     m: &mut Monitor<'_, impl FnMut(Progress), impl Fn() -> bool>,
@@ -269,11 +280,49 @@ async fn place_anchor(
     m.check(Stage::Anchors, i as f32 / inp.steps.len() as f32)?;
     crate::par::yield_now().await;
     let t0 = web_time::Instant::now();
-    match anchor::place(ctx, &inp.steps[i], stage_seed(inp.seed, Stage::Anchors, i as u64)).await {
-        Ok(a) => placed.anchors.push((i, a)),
+    let seed = stage_seed(inp.seed, Stage::Anchors, i as u64);
+    match anchor::place(ctx, &inp.steps[i], seed).await {
+        // The network base walks into the anchor as placed: it pulls no chair.
+        Ok(a) if inp.base == MotionBase::Network => placed.anchors.push((i, a)),
+        Ok(a) => placed.anchors.push((i, pulled_first(inp, ctx, scene, i, a, seed).await)),
         Err(e) => placed.anchor_errors.push((i, e.to_string())),
     }
     Ok(t0.elapsed().as_secs_f64())
+}
+
+/// A sit on a chair pushed in so far that its anchor turned from the seat's front or put a limb in
+/// the furniture ([`pull::pressed`]) placed again with the chair pulled back, the least pull after
+/// which it faces the front with its limbs clear ([`pull::PullFirst`]); `anchor` where none does.
+/// A person pulls the chair out rather than sit sideways to a table too low for the knees.
+async fn pulled_first(
+    inp: &Inputs<'_>,
+    ctx: &Context<'_>,
+    scene: &Scene,
+    i: usize,
+    anchor: Anchor,
+    seed: u64,
+) -> Anchor {
+    let (skel, step) = (&inp.model.skeleton, &inp.steps[i]);
+    if step.spec.action != StepAction::Sit {
+        return anchor;
+    }
+    let Some(chair) = pull::chair_under(ctx.analysis, skel, &anchor.pose, &step.objects) else { return anchor };
+    if !pull::pressed(ctx.analysis, skel, &anchor.pose, chair.1) {
+        return anchor;
+    }
+    for (offset, scene, analysis) in pull::pulled_back(scene, ctx.analysis, chair, 0.0) {
+        let reach = path::reachable_from(&analysis.walkable, inp.start.root);
+        let moved = Context::moved(ctx, &scene, &analysis, reach).await;
+        let Ok(a) = anchor::place(&moved, step, seed).await else { continue };
+        let same_chair = pull::chair_under(&analysis, skel, &a.pose, &step.objects).is_some_and(|c| c.0 == chair.0);
+        if same_chair && !pull::pressed(&analysis, skel, &a.pose, chair.1) {
+            let pose = pull::moved(&a.pose, -offset);
+            let first = pull::PullFirst { object: chair.0, offset, unpulled: Box::new(anchor) };
+            return Anchor { pose, pull_first: Some(first), ..a };
+        }
+        crate::par::yield_now().await;
+    }
+    anchor
 }
 
 /// Runs the program (see the module docs). `on_motion` receives the motion made so far after each
@@ -339,7 +388,9 @@ async fn walk(
         pulled: None,
         grid: walk_grid(inp.analysis, inp.avoid, inp.start.root),
     };
-    let mut pulls: Vec<Pull> = Vec::new();
+    let (mut pulls, mut sat): (Vec<Pull>, Vec<(usize, Pose)>) = (Vec::new(), Vec::new());
+    // Per step placed as the walk goes, how many pulls had been made then (the scene it was placed in).
+    let mut placed_after: Vec<(usize, usize)> = Vec::new();
     let floor = inp.analysis.floor.height;
     let start = motion::standing_at(inp.networks, &inp.start, floor, stage_seed(inp.seed, Stage::Motion, u64::MAX))?;
     let mut out = Played::not_played(vec![start.clone()], [Action::Stand]);
@@ -366,7 +417,18 @@ async fn walk(
             && !placed.anchors.iter().any(|(i, _)| *i == step)
             && !placed.anchor_errors.iter().any(|(i, _)| *i == step)
         {
-            anchor_seconds += place_anchor(inp, ctx, step, &mut placed, &mut m).await?;
+            // After a pull, in the scene as the pull left it: a stand at the sideboard behind a
+            // chair pulled out stood in the chair.
+            let here;
+            let ctx = match &world.pulled {
+                Some((scene, analysis)) => {
+                    here = Context::moved(ctx, scene, analysis, world.grid.clone()).await;
+                    &here
+                }
+                None => ctx,
+            };
+            anchor_seconds += place_anchor(inp, ctx, world.scene(), step, &mut placed, &mut m).await?;
+            placed_after.push((step, pulls.len()));
         }
         if let Some((_, e)) = placed.anchor_errors.iter().find(|(i, _)| *i == step) {
             reports[step].error = Some(e.clone());
@@ -389,28 +451,20 @@ async fn walk(
                 match route {
                     Ok(route) => {
                         network_leg(inp, &route, anchor, action, leg, &mut out, &mut on_motion, &mut m).await?;
-                        Ok((route.clone(), route, anchor.pose.clone()))
+                        Ok((route.clone(), route, anchor.pose.clone(), anchor.pose.clone()))
                     }
                     Err(e) => Err(e),
                 }
             }
             _ => {
                 let targets = &inp.steps[step].objects;
-                // An anchor placed on a chair an earlier step pulled out goes with it.
-                let anchor = &pull::moved_with(anchor, &pulls, inp.analysis, &inp.model.skeleton);
-                let leg = matching_leg(
-                    inp,
-                    &world,
-                    &plan.map,
-                    anchor,
-                    (action, targets),
-                    held.take(),
-                    loco.as_ref(),
-                    &mut out,
-                    seed,
-                    &start,
-                );
-                leg.map(|(walked, route, pose, pulled)| {
+                // An anchor placed on a chair pulled out since goes with it.
+                let k = placed_after.iter().find(|(i, _)| *i == step).map_or(0, |(_, k)| *k);
+                let placed_in = k.checked_sub(1).map_or(inp.analysis, |p| &*pulls[p].analysis);
+                let anchor = &pull::moved_with(anchor, &pulls[k..], placed_in, &inp.model.skeleton);
+                let on = Leg { inp, world: &world, map: &plan.map, loco: loco.as_ref(), seed, stand: &start };
+                let leg = matching_leg(&on, anchor, (action, targets), held.take(), &mut out);
+                leg.map(|(walked, route, pose, pulled, sat)| {
                     if let Some(p) = pulled {
                         world.pulled = Some((p.scene.clone(), p.analysis.clone()));
                         // From where the body stood to pull: the leg ends seated on the chair, off the
@@ -418,11 +472,11 @@ async fn walk(
                         world.grid = walk_grid(&p.analysis, inp.avoid, p.stood);
                         pulls.push(p);
                     }
-                    (walked, route, pose)
+                    (walked, route, pose, sat)
                 })
             }
         };
-        let (walked, route, pose) = match leg_result {
+        let (walked, route, pose, as_sat) = match leg_result {
             Ok(r) => r,
             Err(e) => {
                 reports[step].error = Some(e.to_string());
@@ -431,6 +485,7 @@ async fn walk(
         };
         reports[step].frame = Some(out.poses.len());
         reports[step].reached = true;
+        sat.push((step, as_sat));
         anchored.resize(out.poses.len(), false);
         anchored.extend(std::iter::repeat_n(true, HOLD_FRAMES));
         out.extend(Played::not_played(
@@ -514,6 +569,7 @@ async fn walk(
         kept_plan,
         style,
         pulls,
+        sat,
     })
 }
 
@@ -602,6 +658,19 @@ impl World<'_> {
     }
 }
 
+/// What every part of one leg of the matching base reads: the program's inputs, the scene it walks
+/// in now, the neural map, the walking clips, the leg's seed and the character's standing pose at its
+/// start (the pull's settled stance).
+#[derive(Clone, Copy)]
+struct Leg<'a> {
+    inp: &'a Inputs<'a>,
+    world: &'a World<'a>,
+    map: &'a NeuralMap,
+    loco: Option<&'a matching::Locomotion>,
+    seed: u64,
+    stand: &'a Pose,
+}
+
 /// The walkable floor of `analysis` reachable from `from`, less the cells in `avoid` (empty: none).
 fn walk_grid(analysis: &SceneAnalysis, avoid: &[bool], from: Vec3) -> WalkableGrid {
     let grid = if avoid.is_empty() { analysis.walkable.clone() } else { path::with_avoided(&analysis.walkable, avoid) };
@@ -615,9 +684,9 @@ fn with_ground<T>(analysis: &SceneAnalysis, grid: &WalkableGrid, f: impl FnOnce(
     f(&matching::Ground { sdf: &analysis.sdf, through: &through, walkable: &walkable, floor: analysis.floor.height })
 }
 
-/// What a leg of the matching base leaves: the route walked, the route planned, the pose to hold and
-/// the chair it pulled out, if any.
-type MatchedLeg = (Vec<Vec3>, Vec<Vec3>, Pose, Option<Pull>);
+/// What a leg of the matching base leaves: the route walked, the route planned, the pose to hold,
+/// the chair it pulled out, if any, and the anchor as it took it ([`ProgramResult::sat`]).
+type MatchedLeg = (Vec<Vec3>, Vec<Vec3>, Pose, Option<Pull>, Pose);
 
 /// One leg of the matching base: out of the pose held (its exit clip), along the route to where the
 /// entry clip into the anchor starts (the anchor itself when there is none or that spot cannot be
@@ -626,19 +695,14 @@ type MatchedLeg = (Vec<Vec3>, Vec<Vec3>, Pose, Option<Pull>);
 /// anchor for a reach). A sit whose entry has no clear placement, on a chair pushed in at a table,
 /// first walks beside the chair and pulls it out ([`pull_chair`]); the rest of the leg plays in the
 /// scene with the chair moved.
-#[allow(clippy::too_many_arguments)]
 fn matching_leg(
-    inp: &Inputs<'_>,
-    world: &World<'_>,
-    map: &NeuralMap,
+    on: &Leg<'_>,
     anchor: &Anchor,
     (action, targets): (StepAction, &[usize]),
     held: Option<(StepAction, Pose)>,
-    loco: Option<&matching::Locomotion>,
     out: &mut Played,
-    seed: u64,
-    stand: &Pose,
 ) -> Result<MatchedLeg, RouteError> {
+    let Leg { inp, world, map, loco, seed, .. } = *on;
     let db = &*inp.networks.matching_for(&inp.model.skeleton);
     let skel = &inp.model.skeleton;
     let floor = world.first.floor.height;
@@ -657,7 +721,15 @@ fn matching_leg(
     let clear = |a: &SceneAnalysis, grid: &WalkableGrid, e: &PlacedClip| with_ground(a, grid, |g| e.clear(db, skel, g));
     let (mut walked_all, mut planned_all) = (Vec::new(), Vec::new());
     let mut entry = entry_in(world.analysis(), &world.grid, &anchor.pose);
-    let blocked = action == StepAction::Sit && entry.as_ref().is_some_and(|e| !clear(world.analysis(), &world.grid, e));
+    let (here, grid) = (world.analysis(), &world.grid);
+    // On a chair a hand pulls, placed for a pull, or with no clear way in or out (the exit of a
+    // chair 3-10 cm from a low table stood up with a thigh in it).
+    let blocked = action == StepAction::Sit
+        && pull::chair_under(here, skel, &anchor.pose, targets).is_some()
+        && (anchor.pull_first.is_some()
+            || entry.as_ref().is_some_and(|e| !clear(here, grid, e))
+            || with_ground(here, grid, |g| matching::exit(db, skel, &anchor.pose, action, g, seed ^ 2))
+                .is_some_and(|x| !clear(here, grid, &x)));
     let pulled = match blocked {
         true => {
             // The entry's standing start in the scene after a pull, where both the entry into the
@@ -668,18 +740,24 @@ fn matching_leg(
                 exit.is_some_and(|x| clear(a, g, &x)).then(|| e.start(db, floor).0)
             };
             let ways = (&mut walked_all, &mut planned_all);
-            pull_chair(inp, world, map, &anchor.pose, targets, loco, out, seed, ways, &clear_start, stand)
+            let least = anchor.pull_first.as_ref().map_or(0.0, |p| p.offset.length());
+            pull_chair(on, (&anchor.pose, targets), least, out, ways, &clear_start)
         }
         false => None,
     };
-    let (analysis, grid, anchor_pose) = match &pulled {
-        Some(p) => {
+    let (analysis, grid, anchor_pose) = match (&pulled, &anchor.pull_first) {
+        (Some(p), _) => {
             let grid = walk_grid(&p.analysis, inp.avoid, p.stood);
             let pose = pull::moved(&anchor.pose, p.offset);
             entry = entry_in(&p.analysis, &grid, &pose);
             (&*p.analysis, std::borrow::Cow::Owned(grid), pose)
         }
-        None => (world.analysis(), std::borrow::Cow::Borrowed(&world.grid), anchor.pose.clone()),
+        // Placed for a pull that cannot be made: the sit placed with the chair where it stands.
+        (None, Some(first)) => {
+            entry = entry_in(world.analysis(), &world.grid, &first.unpulled.pose);
+            (world.analysis(), std::borrow::Cow::Borrowed(&world.grid), first.unpulled.pose.clone())
+        }
+        (None, None) => (world.analysis(), std::borrow::Cow::Borrowed(&world.grid), anchor.pose.clone()),
     };
     // The entry's start, when a body can stand there: the route goes there instead.
     let entry_start = entry.as_ref().map(|e| e.start(db, floor)).filter(|(p, _)| grid.is_walkable(*p));
@@ -723,7 +801,7 @@ fn matching_leg(
             anchor_pose.clone()
         }
     };
-    Ok((walked_all, planned_all, held, pulled))
+    Ok((walked_all, planned_all, held, pulled, anchor_pose))
 }
 
 /// The pull of the chair under `anchor` when one frees a clear way into it and out (`clear_start`
@@ -731,20 +809,15 @@ fn matching_leg(
 /// moved with the chair): the walk to beside the chair (its routes appended to `walked` and
 /// `planned`) and the pull's frames played into `out`. `None` when the seat is no chair a hand
 /// pulls, no pull frees its entry or no route goes to beside it (the leg then goes on unpulled).
-#[allow(clippy::too_many_arguments)]
 fn pull_chair(
-    inp: &Inputs<'_>,
-    world: &World<'_>,
-    map: &NeuralMap,
-    anchor: &Pose,
-    targets: &[usize],
-    loco: Option<&matching::Locomotion>,
+    on: &Leg<'_>,
+    (anchor, targets): (&Pose, &[usize]),
+    least: f32,
     out: &mut Played,
-    seed: u64,
     (walked, planned): (&mut Vec<Vec3>, &mut Vec<Vec3>),
     clear_start: &dyn Fn(&SceneAnalysis, &WalkableGrid, &Pose) -> Option<Vec3>,
-    stand: &Pose,
 ) -> Option<Pull> {
+    let Leg { inp, world, map, loco, seed, stand } = *on;
     let skel = &inp.model.skeleton;
     let chair = pull::chair_under(world.analysis(), skel, anchor, targets)?;
     let from = out.poses[out.poses.len() - 1].root;
@@ -759,7 +832,7 @@ fn pull_chair(
             path::route(after, &grid, None, &a, &b).is_ok_and(|r| pull::steps_clear(after, &r))
         },
     );
-    let plan = pull::plan(world.scene(), world.analysis(), &world.grid, chair, from, entry_clear, way_clear)?;
+    let plan = pull::plan(world.scene(), world.analysis(), &world.grid, chair, from, least, entry_clear, way_clear)?;
     let mut goal = out.poses[out.poses.len() - 1].with_heading(plan.yaw);
     goal.root = Vec3::new(plan.spot.x, goal.root.y, plan.spot.z);
     let (w, p) =

@@ -100,11 +100,54 @@ pub fn moved(pose: &Pose, offset: Vec3) -> Pose {
 }
 
 /// `anchor` moved with the chair under it where `pulls` moved that chair (placed in the scene as it
-/// was analysed, `first`).
+/// was analysed, `first`). A chair already pulled out is not pulled again for it.
 pub fn moved_with(anchor: &Anchor, pulls: &[Pull], first: &SceneAnalysis, skel: &Skeleton) -> Anchor {
     let Some((object, _)) = chair_under(first, skel, &anchor.pose, &[]) else { return anchor.clone() };
-    let by: Vec3 = pulls.iter().filter(|p| p.object == object).map(|p| p.offset).sum();
-    Anchor { pose: moved(&anchor.pose, by), ..anchor.clone() }
+    let moves: Vec<Vec3> = pulls.iter().filter(|p| p.object == object).map(|p| p.offset).collect();
+    if moves.is_empty() {
+        return anchor.clone();
+    }
+    Anchor { pose: moved(&anchor.pose, moves.iter().sum()), pull_first: None, ..anchor.clone() }
+}
+
+/// A sit placed on its chair pulled back ([`pressed`]): which chair, how far back, and the anchor placed
+/// with the chair where it stands, sat where the pull cannot be made.
+#[derive(Clone, Debug)]
+pub struct PullFirst {
+    pub object: usize,
+    pub offset: Vec3,
+    pub unpulled: Box<Anchor>,
+}
+
+/// Most a sit turns from its chair's front (radians) before the chair counts as pushed in too far
+/// to sit at: the heldout dining room's chairs, 3-10 cm from a 0.56 m table too low for the thighs
+/// to go under, sat turned 20-50 degrees (5 of 48 judged wrong) and their shins in the table.
+const FRONT_TURN: f32 = 0.35;
+
+/// Whether the sit `pose` on a chair facing `front` is pressed by what stands before the seat: turned
+/// more than [`FRONT_TURN`] from the front, or a limb through furniture.
+pub fn pressed(analysis: &SceneAnalysis, skel: &Skeleton, pose: &Pose, front: Vec2) -> bool {
+    crate::body::turn_from(pose.facing(), front).abs() > FRONT_TURN
+        || crate::eval::judge::bone_through_by(analysis, skel, pose, crate::eval::judge::PLAN_DEPTH).is_some()
+}
+
+/// The chair `object` (sat on facing `front`) pulled back along the floor by each of [`PULLS`], at
+/// least `least` (m), whose path keeps clear of other furniture, least first: the offset, the moved
+/// scene and its analysis.
+pub fn pulled_back<'a>(
+    scene: &'a Scene,
+    analysis: &'a SceneAnalysis,
+    (object, front): (usize, Vec2),
+    least: f32,
+) -> impl Iterator<Item = (Vec3, Scene, SceneAnalysis)> + 'a {
+    let back = -Vec3::new(front.x, 0.0, front.y).normalize_or_zero();
+    let points: Vec<Vec3> = scene.objects[object].meshes.iter().flat_map(|m| m.positions.iter().copied()).collect();
+    let pulls = PULLS.into_iter().filter(move |&d| d >= least - 1e-3).map(move |d| back * d);
+    pulls.filter(move |&o| path_clear(analysis, object, &points, o)).map(move |offset| {
+        let moved = scene.with_object_moved(object, offset);
+        let after = analysis.with_object_moved(&moved, object, offset);
+        (offset, moved, after)
+    })
 }
 
 /// The chair the seated `pose` sits on when one hand can pull it: a seat with a backrest (its front
@@ -142,26 +185,24 @@ pub struct Plan {
 /// the moved scene (the chair's offset given), a clear entry's standing start; with a standing spot
 /// beside the chair walkable before and after (`grid`: the floor the character walks before the
 /// pull) from which the way to that start is clear (`way_clear`, in the moved scene); the side nearer
-/// `from`. `None` when no pull does.
+/// `from`; at least `least` back (m: the pull a [`PullFirst`] anchor was placed for). `None` when no
+/// pull does.
+#[allow(clippy::too_many_arguments)]
 pub fn plan(
     scene: &Scene,
     analysis: &SceneAnalysis,
     grid: &WalkableGrid,
     (object, front): (usize, Vec2),
     from: Vec3,
+    least: f32,
     entry_clear: impl Fn(&SceneAnalysis, Vec3) -> Option<Vec3>,
     way_clear: impl Fn(&SceneAnalysis, Vec3, Vec3) -> bool,
 ) -> Option<Plan> {
     let front3 = Vec3::new(front.x, 0.0, front.y).normalize_or_zero();
     let points: Vec<Vec3> = scene.objects[object].meshes.iter().flat_map(|m| m.positions.iter().copied()).collect();
     let top = points.iter().map(|p| p.y).fold(f32::MIN, f32::max);
-    for d in PULLS {
-        let offset = -front3 * d;
-        if !path_clear(analysis, object, &points, offset) {
-            continue;
-        }
-        let moved = scene.with_object_moved(object, offset);
-        let after = analysis.with_object_moved(&moved, object, offset);
+    for (offset, moved, after) in pulled_back(scene, analysis, (object, front), least) {
+        let d = offset.length();
         let Some(start) = entry_clear(&after, offset) else { continue };
         let beside = stand_beside(&points, (top, analysis.floor.height), front3, d, from, |p| {
             grid.is_walkable(p) && after.walkable.is_walkable(p) && way_clear(&after, p, start)
@@ -345,8 +386,9 @@ mod tests {
         // Clear once pulled at least 0.3 m.
         let start = seat.center + Vec3::new(front.x, 0.0, front.y) * 0.3;
         let cleared = |_: &SceneAnalysis, off: Vec3| (off.length() > 0.25).then_some(start + off);
-        let plan = plan(&scene, &analysis, &analysis.walkable, (chair, front), Vec3::ZERO, cleared, |_, _, _| true)
-            .expect("a pull");
+        let plan =
+            plan(&scene, &analysis, &analysis.walkable, (chair, front), Vec3::ZERO, 0.0, cleared, |_, _, _| true)
+                .expect("a pull");
         assert!((plan.offset.length() - 0.3).abs() < 1e-4, "the least pull that frees the entry");
         let back = -Vec3::new(front.x, 0.0, front.y);
         assert!(plan.offset.normalize().dot(back) > 0.99, "pulled back, away from the table");

@@ -286,7 +286,11 @@ pub async fn run(
 /// A program's result (of `steps`) as the figures read it.
 pub fn measured<'a>(r: &'a ProgramResult, steps: &[Step]) -> Measured<'a> {
     Measured {
-        anchors: r.anchors().iter().map(|(_, a)| a.pose.clone()).collect(),
+        anchors: r
+            .anchor_poses()
+            .into_iter()
+            .map(|(i, pose)| (pose, r.steps.get(i).and_then(|s| s.frame).unwrap_or(0)))
+            .collect(),
         raw: &r.raw,
         refined: &r.refined,
         steps: r.steps.len(),
@@ -308,7 +312,7 @@ pub fn measured<'a>(r: &'a ProgramResult, steps: &[Step]) -> Measured<'a> {
 /// The paper's metrics of one character's take (DESIGN.md, "Metrics").
 pub fn character_metrics(model: &BodyModel, analysis: &SceneAnalysis, m: &Measured<'_>) -> CharacterMetrics {
     CharacterMetrics {
-        anchors: report::body_metrics(model, analysis, &m.anchors, 1),
+        anchors: report::anchor_metrics(model, analysis, &[m]),
         raw: report::body_metrics_in(model, &[(m.scenes(analysis), m.raw)], METRIC_STRIDE),
         refined: report::body_metrics_in(model, &[(m.scenes(analysis), m.refined)], METRIC_STRIDE),
         skating_raw: report::foot_skating(model, analysis, m.raw),
@@ -316,7 +320,7 @@ pub fn character_metrics(model: &BodyModel, analysis: &SceneAnalysis, m: &Measur
         reached: m.reached,
         steps: m.steps,
         tracks: report::joint_tracks(model, m.refined),
-        anchor_vectors: m.anchors.iter().map(report::anchor_vector).collect(),
+        anchor_vectors: m.anchors.iter().map(|(p, _)| report::anchor_vector(p)).collect(),
         judgements: report::judge_steps(model, analysis, m, m.refined),
         figures: judge::motion_figures_in(&m.scenes(analysis), &model.skeleton, m.refined),
     }
@@ -416,18 +420,23 @@ mod tests {
         assert_eq!(events.iter().filter(|e| matches!(e, TakeEvent::Metrics { .. })).count(), 3);
     }
 
+    /// A take of `sit@chair_1` in `f`, and that chair's index.
+    fn sit_on_chair_1(f: &(Scene, SceneAnalysis, Networks)) -> (Take, usize) {
+        let characters = programs(&["sit@chair_1"], &f.1, f.0.bounds().center());
+        let compute = Compute::cpu_only();
+        let take = pollster::block_on(run(&inputs(f, &compute, &characters, &[]), &|_| {}, &|| false)).unwrap();
+        (take, f.0.objects.iter().position(|o| o.name == "chair_1").unwrap())
+    }
+
     /// A sit on a chair pushed in at its table (the default scene's `chair_1`, 9 cm from `table_1`):
     /// the character pulls it back first, a hand on it while it moves, and sits on it with no limb
     /// through it; the judge sees the chair where it was pulled to.
     #[test]
     fn a_chair_pushed_in_at_its_table_is_pulled_out_and_sat_on() {
         let f = fixture();
-        let characters = programs(&["sit@chair_1"], &f.1, f.0.bounds().center());
-        let compute = Compute::cpu_only();
-        let take = pollster::block_on(run(&inputs(f, &compute, &characters, &[]), &|_| {}, &|| false)).unwrap();
+        let (take, chair) = sit_on_chair_1(f);
         let (outcome, metrics) = &take.characters[0];
         let t = outcome.as_ref().expect("the program runs");
-        let chair = f.0.objects.iter().position(|o| o.name == "chair_1").unwrap();
         let table = f.1.objects.iter().find(|o| o.name == "table_1").unwrap();
         let [pull] = t.result.pulls.as_slice() else { panic!("{} pulls", t.result.pulls.len()) };
         assert_eq!(pull.object, chair);
@@ -457,6 +466,46 @@ mod tests {
             "{through} of {} frames through the chair",
             hold - pull.frames.end
         );
+    }
+
+    /// The default scene with `table_1` lowered to a coffee table's 0.56 m, too low for seated thighs
+    /// to go under (the heldout dining room's table), its chairs still pushed in 9 cm from it.
+    fn low_table() -> &'static (Scene, SceneAnalysis, Networks) {
+        static F: OnceLock<(Scene, SceneAnalysis, Networks)> = OnceLock::new();
+        F.get_or_init(|| {
+            let mut scene = procedural::default_scene();
+            let table = scene.objects.iter_mut().find(|o| o.name == "table_1").unwrap();
+            let top = table.bounds().max.y;
+            table.meshes.iter_mut().flat_map(|m| m.positions.iter_mut()).for_each(|p| p.y *= 0.56 / top);
+            let analysis =
+                crate::scene::analyse(Arc::new(scene.clone()), AnalysisOptions::default(), |_| {}, || false).unwrap();
+            let networks = Networks::load(Backend::Builtin).expect("models/ holds the trained networks");
+            (scene, analysis, networks)
+        })
+    }
+
+    /// A sit on a chair pushed in at a table too low for the knees is placed on the chair pulled back
+    /// (facing the seat's front, not turned sideways to the table), and the take makes that pull.
+    #[test]
+    fn a_chair_at_a_table_too_low_for_the_knees_is_pulled_out_before_its_sit_is_placed() {
+        let f = low_table();
+        let (take, chair) = sit_on_chair_1(f);
+        let (outcome, metrics) = &take.characters[0];
+        let t = outcome.as_ref().expect("the program runs");
+        let (_, anchor) = &t.result.anchors()[0];
+        let first = anchor.pull_first.as_ref().expect("placed on the chair pulled back");
+        assert_eq!(first.object, chair);
+        let [pull] = t.result.pulls.as_slice() else { panic!("{} pulls", t.result.pulls.len()) };
+        assert_eq!(pull.object, chair);
+        assert!(pull.offset.length() >= first.offset.length() - 1e-3, "{} < {}", pull.offset, first.offset);
+        let judged = metrics.as_ref().and_then(|m| m.judgements[0].clone()).expect("the sit is judged");
+        assert!(judged.right, "{judged:?}");
+        let turned = judged.turned_deg.expect("a chair has a front");
+        assert!(turned <= 20.0, "sat {turned:.0} degrees from the seat's front");
+        // Its anchor as taken sits on the chair where it was pulled to.
+        let skel = &BodyModel::canonical().skeleton;
+        let (_, sat) = &t.result.anchor_poses()[0];
+        assert_eq!(crate::synth::pull::chair_under(&pull.analysis, skel, sat, &[]).map(|c| c.0), Some(chair));
     }
 
     /// A take that keeps an earlier plan (what the app does when the user paints a region to avoid)

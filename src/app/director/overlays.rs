@@ -99,12 +99,13 @@ pub fn build(inp: &OverlayInput<'_>) -> Overlay {
             }
         }
         if inp.toggles.anchors {
-            for (_, a) in r.anchors() {
-                let y = surface_under(inp.analysis, a.pose.root, 2.0) + MARK_LIFT;
-                let at = Vec3::new(a.pose.root.x, y, a.pose.root.z);
+            // Where each was taken: a sit on a chair pulled out is marked where the chair went.
+            for (_, pose) in r.anchor_poses() {
+                let y = surface_under(inp.analysis, pose.root, 2.0) + MARK_LIFT;
+                let at = Vec3::new(pose.root.x, y, pose.root.z);
                 o.ring(at, 0.18, rgba(*color, 1.0));
                 o.ring(at, 0.16, rgba(*color, 1.0));
-                o.arrow(at, facing(a.pose.heading()), 0.3, rgba(*color, 1.0));
+                o.arrow(at, facing(pose.heading()), 0.3, rgba(*color, 1.0));
             }
         }
     }
