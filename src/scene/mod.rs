@@ -35,6 +35,7 @@ pub mod walkable;
 
 pub use analysis::{AnalysisOptions, SceneAnalysis, analyse};
 pub use error::SceneError;
+pub use names::tokens as name_words;
 pub use sdf::SdfGrid;
 pub use walkable::WalkableGrid;
 

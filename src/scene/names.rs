@@ -48,7 +48,7 @@ fn of_token(token: &str) -> Option<Category> {
 
 /// The lower-case words of a name: split at anything not a letter, and where a lower-case letter
 /// meets an upper-case one (`FloorLamp`, `Table_RoundSmall2.001`).
-fn tokens(name: &str) -> Vec<String> {
+pub fn tokens(name: &str) -> Vec<String> {
     let mut out = Vec::new();
     let mut word = String::new();
     let mut prev_lower = false;

@@ -18,6 +18,7 @@ pub mod motion;
 pub mod networks;
 pub mod path;
 pub mod path_refiner;
+pub mod phrasing;
 pub mod program;
 pub mod pull;
 pub mod refine;

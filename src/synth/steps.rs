@@ -1,5 +1,6 @@
 //! Action programs: steps such as `sit@sofa_1; lie@bed; stand@(1.2,0.4)` (a bare `sit` means anywhere
-//! that affords it), parsed, and resolved against a scene's objects and affordances.
+//! that affords it), or said in words ("sit on the sofa, then lie on the bed": [`super::phrasing`]),
+//! parsed, and resolved against a scene's objects and affordances.
 
 use crate::eval::judge::Expect;
 use glam::Vec3;
@@ -36,7 +37,7 @@ impl StepAction {
         }
     }
 
-    fn parse(word: &str) -> Option<StepAction> {
+    pub(crate) fn parse(word: &str) -> Option<StepAction> {
         match word.to_ascii_lowercase().as_str() {
             "sit" => Some(StepAction::Sit),
             "lie" | "lay" => Some(StepAction::Lie),
@@ -90,6 +91,8 @@ pub enum TargetSpec {
     /// A floor point (x, z).
     Point(f32, f32),
     Anywhere,
+    /// Words that say what it is ("kitchen table"): an object named so, or of that category.
+    Described(Vec<String>),
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -104,6 +107,14 @@ impl std::fmt::Display for StepSpec {
             TargetSpec::Object(o) => write!(f, "{}@{o}", self.action.name()),
             TargetSpec::Point(x, z) => write!(f, "{}@({x:.2},{z:.2})", self.action.name()),
             TargetSpec::Anywhere => write!(f, "{}", self.action.name()),
+            TargetSpec::Described(words) => {
+                let by = match self.action {
+                    StepAction::Sit | StepAction::Lie => "on",
+                    StepAction::Stand | StepAction::Squat => "by",
+                    StepAction::Reach | StepAction::WalkTo => "to",
+                };
+                write!(f, "{} {by} the {}", self.action.name(), words.join(" "))
+            }
         }
     }
 }
@@ -112,7 +123,9 @@ impl std::fmt::Display for StepSpec {
 pub enum ProgramError {
     #[error("the program is empty: write steps such as `sit@sofa_1; lie@bed; stand@(1.2,0.4)`")]
     Empty,
-    #[error("step {step} (`{text}`): unknown action `{word}`; known: sit, lie, stand, squat, reach (touch), walk")]
+    #[error(
+        "step {step} (`{text}`): unknown action `{word}`; known: sit, lie, stand, squat, reach (touch), walk, as in `sit@sofa_1` or `sit on the sofa`"
+    )]
     UnknownAction { step: usize, text: String, word: String },
     #[error(
         "step {step} (`{text}`): `{target}` is not a target: name an object, a floor point `(x,z)`, or leave it out"
@@ -139,34 +152,46 @@ pub fn program_lines(text: &str) -> Vec<&str> {
     text.lines().map(|l| l.split('#').next().unwrap_or("").trim()).filter(|l| !l.is_empty()).collect()
 }
 
-/// Parses `action[@target]` steps separated by `;` or new lines.
+/// A floor point written `(x, z)`.
+pub(crate) fn point(t: &str) -> Option<TargetSpec> {
+    let inner = t.strip_prefix('(')?.strip_suffix(')')?;
+    let nums: Vec<Option<f32>> = inner.split(',').map(|n| n.trim().parse::<f32>().ok()).collect();
+    match nums[..] {
+        [Some(x), Some(z)] if x.is_finite() && z.is_finite() => Some(TargetSpec::Point(x, z)),
+        _ => None,
+    }
+}
+
+/// Parses a program: `action[@target]` steps or sentences ([`super::phrasing`]), separated by `;`,
+/// new lines, commas or "then".
 pub fn parse(text: &str) -> Result<Vec<StepSpec>, ProgramError> {
     let mut steps = Vec::new();
-    for raw in text.split([';', '\n']).map(str::trim).filter(|s| !s.is_empty()) {
+    for raw in super::phrasing::clauses(text) {
         let step = steps.len() + 1;
-        let (word, target) = match raw.split_once('@') {
-            Some((w, t)) => (w.trim(), Some(t.trim())),
-            None => (raw, None),
+        let raw = raw.as_str();
+        let Some((word, t)) = raw.split_once('@') else {
+            let (action, target) = super::phrasing::sentence(raw).map_err(|word| ProgramError::UnknownAction {
+                step,
+                text: raw.into(),
+                word,
+            })?;
+            steps.push(StepSpec { action, target });
+            continue;
         };
+        let (word, t) = (word.trim(), t.trim());
         let action = StepAction::parse(word).ok_or_else(|| ProgramError::UnknownAction {
             step,
             text: raw.into(),
             word: word.into(),
         })?;
-        let target = match target {
-            None => TargetSpec::Anywhere,
-            Some(t) if t.starts_with('(') => {
-                let inner = t.trim_start_matches('(').trim_end_matches(')');
-                let nums: Vec<Option<f32>> = inner.split(',').map(|n| n.trim().parse::<f32>().ok()).collect();
-                match nums[..] {
-                    [Some(x), Some(z)] if x.is_finite() && z.is_finite() && t.ends_with(')') => TargetSpec::Point(x, z),
-                    _ => return Err(ProgramError::BadTarget { step, text: raw.into(), target: t.into() }),
-                }
+        let target = match t {
+            t if t.starts_with('(') => {
+                point(t).ok_or_else(|| ProgramError::BadTarget { step, text: raw.into(), target: t.into() })?
             }
-            Some(t) if !t.is_empty() && t.chars().all(|c| c.is_alphanumeric() || "_-. ".contains(c)) => {
+            t if !t.is_empty() && t.chars().all(|c| c.is_alphanumeric() || "_-. ".contains(c)) => {
                 TargetSpec::Object(t.into())
             }
-            Some(t) => return Err(ProgramError::BadTarget { step, text: raw.into(), target: t.into() }),
+            t => return Err(ProgramError::BadTarget { step, text: raw.into(), target: t.into() }),
         };
         steps.push(StepSpec { action, target });
     }
@@ -232,6 +257,28 @@ pub fn resolve_one(step: usize, spec: &StepSpec, analysis: &SceneAnalysis) -> Re
             }
             Ok(Step { spec: spec.clone(), objects: vec![i], point: None })
         }
+        TargetSpec::Described(words) => {
+            let objects = described(analysis, words);
+            let named = words.join(" ");
+            if objects.is_empty() {
+                return Err(ProgramError::UnknownObject {
+                    step,
+                    text,
+                    name: named,
+                    known: analysis.objects.iter().map(|o| o.name.as_str()).collect::<Vec<_>>().join(", "),
+                });
+            }
+            let affording: Vec<usize> = match need {
+                Affordance::StandOn => objects.clone(),
+                _ => objects.iter().copied().filter(|&i| analysis.objects[i].affordances.contains(&need)).collect(),
+            };
+            if affording.is_empty() {
+                let o = &analysis.objects[objects[0]];
+                let (object, affords) = (o.name.clone(), affords(o));
+                return Err(ProgramError::DoesNotAfford { step, text, object, action: spec.action.name(), affords });
+            }
+            Ok(Step { spec: spec.clone(), objects: preferred(analysis, spec.action, affording), point: None })
+        }
         TargetSpec::Point(x, z) => {
             let p = Vec3::new(*x, analysis.floor.height, *z);
             if !analysis.walkable.is_walkable(p) && need == Affordance::StandOn {
@@ -253,6 +300,34 @@ pub fn resolve_one(step: usize, spec: &StepSpec, analysis: &SceneAnalysis) -> Re
             Ok(Step { spec: spec.clone(), objects, point: None })
         }
     }
+}
+
+/// The objects `words` describe: the one named by them all (`chair 2` is `chair_2`); else, from the
+/// last word back (the head noun: the kitchen *table*), the objects with that word in their names
+/// (`toilet_1`, `Window_Large`), or where no name has it, of the category it names (a `couch` is
+/// any sofa, named or not).
+fn described(analysis: &SceneAnalysis, words: &[String]) -> Vec<usize> {
+    let objects = &analysis.objects;
+    let joined = words.join("_");
+    if let Some(i) = objects.iter().position(|o| o.name.eq_ignore_ascii_case(&joined)) {
+        return vec![i];
+    }
+    for word in words.iter().rev() {
+        let singular = word.strip_suffix('s').filter(|w| w.len() > 2).unwrap_or(word);
+        let named: Vec<usize> = (0..objects.len())
+            .filter(|&i| crate::scene::name_words(&objects[i].name).iter().any(|t| t == word || t == singular))
+            .collect();
+        if !named.is_empty() {
+            return named;
+        }
+        if let Some(c) = Category::from_name(word) {
+            let of: Vec<usize> = (0..objects.len()).filter(|&i| objects[i].category == c).collect();
+            if !of.is_empty() {
+                return of;
+            }
+        }
+    }
+    Vec::new()
 }
 
 /// Of the objects affording a bare step's action, the ones a person would pick: a seat (a surface of
@@ -318,5 +393,38 @@ mod tests {
         assert!(sit.contains(&"sofa_1".to_string()) && sit.contains(&"chair_1".to_string()), "{sit:?}");
         assert!(!sit.contains(&"bed_1".to_string()), "{sit:?}");
         assert_eq!(names("lie"), vec!["bed_1".to_string()]);
+    }
+
+    /// Steps said in words go to the objects their words name, by name or, unnamed, by category.
+    #[test]
+    fn steps_said_in_words_resolve_to_what_they_name() {
+        let scene = crate::scene::procedural::default_scene();
+        let a =
+            crate::scene::analyse(std::sync::Arc::new(scene.clone()), Default::default(), |_| {}, || false).unwrap();
+        let names = |a: &SceneAnalysis, text: &str| -> Vec<Vec<String>> {
+            let steps = resolve(&parse(text).unwrap(), a).unwrap();
+            steps.iter().map(|s| s.objects.iter().map(|&i| a.objects[i].name.clone()).collect()).collect()
+        };
+        let said = names(&a, "Sit on that sofa, then lie down on the bed, and then stand by the door.");
+        let written: Vec<String> =
+            parse("Sit on that sofa, reach for the lamp").unwrap().iter().map(|s| s.to_string()).collect();
+        assert_eq!(written, ["sit on the sofa", "reach to the lamp"], "as the editor writes them back");
+        assert_eq!(said[..2], [vec!["sofa_1".to_string()], vec!["bed_1".to_string()]]);
+        assert_eq!(said[2], vec!["door_1".to_string(), "door_2".to_string()]);
+        // A chair, not the armchair; "chair 2" is `chair_2`.
+        assert_eq!(names(&a, "sit on a chair")[0], ["chair_1", "chair_2", "chair_3", "chair_4", "chair_5"]);
+        assert_eq!(names(&a, "touch chair 2")[0], ["chair_2"]);
+        let unknown = resolve(&parse("stand by the window").unwrap(), &a).unwrap_err();
+        assert!(matches!(&unknown, ProgramError::UnknownObject { name, .. } if name == "window"), "{unknown}");
+        let refused = resolve(&parse("sit on the lamp").unwrap(), &a).unwrap_err();
+        assert!(matches!(refused, ProgramError::DoesNotAfford { .. }), "{refused}");
+        // Unnamed, a couch is the sofa by its shape.
+        let mut unnamed = scene;
+        for (i, o) in unnamed.objects.iter_mut().enumerate() {
+            (o.name, o.name_category) = (format!("node_{i}"), None);
+        }
+        let b = crate::scene::analyse(std::sync::Arc::new(unnamed), Default::default(), |_| {}, || false).unwrap();
+        let sofa = a.objects.iter().position(|o| o.name == "sofa_1").unwrap();
+        assert_eq!(names(&b, "sit on the couch")[0], [format!("node_{sofa}")]);
     }
 }

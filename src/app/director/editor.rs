@@ -124,7 +124,8 @@ pub fn actions_for(target: &TargetSpec, analysis: Option<&SceneAnalysis>) -> Vec
                 .collect()
         }
         TargetSpec::Point(..) => vec![StepAction::Stand, StepAction::Squat, StepAction::WalkTo],
-        TargetSpec::Anywhere => StepAction::ALL.to_vec(),
+        // Words may name several objects: any action, the resolve says what they afford.
+        TargetSpec::Anywhere | TargetSpec::Described(_) => StepAction::ALL.to_vec(),
     }
 }
 

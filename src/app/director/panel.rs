@@ -239,7 +239,7 @@ fn steps_section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
         .id_salt(("program text", index))
         .desired_rows(2)
         .desired_width(f32::INFINITY)
-        .hint_text("sit@sofa_1; lie@bed; stand@(1.2,0.4)");
+        .hint_text("sit on the sofa, then lie on the bed; or sit@sofa_1; stand@(1.2,0.4)");
     if ui.add(field).changed() {
         m.program.text_edited();
         p.selected_step = None;

@@ -1,0 +1,196 @@
+//! Steps written as a person says them: "sit on that sofa, then lie on the bed, then stand by the
+//! window". A program is split into clauses at `;`, new lines, commas and full stops (not inside a
+//! point's parentheses) and at the words "then", "and", "next", "finally"; a clause is either
+//! `action[@target]` or a sentence: an action verb in any form (`sitting`, `lay`, `crouch`, `touch`,
+//! `go`), then what it is done at, the little words dropped ("down on the", "by the", "in front of
+//! that"). What is left names the target ([`TargetSpec::Described`]), resolved by the objects' names
+//! and, where no name says it, by their categories ([`super::steps::resolve`]).
+
+use super::steps::{StepAction, TargetSpec};
+
+/// Words that join clauses.
+const JOINS: &[&str] = &["then", "and", "finally", "afterwards", "lastly"];
+
+/// Words around a verb and its target that say nothing of either.
+const FILLERS: &[&str] = &[
+    "a",
+    "an",
+    "the",
+    "that",
+    "this",
+    "those",
+    "these",
+    "my",
+    "your",
+    "his",
+    "her",
+    "their",
+    "its",
+    "it",
+    "there",
+    "please",
+    "now",
+    "first",
+    "down",
+    "up",
+    "on",
+    "onto",
+    "upon",
+    "in",
+    "into",
+    "inside",
+    "at",
+    "by",
+    "near",
+    "next",
+    "to",
+    "beside",
+    "front",
+    "of",
+    "over",
+    "around",
+    "round",
+    "towards",
+    "toward",
+    "against",
+    "for",
+    "while",
+    "with",
+    "close",
+    "closer",
+    "right",
+    "somewhere",
+    "bit",
+    "little",
+    "moment",
+    "again",
+    "go",
+    "after",
+    "let's",
+    "lets",
+];
+
+/// The action a verb in any of its forms names.
+fn verb(word: &str) -> Option<StepAction> {
+    let action = match word {
+        "sit" | "sits" | "sitting" | "sat" | "seat" | "seated" => StepAction::Sit,
+        "lie" | "lies" | "lying" | "lay" | "lays" | "laying" | "rest" | "sleep" | "nap" => StepAction::Lie,
+        "stand" | "stands" | "standing" | "stood" | "wait" | "stop" => StepAction::Stand,
+        "squat" | "squats" | "squatting" | "crouch" | "crouches" | "crouching" | "kneel" | "kneels" => {
+            StepAction::Squat
+        }
+        "reach" | "reaches" | "reaching" | "touch" | "touches" | "touching" => StepAction::Reach,
+        "walk" | "walks" | "walking" | "go" | "goes" | "going" | "move" | "moves" | "head" | "wander" => {
+            StepAction::WalkTo
+        }
+        _ => return None,
+    };
+    Some(action)
+}
+
+/// The clauses of a program, trimmed, empty ones left out (see the module).
+pub fn clauses(text: &str) -> Vec<String> {
+    let mut pieces: Vec<String> = Vec::new();
+    let mut current = String::new();
+    let mut depth = 0usize;
+    let chars: Vec<char> = text.chars().collect();
+    for (i, &c) in chars.iter().enumerate() {
+        let sentence_end = c == '.' && chars.get(i + 1).is_none_or(|n| n.is_whitespace());
+        match c {
+            '(' => depth += 1,
+            ')' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        if c == ';' || c == '\n' || (depth == 0 && (c == ',' || sentence_end)) {
+            pieces.push(std::mem::take(&mut current));
+        } else {
+            current.push(c);
+        }
+    }
+    pieces.push(current);
+    let mut out = Vec::new();
+    for piece in pieces {
+        let mut clause: Vec<&str> = Vec::new();
+        for word in piece.split_whitespace() {
+            if JOINS.contains(&word.to_ascii_lowercase().as_str()) {
+                out.push(clause.join(" "));
+                clause.clear();
+            } else {
+                clause.push(word);
+            }
+        }
+        out.push(clause.join(" "));
+    }
+    out.retain(|c| !c.is_empty());
+    // "go and sit on the sofa": a bare "go" before another clause is part of it.
+    let bare_go = |c: &str| matches!(c.to_ascii_lowercase().as_str(), "go" | "come");
+    let mut kept: Vec<String> = Vec::new();
+    for (i, c) in out.iter().enumerate() {
+        if !(bare_go(c) && i + 1 < out.len()) {
+            kept.push(c.clone());
+        }
+    }
+    kept
+}
+
+/// A sentence clause's action and target; `Err` with the first word when no verb leads it.
+pub fn sentence(clause: &str) -> Result<(StepAction, TargetSpec), String> {
+    let words: Vec<String> = clause
+        .split_whitespace()
+        .map(|w| w.trim_matches(|c: char| !(c.is_alphanumeric() || "_-.()".contains(c))).to_ascii_lowercase())
+        .filter(|w| !w.is_empty())
+        .collect();
+    let first = words.first().cloned().unwrap_or_default();
+    let mut at = words.iter().position(|w| verb(w).is_some()).ok_or_else(|| first.clone())?;
+    // "go sit on the sofa": the going is the walk there.
+    if verb(&words[at]) == Some(StepAction::WalkTo)
+        && let Some(k) = words[at + 1..].iter().position(|w| verb(w).is_some_and(|a| a != StepAction::WalkTo))
+    {
+        at += 1 + k;
+    }
+    // Only little words before the verb ("please sit"); "fly to the bed" names no action.
+    if !words[..at].iter().all(|w| FILLERS.contains(&w.as_str())) {
+        return Err(first);
+    }
+    let action = verb(&words[at]).expect("found above");
+    let rest: Vec<String> = words[at + 1..].iter().filter(|w| !FILLERS.contains(&w.as_str())).cloned().collect();
+    let target = match rest.first() {
+        None => TargetSpec::Anywhere,
+        Some(w) if w.starts_with('(') => {
+            let written = clause.find('(').map_or("", |i| clause[i..].trim());
+            return super::steps::point(written).ok_or(first).map(|p| (action, p));
+        }
+        Some(_) => TargetSpec::Described(rest),
+    };
+    Ok((action, target))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_program_said_in_words_splits_into_its_steps() {
+        let c = clauses("Sit on that sofa, then lie on the bed, and then stand by the window.");
+        assert_eq!(c, vec!["Sit on that sofa", "lie on the bed", "stand by the window"]);
+        assert_eq!(clauses("go and sit down; stand at (1.2, -0.4)"), vec!["sit down", "stand at (1.2, -0.4)"]);
+        assert_eq!(clauses("sit@Couch_L.002; lie @ bed"), vec!["sit@Couch_L.002", "lie @ bed"]);
+    }
+
+    #[test]
+    fn a_sentence_gives_its_action_and_what_it_is_done_at() {
+        let described = |w: &[&str]| TargetSpec::Described(w.iter().map(|s| s.to_string()).collect());
+        assert_eq!(sentence("Sit on that sofa"), Ok((StepAction::Sit, described(&["sofa"]))));
+        assert_eq!(sentence("lying down on the bed"), Ok((StepAction::Lie, described(&["bed"]))));
+        assert_eq!(
+            sentence("stand in front of the kitchen table"),
+            Ok((StepAction::Stand, described(&["kitchen", "table"])))
+        );
+        assert_eq!(sentence("please crouch"), Ok((StepAction::Squat, TargetSpec::Anywhere)));
+        assert_eq!(sentence("go sit next to the fireplace"), Ok((StepAction::Sit, described(&["fireplace"]))));
+        assert_eq!(sentence("touch chair 2"), Ok((StepAction::Reach, described(&["chair", "2"]))));
+        assert_eq!(sentence("walk to (1.5, 2)"), Ok((StepAction::WalkTo, TargetSpec::Point(1.5, 2.0))));
+        assert_eq!(sentence("fly to the bed"), Err("fly".into()));
+        assert_eq!(sentence("the bed"), Err("the".into()));
+    }
+}
