@@ -262,11 +262,22 @@ pub fn with_avoided(grid: &WalkableGrid, avoid: &[bool]) -> WalkableGrid {
     g
 }
 
+/// What a step costs on a cell this many cells from furniture or a wall (its clearance, index 0
+/// blocked), against 1 in the open: walkable floor keeps the body's line 0.2 m from furniture, and a
+/// route along that edge round a coffee table put a walking thigh through it (the held-out loft). A
+/// person keeps a hand's width more where there is room; where there is not (a door) the route still
+/// goes.
+const MARGIN_COST: [f32; 3] = [1.0, 1.6, 1.25];
+
 /// A natural route from `a` to `b`: A* over `grid` whose steps cost more against the neural map's
 /// likely directions (plain distance without a map), then smoothed. Not shortcut: the map's
 /// preferences are the point.
 pub fn plan(grid: &WalkableGrid, map: Option<&NeuralMap>, a: Vec3, b: Vec3) -> Result<Vec<Vec3>, PathError> {
-    let cells = astar(grid, a, b, |(i, j), dir| map.map_or(1.0, |m| m.cost(grid.cell_center(i, j), dir)))?;
+    let clearance = grid.clearance_cells();
+    let cells = astar(grid, a, b, |(i, j), dir| {
+        let margin = MARGIN_COST.get(clearance[grid.index(i, j)] as usize).copied().unwrap_or(1.0);
+        margin * map.map_or(1.0, |m| m.cost(grid.cell_center(i, j), dir))
+    })?;
     let mut route = smooth(grid, &cells);
     // Start and end where asked, not at the cell centres.
     if let Some(f) = route.first_mut() {
@@ -415,6 +426,28 @@ mod tests {
         assert!(reach.is_walkable(Vec3::new(0.9, 0.0, 0.9)) && !reach.is_walkable(Vec3::new(1.1, 0.0, 0.2)));
         let open = grid(&wall);
         assert_eq!(cells(&reachable_from(&open, Vec3::new(0.2, 0.0, 0.2))), cells(&open), "round the wall's end");
+    }
+
+    /// Past a block in a room 2 m x 1 m, the route keeps a cell more than the walkable edge where
+    /// the room has it, and still takes the one-cell gap where nothing else goes.
+    #[test]
+    fn a_route_keeps_off_the_furniture_where_there_is_room() {
+        // A block over cells 8..12 x 0..4: the way past it is the 6 rows above.
+        let block: Vec<(usize, usize)> = (8..12).flat_map(|i| (0..4).map(move |j| (i, j))).collect();
+        let g = grid(&block);
+        let clearance = g.clearance_cells();
+        let (a, b) = (Vec3::new(0.25, 0.0, 0.25), Vec3::new(1.75, 0.0, 0.25));
+        let route = plan(&g, None, a, b).unwrap();
+        let passing: Vec<&Vec3> = route.iter().filter(|p| (0.8..1.2).contains(&p.x)).collect();
+        assert!(!passing.is_empty());
+        for p in passing {
+            let (i, j) = g.cell_of(*p).unwrap();
+            assert!(clearance[g.index(i, j)] >= 2, "{p} hugs the block");
+        }
+        // Only one row left open past a wall: the route takes it.
+        let wall: Vec<(usize, usize)> = (0..9).map(|j| (10, j)).collect();
+        let g = grid(&wall);
+        assert!(plan(&g, None, a, b).is_ok());
     }
 
     #[test]
