@@ -67,6 +67,9 @@ pub struct Anchor {
     /// A sit placed on its chair pulled back first ([`super::pull::PullFirst`]); `pose` is then where
     /// it sits on the chair as it stands before the pull, and the pull moves it with the chair.
     pub pull_first: Option<super::pull::PullFirst>,
+    /// How many chairs the character had pulled out when it was placed (in the scene they left): it
+    /// moves with a chair only by the pulls after those ([`super::pull::moved_with`]).
+    pub after_pulls: usize,
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -961,7 +964,7 @@ pub fn choose(
             .unwrap_or_default();
         return Err(AnchorError::NothingFits { best });
     };
-    Ok(Anchor { pose, candidates: scored, chosen, refined, optimisation, pull_first: None })
+    Ok(Anchor { pose, candidates: scored, chosen, refined, optimisation, pull_first: None, after_pulls: 0 })
 }
 
 #[cfg(test)]

@@ -389,8 +389,6 @@ async fn walk(
         grid: walk_grid(inp.analysis, inp.avoid, inp.start.root),
     };
     let (mut pulls, mut sat): (Vec<Pull>, Vec<(usize, Pose)>) = (Vec::new(), Vec::new());
-    // Per step placed as the walk goes, how many pulls had been made then (the scene it was placed in).
-    let mut placed_after: Vec<(usize, usize)> = Vec::new();
     let floor = inp.analysis.floor.height;
     let start = motion::standing_at(inp.networks, &inp.start, floor, stage_seed(inp.seed, Stage::Motion, u64::MAX))?;
     let mut out = Played::not_played(vec![start.clone()], [Action::Stand]);
@@ -428,7 +426,9 @@ async fn walk(
                 None => ctx,
             };
             anchor_seconds += place_anchor(inp, ctx, world.scene(), step, &mut placed, &mut m).await?;
-            placed_after.push((step, pulls.len()));
+            if let Some((_, a)) = placed.anchors.iter_mut().find(|(i, _)| *i == step) {
+                a.after_pulls = pulls.len();
+            }
         }
         if let Some((_, e)) = placed.anchor_errors.iter().find(|(i, _)| *i == step) {
             reports[step].error = Some(e.clone());
@@ -459,7 +459,7 @@ async fn walk(
             _ => {
                 let targets = &inp.steps[step].objects;
                 // An anchor placed on a chair pulled out since goes with it.
-                let k = placed_after.iter().find(|(i, _)| *i == step).map_or(0, |(_, k)| *k);
+                let k = anchor.after_pulls.min(pulls.len());
                 let placed_in = k.checked_sub(1).map_or(inp.analysis, |p| &*pulls[p].analysis);
                 let anchor = &pull::moved_with(anchor, &pulls[k..], placed_in, &inp.model.skeleton);
                 let on = Leg { inp, world: &world, map: &plan.map, loco: loco.as_ref(), seed, stand: &start };
