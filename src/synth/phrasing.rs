@@ -70,19 +70,19 @@ const FILLERS: &[&str] = &[
     "lets",
 ];
 
-/// The action a verb in any of its forms names.
+/// The action a verb in any of its forms names: the program's own action words
+/// ([`StepAction::parse`]), their other forms and a few more verbs.
 fn verb(word: &str) -> Option<StepAction> {
+    if let Some(action) = StepAction::parse(word) {
+        return Some(action);
+    }
     let action = match word {
-        "sit" | "sits" | "sitting" | "sat" | "seat" | "seated" => StepAction::Sit,
-        "lie" | "lies" | "lying" | "lay" | "lays" | "laying" | "rest" | "sleep" | "nap" => StepAction::Lie,
-        "stand" | "stands" | "standing" | "stood" | "wait" | "stop" => StepAction::Stand,
-        "squat" | "squats" | "squatting" | "crouch" | "crouches" | "crouching" | "kneel" | "kneels" => {
-            StepAction::Squat
-        }
-        "reach" | "reaches" | "reaching" | "touch" | "touches" | "touching" => StepAction::Reach,
-        "walk" | "walks" | "walking" | "go" | "goes" | "going" | "move" | "moves" | "head" | "wander" => {
-            StepAction::WalkTo
-        }
+        "sits" | "sitting" | "sat" | "seat" | "seated" => StepAction::Sit,
+        "lies" | "lying" | "lays" | "laying" | "rest" | "sleep" | "nap" => StepAction::Lie,
+        "stands" | "standing" | "stood" | "wait" | "stop" => StepAction::Stand,
+        "squats" | "squatting" | "crouch" | "crouches" | "crouching" | "kneel" | "kneels" => StepAction::Squat,
+        "reaches" | "reaching" | "touches" | "touching" => StepAction::Reach,
+        "walks" | "walking" | "goes" | "going" | "move" | "moves" | "head" | "wander" => StepAction::WalkTo,
         _ => return None,
     };
     Some(action)
