@@ -83,14 +83,14 @@ fn front(object: &SceneObject) -> Option<Vec2> {
 fn expected_names(layout: Layout) -> BTreeSet<String> {
     let living =
         ["sofa_1", "armchair_1", "table_1", "chair_1", "chair_2", "chair_3", "chair_4", "shelf_1", "lamp_1", "stool_1"];
-    let walls = ["floor", "wall_north", "wall_south", "wall_east", "wall_west", "door_1"];
+    let walls = ["floor", "wall_north", "wall_south", "wall_east", "wall_west", "door_1", "window_1"];
     let names: Vec<&str> = match layout {
         Layout::LivingRoom => living.iter().chain(&walls).copied().collect(),
         Layout::Bedroom => ["bed_1", "desk_1", "chair_1", "shelf_1", "lamp_1"].iter().chain(&walls).copied().collect(),
         Layout::Apartment => living
             .iter()
             .chain(&walls)
-            .chain(&["bed_1", "desk_1", "chair_5", "shelf_2", "lamp_2", "door_2", "wall_middle"])
+            .chain(&["bed_1", "desk_1", "chair_5", "shelf_2", "lamp_2", "door_2", "wall_middle", "window_2"])
             .copied()
             .collect(),
     };
@@ -239,10 +239,16 @@ fn furniture_has_real_sizes_measured_from_geometry() {
                     in_range(&what("footprint"), long, 0.2, 0.5);
                 }
                 Category::Door => in_range(&what("leaf height"), b.max.y, 1.9, 2.05),
+                Category::Window => {
+                    in_range(&what("sill (its ledge)"), b.min.y, 0.85, 1.0);
+                    in_range(&what("head"), b.max.y, 2.0, 2.3);
+                    in_range(&what("width"), long, 0.9, 1.6);
+                    in_range(&what("depth"), short, 0.1, 0.25);
+                }
                 Category::Floor | Category::Wall | Category::Other => {}
             }
-            // Door leaves swing 1 cm above the floor.
-            if !matches!(category, Category::Floor | Category::Door) {
+            // Door leaves swing 1 cm above the floor; windows are in the walls.
+            if !matches!(category, Category::Floor | Category::Door | Category::Window) {
                 assert!(b.min.y.abs() < 1e-5, "{}: stands at y = {}, not on the floor", what(""), b.min.y);
             }
         }
@@ -256,6 +262,10 @@ fn no_two_objects_intersect() {
             scene.objects.iter().map(|o| (o, o.bounds(), o.name_category.unwrap_or(Category::Other))).collect();
         for (i, (a, ab, ac)) in objs.iter().enumerate() {
             for (b, bb, bc) in &objs[i + 1..] {
+                // A window fills an opening in a wall (`every_room_has_a_window_in_an_outer_wall`).
+                if matches!((ac, bc), (Category::Window, Category::Wall) | (Category::Wall, Category::Window)) {
+                    continue;
+                }
                 let structural = |c: &Category| matches!(c, Category::Floor | Category::Wall);
                 // Walls and the floor may touch; a door leaf stands 1 cm off its wall; furniture keeps 1 cm
                 // from everything (it stands on the floor, which the y overlap test allows).
@@ -405,6 +415,60 @@ fn door_openings_let_a_ray_through() {
             assert_eq!(interior[0].wall, "wall_middle", "{label}");
         } else {
             assert!(interior.is_empty(), "{label}: inner openings {found:?}");
+        }
+    }
+}
+
+/// Every room has a window in an outer wall: glass from the room side at eye height, wall below the
+/// sill, the outdoors behind it, and nothing taller than the sill standing against the wall under it.
+#[test]
+fn every_room_has_a_window_in_an_outer_wall() {
+    for (label, scene) in all_scenes() {
+        let all: Vec<[Vec3; 3]> = scene.triangles().map(|(t, _)| t).collect();
+        let floor = scene.object("floor").expect("floor").bounds();
+        let windows: Vec<&SceneObject> =
+            scene.objects.iter().filter(|o| o.name_category == Some(Category::Window)).collect();
+        let rooms = if label.starts_with("Apartment") { 2 } else { 1 };
+        assert_eq!(windows.len(), rooms, "{label}: windows");
+        for w in windows {
+            let b = w.bounds();
+            // Which side is the room: the window's thin axis points out of the floor slab on one side.
+            let along_x = b.size().x > b.size().z;
+            let c = b.center();
+            let (out, outer) = if along_x {
+                let north = c.z - floor.min.z < floor.max.z - c.z;
+                (if north { Vec3::NEG_Z } else { Vec3::Z }, if north { floor.min.z } else { floor.max.z })
+            } else {
+                let west = c.x - floor.min.x < floor.max.x - c.x;
+                (if west { Vec3::NEG_X } else { Vec3::X }, if west { floor.min.x } else { floor.max.x })
+            };
+            let across = if along_x { c.z } else { c.x };
+            assert!((across - outer).abs() < 0.2, "{label}: {} is not in an outer wall", w.name);
+            let inside = c - out * 0.5;
+            let first_hit = |y: f32| {
+                let o = Vec3::new(inside.x, y, inside.z);
+                let wall = cast(&all, o, out, 2.0).map(|(t, _)| t);
+                let glass = cast(&tris(w), o, out, 2.0).map(|(t, _)| t);
+                (wall, glass)
+            };
+            let (any, glass) = first_hit(1.5);
+            assert!(glass.is_some() && any == glass, "{label}: {} is not what one sees at eye height", w.name);
+            let (any, glass) = first_hit(0.5);
+            assert!(any.is_some() && glass.is_none(), "{label}: no wall under {}", w.name);
+            let beyond = c + out * 0.2 + Vec3::Y * (1.5 - c.y);
+            assert!(cast(&all, beyond, out, 20.0).is_none(), "{label}: something outside {}", w.name);
+            // Nothing taller than the sill stands within 0.4 m of the wall under the window.
+            let zone = Aabb { min: b.min - out.abs() * 0.35, max: b.max + out.abs() * 0.35 };
+            for o in scene
+                .objects
+                .iter()
+                .filter(|o| !matches!(o.name_category, Some(Category::Floor | Category::Wall | Category::Window)))
+            {
+                let ob = o.bounds();
+                let overlaps =
+                    ob.min.x < zone.max.x && zone.min.x < ob.max.x && ob.min.z < zone.max.z && zone.min.z < ob.max.z;
+                assert!(!overlaps || ob.max.y < b.min.y, "{label}: {} stands in front of {}", o.name, w.name);
+            }
         }
     }
 }

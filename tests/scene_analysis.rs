@@ -95,7 +95,9 @@ fn sdf_matches_exact_distance_and_sign() {
 }
 
 /// BPS from the SDF grid vs exact nearest-surface distances through the BVH: they agree within about
-/// one voxel (the grid's trilinear error), which is what the Neural Mapper sees.
+/// one voxel (the grid's trilinear error), which is what the Neural Mapper sees. Basis points beyond
+/// the grid (a cube at the room's edge reaches a metre outside it) get the bound at the grid's edge
+/// (`SdfGrid::sample`), not the distance to an endless floor: they are left out.
 #[test]
 fn bps_from_sdf_is_close_to_exact_nearest_distance() {
     let (_, a) = default_analysis();
@@ -108,11 +110,15 @@ fn bps_from_sdf_is_close_to_exact_nearest_distance() {
         .map(|k| a.walkable.cell_center(k % a.walkable.width, k / a.walkable.width) + Vec3::Y)
         .collect();
     let feats = bps::cpu(&a.sdf, &basis, &centres);
-    let mut sum = 0.0;
+    let (mut sum, mut compared) = (0.0, 0usize);
     let mut worst = 0.0f32;
     for (c, centre) in centres.iter().enumerate() {
         for (k, b) in basis.points().iter().enumerate() {
             let w = bps::world_point(*centre, *b);
+            if w != w.clamp(a.sdf.origin, a.sdf.max_corner()) {
+                continue;
+            }
+            compared += 1;
             // Below the floor everything is solid ground (see sdf_bake): the distance is the depth.
             let h = a.floor.height;
             let exact = if w.y < h { h - w.y } else { a.bvh.closest(w, 2.0).map_or(2.0, |c| c.distance).min(w.y - h) };
@@ -121,7 +127,8 @@ fn bps_from_sdf_is_close_to_exact_nearest_distance() {
             worst = worst.max(err);
         }
     }
-    let mean = sum / (centres.len() * basis.len()) as f32;
+    assert!(compared * 4 >= centres.len() * basis.len() * 3, "only {compared} basis points in the grid");
+    let mean = sum / compared as f32;
     assert!(mean < a.sdf.voxel * 0.25, "mean BPS error {mean} m");
     assert!(worst < a.sdf.voxel * 1.5, "worst BPS error {worst} m");
 }

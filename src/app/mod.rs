@@ -187,7 +187,7 @@ impl SceneWalkApp {
 
     /// Where the takes' walking comes from (the page's `?base=`).
     pub fn set_base(&mut self, base: crate::synth::program::MotionBase) {
-        self.director.base = base;
+        self.director.set_base(base);
     }
 
     /// Opens a scene file given at start (the CLI's `--scene`, the page's `?scene=`), as if dropped.

@@ -14,7 +14,7 @@
 //!   is within [`UPRIGHT_TILT`] of vertical; **squat** when the feet are down and the pelvis is under
 //!   [`SQUAT_PELVIS`] above the floor; **reach** when the feet are down and a hand is within [`REACH`]
 //!   of the target object's box. A stand, squat or reach at an object also must not turn its back on
-//!   it (faces within [`STAND_TURN`] of the way to it).
+//!   it (faces within [`STAND_TURN`] of the way to it; at a window, within [`WINDOW_TURN`]).
 //! - **every step** is wrong where a limb or the head passes through a piece of furniture
 //!   ([`passes_through`]): a shin down through a mattress to the floor, a forearm through a table
 //!   top, a head up in a bunk's top bed.
@@ -54,6 +54,9 @@ pub const LIE_TURN: f32 = std::f32::consts::FRAC_PI_4;
 /// Largest turn of a body standing or squatting at an object from the way to it (radians, 90
 /// degrees: beside it is at it, with the back to it is not).
 pub const STAND_TURN: f32 = std::f32::consts::FRAC_PI_2;
+/// ... and at a window, which one stands at to look out (radians, 45 degrees: nearer facing it than
+/// beside it).
+pub const WINDOW_TURN: f32 = std::f32::consts::FRAC_PI_4;
 /// Largest torso tilt from vertical of a standing body (radians, 20 degrees).
 pub const UPRIGHT_TILT: f32 = std::f32::consts::PI / 9.0;
 /// Highest pelvis above the floor of a squat.
@@ -386,6 +389,8 @@ pub fn judge_step(
                             o.name,
                             t.to_degrees()
                         ));
+                    } else if o.category == Category::Window && t > WINDOW_TURN {
+                        why.push(format!("stands turned {:.0} degrees from {}", t.to_degrees(), o.name));
                     }
                 }
             }
@@ -648,6 +653,33 @@ mod step_tests {
         assert!(j.why.iter().any(|w| w.contains("back to table_1")), "a squat too: {j:?}");
         // Beside it (nearly a quarter turn away) is still standing at it.
         assert!(judge_step(model, a, Expect::Stand, &[i], &standing(-0.2)).right);
+    }
+
+    #[test]
+    fn a_stand_at_a_window_looks_out_of_it() {
+        let (model, a) = (BodyModel::canonical(), scene());
+        let (i, window) = object(a, "window_1");
+        let feet = [BodyPart::LeftFoot, BodyPart::RightFoot];
+        // Before the window on its wall (the window is thin across it): facing it, then 60 degrees off.
+        let b = window.bounds;
+        let along_x = b.size().x > b.size().z;
+        let c = b.center();
+        let into_room = if along_x { Vec2::new(0.0, 1.0) } else { Vec2::new(1.0, 0.0) };
+        let into_room = if a.walkable.is_walkable(c + Vec3::new(into_room.x, 0.0, into_room.y) * 0.6) {
+            into_room
+        } else {
+            -into_room
+        };
+        let at = Vec2::new(c.x, c.z) + into_room * 0.45;
+        let facing = (-into_room.x).atan2(-into_room.y);
+        let standing = |heading: f32| {
+            let p = Pose::rest(&model.skeleton).with_heading(heading);
+            resting(model, p, at.x, at.y, &feet, a.floor.height)
+        };
+        let j = judge_step(model, a, Expect::Stand, &[i], &standing(facing));
+        assert!(j.right && j.turned_deg.is_some_and(|t| t < 1.0), "{j:?}");
+        let j = judge_step(model, a, Expect::Stand, &[i], &standing(facing + 60f32.to_radians()));
+        assert!(!j.right && j.why.iter().any(|w| w.contains("turned 60 degrees from window_1")), "{j:?}");
     }
 
     #[test]

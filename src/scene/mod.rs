@@ -129,6 +129,7 @@ pub enum Category {
     Floor,
     Wall,
     Door,
+    Window,
     Sofa,
     Armchair,
     Chair,
@@ -142,10 +143,11 @@ pub enum Category {
 }
 
 impl Category {
-    pub const ALL: [Category; 13] = [
+    pub const ALL: [Category; 14] = [
         Category::Floor,
         Category::Wall,
         Category::Door,
+        Category::Window,
         Category::Sofa,
         Category::Armchair,
         Category::Chair,

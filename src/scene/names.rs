@@ -9,6 +9,7 @@ const WORDS: &[(&[&str], Category)] = &[
     (&["floor", "ground"], Category::Floor),
     (&["wall"], Category::Wall),
     (&["door"], Category::Door),
+    (&["window"], Category::Window),
     (&["sofa", "couch"], Category::Sofa),
     (&["armchair"], Category::Armchair),
     (&["stool", "ottoman", "pouf", "toilet"], Category::Stool),
@@ -26,12 +27,13 @@ const NOT_THE_OBJECT: &[&str] = &["bedroom", "bedside", "tablecloth", "wallpaper
 impl Category {
     /// Category from a node name (`Couch_L.002` -> Sofa); `None` for names that say nothing. A lamp
     /// is named by where it stands (a floor, table, desk or wall lamp), so a lamp word wins; the room's
-    /// own parts (floor, wall, door) name a piece of furniture only where no furniture word does
+    /// own parts (floor, wall, door, window) name a piece of furniture only where no furniture word does
     /// (`Wall_Cabinet`); of two furniture words the last is the object, as in English compounds
     /// (`sofa_table`, `desk_chair`).
     pub fn from_name(name: &str) -> Option<Category> {
         let found: Vec<Category> = tokens(name).iter().filter_map(|t| of_token(t)).collect();
-        let structure = |c: &Category| matches!(c, Category::Floor | Category::Wall | Category::Door);
+        let structure =
+            |c: &Category| matches!(c, Category::Floor | Category::Wall | Category::Door | Category::Window);
         if found.contains(&Category::Lamp) {
             return Some(Category::Lamp);
         }

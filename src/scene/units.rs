@@ -189,7 +189,7 @@ fn typical_height(c: super::Category) -> Option<f32> {
         Stool => Some(0.65),
         Shelf => Some(1.8),
         Lamp => Some(1.5),
-        Bed | Floor | Wall | Other => None,
+        Bed | Floor | Wall | Window | Other => None,
     }
 }
 

@@ -38,7 +38,7 @@ use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton, turn_from};
 use crate::eval::judge;
 use crate::motion::matching::MatchingDb;
 use crate::scene::affordance::{ObjectInfo, SupportSurface, SurfaceKind, is_seat};
-use crate::scene::{Aabb, SceneAnalysis, WalkableGrid};
+use crate::scene::{Aabb, Category, SceneAnalysis, WalkableGrid};
 
 pub use crate::contract::HEADINGS;
 /// Cap on candidate positions (x 8 headings) so one dispatch stays small.
@@ -562,13 +562,14 @@ fn seat_facing(analysis: &SceneAnalysis, seats: &[usize], facing: f32, local: &[
 /// nearest of the step's objects ([`ObjectInfo::toward`]), `((1 + cos)/2)^2` of the angle (1 facing it,
 /// 1/4 beside it, 0 with the back to it); 1 over an object (a carpet). Contact and collision alone
 /// stood 31 of 106 bodies at a table, a bed or a sofa with their backs to it, and squatted 8 of 18
-/// with their backs to a fridge, a shelf or a table; a reach bends forward to reach low.
+/// with their backs to a fridge, a shelf or a table; a reach bends forward to reach low. At a window,
+/// which one stands at to look out, the power is a seat's 6: beside it weighs 1/64.
 fn stand_facing(analysis: &SceneAnalysis, objects: &[usize], facing: f32, c: &Candidate) -> f32 {
     let at = Vec3::from(c.translation);
     let nearest =
         objects.iter().map(|&i| &analysis.objects[i]).min_by(|a, b| a.box_distance(at).total_cmp(&b.box_distance(at)));
-    let Some(to) = nearest.and_then(|o| o.toward(at)) else { return 1.0 };
-    facing_weight(c.heading + facing, to, 2)
+    let Some((o, to)) = nearest.and_then(|o| Some((o, o.toward(at)?))) else { return 1.0 };
+    facing_weight(c.heading + facing, to, if o.category == Category::Window { 6 } else { 2 })
 }
 
 /// `((1 + cos)/2)^k` of the angle between the way a body at `yaw` faces and `dir`: 1 facing it, 0
@@ -1129,6 +1130,28 @@ mod tests {
             let c = &cands[anchor.chosen];
             let stood = stood[c.set as usize].expect("a lie-down's pose");
             assert_eq!(standing_room(&a.walkable, c, stood), 1.0, "seed {seed}");
+        }
+    }
+
+    /// A stand by a window faces it (one stands there to look out), in each of the default scene's
+    /// two windows and over several draws; judged as the judge judges it.
+    #[test]
+    fn a_stand_by_the_window_faces_it() {
+        let model = BodyModel::canonical();
+        let a = default_analysis();
+        let step = step_in(&a, "stand by the window");
+        assert_eq!(step.objects.len(), 2, "the living room's window and the bedroom's");
+        let placing = Placing::new(model, vec![Pose::rest(&model.skeleton)], vec![None]);
+        for seed in 0..6 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let (sets, cands) = candidates(&a, &a.walkable, &step, &placing, &mut rng);
+            let scores = pose_scoring::cpu(&a.sdf, &sets, &cands);
+            let anchor = choose(model, &a, &a.walkable, &step, &placing, &cands, &scores, None, true, &mut rng)
+                .expect("an anchor");
+            let j = judge::judge_step(model, &a, judge::Expect::Stand, &step.objects, &anchor.pose);
+            assert!(j.right, "seed {seed}: {j:?}");
+            let turned = j.turned_deg.expect("turned from the window");
+            assert!(turned <= 45.0, "seed {seed}: turned {turned:.0} degrees from {:?}", j.object);
         }
     }
 

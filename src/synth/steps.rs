@@ -405,17 +405,18 @@ mod tests {
             let steps = resolve(&parse(text).unwrap(), a).unwrap();
             steps.iter().map(|s| s.objects.iter().map(|&i| a.objects[i].name.clone()).collect()).collect()
         };
-        let said = names(&a, "Sit on that sofa, then lie down on the bed, and then stand by the door.");
+        let said = names(&a, "Sit on that sofa, then lie down on the bed, and then stand by the window.");
         let written: Vec<String> =
             parse("Sit on that sofa, reach for the lamp").unwrap().iter().map(|s| s.to_string()).collect();
         assert_eq!(written, ["sit on the sofa", "reach to the lamp"], "as the editor writes them back");
         assert_eq!(said[..2], [vec!["sofa_1".to_string()], vec!["bed_1".to_string()]]);
-        assert_eq!(said[2], vec!["door_1".to_string(), "door_2".to_string()]);
+        assert_eq!(said[2], vec!["window_1".to_string(), "window_2".to_string()]);
+        assert_eq!(names(&a, "stand by the door")[0], ["door_1", "door_2"]);
         // A chair, not the armchair; "chair 2" is `chair_2`.
         assert_eq!(names(&a, "sit on a chair")[0], ["chair_1", "chair_2", "chair_3", "chair_4", "chair_5"]);
         assert_eq!(names(&a, "touch chair 2")[0], ["chair_2"]);
-        let unknown = resolve(&parse("stand by the window").unwrap(), &a).unwrap_err();
-        assert!(matches!(&unknown, ProgramError::UnknownObject { name, .. } if name == "window"), "{unknown}");
+        let unknown = resolve(&parse("stand by the fireplace").unwrap(), &a).unwrap_err();
+        assert!(matches!(&unknown, ProgramError::UnknownObject { name, .. } if name == "fireplace"), "{unknown}");
         let refused = resolve(&parse("sit on the lamp").unwrap(), &a).unwrap_err();
         assert!(matches!(refused, ProgramError::DoesNotAfford { .. }), "{refused}");
         // Unnamed, a couch is the sofa by its shape.

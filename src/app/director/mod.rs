@@ -260,6 +260,14 @@ impl ProgramState {
         self.same_programs(analysis, scene) == Some(false) && self.takes.viewed().is_some_and(|t| t.finished)
     }
 
+    /// Where the walking comes from; the `network` base's transformer is loaded now, before Go.
+    pub fn set_base(&mut self, base: MotionBase) {
+        if base == MotionBase::Network && self.base != base {
+            self.runner.prefetch_motion();
+        }
+        self.base = base;
+    }
+
     /// Starts a take: Go (`another` false: the takes start over at `seed`) or "Another take" (the
     /// next seed, the takes kept). When only the painted regions changed, Go keeps the viewed take's
     /// anchors and maps and re-plans the routes (its seed too). A program that does not resolve stops

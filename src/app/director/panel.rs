@@ -281,8 +281,13 @@ fn run_section(app: &mut SceneWalkApp, ui: &mut egui::Ui) {
             .on_hover_text("Motion matching along the Path Refiner's route, the clips' own upper body");
         ui.selectable_value(&mut p.base, MotionBase::Matching, "real clips, planned paths")
             .on_hover_text("Motion matching along the planned route itself");
-        ui.selectable_value(&mut p.base, MotionBase::Network, "networks")
-            .on_hover_text("The paper's transformer CVAE between intermediate anchors, as trained here");
+        let networks = ui.selectable_label(p.base == MotionBase::Network, "networks");
+        if networks
+            .on_hover_text("The paper's transformer CVAE between intermediate anchors, as trained here")
+            .clicked()
+        {
+            p.set_base(MotionBase::Network);
+        }
     });
     ui.horizontal(|ui| {
         let go = ui.add_enabled(can_run && !running, egui::Button::new(RichText::new("Go").strong()));

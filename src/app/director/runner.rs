@@ -150,6 +150,33 @@ impl Runner {
         }
     }
 
+    /// Loads the motion transformer before the first take that needs it (the `network` base), as
+    /// a scene preparation: the takes (and the page's autorun) wait for it. On the web it is left out
+    /// of the page-load fetch, which only that base and the samples window need; natively it loaded
+    /// with the others.
+    pub fn prefetch_motion(&mut self) {
+        #[cfg(target_arch = "wasm32")]
+        {
+            self.warming += 1;
+            let (sink, loaded, preparing) = (self.sink.clone(), self.loaded.clone(), self.preparing.clone());
+            preparing.set(preparing.get() + 1);
+            wasm_bindgen_futures::spawn_local(async move {
+                while loaded.borrow().is_none() {
+                    crate::par::yield_now().await;
+                }
+                let networks = loaded.borrow().as_ref().and_then(|n| n.as_ref().ok()).cloned();
+                if let Some(n) = networks
+                    && let Err(e) = load_motion(&n, &sink).await
+                {
+                    // The take that needs it tries again and says why.
+                    log::warn!("scenewalk: {e}");
+                }
+                preparing.set(preparing.get() - 1);
+                sink.emit(Event::Warmed);
+            });
+        }
+    }
+
     /// Asks for network samples; the answer comes back as an `Event::Samples`. A take in flight goes on.
     pub fn sample(&mut self, request: SampleRequest) {
         if !self.send(Task::Samples(request)) {
@@ -222,12 +249,7 @@ impl Runner {
                 Task::Warm { .. } => false,
             };
             let networks = match networks {
-                Ok(n) if needs_motion => {
-                    let progress = |step: String| sink.emit(Event::NetworksLoading(step));
-                    let loaded = n.load_motion_yielding(crate::nn::Backend::Builtin, &progress).await;
-                    sink.emit(Event::Networks(Ok(crate::nn::Backend::Builtin.name().into())));
-                    loaded.map(|()| n).map_err(|e| format!("loading the motion transformer: {e}"))
-                }
+                Ok(n) if needs_motion => load_motion(&n, &sink).await.map(|()| n),
                 other => other,
             };
             match (task, networks) {
@@ -251,6 +273,15 @@ impl Runner {
             }
         });
     }
+}
+
+/// Loads the motion transformer into `n` (nothing to do once it is there), telling each step.
+#[cfg(target_arch = "wasm32")]
+async fn load_motion(n: &crate::synth::networks::Networks, sink: &Sink) -> Result<(), String> {
+    let progress = |step: String| sink.emit(Event::NetworksLoading(step));
+    let loaded = n.load_motion_yielding(crate::nn::Backend::Builtin, &progress).await;
+    sink.emit(Event::Networks(Ok(crate::nn::Backend::Builtin.name().into())));
+    loaded.map_err(|e| format!("loading the motion transformer: {e}"))
 }
 
 /// Loads the networks in the page's background (yielding between files and models), telling each step.

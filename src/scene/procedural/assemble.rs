@@ -2,7 +2,7 @@
 
 use super::*;
 
-pub(super) fn build(spec: &RoomSpec, plan: &Plan, style: &Style, pieces: Vec<Piece>) -> Scene {
+pub(super) fn build(spec: &RoomSpec, plan: &Plan, style: &Style, pieces: Vec<Piece>, windows: Vec<Vec<Part>>) -> Scene {
     let f = plan.floor;
     let mut objects = vec![object(
         "floor".into(),
@@ -32,6 +32,9 @@ pub(super) fn build(spec: &RoomSpec, plan: &Plan, style: &Style, pieces: Vec<Pie
         let leaf = Shape::cuboid(Vec3::new(lo.x, 0.01, lo.y), Vec3::new(hi.x, 0.01 + DOOR_HEIGHT - 0.03, hi.y));
         objects.push(object(name(Category::Door), Category::Door, &[(leaf, style.door)]));
     }
+    for parts in windows {
+        objects.push(object(name(Category::Window), Category::Window, &parts));
+    }
     for piece in pieces {
         objects.push(object(name(piece.category), piece.category, &piece.parts));
     }
@@ -43,6 +46,7 @@ pub(super) fn prefix(category: Category) -> &'static str {
         Category::Floor => "floor",
         Category::Wall => "wall",
         Category::Door => "door",
+        Category::Window => "window",
         Category::Sofa => "sofa",
         Category::Armchair => "armchair",
         Category::Chair => "chair",
@@ -73,7 +77,8 @@ pub(crate) fn shell(centre: Vec2, half: Vec2, floor: Rgba, wall: Rgba) -> Vec<Sc
     objects
 }
 
-/// Full-height segments between the openings and a lintel above each, as separate closed boxes.
+/// Full-height segments between the openings, and a lintel above each and the wall under a window, as
+/// separate closed boxes.
 pub(super) fn wall_shapes(wall: &Wall) -> Vec<Shape> {
     let r = wall.rect;
     let along_x = r.size().x >= r.size().y;
@@ -86,14 +91,17 @@ pub(super) fn wall_shapes(wall: &Wall) -> Vec<Shape> {
     };
     let (lo, hi) = if along_x { (r.min.x, r.max.x) } else { (r.min.y, r.max.y) };
     let mut cuts = wall.openings.clone();
-    cuts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    cuts.sort_by(|a, b| a.span.0.total_cmp(&b.span.0));
     let mut shapes = Vec::new();
     let mut start = lo;
-    for (a, b) in cuts {
+    for Opening { span: (a, b), sill, head } in cuts {
         if a > start {
             shapes.push(span(start, a, 0.0, WALL_HEIGHT));
         }
-        shapes.push(span(a, b, DOOR_HEIGHT, WALL_HEIGHT));
+        if sill > 0.0 {
+            shapes.push(span(a, b, 0.0, sill));
+        }
+        shapes.push(span(a, b, head, WALL_HEIGHT));
         start = b;
     }
     if hi > start {

@@ -46,6 +46,7 @@ mod furnish;
 mod furniture;
 mod plan;
 mod primitives;
+mod windows;
 
 #[cfg(not(target_arch = "wasm32"))]
 pub(crate) use assemble::shell;
@@ -55,6 +56,7 @@ use furnish::*;
 use furniture::*;
 use plan::*;
 use primitives::*;
+use windows::windows;
 
 /// Wall height, floor to the top of the wall.
 pub const WALL_HEIGHT: f32 = 2.6;
@@ -100,16 +102,23 @@ pub fn default_scene() -> Scene {
 pub fn generate(spec: &RoomSpec) -> Scene {
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
     let style = Style::draw(&mut rng);
-    for _ in 0..RESTARTS {
-        let plan = Plan::draw(spec.layout, &mut rng);
-        if let Some(pieces) = furnish(&plan, &style, &mut rng, true) {
-            return build(spec, &plan, &style, pieces);
-        }
-    }
-    let plan = Plan::draw(spec.layout, &mut rng);
-    let pieces = furnish(&plan, &style, &mut rng, false).unwrap_or_default();
-    build(spec, &plan, &style, pieces)
+    let (mut plan, pieces) = (0..RESTARTS)
+        .find_map(|_| {
+            let plan = Plan::draw(spec.layout, &mut rng);
+            furnish(&plan, &style, &mut rng, true).map(|pieces| (plan, pieces))
+        })
+        .unwrap_or_else(|| {
+            let plan = Plan::draw(spec.layout, &mut rng);
+            let pieces = furnish(&plan, &style, &mut rng, false).unwrap_or_default();
+            (plan, pieces)
+        });
+    // The windows draw from their own stream: a seed's furniture is the same with them or without.
+    let windows = windows(&mut plan, &pieces, &mut ChaCha8Rng::seed_from_u64(spec.seed ^ WINDOW_STREAM));
+    build(spec, &plan, &style, pieces, windows)
 }
+
+/// Mixed into the seed for the windows' stream.
+const WINDOW_STREAM: u64 = 0x7769_6e64_6f77;
 
 const RESTARTS: usize = 24;
 const CANDIDATES: usize = 80;

@@ -16,8 +16,16 @@ pub(super) struct Room {
 pub(super) struct Wall {
     pub(super) name: &'static str,
     pub(super) rect: Rect,
-    /// Door openings as ranges along the wall's long axis.
-    pub(super) openings: Vec<(f32, f32)>,
+    /// Door and window openings.
+    pub(super) openings: Vec<Opening>,
+}
+
+/// A hole through a wall: its range along the wall's long axis, from `sill` (0 for a door) up to `head`.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Opening {
+    pub(super) span: (f32, f32),
+    pub(super) sill: f32,
+    pub(super) head: f32,
 }
 
 pub(super) struct Door {
@@ -107,7 +115,7 @@ impl Door {
             if along_x { Rect::new(a.0, b.0, a.1, b.1) } else { Rect::new(b.0, a.0, b.1, a.1) }
         };
         let half = DOOR_WIDTH / 2.0;
-        wall.openings.push((c - half, c + half));
+        wall.openings.push(Opening { span: (c - half, c + half), sill: 0.0, head: DOOR_HEIGHT });
 
         // Hinge on the jamb with more wall beside it, so that the open leaf lies against the wall.
         let hinge = if c - span.0 > span.1 - c { -1.0 } else { 1.0 };
