@@ -109,3 +109,20 @@ fn bare_programs_name_no_object() {
         assert!(specs.iter().all(|s| s.target == steps::TargetSpec::Anywhere), "'{line}'");
     }
 }
+
+/// The programs said in words at the default scene's windows (assets/rooms/windows.programs) parse,
+/// and each names a window of the default scene among its steps' objects.
+#[test]
+fn the_window_programs_resolve_on_the_default_scene() {
+    let analysis = analyse(scene::procedural::default_scene());
+    let text = std::fs::read_to_string(root().join("assets/rooms/windows.programs")).unwrap();
+    let lines = steps::program_lines(&text);
+    assert_eq!(lines.len(), 5);
+    for line in lines {
+        let specs = steps::parse(line).unwrap_or_else(|e| panic!("'{line}': {e}"));
+        let resolved = steps::resolve(&specs, &analysis).unwrap_or_else(|e| panic!("'{line}': {e}"));
+        let windows =
+            resolved.iter().flat_map(|s| &s.objects).filter(|&&i| analysis.objects[i].name.starts_with("window_"));
+        assert!(windows.count() > 0, "'{line}': no window among its targets");
+    }
+}

@@ -49,11 +49,13 @@ struct Report<'a> {
 
 /// Seconds from the app's start to the networks loaded (they load at start, before Go) and to Go (the
 /// scene analysed and prepared for takes: the autorun presses Go then, as a person would once it is
-/// shown), and from Go to the first motion on screen and to the end of the take.
+/// shown), and from Go to the first motion made by the worker, to it on screen (the next frame drawn
+/// after it) and to the end of the take.
 #[derive(Clone, Copy, Default, Serialize)]
 struct Times {
     networks_ready_s: Option<f64>,
     go_s: Option<f64>,
+    first_motion_made_s: Option<f64>,
     first_motion_s: Option<f64>,
     seconds: f64,
 }
@@ -142,6 +144,7 @@ pub fn step(app: &mut SceneWalkApp) {
             match (&app.director.notice, app.director.takes.in_flight()) {
                 (None, Some(take)) => {
                     let go_s = Some(run.created.elapsed().as_secs_f64());
+                    log::info!("scenewalk: autorun pressed Go");
                     let times = Times { networks_ready_s, go_s, ..Times::default() };
                     run.state = State::Running { job: take.job, since: Instant::now(), times };
                 }
@@ -159,6 +162,8 @@ pub fn step(app: &mut SceneWalkApp) {
             let now = since.elapsed().as_secs_f64();
             if times.first_motion_s.is_none() && take.frames(false) > 1 {
                 times.first_motion_s = Some(now);
+                times.first_motion_made_s =
+                    take.first_motion_made.map(|made| made.saturating_duration_since(*since).as_secs_f64());
             }
             if !take.finished {
                 return;

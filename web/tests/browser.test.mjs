@@ -243,9 +243,15 @@ async function runProgram(t, { program, scene, character, base, output, expectSc
     assert.ok(report.networks.startsWith('Ready'), `networks: ${report.networks}`);
     assert.ok(report.networks_ready_s !== null, 'the networks were never reported ready');
     assert.ok(report.first_motion_s !== null && report.first_motion_s < report.seconds, 'no motion played before the end');
-    // The motion transformer (9 MB) is fetched only when the networks base asks for it.
-    const motionFetched = log.some((l) => l.includes('models/motion.onnx'));
-    assert.equal(motionFetched, base === 'network', `motion.onnx fetched: ${motionFetched} (base ${base ?? 'default'})`);
+    assert.ok(
+      report.first_motion_made_s !== null && report.first_motion_made_s <= report.first_motion_s,
+      `the first motion was shown (${report.first_motion_s} s) before the worker made it (${report.first_motion_made_s} s)`,
+    );
+    // The motion transformer (9 MB) is fetched only when the networks base asks for it, before Go.
+    const motionFetched = log.findIndex((l) => l.includes('models/motion.onnx'));
+    assert.equal(motionFetched >= 0, base === 'network', `motion.onnx fetched: ${motionFetched >= 0} (base ${base ?? 'default'})`);
+    const go = log.findIndex((l) => l.includes('autorun pressed Go'));
+    assert.ok(go >= 0 && (base !== 'network' || motionFetched < go), `motion.onnx loaded at log line ${motionFetched}, Go at ${go}`);
     const frames = await page.evaluate(() => window.__scenewalk_frames);
     assert.ok(frames > 10, `the page drew only ${frames} frames while the program ran: it froze`);
     if (revisit) {

@@ -99,6 +99,8 @@ pub struct Take {
     pub error: Option<String>,
     /// A new program's take: once it finishes, the earlier takes go (until then they stay playable).
     pub replaces: bool,
+    /// When the worker had the take's first motion to play (more than one frame).
+    pub first_motion_made: Option<web_time::Instant>,
 }
 
 impl Take {
@@ -141,7 +143,15 @@ impl Takes {
             self.list.remove(0);
         }
         let characters = (0..characters).map(|_| TakeCharacter::default()).collect();
-        self.list.push(Take { job, seed, characters, finished: false, error: None, replaces: !another });
+        self.list.push(Take {
+            job,
+            seed,
+            characters,
+            finished: false,
+            error: None,
+            replaces: !another,
+            first_motion_made: None,
+        });
         self.viewing = self.list.len() - 1;
         self.generation += 1;
     }
@@ -182,7 +192,10 @@ impl Takes {
                 let c = slot(take, character);
                 take.characters[c].progress = Some((stage, fraction));
             }
-            Event::Motion { character, poses, pulls, .. } => {
+            Event::Motion { character, poses, pulls, made, .. } => {
+                if poses.len() > 1 {
+                    take.first_motion_made.get_or_insert(made);
+                }
                 let c = slot(take, character);
                 take.characters[c].streamed = poses;
                 take.characters[c].streamed_pulls = pulls;
@@ -273,9 +286,21 @@ mod tests {
     fn events_fill_their_take_and_stale_ones_are_dropped() {
         let mut takes = Takes::default();
         takes.start(1, 10, 2, false);
-        takes.apply(Event::Motion { job: 1, character: 1, poses: walk(61, 0.0), pulls: Vec::new() });
+        takes.apply(Event::Motion {
+            job: 1,
+            character: 1,
+            poses: walk(61, 0.0),
+            pulls: Vec::new(),
+            made: web_time::Instant::now(),
+        });
         takes.apply(Event::Progress { job: 1, character: 0, stage: Stage::Motion, fraction: 0.5 });
-        takes.apply(Event::Motion { job: 99, character: 0, poses: walk(200, 0.0), pulls: Vec::new() });
+        takes.apply(Event::Motion {
+            job: 99,
+            character: 0,
+            poses: walk(200, 0.0),
+            pulls: Vec::new(),
+            made: web_time::Instant::now(),
+        });
         let t = takes.viewed().unwrap();
         assert_eq!((t.frames(true), t.characters[1].motion(false).len()), (61, 61));
         assert_eq!(t.characters[0].progress, Some((Stage::Motion, 0.5)));
@@ -318,11 +343,23 @@ mod tests {
     fn a_failed_or_cancelled_program_leaves_the_previous_take_playing() {
         let mut takes = Takes::default();
         takes.start(1, 1, 1, false);
-        takes.apply(Event::Motion { job: 1, character: 0, poses: walk(90, 0.0), pulls: Vec::new() });
+        takes.apply(Event::Motion {
+            job: 1,
+            character: 0,
+            poses: walk(90, 0.0),
+            pulls: Vec::new(),
+            made: web_time::Instant::now(),
+        });
         takes.apply(Event::Finished { job: 1, error: None });
         for (job, error) in [(2, "cancelled"), (3, "the take failed unexpectedly: boom")] {
             takes.start(job, job, 1, false);
-            takes.apply(Event::Motion { job, character: 0, poses: walk(30, 5.0), pulls: Vec::new() });
+            takes.apply(Event::Motion {
+                job,
+                character: 0,
+                poses: walk(30, 5.0),
+                pulls: Vec::new(),
+                made: web_time::Instant::now(),
+            });
             assert_eq!(takes.viewed().unwrap().job, job, "the new take streams on screen");
             takes.apply(Event::Finished { job, error: Some(error.into()) });
             let viewed = takes.viewed().unwrap();

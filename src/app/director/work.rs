@@ -72,12 +72,14 @@ pub enum Event {
         stage: Stage,
         fraction: f32,
     },
-    /// The motion made so far (raw), to play before the take is done, and the chairs it pulled out.
+    /// The motion made so far (raw), to play before the take is done, and the chairs it pulled out;
+    /// `made` when the worker had it (the UI shows it at its next frame).
     Motion {
         job: u64,
         character: usize,
         poses: Vec<Pose>,
         pulls: Vec<crate::synth::pull::Pull>,
+        made: web_time::Instant,
     },
     Character {
         job: u64,
@@ -120,7 +122,9 @@ impl Event {
     fn of_take(job: u64, e: TakeEvent) -> Event {
         match e {
             TakeEvent::Progress { character, stage, fraction } => Event::Progress { job, character, stage, fraction },
-            TakeEvent::Motion { character, poses, pulls } => Event::Motion { job, character, poses, pulls },
+            TakeEvent::Motion { character, poses, pulls } => {
+                Event::Motion { job, character, poses, pulls, made: web_time::Instant::now() }
+            }
             TakeEvent::Character { character, outcome } => Event::Character { job, character, outcome },
             TakeEvent::Metrics { character, metrics } => Event::Metrics { job, character, metrics },
         }
