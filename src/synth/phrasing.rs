@@ -47,6 +47,7 @@ const FILLERS: &[&str] = &[
     "beside",
     "front",
     "of",
+    "out",
     "over",
     "around",
     "round",
@@ -79,7 +80,10 @@ fn verb(word: &str) -> Option<StepAction> {
     let action = match word {
         "sits" | "sitting" | "sat" | "seat" | "seated" => StepAction::Sit,
         "lies" | "lying" | "lays" | "laying" | "rest" | "sleep" | "nap" => StepAction::Lie,
-        "stands" | "standing" | "stood" | "wait" | "stop" => StepAction::Stand,
+        // One stands to look at a thing (and at a window faces it: `judge::WINDOW_TURN`).
+        "stands" | "standing" | "stood" | "wait" | "stop" | "look" | "looks" | "looking" | "watch" | "gaze" => {
+            StepAction::Stand
+        }
         "squats" | "squatting" | "crouch" | "crouches" | "crouching" | "kneel" | "kneels" => StepAction::Squat,
         "reaches" | "reaching" | "touches" | "touching" => StepAction::Reach,
         "walks" | "walking" | "goes" | "going" | "move" | "moves" | "head" | "wander" => StepAction::WalkTo,
@@ -189,6 +193,7 @@ mod tests {
         assert_eq!(sentence("please crouch"), Ok((StepAction::Squat, TargetSpec::Anywhere)));
         assert_eq!(sentence("go sit next to the fireplace"), Ok((StepAction::Sit, described(&["fireplace"]))));
         assert_eq!(sentence("touch chair 2"), Ok((StepAction::Reach, described(&["chair", "2"]))));
+        assert_eq!(sentence("look out of the window"), Ok((StepAction::Stand, described(&["window"]))));
         assert_eq!(sentence("walk to (1.5, 2)"), Ok((StepAction::WalkTo, TargetSpec::Point(1.5, 2.0))));
         assert_eq!(sentence("fly to the bed"), Err("fly".into()));
         assert_eq!(sentence("the bed"), Err("the".into()));
