@@ -6,6 +6,9 @@
 //! the single room) and, in the apartment, one in the wall shared by the two rooms. The door leaves
 //! (`door_1`, `door_2`) stand open flat against a wall: the exterior one outside, the inner one in the
 //! bedroom.
+//! Each room has a window (`window_1`, `window_2`) in an outer wall, sill 0.95 m, head 2.15 m, where
+//! nothing taller than 0.9 m stands against the wall under it, preferably with the floor in front
+//! free to stand on (`windows`); the windows draw from their own stream, after the furniture.
 //!
 //! Everything is built from closed, outward-facing boxes and capped cylinders (counter-clockwise front
 //! faces, as glTF requires) with real sizes: sofa and armchair seats at ~0.42 m with backrest and
