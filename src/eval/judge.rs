@@ -57,6 +57,12 @@ pub const STAND_TURN: f32 = std::f32::consts::FRAC_PI_2;
 /// ... and at a window, which one stands at to look out (radians, 45 degrees: nearer facing it than
 /// beside it).
 pub const WINDOW_TURN: f32 = std::f32::consts::FRAC_PI_4;
+
+/// Largest turn from the way to `o` of a body standing, squatting or reaching at it:
+/// [`WINDOW_TURN`] at a window, [`STAND_TURN`] at anything else.
+pub fn facing_limit(o: &ObjectInfo) -> f32 {
+    if o.category == Category::Window { WINDOW_TURN } else { STAND_TURN }
+}
 /// Largest torso tilt from vertical of a standing body (radians, 20 degrees).
 pub const UPRIGHT_TILT: f32 = std::f32::consts::PI / 9.0;
 /// Highest pelvis above the floor of a squat.
@@ -389,7 +395,7 @@ pub fn judge_step(
                             o.name,
                             t.to_degrees()
                         ));
-                    } else if o.category == Category::Window && t > WINDOW_TURN {
+                    } else if t > facing_limit(o) {
                         why.push(format!("stands turned {:.0} degrees from {}", t.to_degrees(), o.name));
                     }
                 }

@@ -38,7 +38,7 @@ use crate::body::{BodyModel, BodyPart, Joint, Pose, Skeleton, turn_from};
 use crate::eval::judge;
 use crate::motion::matching::MatchingDb;
 use crate::scene::affordance::{ObjectInfo, SupportSurface, SurfaceKind, is_seat};
-use crate::scene::{Aabb, Category, SceneAnalysis, WalkableGrid};
+use crate::scene::{Aabb, SceneAnalysis, WalkableGrid};
 
 pub use crate::contract::HEADINGS;
 /// Cap on candidate positions (x 8 headings) so one dispatch stays small.
@@ -555,21 +555,29 @@ fn seat_facing(analysis: &SceneAnalysis, seats: &[usize], facing: f32, local: &[
         .filter(|s| s.covers(at, 0.0))
         .find_map(|s| s.front);
     let Some(front) = front else { return 1.0 };
-    facing_weight(c.heading + facing, front, 6)
+    facing_weight(c.heading + facing, front, facing_power(judge::SIT_TURN))
 }
 
 /// Strategy S for standing, squatting or reaching at an object, beyond contact: how nearly the body faces the way to the
 /// nearest of the step's objects ([`ObjectInfo::toward`]), `((1 + cos)/2)^2` of the angle (1 facing it,
 /// 1/4 beside it, 0 with the back to it); 1 over an object (a carpet). Contact and collision alone
 /// stood 31 of 106 bodies at a table, a bed or a sofa with their backs to it, and squatted 8 of 18
-/// with their backs to a fridge, a shelf or a table; a reach bends forward to reach low. At a window,
-/// which one stands at to look out, the power is a seat's 6: beside it weighs 1/64.
+/// with their backs to a fridge, a shelf or a table; a reach bends forward to reach low. The power
+/// follows what the judge allows there ([`judge::facing_limit`]): a window, faced within 45 degrees,
+/// gets a seat's 6, so beside it weighs 1/64.
 fn stand_facing(analysis: &SceneAnalysis, objects: &[usize], facing: f32, c: &Candidate) -> f32 {
     let at = Vec3::from(c.translation);
     let nearest =
         objects.iter().map(|&i| &analysis.objects[i]).min_by(|a, b| a.box_distance(at).total_cmp(&b.box_distance(at)));
     let Some((o, to)) = nearest.and_then(|o| Some((o, o.toward(at)?))) else { return 1.0 };
-    facing_weight(c.heading + facing, to, if o.category == Category::Window { 6 } else { 2 })
+    facing_weight(c.heading + facing, to, facing_power(judge::facing_limit(o)))
+}
+
+/// The power of [`facing_weight`] for a use the judge allows up to `limit` (radians) off: 6 where it
+/// is 45 degrees (a seat's front, a window: past it the weight is under [`DRAW_FLOOR`] of the best
+/// heading's), 2 where it is 90 (at a table: beside it is still at it).
+fn facing_power(limit: f32) -> i32 {
+    if limit <= judge::SIT_TURN { 6 } else { 2 }
 }
 
 /// `((1 + cos)/2)^k` of the angle between the way a body at `yaw` faces and `dir`: 1 facing it, 0
