@@ -126,3 +126,26 @@ fn the_window_programs_resolve_on_the_default_scene() {
         assert!(windows.count() > 0, "'{line}': no window among its targets");
     }
 }
+
+/// The programs said with places at the default scene (assets/rooms/places.programs: "the chair by
+/// the window", "sit at the desk") parse and resolve, each step to what affords it.
+#[test]
+fn the_place_programs_resolve_on_the_default_scene() {
+    let analysis = analyse(scene::procedural::default_scene());
+    let text = std::fs::read_to_string(root().join("assets/rooms/places.programs")).unwrap();
+    let lines = steps::program_lines(&text);
+    assert_eq!(lines.len(), 5);
+    for line in lines {
+        let specs = steps::parse(line).unwrap_or_else(|e| panic!("'{line}': {e}"));
+        let resolved = steps::resolve(&specs, &analysis).unwrap_or_else(|e| panic!("'{line}': {e}"));
+        for s in resolved.iter().filter(|s| s.spec.action.needs() != scene::affordance::Affordance::StandOn) {
+            let need = s.spec.action.needs();
+            assert!(!s.objects.is_empty(), "'{line}': `{}` has no target", s.spec);
+            assert!(
+                s.objects.iter().all(|&i| analysis.objects[i].affordances.contains(&need)),
+                "'{line}': `{}`",
+                s.spec
+            );
+        }
+    }
+}

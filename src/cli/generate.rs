@@ -322,6 +322,8 @@ fn character_json(
         }).collect::<Vec<_>>(),
         "figures": crate::eval::judge::motion_figures_in(&m.scenes(analysis), &model.skeleton, &result.refined),
         "figures_raw": crate::eval::judge::motion_figures_in(&m.scenes(analysis), &model.skeleton, &result.raw),
+        "through": through_runs(model, &scenes, &result.refined),
+        "jumps": jumps(model, &result.refined),
         "pulls": result.pulls.iter().map(|p| json!({
             "object": analysis.objects[p.object].name, "offset": p.offset.to_array(),
             "frames": [p.frames.start, p.frames.end],
@@ -348,6 +350,47 @@ fn character_json(
         "any_nan": result.refined.iter().any(|p| !p.root.is_finite() || p.rotations.iter().any(|q| !q.is_finite())),
     })
 }
+
+/// The runs of frames with a limb or the head through furniture ([`crate::eval::judge::bone_through`]):
+/// first and last frame, the bone and the object, so a figure's frames can be found and watched.
+fn through_runs(
+    model: &BodyModel,
+    scenes: &scene::moved::Timeline<'_>,
+    poses: &[crate::body::Pose],
+) -> Vec<serde_json::Value> {
+    let mut runs: Vec<(usize, usize, &str, String)> = Vec::new();
+    for (t, pose) in poses.iter().enumerate() {
+        let Some((bone, o)) = crate::eval::judge::bone_through(scenes.at(t), &model.skeleton, pose) else { continue };
+        match runs.last_mut() {
+            Some(r) if r.1 + 1 == t && r.2 == bone && r.3 == o.name => r.1 = t,
+            _ => runs.push((t, t, bone, o.name.clone())),
+        }
+    }
+    runs.into_iter().map(|(a, b, bone, object)| json!({ "frames": [a, b], "bone": bone, "object": object })).collect()
+}
+
+/// Joint moves relative to the root over [`JUMP`] in one frame (the figure `max_joint_jump`): frame,
+/// joint and metres, so a pop can be found and watched.
+fn jumps(model: &BodyModel, poses: &[crate::body::Pose]) -> Vec<serde_json::Value> {
+    let skel = &model.skeleton;
+    let local = |p: &crate::body::Pose| {
+        let j = skel.joint_positions(p);
+        j.iter().map(|&x| x - j[0]).collect::<Vec<_>>()
+    };
+    let joints: Vec<Vec<glam::Vec3>> = poses.iter().map(local).collect();
+    let mut out = Vec::new();
+    for t in 1..joints.len() {
+        let moved = (1..joints[t].len()).map(|j| (j, joints[t][j].distance(joints[t - 1][j])));
+        if let Some((j, d)) = moved.max_by(|a, b| a.1.total_cmp(&b.1)).filter(|&(_, d)| d > JUMP) {
+            out.push(json!({ "frame": t, "joint": skel.names[j], "metres": d }));
+        }
+    }
+    out
+}
+
+/// A joint's move in one frame (m, relative to the root) that [`jumps`] lists: a hand swinging in a
+/// brisk walk moves 0.1 m a frame.
+const JUMP: f32 = 0.15;
 
 /// `path` for character `c` of `n`: itself for one character, `<stem>_<c+1>.<ext>` for several.
 fn character_path(path: &Path, c: usize, n: usize) -> PathBuf {

@@ -102,6 +102,37 @@ impl WalkableGrid {
         dist
     }
 
+    /// Per cell, the walking distance (m) from the nearest of the walkable cells `from` (indices), over
+    /// walkable cells with diagonal steps; `f32::INFINITY` where none can be walked to.
+    pub fn walking_distances(&self, from: &[usize]) -> Vec<f32> {
+        // In tenths of a cell: 10 a side step, 14 a diagonal one.
+        let mut cost = vec![u32::MAX; self.walkable.len()];
+        let mut queue = std::collections::BinaryHeap::new();
+        for &k in from.iter().filter(|&&k| self.walkable[k]) {
+            cost[k] = 0;
+            queue.push(std::cmp::Reverse((0u32, k)));
+        }
+        while let Some(std::cmp::Reverse((c, k))) = queue.pop() {
+            if c > cost[k] {
+                continue;
+            }
+            let (i, j) = ((k % self.width) as isize, (k / self.width) as isize);
+            for (di, dj) in [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
+                let (a, b) = (i + di, j + dj);
+                if a < 0 || b < 0 || a as usize >= self.width || b as usize >= self.depth {
+                    continue;
+                }
+                let n = self.index(a as usize, b as usize);
+                let step = if di != 0 && dj != 0 { 14 } else { 10 };
+                if self.walkable[n] && c + step < cost[n] {
+                    cost[n] = c + step;
+                    queue.push(std::cmp::Reverse((c + step, n)));
+                }
+            }
+        }
+        cost.iter().map(|&c| if c == u32::MAX { f32::INFINITY } else { c as f32 * 0.1 * self.cell }).collect()
+    }
+
     /// A walkable cell centre near `p` (x, z) with room around it: the best trade of clearance
     /// (capped at `enough` metres, more does not matter) against distance from `p` (each metre away
     /// costs `OPEN_SPOT_DISTANCE_COST` metres of clearance). `None` when no cell is walkable.
@@ -260,6 +291,20 @@ mod tests {
         assert_eq!(c[g.index(3, 2)], 2);
         // Walkable cells on the grid's edge are one cell from the outside.
         assert_eq!(grid(&["...", "...", "..."]).clearance_cells()[0], 1);
+    }
+
+    /// The walk goes round a wall through its gap, diagonal steps counted as 1.4 cells; a closed-off
+    /// cell cannot be walked to.
+    #[test]
+    fn walking_distances_go_round_walls() {
+        let g = grid(&["...#...", "...#.#.", ".....#."]);
+        let d = g.walking_distances(&[g.index(0, 0)]);
+        assert_eq!(d[g.index(2, 0)], 2.0);
+        assert!((d[g.index(2, 2)] - 2.8).abs() < 1e-5, "{}", d[g.index(2, 2)]);
+        // Over the wall it is 4 cells; round it through the gap in the bottom row 6.2.
+        assert!((d[g.index(4, 0)] - 6.2).abs() < 1e-5, "{}", d[g.index(4, 0)]);
+        assert_eq!(d[g.index(3, 0)], f32::INFINITY);
+        assert!(d[g.index(6, 0)] > 6.0 && d[g.index(6, 0)].is_finite());
     }
 
     #[test]

@@ -708,15 +708,25 @@ pub struct Placed {
     /// Per frame of a lie-down or get-up, how much of [`Placed::back`] it has ([`legs_down`]); `None`
     /// for the others, whose offset follows the root's descent.
     legs_down: Option<Vec<f32>>,
+    /// Per frame, how far each ankle is put back down against the lift ([`Placed::feet_down`]).
+    feet: Vec<[f32; 2]>,
 }
 
 impl Placed {
-    fn aligned(db: &MatchingDb, first: usize, last: usize, at: usize, pose: &Pose, floor: f32) -> Placed {
+    fn aligned(
+        db: &MatchingDb,
+        skel: &Skeleton,
+        (first, last, at): (usize, usize, usize),
+        pose: &Pose,
+        floor: f32,
+    ) -> Placed {
         let turn = wrap(pose.facing() - db.facing[at]);
         let shift = flat(pose.root - Quat::from_rotation_y(turn) * db.root[at]);
         let lift = pose.root.y - floor - db.root[at].y;
         let lift = if at == last { [0.0, lift] } else { [lift, 0.0] };
-        Placed { first, last, turn, shift, lift, back: Vec3::ZERO, standing_first: at == last, legs_down: None }
+        let (back, standing_first) = (Vec3::ZERO, at == last);
+        let placed = Placed { first, last, turn, shift, lift, back, standing_first, legs_down: None, feet: Vec::new() };
+        Placed { feet: placed.feet_down(db, skel), ..placed }
     }
 
     /// The offset [`Placed::back`] at frame `i`: all of it at the standing end, none where the body
@@ -823,9 +833,27 @@ impl Placed {
         out
     }
 
+    /// Frame `i` placed (`pose`) with its ankles put back down by [`Placed::feet`], its knees bending
+    /// to take them there.
+    fn put_feet_down(&self, skel: &Skeleton, pose: &mut Pose, i: usize) {
+        let by = self.feet[i - self.first];
+        if by.iter().all(|b| b.abs() <= 1e-4) {
+            return;
+        }
+        let ankles = skel.joint_positions(pose);
+        for (side, ankle) in [(0, Joint::LeftFoot), (1, Joint::RightFoot)] {
+            if by[side].abs() > 1e-4 {
+                let pole = ik::knee_pole(skel, pose, side == 0);
+                ik::reach_ankle_towards(skel, pose, side == 0, ankles[ankle as usize] - Vec3::Y * by[side], Some(pole));
+            }
+        }
+    }
+
     /// How far the segment's knees and ankles go into the scene (`ground`'s SDF), placed as it is
-    /// before the start's difference fades in: metres over the joints, and [`BONE_THROUGH`] for each
-    /// thigh or shin through furniture, averaged over every third frame, times [`INTRUSION_WEIGHT`].
+    /// before the start's difference fades in, its feet put down on the floor as played (without,
+    /// a body lifted onto a bed higher than the clip's sat on its edge with its knees dropped into
+    /// the mattress's side): metres over the joints, and [`BONE_THROUGH`] for each thigh or shin
+    /// through furniture, averaged over every third frame, times [`INTRUSION_WEIGHT`].
     /// A lie-down that sits on the wrong side of a sofa, or a get-up that steps into a bed's frame,
     /// costs more than any difference in shape.
     fn intrusion(&self, db: &MatchingDb, skel: &Skeleton, ground: &Ground<'_>) -> f32 {
@@ -837,6 +865,7 @@ impl Placed {
                 let mut p = db.pose(i);
                 p.rotations[0] = Quat::from_rotation_y(self.turn) * p.rotations[0];
                 p.root = self.placed_root(db, i, ground.floor + self.lift_at(db, i));
+                self.put_feet_down(skel, &mut p, i);
                 let at = skel.joint_positions(&p);
                 let into = joints
                     .iter()
@@ -887,7 +916,6 @@ impl Placed {
             1 => (shown, &turned[0]),
             k => (&turned[k - 2], &turned[k - 1]),
         };
-        let feet_down = self.feet_down(db, skel);
         let frame = |i: usize| {
             let u = (i - self.first) as f32 / n;
             let w = 1.0 - smoothstep(u);
@@ -898,18 +926,7 @@ impl Placed {
             let at = Quat::from_rotation_y(self.turn) * pivot + self.shift + self.back_at(db, i) + d_pos * w;
             let r = turn * (db.root[i] - pivot);
             p.root = Vec3::new(at.x + r.x, db.root[i].y + floor + self.lift_at(db, i), at.z + r.z);
-            let by = feet_down[i - self.first];
-            if by.iter().all(|b| b.abs() <= 1e-4) {
-                return p;
-            }
-            let ankles = skel.joint_positions(&p);
-            for (side, ankle) in [(0, Joint::LeftFoot), (1, Joint::RightFoot)] {
-                let by = by[side];
-                if by.abs() > 1e-4 {
-                    let pole = ik::knee_pole(skel, &p, side == 0);
-                    ik::reach_ankle_towards(skel, &mut p, side == 0, ankles[ankle as usize] - Vec3::Y * by, Some(pole));
-                }
-            }
+            self.put_feet_down(skel, &mut p, i);
             p
         };
         let mut inert = Inertializer::gentle_arms();
@@ -1071,7 +1088,7 @@ pub fn entry(
         let (cost, last) = nearest_in_shape(db, skel, ends, anchor, ground.floor)?;
         // Long enough to blend into the anchor: earlier standing frames lead in.
         let first = first.min(last.saturating_sub(MIN_SEGMENT)).max(clip.start);
-        let placed = Placed::aligned(db, first, last, last, anchor, ground.floor);
+        let placed = Placed::aligned(db, skel, (first, last, last), anchor, ground.floor);
         let placed = if label == Action::Lie { placed.lying(db, skel) } else { placed };
         let away = placed.placed_root(db, first, 0.0) - anchor.root;
         (last - first >= MIN_SEGMENT).then(|| {
@@ -1098,7 +1115,7 @@ pub fn exit(
         let last = (last + SEARCH_EVERY).min(clip.end - 1);
         let from = bottom(db, skel, &run, label).max(run.end.saturating_sub(HOLD_SEARCH)).min(run.end - 1);
         let (cost, first) = nearest_in_shape(db, skel, from..run.end, held, ground.floor)?;
-        let placed = Placed::aligned(db, first, last, first, held, ground.floor);
+        let placed = Placed::aligned(db, skel, (first, last, first), held, ground.floor);
         let placed = if label == Action::Lie { placed.lying(db, skel) } else { placed };
         let away = placed.placed_root(db, last, 0.0) - held.root;
         let (intrusion, placed) = placed.backed_off(db, skel, ground, away);
@@ -1261,7 +1278,7 @@ mod tests {
         let skel = Skeleton::canonical();
         let (end, stood) = lie_downs(&db, skel)[0];
         let anchor = db.pose(end);
-        let placed = Placed::aligned(&db, stood.min(end - MIN_SEGMENT), end, end, &anchor, 0.0);
+        let placed = Placed::aligned(&db, skel, (stood.min(end - MIN_SEGMENT), end, end), &anchor, 0.0);
         let (start, _) = placed.start(&db, 0.0);
         // The floor within 10 cm more than that of the anchor is the bed's and its clearance.
         let reach = flat(start - anchor.root).length() + 0.1;
@@ -1325,18 +1342,24 @@ mod tests {
         }
     }
 
+    /// The first lie-down's lying pose, turned to lie along +Z where it lies.
+    fn lying_along_z(db: &MatchingDb) -> Pose {
+        let skel = Skeleton::canonical();
+        let lying = db.pose(lie_downs(db, skel)[0].0);
+        let j = skel.joint_positions(&lying);
+        let along = flat(j[Joint::Head as usize] - lying.root);
+        let mut turned = lying.rotate_about_y(-along.x.atan2(along.z));
+        turned.root = lying.root;
+        turned
+    }
+
     #[test]
     fn a_lie_down_into_the_middle_of_a_wide_bed_sits_on_its_edge_with_the_lower_legs_over_it() {
         let db = db();
         let (skel, model) = (Skeleton::canonical(), BodyModel::canonical());
-        let (end, _) = lie_downs(&db, skel)[0];
-        // The clip's lying pose turned to lie along +Z, in the middle of a bed 1.6 m wide: a mattress
-        // 16 cm thick over an open frame, as the Quaternius beds are.
-        let lying = db.pose(end);
-        let j = skel.joint_positions(&lying);
-        let along = flat(j[Joint::Head as usize] - lying.root);
-        let mut anchor = lying.rotate_about_y(-along.x.atan2(along.z));
-        anchor.root = lying.root;
+        // In the middle of a bed 1.6 m wide: a mattress 16 cm thick over an open frame, as the
+        // Quaternius beds are.
+        let anchor = lying_along_z(&db);
         let top = model.lowest_point(&anchor, &[BodyPart::Pelvis, BodyPart::Back]) - 0.01;
         let mattress = crate::motion::derive::Support {
             min: Vec3::new(anchor.root.x - 0.8, top - 0.16, anchor.root.z - 1.2),
@@ -1358,6 +1381,34 @@ mod tests {
             let last = played.poses.last().expect("frames");
             assert!(flat(last.root - anchor.root).length() < 0.02, "seed {seed}: ends on the anchor");
         }
+    }
+
+    /// A get-up from a bed 14 cm higher than the derived clips' surface: lifted onto it, the sitting
+    /// body's feet are put back down on the floor, which drops its knees. Placed without that drop,
+    /// the body sat 0.3 m in from the edge and its thighs sloped down into the mattress's side (the
+    /// default scene's bed, 10-20 frames a get-up).
+    #[test]
+    fn a_get_up_from_a_bed_higher_than_the_clips_keeps_the_thighs_out_of_its_side() {
+        let db = db();
+        let (skel, model) = (Skeleton::canonical(), BodyModel::canonical());
+        let mut held = lying_along_z(&db);
+        held.root.y += 0.14;
+        let top = model.lowest_point(&held, &[BodyPart::Pelvis, BodyPart::Back]) - 0.01;
+        let bed = crate::motion::derive::Support {
+            min: Vec3::new(held.root.x - 0.75, 0.0, held.root.z - 1.1),
+            max: Vec3::new(held.root.x + 0.75, top, held.root.z + 1.1),
+        };
+        let sdf = bed.sdf();
+        let through = |a: Vec3, b: Vec3| (1..20).any(|k| sdf.sample(a.lerp(b, k as f32 / 20.0)) < -0.01);
+        let walkable = |p: Vec3| sdf.sample(Vec3::new(p.x, top, p.z)) > 0.2;
+        let ground = Ground { sdf: &sdf, through: &through, walkable: &walkable, floor: 0.0 };
+        let counts: Vec<usize> = (0..6)
+            .map(|seed| {
+                let placed = exit(&db, skel, &held, StepAction::Lie, &ground, seed).expect("an exit clip");
+                legs_through(&placed.play(&db, skel, &held, &held, 0.0).poses, &through)
+            })
+            .collect();
+        assert!(counts.iter().all(|&n| n <= 2), "frames with a leg in the bed's side per seed: {counts:?}");
     }
 
     fn default_analysis() -> &'static SceneAnalysis {

@@ -15,6 +15,7 @@ pub mod mapper;
 pub mod matching;
 pub mod matching_apd;
 pub mod motion;
+pub mod near;
 pub mod networks;
 pub mod path;
 pub mod path_refiner;

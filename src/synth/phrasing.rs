@@ -4,9 +4,11 @@
 //! `action[@target]` or a sentence: an action verb in any form (`sitting`, `lay`, `crouch`, `touch`,
 //! `go`), then what it is done at, the little words dropped ("down on the", "by the", "in front of
 //! that"). What is left names the target ([`TargetSpec::Described`]), resolved by the objects' names
-//! and, where no name says it, by their categories ([`super::steps::resolve`]).
+//! and, where no name says it, by their categories ([`super::steps::resolve`]). A place word after it
+//! says what it is near ("the chair *by the window*", "the bed in the bedroom"), and "at", "by" or
+//! "next to" before it that the step may be done beside it ("sit at the desk": on the desk's chair).
 
-use super::steps::{StepAction, TargetSpec};
+use super::steps::{Description, StepAction, TargetSpec};
 
 /// Words that join clauses.
 const JOINS: &[&str] = &["then", "and", "finally", "afterwards", "lastly"];
@@ -69,6 +71,26 @@ const FILLERS: &[&str] = &[
     "after",
     "let's",
     "lets",
+    "have",
+    "take",
+];
+
+/// Words after a target that say where it is: what follows names what it is near ("the chair by the
+/// window", "the lamp on the desk", "the door of the bedroom").
+const PLACES: &[&str] = &[
+    "by", "near", "nearest", "closest", "next", "beside", "close", "at", "in", "inside", "on", "under", "beneath",
+    "below", "behind", "opposite", "facing", "against", "of", "along",
+];
+
+/// Words before a target that put the step beside it rather than on it ("sit at the desk", "sit by the
+/// window", "sit next to the lamp", "in front of").
+const BESIDE: &[&str] = &["at", "by", "near", "next", "beside", "close", "front"];
+
+/// Words that name a part or side of a target, not a thing of the scene ("the edge of the bed", "the
+/// sofa on the left"): dropped, the step goes to the whole object.
+const PARTS: &[&str] = &[
+    "left", "right", "middle", "centre", "center", "corner", "end", "side", "edge", "top", "far", "other", "foot",
+    "head", "back",
 ];
 
 /// The action a verb in any of its forms names: the program's own action words
@@ -78,15 +100,17 @@ fn verb(word: &str) -> Option<StepAction> {
         return Some(action);
     }
     let action = match word {
-        "sits" | "sitting" | "sat" | "seat" | "seated" => StepAction::Sit,
-        "lies" | "lying" | "lays" | "laying" | "rest" | "sleep" | "nap" => StepAction::Lie,
-        // One stands to look at a thing (and at a window faces it: `judge::WINDOW_TURN`).
-        "stands" | "standing" | "stood" | "wait" | "stop" | "look" | "looks" | "looking" | "watch" | "gaze" => {
-            StepAction::Stand
+        "sits" | "sitting" | "sat" | "seat" | "seated" | "perch" => StepAction::Sit,
+        "lies" | "lying" | "lays" | "laying" | "rest" | "sleep" | "nap" | "recline" | "sprawl" | "stretch" => {
+            StepAction::Lie
         }
-        "squats" | "squatting" | "crouch" | "crouches" | "crouching" | "kneel" | "kneels" => StepAction::Squat,
-        "reaches" | "reaching" | "touches" | "touching" => StepAction::Reach,
-        "walks" | "walking" | "goes" | "going" | "move" | "moves" | "head" | "wander" => StepAction::WalkTo,
+        // One stands to look at a thing (and at a window faces it: `judge::WINDOW_TURN`).
+        "stands" | "standing" | "stood" | "wait" | "stay" | "pause" | "stop" | "look" | "looks" | "looking"
+        | "watch" | "gaze" => StepAction::Stand,
+        "squats" | "squatting" | "crouch" | "crouches" | "crouching" | "kneel" | "kneels" | "bend" => StepAction::Squat,
+        "reaches" | "reaching" | "touches" | "touching" | "grab" | "pick" | "press" => StepAction::Reach,
+        "walks" | "walking" | "goes" | "going" | "move" | "moves" | "head" | "wander" | "come" | "approach"
+        | "return" => StepAction::WalkTo,
         _ => return None,
     };
     Some(action)
@@ -157,16 +181,40 @@ pub fn sentence(clause: &str) -> Result<(StepAction, TargetSpec), String> {
         return Err(first);
     }
     let action = verb(&words[at]).expect("found above");
-    let rest: Vec<String> = words[at + 1..].iter().filter(|w| !FILLERS.contains(&w.as_str())).cloned().collect();
-    let target = match rest.first() {
-        None => TargetSpec::Anywhere,
-        Some(w) if w.starts_with('(') => {
-            let written = clause.find('(').map_or("", |i| clause[i..].trim());
-            return super::steps::point(written).ok_or(first).map(|p| (action, p));
+    let rest = &words[at + 1..];
+    if rest.iter().find(|w| !FILLERS.contains(&w.as_str())).is_some_and(|w| w.starts_with('(')) {
+        let written = clause.find('(').map_or("", |i| clause[i..].trim());
+        return super::steps::point(written).ok_or(first).map(|p| (action, p));
+    }
+    Ok((action, described(rest)))
+}
+
+/// The target of the words after a verb: what it is, what it is near, and whether the step is said
+/// to be beside it. Before the first word of what it is, place words are little words (a "by" or
+/// "at" there says beside); after it, the first place word starts what it is near. Part words are
+/// dropped wherever they are ("on the edge of the bed" is on the bed).
+fn described(rest: &[String]) -> TargetSpec {
+    let (mut words, mut near, mut beside, mut placed) = (Vec::new(), Vec::new(), false, false);
+    for w in rest.iter().map(String::as_str).filter(|w| !PARTS.contains(w)) {
+        let little = FILLERS.contains(&w) || PLACES.contains(&w);
+        if words.is_empty() {
+            match little {
+                true => beside |= BESIDE.contains(&w),
+                false => words.push(w.to_string()),
+            }
+        } else if !placed && PLACES.contains(&w) {
+            placed = true;
+        } else if !little {
+            match placed {
+                false => words.push(w.to_string()),
+                true => near.push(w.to_string()),
+            }
         }
-        Some(_) => TargetSpec::Described(rest),
-    };
-    Ok((action, target))
+    }
+    match words.is_empty() {
+        true => TargetSpec::Anywhere,
+        false => TargetSpec::Described(Description { words, near, beside }),
+    }
 }
 
 #[cfg(test)]
@@ -183,17 +231,41 @@ mod tests {
 
     #[test]
     fn a_sentence_gives_its_action_and_what_it_is_done_at() {
-        let described = |w: &[&str]| TargetSpec::Described(w.iter().map(|s| s.to_string()).collect());
+        let said = |w: &[&str], near: &[&str], beside: bool| {
+            let words = |w: &[&str]| w.iter().map(|s| s.to_string()).collect();
+            TargetSpec::Described(Description { words: words(w), near: words(near), beside })
+        };
+        let described = |w: &[&str]| said(w, &[], false);
         assert_eq!(sentence("Sit on that sofa"), Ok((StepAction::Sit, described(&["sofa"]))));
         assert_eq!(sentence("lying down on the bed"), Ok((StepAction::Lie, described(&["bed"]))));
         assert_eq!(
             sentence("stand in front of the kitchen table"),
-            Ok((StepAction::Stand, described(&["kitchen", "table"])))
+            Ok((StepAction::Stand, said(&["kitchen", "table"], &[], true)))
         );
         assert_eq!(sentence("please crouch"), Ok((StepAction::Squat, TargetSpec::Anywhere)));
-        assert_eq!(sentence("go sit next to the fireplace"), Ok((StepAction::Sit, described(&["fireplace"]))));
+        assert_eq!(sentence("go sit next to the fireplace"), Ok((StepAction::Sit, said(&["fireplace"], &[], true))));
         assert_eq!(sentence("touch chair 2"), Ok((StepAction::Reach, described(&["chair", "2"]))));
         assert_eq!(sentence("look out of the window"), Ok((StepAction::Stand, described(&["window"]))));
+        assert_eq!(sentence("sit at the desk"), Ok((StepAction::Sit, said(&["desk"], &[], true))));
+        // A place word after the target says what it is near; a part word goes to the whole object.
+        assert_eq!(
+            sentence("sit on the chair next to the big window"),
+            Ok((StepAction::Sit, said(&["chair"], &["big", "window"], false)))
+        );
+        assert_eq!(
+            sentence("lie down on the bed in the bedroom for a bit"),
+            Ok((StepAction::Lie, said(&["bed"], &["bedroom"], false)))
+        );
+        assert_eq!(
+            sentence("reach for the lamp on the desk"),
+            Ok((StepAction::Reach, said(&["lamp"], &["desk"], false)))
+        );
+        assert_eq!(sentence("sit on the edge of the bed"), Ok((StepAction::Sit, described(&["bed"]))));
+        assert_eq!(sentence("sit on the sofa on the left"), Ok((StepAction::Sit, described(&["sofa"]))));
+        assert_eq!(sentence("sit on the nearest chair"), Ok((StepAction::Sit, described(&["chair"]))));
+        assert_eq!(sentence("have a seat on the sofa"), Ok((StepAction::Sit, described(&["sofa"]))));
+        assert_eq!(sentence("take a nap on the bed"), Ok((StepAction::Lie, described(&["bed"]))));
+        assert_eq!(sentence("stretch out on the couch"), Ok((StepAction::Lie, described(&["couch"]))));
         assert_eq!(sentence("walk to (1.5, 2)"), Ok((StepAction::WalkTo, TargetSpec::Point(1.5, 2.0))));
         assert_eq!(sentence("fly to the bed"), Err("fly".into()));
         assert_eq!(sentence("the bed"), Err("the".into()));

@@ -305,7 +305,6 @@ pub fn frames(
         0 => [Joint::LeftArm, Joint::LeftForeArm, Joint::LeftHand],
         _ => [Joint::RightArm, Joint::RightForeArm, Joint::RightHand],
     };
-    let rest = skel.joint_positions(standing)[chain[2] as usize];
     let grip = hold + Vec3::Y * WRIST_OVER;
     let total = REACH_FRAMES + PULL_FRAMES + LET_GO_FRAMES;
     let moving = REACH_FRAMES..REACH_FRAMES + PULL_FRAMES;
@@ -319,9 +318,12 @@ pub fn frames(
                 1.0 - smoothstep((t - moving.end) as f32 / LET_GO_FRAMES as f32)
             };
             let moved = smoothstep(((t as f32 - moving.start as f32) / PULL_FRAMES as f32).clamp(0.0, 1.0));
-            let target = rest.lerp(grip + offset * moved, held);
             let settle = smoothstep((t as f32 / REACH_FRAMES as f32).min(1.0));
             let mut p = arrived.blend(standing, settle);
+            // From where the settling body has its hand: from the standing pose's, the first frame's
+            // wrist jumped 0.44 m (the desk chair's pull, the default scene).
+            let own = skel.joint_positions(&p)[chain[2] as usize];
+            let target = own.lerp(grip + offset * moved, held);
             lean_towards(skel, &mut p, chain, target);
             ik::reach_towards(skel, &mut p, chain, target, None);
             p
@@ -406,5 +408,17 @@ mod tests {
             assert!(at.distance(want) < 0.03, "frame {t}: the wrist is {:.3} m from the backrest", at.distance(want));
         }
         assert!(poses.iter().all(|p| p.root.distance(standing.root) < 1e-5), "the feet stay where they stand");
+        // From a body that arrived with its arms elsewhere (the walk's swing), the hand sets off from
+        // where that body has it and moves as a hand does.
+        let mut arrived = standing.clone();
+        let (shoulder, elbow) =
+            if plan.arm == 0 { (Joint::LeftArm, Joint::LeftForeArm) } else { (Joint::RightArm, Joint::RightForeArm) };
+        arrived.rotations[shoulder as usize] = glam::Quat::from_rotation_x(0.6);
+        arrived.rotations[elbow as usize] = glam::Quat::from_rotation_x(-0.8);
+        let (poses, _) = frames(skel, &arrived, &standing, plan.hold, plan.offset, plan.arm);
+        let wrists: Vec<Vec3> =
+            std::iter::once(&arrived).chain(&poses).map(|p| skel.joint_positions(p)[wrist as usize]).collect();
+        let fastest = wrists.windows(2).map(|w| w[0].distance(w[1])).fold(0.0, f32::max);
+        assert!(fastest < 0.06, "the wrist moved {fastest:.3} m in a frame");
     }
 }

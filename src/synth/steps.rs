@@ -92,7 +92,20 @@ pub enum TargetSpec {
     Point(f32, f32),
     Anywhere,
     /// Words that say what it is ("kitchen table"): an object named so, or of that category.
-    Described(Vec<String>),
+    Described(Description),
+}
+
+/// A target said in words ([`super::phrasing`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Description {
+    /// What it is: `["kitchen", "table"]`.
+    pub words: Vec<String>,
+    /// What it is near, where said ("the chair by the window"): of what `words` name, the ones
+    /// nearest it by walking ([`super::near`]). Empty when not said.
+    pub near: Vec<String>,
+    /// Said to be at, by or next to it rather than on it ("sit at the desk"): where it does not
+    /// afford the step, the step goes to what affords it beside it (the desk's chair).
+    pub beside: bool,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -107,13 +120,18 @@ impl std::fmt::Display for StepSpec {
             TargetSpec::Object(o) => write!(f, "{}@{o}", self.action.name()),
             TargetSpec::Point(x, z) => write!(f, "{}@({x:.2},{z:.2})", self.action.name()),
             TargetSpec::Anywhere => write!(f, "{}", self.action.name()),
-            TargetSpec::Described(words) => {
-                let by = match self.action {
-                    StepAction::Sit | StepAction::Lie => "on",
-                    StepAction::Stand | StepAction::Squat => "by",
-                    StepAction::Reach | StepAction::WalkTo => "to",
+            TargetSpec::Described(d) => {
+                let by = match (self.action, d.beside) {
+                    (StepAction::Sit, true) => "at",
+                    (StepAction::Sit | StepAction::Lie, false) => "on",
+                    (StepAction::Lie | StepAction::Stand | StepAction::Squat, _) => "by",
+                    (StepAction::Reach | StepAction::WalkTo, _) => "to",
                 };
-                write!(f, "{} {by} the {}", self.action.name(), words.join(" "))
+                write!(f, "{} {by} the {}", self.action.name(), d.words.join(" "))?;
+                match d.near.is_empty() {
+                    true => Ok(()),
+                    false => write!(f, " near the {}", d.near.join(" ")),
+                }
             }
         }
     }
@@ -135,6 +153,10 @@ pub enum ProgramError {
     UnknownObject { step: usize, text: String, name: String, known: String },
     #[error("step {step} (`{text}`): `{object}` does not afford {action} (it affords: {affords})")]
     DoesNotAfford { step: usize, text: String, object: String, action: &'static str, affords: String },
+    #[error(
+        "step {step} (`{text}`): nothing beside `{object}` affords {action}: the nearest that does, `{nearest}`, is {metres:.1} m from it"
+    )]
+    NothingBeside { step: usize, text: String, object: String, action: &'static str, nearest: String, metres: f32 },
     #[error("step {step} (`{text}`): nothing in the scene affords {action}")]
     NothingAffords { step: usize, text: String, action: &'static str },
     #[error("step {step} (`{text}`): the point ({x:.2}, {z:.2}) is not on walkable floor")]
@@ -257,27 +279,51 @@ pub fn resolve_one(step: usize, spec: &StepSpec, analysis: &SceneAnalysis) -> Re
             }
             Ok(Step { spec: spec.clone(), objects: vec![i], point: None })
         }
-        TargetSpec::Described(words) => {
-            let objects = described(analysis, words);
-            let named = words.join(" ");
-            if objects.is_empty() {
-                return Err(ProgramError::UnknownObject {
-                    step,
-                    text,
-                    name: named,
-                    known: analysis.objects.iter().map(|o| o.name.as_str()).collect::<Vec<_>>().join(", "),
-                });
-            }
-            let affording: Vec<usize> = match need {
-                Affordance::StandOn => objects.clone(),
-                _ => objects.iter().copied().filter(|&i| analysis.objects[i].affordances.contains(&need)).collect(),
+        TargetSpec::Described(d) => {
+            let unknown = |words: &[String]| ProgramError::UnknownObject {
+                step,
+                text: text.clone(),
+                name: words.join(" "),
+                known: analysis.objects.iter().map(|o| o.name.as_str()).collect::<Vec<_>>().join(", "),
             };
-            if affording.is_empty() {
+            let objects = described(analysis, &d.words);
+            if objects.is_empty() {
+                return Err(unknown(&d.words));
+            }
+            let landmarks = described(analysis, &d.near);
+            if !d.near.is_empty() && landmarks.is_empty() {
+                return Err(unknown(&d.near));
+            }
+            let usable = affording(analysis, need, objects.clone());
+            let chosen = if !usable.is_empty() {
+                preferred(analysis, spec.action, usable)
+            } else if d.beside && need != Affordance::StandOn {
+                // "sit at the desk": what affords it beside the desk.
+                let all = affording(analysis, need, (0..analysis.objects.len()).collect());
+                let candidates = preferred(analysis, spec.action, all);
+                if candidates.is_empty() {
+                    return Err(ProgramError::NothingAffords { step, text, action: spec.action.name() });
+                }
+                super::near::beside(analysis, &candidates, &objects).map_err(|(nearest, metres)| {
+                    ProgramError::NothingBeside {
+                        step,
+                        text,
+                        object: analysis.objects[objects[0]].name.clone(),
+                        action: spec.action.name(),
+                        nearest: analysis.objects[nearest].name.clone(),
+                        metres,
+                    }
+                })?
+            } else {
                 let o = &analysis.objects[objects[0]];
                 let (object, affords) = (o.name.clone(), affords(o));
                 return Err(ProgramError::DoesNotAfford { step, text, object, action: spec.action.name(), affords });
-            }
-            Ok(Step { spec: spec.clone(), objects: preferred(analysis, spec.action, affording), point: None })
+            };
+            let objects = match landmarks.is_empty() {
+                true => chosen,
+                false => super::near::nearest(analysis, &chosen, &landmarks),
+            };
+            Ok(Step { spec: spec.clone(), objects, point: None })
         }
         TargetSpec::Point(x, z) => {
             let p = Vec3::new(*x, analysis.floor.height, *z);
@@ -287,12 +333,9 @@ pub fn resolve_one(step: usize, spec: &StepSpec, analysis: &SceneAnalysis) -> Re
             Ok(Step { spec: spec.clone(), objects: Vec::new(), point: Some(p) })
         }
         TargetSpec::Anywhere => {
-            let objects: Vec<usize> = if need == Affordance::StandOn {
-                Vec::new()
-            } else {
-                let affording: Vec<usize> =
-                    (0..analysis.objects.len()).filter(|&i| analysis.objects[i].affordances.contains(&need)).collect();
-                preferred(analysis, spec.action, affording)
+            let objects: Vec<usize> = match need {
+                Affordance::StandOn => Vec::new(),
+                _ => preferred(analysis, spec.action, affording(analysis, need, (0..analysis.objects.len()).collect())),
             };
             if need != Affordance::StandOn && objects.is_empty() {
                 return Err(ProgramError::NothingAffords { step, text, action: spec.action.name() });
@@ -305,7 +348,8 @@ pub fn resolve_one(step: usize, spec: &StepSpec, analysis: &SceneAnalysis) -> Re
 /// The objects `words` describe: the one named by them all (`chair 2` is `chair_2`); else, from the
 /// last word back (the head noun: the kitchen *table*), the objects with that word in their names
 /// (`toilet_1`, `Window_Large`), or where no name has it, of the category it names (a `couch` is
-/// any sofa, named or not).
+/// any sofa, named or not); else, where a word names a room, the furniture it is known by
+/// ([`room_furniture`]: the bedroom is where the bed is).
 fn described(analysis: &SceneAnalysis, words: &[String]) -> Vec<usize> {
     let objects = &analysis.objects;
     let joined = words.join("_");
@@ -327,7 +371,35 @@ fn described(analysis: &SceneAnalysis, words: &[String]) -> Vec<usize> {
             }
         }
     }
-    Vec::new()
+    words
+        .iter()
+        .rev()
+        .flat_map(|w| room_furniture(w))
+        .map(|f| described(analysis, &[f.to_string()]))
+        .find(|of| !of.is_empty())
+        .unwrap_or_default()
+}
+
+/// The furniture a room is known by, most telling first: a scene names its pieces, not its rooms.
+fn room_furniture(word: &str) -> &'static [&'static str] {
+    match word {
+        "bedroom" => &["bed"],
+        "living" | "lounge" | "livingroom" => &["sofa"],
+        "dining" => &["table"],
+        "study" | "office" => &["desk"],
+        "kitchen" => &["fridge", "oven", "stove", "sink", "counter"],
+        "bathroom" | "washroom" => &["toilet", "bathtub", "bath", "shower"],
+        _ => &[],
+    }
+}
+
+/// Of `objects`, the ones a step needing `need` may use: all of them for a step on the floor beside
+/// them (standing, squatting, walking), else those affording it.
+fn affording(analysis: &SceneAnalysis, need: Affordance, objects: Vec<usize>) -> Vec<usize> {
+    match need {
+        Affordance::StandOn => objects,
+        _ => objects.into_iter().filter(|&i| analysis.objects[i].affordances.contains(&need)).collect(),
+    }
 }
 
 /// Of the objects affording a bare step's action, the ones a person would pick: a seat (a surface of
@@ -427,5 +499,45 @@ mod tests {
         let b = crate::scene::analyse(std::sync::Arc::new(unnamed), Default::default(), |_| {}, || false).unwrap();
         let sofa = a.objects.iter().position(|o| o.name == "sofa_1").unwrap();
         assert_eq!(names(&b, "sit on the couch")[0], [format!("node_{sofa}")]);
+    }
+
+    /// A place said after the target picks, of what the words name, the ones near it by walking; a
+    /// room is where its furniture is; "at" a piece that does not afford the step goes to what does
+    /// beside it. The default scene: a living room (west) and a bedroom (east, the bed and the desk)
+    /// with a window in each one's north wall.
+    #[test]
+    fn a_place_said_with_the_target_picks_what_is_near_it() {
+        let scene = std::sync::Arc::new(crate::scene::procedural::default_scene());
+        let a = crate::scene::analyse(scene, Default::default(), |_| {}, || false).unwrap();
+        let names = |text: &str| -> Vec<String> {
+            let step = resolve(&parse(text).unwrap(), &a).unwrap_or_else(|e| panic!("{text}: {e}")).remove(0);
+            step.objects.iter().map(|&i| a.objects[i].name.clone()).collect()
+        };
+        assert_eq!(names("sit at the desk"), ["chair_5"]);
+        assert_eq!(names("sit on the chair in the bedroom"), ["chair_5"]);
+        assert_eq!(names("stand by the window in the bedroom"), ["window_2"]);
+        assert_eq!(names("reach for the lamp by the sofa"), ["lamp_1"]);
+        assert_eq!(names("walk to the bedroom"), ["bed_1"]);
+        assert_eq!(names("sit at the table"), ["chair_1", "chair_2", "chair_3", "chair_4", "stool_1"]);
+        // The table's two chairs on the window's side (1.3 m from it; the other two 2.8 m), and the
+        // desk's chair by the bedroom's window.
+        assert_eq!(names("sit on the chair by the window"), ["chair_2", "chair_4", "chair_5"]);
+        // Each picked chair is nearer a window than each other chair, seen from above.
+        let window_gap = |name: &str| {
+            let o = a.objects.iter().find(|o| o.name == name).unwrap();
+            a.objects
+                .iter()
+                .filter(|w| w.category == Category::Window)
+                .map(|w| o.box_distance(w.bounds.center()))
+                .fold(f32::INFINITY, f32::min)
+        };
+        assert!(window_gap("chair_4") + 1.0 < window_gap("chair_3"));
+        let refused = |text: &str| resolve(&parse(text).unwrap(), &a).unwrap_err();
+        let far = refused("sit by the door");
+        assert!(matches!(&far, ProgramError::NothingBeside { nearest, .. } if nearest == "sofa_1"), "{far}");
+        let unknown = refused("sit on the chair by the fireplace");
+        assert!(matches!(&unknown, ProgramError::UnknownObject { name, .. } if name == "fireplace"), "{unknown}");
+        // On it, not at it: a table is no seat.
+        assert!(matches!(refused("sit on the table"), ProgramError::DoesNotAfford { .. }));
     }
 }

@@ -6,7 +6,9 @@
 //!
 //! The residual is zero at each chunk's first and last frame (a sine basis), so the chunks meet where
 //! the base does. It was learnt on steady walking: over the frames of a start or a stop it fades out
-//! (the share of walking frames around each frame weighs it).
+//! (the share of walking frames around each frame weighs it). Where a chunk's residual would turn an
+//! upper joint faster than the base ever does there, and than [`MAX_STEP`], that joint's residual is
+//! scaled down over the chunk ([`limited`]).
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -33,16 +35,52 @@ fn walking_weights(labels: &[Action]) -> Vec<f32> {
         .collect()
 }
 
-/// `residual` (one frame's [`UPPER_DIMS`] values) added with weight `w` to `pose`'s upper body.
-fn apply(pose: &mut Pose, residual: &[f32], w: f32) {
-    for (k, net) in UPPER_JOINTS.enumerate() {
-        let j = NET_JOINTS[net];
-        let mut r = rot6d::from_quat(pose.rotations[j]);
-        for (v, d) in r.iter_mut().zip(&residual[k * 6..k * 6 + 6]) {
-            *v += w * d;
-        }
-        pose.rotations[j] = rot6d::to_quat(&r);
+/// Fastest an upper joint turns in a frame with its residual (rad, 10 degrees: a real walk's forearm
+/// turns faster in 0.6 % of the database's frames) where the base itself turns it slower. A 6D
+/// residual added to a turning base can swing the joint faster than either (the default scene's
+/// walk to the desk: the forearm 24 degrees a frame, the fingertips 0.29 m).
+const MAX_STEP: f32 = 0.175;
+
+/// Bisection steps of a residual's scale in [`limited`].
+const SCALE_STEPS: usize = 6;
+
+/// An upper joint's rotation: `base` with the 6D `residual` (its 6 values) added at weight `w`.
+fn styled(base: glam::Quat, residual: &[f32], w: f32) -> glam::Quat {
+    let mut r = rot6d::from_quat(base);
+    for (v, d) in r.iter_mut().zip(residual) {
+        *v += w * d;
     }
+    rot6d::to_quat(&r)
+}
+
+/// The scale (0..1) of upper joint `k`'s residual over one chunk (`poses`, with `residuals` and
+/// `weights` per frame, after `before`) at which the joint turns no faster in a frame than
+/// [`MAX_STEP`] or the base's own fastest: 1 where the full residual does not. Per chunk, so the
+/// residual stays zero where the chunks meet.
+fn limited(k: usize, before: &Pose, poses: &[Pose], residuals: &[&[f32]], weights: &[f32]) -> f32 {
+    let j = NET_JOINTS[UPPER_JOINTS.start + k];
+    let turned = |a: glam::Quat, b: glam::Quat| a.angle_between(b);
+    let bases: Vec<glam::Quat> = std::iter::once(before).chain(poses).map(|p| p.rotations[j]).collect();
+    let allowed = bases.windows(2).map(|w| turned(w[0], w[1])).fold(MAX_STEP, f32::max);
+    let fastest = |scale: f32| {
+        let mut last = bases[0];
+        let mut most = 0.0f32;
+        for ((&b, r), &w) in bases[1..].iter().zip(residuals).zip(weights) {
+            let q = styled(b, &r[k * 6..k * 6 + 6], w * scale);
+            most = most.max(turned(last, q));
+            last = q;
+        }
+        most
+    };
+    if fastest(1.0) <= allowed {
+        return 1.0;
+    }
+    let (mut lo, mut hi) = (0.0f32, 1.0f32);
+    for _ in 0..SCALE_STEPS {
+        let mid = 0.5 * (lo + hi);
+        if fastest(mid) <= allowed { lo = mid } else { hi = mid }
+    }
+    lo
 }
 
 /// The upper body of `walk` (frames after `before`, the pose shown before them, labelled `labels`)
@@ -75,9 +113,18 @@ pub fn stylise(
     let picked: Vec<_> = todo.iter().map(|&c| zs[c]).collect();
     let residuals = networks.synthesize(&inputs, &picked)?;
     for (&c, residual) in todo.iter().zip(&residuals) {
-        for (t, r) in residual.chunks(UPPER_DIMS).enumerate() {
-            let f = c * PIECE_FRAMES + t;
-            apply(&mut walk[f], r, weights[f]);
+        let frames = c * PIECE_FRAMES..(c + 1) * PIECE_FRAMES;
+        let per_frame: Vec<&[f32]> = residual.chunks(UPPER_DIMS).collect();
+        let w = &weights[frames.clone()];
+        let origin = if c == 0 { before.clone() } else { walk[c * PIECE_FRAMES - 1].clone() };
+        let scales: Vec<f32> =
+            (0..UPPER_JOINTS.len()).map(|k| limited(k, &origin, &walk[frames.clone()], &per_frame, w)).collect();
+        for (t, r) in per_frame.iter().enumerate() {
+            let pose = &mut walk[frames.start + t];
+            for (k, &scale) in scales.iter().enumerate() {
+                let j = NET_JOINTS[UPPER_JOINTS.start + k];
+                pose.rotations[j] = styled(pose.rotations[j], &r[k * 6..k * 6 + 6], w[t] * scale);
+            }
         }
     }
     Ok(())
@@ -149,6 +196,33 @@ mod tests {
         let (a, b) = (styled(1), styled(2));
         assert_eq!(a, styled(1));
         assert!(upper_distance(Skeleton::canonical(), &a, &b) > 0.002, "two latents, one style");
+    }
+
+    /// Over many latents, no upper joint turns faster in a frame than the base does in its chunk or
+    /// [`MAX_STEP`]: the residual adds a carriage, not a flick.
+    #[test]
+    fn the_residual_never_turns_a_joint_faster_than_the_base_or_the_limit() {
+        let nets = networks();
+        let (before, base, labels) = walk(&nets);
+        for seed in 0..8 {
+            let mut a = base.clone();
+            stylise(&nets, &before, &mut a, &labels, seed).unwrap();
+            for c in 0..base.len() / PIECE_FRAMES {
+                let frames = c * PIECE_FRAMES..(c + 1) * PIECE_FRAMES;
+                for net in UPPER_JOINTS {
+                    let j = NET_JOINTS[net];
+                    let turns = |poses: &[Pose], origin: &Pose| {
+                        let q: Vec<_> =
+                            std::iter::once(origin).chain(&poses[frames.clone()]).map(|p| p.rotations[j]).collect();
+                        q.windows(2).map(|w| w[0].angle_between(w[1])).fold(0.0f32, f32::max)
+                    };
+                    let origin = |poses: &[Pose]| if c == 0 { before.clone() } else { poses[frames.start - 1].clone() };
+                    let allowed = turns(&base, &origin(&base)).max(MAX_STEP);
+                    let styled = turns(&a, &origin(&a));
+                    assert!(styled <= allowed + 1e-3, "seed {seed} chunk {c} joint {j}: {styled} rad a frame");
+                }
+            }
+        }
     }
 
     #[test]
