@@ -662,16 +662,11 @@ const FEET_UP: f32 = 0.85;
 /// over the surface ([`FEET_UP`]), then none by the lying end, eased. A lie-down sits on the edge
 /// with its lower legs hanging and swings them onto the surface as it lies back: it can slide in to
 /// where it lies only once they are up.
-fn legs_down(
-    db: &MatchingDb,
-    skel: &Skeleton,
-    frames: std::ops::RangeInclusive<usize>,
-    standing_first: bool,
-) -> Vec<f32> {
+fn legs_down(db: &MatchingDb, frames: std::ops::RangeInclusive<usize>, standing_first: bool) -> Vec<f32> {
     let mut ankles: Vec<f32> = frames
         .map(|i| {
-            let j = skel.joint_positions(&db.pose(i));
-            0.5 * (j[Joint::LeftFoot as usize].y + j[Joint::RightFoot as usize].y)
+            let [left, right] = db.ankle_heights(i);
+            0.5 * (left + right)
         })
         .collect();
     // From the standing end.
@@ -743,8 +738,8 @@ impl Placed {
 
     /// The segment as a lie-down or get-up: its [`Placed::back`] held while the legs hang over the
     /// edge ([`legs_down`]), and searched up to [`MAX_EDGE`].
-    fn lying(self, db: &MatchingDb, skel: &Skeleton) -> Placed {
-        let down = legs_down(db, skel, self.first..=self.last, self.standing_first);
+    fn lying(self, db: &MatchingDb) -> Placed {
+        let down = legs_down(db, self.first..=self.last, self.standing_first);
         Placed { legs_down: Some(down), ..self }
     }
 
@@ -817,13 +812,13 @@ impl Placed {
         let rest = skel.rest_positions();
         let mut out: Vec<[f32; 2]> = Vec::with_capacity(self.last + 1 - self.first);
         for i in self.first..=self.last {
-            let clip = skel.joint_positions(&db.pose(i));
+            let clip = db.ankle_heights(i);
             let window =
                 i.saturating_sub(FOOT_CONTACT_WINDOW).max(self.first)..=(i + FOOT_CONTACT_WINDOW).min(self.last);
             let wanted = [(0, Joint::LeftFoot), (1, Joint::RightFoot)].map(|(side, ankle)| {
                 let planted =
                     window.clone().filter(|&k| db.contacts[k][side]).count() as f32 / window.clone().count() as f32;
-                let height = clip[ankle as usize].y - rest[ankle as usize].y;
+                let height = clip[side] - rest[ankle as usize].y;
                 let near = (1.0 - (height - FOOT_DOWN) / FOOT_DOWN).clamp(0.0, 1.0);
                 self.lift_at(db, i) * planted * near
             });
@@ -1089,7 +1084,7 @@ pub fn entry(
         // Long enough to blend into the anchor: earlier standing frames lead in.
         let first = first.min(last.saturating_sub(MIN_SEGMENT)).max(clip.start);
         let placed = Placed::aligned(db, skel, (first, last, last), anchor, ground.floor);
-        let placed = if label == Action::Lie { placed.lying(db, skel) } else { placed };
+        let placed = if label == Action::Lie { placed.lying(db) } else { placed };
         let away = placed.placed_root(db, first, 0.0) - anchor.root;
         (last - first >= MIN_SEGMENT).then(|| {
             let (intrusion, placed) = placed.backed_off(db, skel, ground, away);
@@ -1116,7 +1111,7 @@ pub fn exit(
         let from = bottom(db, skel, &run, label).max(run.end.saturating_sub(HOLD_SEARCH)).min(run.end - 1);
         let (cost, first) = nearest_in_shape(db, skel, from..run.end, held, ground.floor)?;
         let placed = Placed::aligned(db, skel, (first, last, first), held, ground.floor);
-        let placed = if label == Action::Lie { placed.lying(db, skel) } else { placed };
+        let placed = if label == Action::Lie { placed.lying(db) } else { placed };
         let away = placed.placed_root(db, last, 0.0) - held.root;
         let (intrusion, placed) = placed.backed_off(db, skel, ground, away);
         Some((cost + intrusion, placed))

@@ -35,6 +35,11 @@ fn ankles(skel: &Skeleton, pose: &Pose) -> [Vec3; 2] {
     [j[Joint::LeftFoot as usize], j[Joint::RightFoot as usize]]
 }
 
+/// Per frame of `db`, the left and right ankle in its clip's world.
+pub fn ankle_track(skel: &Skeleton, db: &MatchingDb) -> Vec<[Vec3; 2]> {
+    crate::par::map(&(0..db.len()).collect::<Vec<_>>(), |&t| ankles(skel, &db.pose(t)))
+}
+
 /// The raw (unnormalised) features of `cur` after `prev` (one frame earlier), heading for `future`.
 pub fn raw(skel: &Skeleton, prev: &Pose, cur: &Pose, future: &Future) -> [f32; FEATURE_DIM] {
     raw_from_ankles(cur, prev.root, cur.facing(), ankles(skel, prev), ankles(skel, cur), future)
@@ -80,9 +85,9 @@ pub struct Table {
 }
 
 impl Table {
-    pub fn build(skel: &Skeleton, db: &MatchingDb) -> Table {
+    /// The table of `db`, whose per-frame ankle positions are `ankle_track` ([`ankle_track`]).
+    pub fn build(db: &MatchingDb, ankle_track: &[[Vec3; 2]]) -> Table {
         let n = db.len();
-        let ankle_track: Vec<[Vec3; 2]> = crate::par::map(&(0..n).collect::<Vec<_>>(), |&t| ankles(skel, &db.pose(t)));
         let mut raw_rows = Vec::with_capacity(n * FEATURE_DIM);
         for clip in &db.clips {
             let r = clip.range();

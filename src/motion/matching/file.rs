@@ -194,8 +194,11 @@ impl MatchingDb {
             contacts,
             clip_of,
             features: features::Table::default(),
+            ankle_heights: Vec::new(),
         };
-        db.features = features::Table::build(skel, &db);
+        let ankles = features::ankle_track(skel, &db);
+        db.features = features::Table::build(&db, &ankles);
+        db.ankle_heights = ankles.iter().map(|a| [a[0].y, a[1].y]).collect();
         db
     }
 }

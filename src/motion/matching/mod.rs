@@ -53,6 +53,9 @@ pub struct MatchingDb {
     /// Per frame, its clip.
     clip_of: Vec<u32>,
     features: features::Table,
+    /// Per frame, the height of the left and the right ankle over the clip's floor (m): what placing
+    /// a clip reads of its feet without forward kinematics per candidate.
+    ankle_heights: Vec<[f32; 2]>,
 }
 
 impl MatchingDb {
@@ -108,6 +111,11 @@ impl MatchingDb {
         Pose { root: self.root[frame], rotations }
     }
 
+    /// The height of `frame`'s left and right ankle over its clip's floor (m).
+    pub fn ankle_heights(&self, frame: usize) -> [f32; 2] {
+        self.ankle_heights[frame]
+    }
+
     /// The normalised feature vector of `frame`.
     pub fn features(&self, frame: usize) -> &[f32] {
         self.features.row(frame)
@@ -131,6 +139,7 @@ impl MatchingDb {
         MatchingDb {
             root: self.root.iter().map(|&r| r * k).collect(),
             features: self.features.scaled(k),
+            ankle_heights: self.ankle_heights.iter().map(|a| a.map(|h| h * k)).collect(),
             ..self.clone()
         }
     }
