@@ -93,6 +93,10 @@ const PARTS: &[&str] = &[
     "head", "back",
 ];
 
+/// Words that name the whole place, not a thing in it ("stand in the middle of the room", "the chair
+/// in the room"): said alone, the step is anywhere, and as what it is near they say nothing.
+const WHOLE: &[&str] = &["room", "house", "apartment", "flat", "home", "place"];
+
 /// The action a verb in any of its forms names: the program's own action words
 /// ([`StepAction::parse`]), their other forms and a few more verbs.
 fn verb(word: &str) -> Option<StepAction> {
@@ -211,7 +215,11 @@ fn described(rest: &[String]) -> TargetSpec {
             }
         }
     }
-    match words.is_empty() {
+    let whole = |w: &[String]| w.iter().all(|w| WHOLE.contains(&w.as_str()));
+    if whole(&near) {
+        near.clear();
+    }
+    match whole(&words) {
         true => TargetSpec::Anywhere,
         false => TargetSpec::Described(Description { words, near, beside }),
     }
@@ -264,6 +272,9 @@ mod tests {
         assert_eq!(sentence("sit on the sofa on the left"), Ok((StepAction::Sit, described(&["sofa"]))));
         assert_eq!(sentence("sit on the nearest chair"), Ok((StepAction::Sit, described(&["chair"]))));
         assert_eq!(sentence("have a seat on the sofa"), Ok((StepAction::Sit, described(&["sofa"]))));
+        assert_eq!(sentence("stand in the middle of the room"), Ok((StepAction::Stand, TargetSpec::Anywhere)));
+        assert_eq!(sentence("sit on the chair in the room"), Ok((StepAction::Sit, described(&["chair"]))));
+        assert_eq!(sentence("sit in the living room"), Ok((StepAction::Sit, described(&["living", "room"]))));
         assert_eq!(sentence("take a nap on the bed"), Ok((StepAction::Lie, described(&["bed"]))));
         assert_eq!(sentence("stretch out on the couch"), Ok((StepAction::Lie, described(&["couch"]))));
         assert_eq!(sentence("walk to (1.5, 2)"), Ok((StepAction::WalkTo, TargetSpec::Point(1.5, 2.0))));
