@@ -121,8 +121,10 @@ impl std::fmt::Display for StepSpec {
             TargetSpec::Point(x, z) => write!(f, "{}@({x:.2},{z:.2})", self.action.name()),
             TargetSpec::Anywhere => write!(f, "{}", self.action.name()),
             TargetSpec::Described(d) => {
+                let room = d.words.iter().any(|w| !room_furniture(w).is_empty());
                 let by = match (self.action, d.beside) {
                     (StepAction::Sit, true) => "at",
+                    (StepAction::Sit | StepAction::Lie, false) if room => "in",
                     (StepAction::Sit | StepAction::Lie, false) => "on",
                     (StepAction::Lie | StepAction::Stand | StepAction::Squat, _) => "by",
                     (StepAction::Reach | StepAction::WalkTo, _) => "to",
@@ -478,9 +480,16 @@ mod tests {
             steps.iter().map(|s| s.objects.iter().map(|&i| a.objects[i].name.clone()).collect()).collect()
         };
         let said = names(&a, "Sit on that sofa, then lie down on the bed, and then stand by the window.");
-        let written: Vec<String> =
-            parse("Sit on that sofa, reach for the lamp").unwrap().iter().map(|s| s.to_string()).collect();
-        assert_eq!(written, ["sit on the sofa", "reach to the lamp"], "as the editor writes them back");
+        let written: Vec<String> = parse("Sit on that sofa, reach for the lamp, sit in the living room")
+            .unwrap()
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        assert_eq!(
+            written,
+            ["sit on the sofa", "reach to the lamp", "sit in the living room"],
+            "as the editor writes them back"
+        );
         assert_eq!(said[..2], [vec!["sofa_1".to_string()], vec!["bed_1".to_string()]]);
         assert_eq!(said[2], vec!["window_1".to_string(), "window_2".to_string()]);
         assert_eq!(names(&a, "stand by the door")[0], ["door_1", "door_2"]);
