@@ -27,8 +27,7 @@ const BESIDE: f32 = 2.0;
 /// Of `candidates`, the ones nearest any of `landmarks` ([`TIE`]); in the candidates' order.
 pub fn nearest(analysis: &SceneAnalysis, candidates: &[usize], landmarks: &[usize]) -> Vec<usize> {
     let score = nearness(analysis, candidates, landmarks);
-    let best = score.iter().copied().fold(f32::INFINITY, f32::min);
-    candidates.iter().zip(&score).filter(|&(_, &s)| s <= best + TIE).map(|(&c, _)| c).collect()
+    tied(candidates, &score, score.iter().copied().fold(f32::INFINITY, f32::min))
 }
 
 /// Of `candidates`, the nearest ones that stand beside one of `landmarks` ([`BESIDE`]); where none
@@ -41,7 +40,12 @@ pub fn beside(analysis: &SceneAnalysis, candidates: &[usize], landmarks: &[usize
     if best > BESIDE {
         return Err((candidates[at], best));
     }
-    Ok(candidates.iter().zip(&score).filter(|&(_, &s)| s <= best + TIE).map(|(&c, _)| c).collect())
+    Ok(tied(candidates, &score, best))
+}
+
+/// The candidates whose `score` is within [`TIE`] of `best`.
+fn tied(candidates: &[usize], score: &[f32], best: f32) -> Vec<usize> {
+    candidates.iter().zip(score).filter(|&(_, &s)| s <= best + TIE).map(|(&c, _)| c).collect()
 }
 
 /// Per candidate, how near it is to the nearest of `landmarks` (m): the walk between the floor in
