@@ -373,19 +373,12 @@ fn through_runs(
 /// joint and metres, so a pop can be found and watched.
 fn jumps(model: &BodyModel, poses: &[crate::body::Pose]) -> Vec<serde_json::Value> {
     let skel = &model.skeleton;
-    let local = |p: &crate::body::Pose| {
-        let j = skel.joint_positions(p);
-        j.iter().map(|&x| x - j[0]).collect::<Vec<_>>()
-    };
-    let joints: Vec<Vec<glam::Vec3>> = poses.iter().map(local).collect();
-    let mut out = Vec::new();
-    for t in 1..joints.len() {
-        let moved = (1..joints[t].len()).map(|j| (j, joints[t][j].distance(joints[t - 1][j])));
-        if let Some((j, d)) = moved.max_by(|a, b| a.1.total_cmp(&b.1)).filter(|&(_, d)| d > JUMP) {
-            out.push(json!({ "frame": t, "joint": skel.names[j], "metres": d }));
-        }
-    }
-    out
+    let joints: Vec<Vec<glam::Vec3>> = poses.iter().map(|p| skel.joint_positions(p)).collect();
+    let moved = crate::eval::judge::joint_jumps(&joints).into_iter().enumerate();
+    moved
+        .filter(|&(_, (_, d))| d > JUMP)
+        .map(|(t, (j, d))| json!({ "frame": t + 1, "joint": skel.names[j], "metres": d }))
+        .collect()
 }
 
 /// A joint's move in one frame (m, relative to the root) that [`jumps`] lists: a hand swinging in a

@@ -460,6 +460,20 @@ pub fn motion_figures_in(scenes: &Timeline<'_>, skel: &Skeleton, poses: &[Pose])
     }
 }
 
+/// Per frame after the first of `joints` (each frame's joint positions, the root first), the joint
+/// that moved most relative to the root since the frame before, and how far (m).
+pub fn joint_jumps(joints: &[Vec<Vec3>]) -> Vec<(usize, f32)> {
+    joints
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (&w[0], &w[1]);
+            (1..b.len())
+                .map(|j| (j, ((b[j] - b[0]) - (a[j] - a[0])).length()))
+                .fold((0, 0.0), |m, x| if x.1 > m.1 { x } else { m })
+        })
+        .collect()
+}
+
 /// The per-motion figures of `poses` (30 fps) on a floor at height `floor`, without a scene's
 /// furniture ([`MotionFigures::through_frames`] `None`).
 pub fn motion_figures(skel: &Skeleton, poses: &[Pose], floor: f32) -> MotionFigures {
@@ -517,13 +531,7 @@ pub fn motion_figures(skel: &Skeleton, poses: &[Pose], floor: f32) -> MotionFigu
             }
         }
     }
-    let mut max_joint_jump = 0.0f32;
-    for t in 1..n {
-        let (root0, root1) = (joints[t - 1][0], joints[t][0]);
-        for j in 1..joints[t].len() {
-            max_joint_jump = max_joint_jump.max(((joints[t][j] - root1) - (joints[t - 1][j] - root0)).length());
-        }
-    }
+    let max_joint_jump = joint_jumps(&joints).iter().map(|&(_, d)| d).fold(0.0, f32::max);
     let max_root_speed_jump = speed.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f32::max);
     let bind = |p: &Pose| NET_JOINTS.iter().skip(1).all(|&j| p.rotations[j].angle_between(Quat::IDENTITY) < 1e-3);
     MotionFigures {
